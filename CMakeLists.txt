@@ -1,0 +1,48 @@
+cmake_minimum_required(VERSION 3.25)
+project(radish VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(RADISH_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(RADISH_BUILD_BENCH "Build the benchmarks under tests/bench" ON)
+option(RADISH_SANITIZE "Sanitizers to build with, e.g. address,undefined or thread" "")
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+add_compile_options(-Wall -Wextra -Wpedantic -Wno-missing-field-initializers)
+if(RADISH_SANITIZE)
+  add_compile_options(-fsanitize=${RADISH_SANITIZE} -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${RADISH_SANITIZE})
+endif()
+
+find_package(Threads REQUIRED)
+find_package(absl CONFIG REQUIRED)
+find_package(spdlog CONFIG REQUIRED)
+find_package(OpenMesh CONFIG REQUIRED)
+find_package(Eigen3 CONFIG REQUIRED)
+find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
+find_package(PNG REQUIRED)
+find_package(Protobuf REQUIRED)
+find_package(gRPC CONFIG REQUIRED)
+
+# Every include is rooted at the project: "services/extractor/descriptor/...".
+include_directories(${PROJECT_SOURCE_DIR})
+
+add_subdirectory(proto)
+add_subdirectory(services)
+add_subdirectory(clients)
+
+if(RADISH_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()

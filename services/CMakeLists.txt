@@ -1,0 +1,3 @@
+add_subdirectory(extractor/descriptor)
+add_subdirectory(common)
+add_subdirectory(extractor)

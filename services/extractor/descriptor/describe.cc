@@ -1,0 +1,1 @@
+#include "services/extractor/descriptor/describe.h"

@@ -1,0 +1,25 @@
+// Local centres and per-vertex gray values (SPEC §1.5).
+#ifndef RADISH_DESCRIPTOR_GEOMETRY_LOCAL_CENTRES_H_
+#define RADISH_DESCRIPTOR_GEOMETRY_LOCAL_CENTRES_H_
+
+#include <vector>
+
+#include "services/extractor/descriptor/geometry/vec3.h"
+#include "services/extractor/descriptor/mesh/mesh.h"
+
+namespace radish {
+
+// Centres of the N x N x N grid of cubes over [-1, 1]^3: (2i - N - 1)/N.
+std::vector<Vec3> LocalCentres(int grid);
+
+// Distance from p to the nearest local centre of the grid (O(1): per-axis
+// rounding, since the centres form a regular grid).
+double DistanceToNearestCentre(const Vec3& p, int grid);
+
+// g(v) = o + (1 - o) * d(v) / d_max with d_max = sqrt(3)/N, for every vertex
+// of the mesh (unreferenced ones too; they are never drawn).
+std::vector<float> VertexGray(const Mesh& mesh, int grid, double gray_offset);
+
+}  // namespace radish
+
+#endif  // RADISH_DESCRIPTOR_GEOMETRY_LOCAL_CENTRES_H_

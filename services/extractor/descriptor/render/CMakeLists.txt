@@ -1,0 +1,1 @@
+# target_sources(radish_descriptor PRIVATE ...) for render/

@@ -1,0 +1,1 @@
+# radish_add_test(... LIBS radish_descriptor) for geometry/
