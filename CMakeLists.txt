@@ -37,7 +37,10 @@ find_package(gRPC CONFIG REQUIRED)
 # Every include is rooted at the project: "services/extractor/descriptor/...".
 include_directories(${PROJECT_SOURCE_DIR})
 
+find_package(flann CONFIG REQUIRED)
+
 add_subdirectory(proto)
+add_subdirectory(index)
 add_subdirectory(services)
 add_subdirectory(clients)
 

@@ -2,3 +2,7 @@
 add_library(radish_testing STATIC mesh_factory.cc mesh_writers.cc shared_data.cc)
 target_link_libraries(radish_testing PUBLIC radish_descriptor GTest::gtest)
 target_compile_definitions(radish_testing PUBLIC RADISH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# gRPC test helpers, for service and end-to-end tests.
+add_library(radish_testing_grpc STATIC grpc_health.cc subprocess.cc)
+target_link_libraries(radish_testing_grpc PUBLIC gRPC::grpc++ absl::statusor absl::strings)

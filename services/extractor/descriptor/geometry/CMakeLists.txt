@@ -1,1 +1,6 @@
-# target_sources(radish_descriptor PRIVATE ...) for geometry/
+# Normalisation, pose, global histogram and local gray values (SPEC §1.2-1.5).
+target_sources(radish_descriptor PRIVATE
+  local_centres.cc
+  min_enclosing_ball.cc
+  pose_align.cc
+  radial_histogram.cc)

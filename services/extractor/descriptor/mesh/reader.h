@@ -1,12 +1,18 @@
 // Reads a mesh from bytes or a file into radish's triangle soup.
 //
-// The format comes from ReadOptions::format_hint, else the file name's
-// extension, else the content (sniffing); FormatDecision says which rule chose.
-// Parsing goes through OpenMesh's IO layer into an importer of radish's own, so
-// every face of the file is kept (OpenMesh's half-edge mesh would drop
-// "complex edge" faces). SPEC §1.1's checks run right after the read; every
-// failure is InvalidArgumentError with a reason a person can act on.
-// Thread-safe: no shared mutable state.
+// One format table (reader.cc) picks the reader: ReadOptions::format_hint,
+// else the file name's extension, else the content (sniff.h); DecideMeshFormat
+// says which rule chose, and every error message names format and rule.
+// OFF and PLY are parsed by OpenMesh's IO layer into an importer of radish's
+// own (openmesh_reader.h), so every face of the file is kept (OpenMesh's
+// half-edge mesh would drop "complex edge" faces); their coordinates arrive as
+// float32. OBJ and STL have readers of radish's own (obj_reader.h,
+// stl_reader.h) because OpenMesh's drop faces; they read double.
+// SPEC §1.1's checks (ValidateMesh) run right after the read. Every failure
+// caused by the data is InvalidArgumentError with a reason a person can act
+// on, prefixed with the file name (or "mesh"), the format and the rule.
+// Thread-safe: OpenMesh reads are serialised internally, nothing else is
+// shared.
 #ifndef RADISH_DESCRIPTOR_MESH_READER_H_
 #define RADISH_DESCRIPTOR_MESH_READER_H_
 
@@ -37,19 +43,39 @@ struct ReadOptions {
   MeshLimits limits;
 };
 
+// Which reader ReadMesh uses and the rule of the table that chose it.
+struct FormatDecision {
+  MeshFormat format = MeshFormat::kUnknown;
+  std::string rule;  // "format hint", "extension of \"a.off\"", "content: ..."
+};
+
+// The format table's choice. InvalidArgumentError for a hint that names no
+// format, and when neither extension nor content tells the format.
+absl::StatusOr<FormatDecision> DecideMeshFormat(std::string_view bytes,
+                                                const ReadOptions& options);
+
 // Reads and validates. Errors: InvalidArgumentError for anything wrong with
 // the data (unknown format, unparsable or truncated, wrong counts, no faces,
 // index out of range, NaN/Inf coordinates, all referenced vertices equal,
-// over a limit).
-absl::StatusOr<Mesh> ReadMesh(std::string_view bytes, const ReadOptions& options);
+// over a limit, empty input). The byte limit is checked first.
+absl::StatusOr<Mesh> ReadMesh(std::string_view bytes,
+                              const ReadOptions& options);
 
 // Reads the file (refusing one over limits.max_bytes before loading it), then
 // ReadMesh with options.filename set to `path` when it is empty.
-// NotFoundError when the file does not exist.
-absl::StatusOr<Mesh> ReadMeshFile(const std::string& path, ReadOptions options = {});
+// NotFoundError when the file does not exist, PermissionDeniedError when it
+// cannot be opened for that reason, InvalidArgumentError for a path that is
+// not a regular file and for everything ReadMesh refuses.
+absl::StatusOr<Mesh> ReadMeshFile(const std::string& path,
+                                  ReadOptions options = {});
 
 // Runs SPEC §1.1's checks on an already built mesh (used by ReadMesh and by
-// callers that build meshes in memory).
+// callers that build meshes in memory), in this order: at least one triangle,
+// at most limits.max_faces triangles, every index in range, no NaN or Inf
+// coordinate and not all the same point among the referenced vertices.
+// Unreferenced vertices are ignored, NaN ones included (SPEC: "ignored
+// everywhere"). limits.max_bytes plays no part. Messages count triangles and
+// vertices from 0: "triangle 812 refers to vertex 9001 of 640".
 absl::Status ValidateMesh(const Mesh& mesh, const MeshLimits& limits);
 
 }  // namespace radish

@@ -1,1 +1,2 @@
-# target_sources(radish_descriptor PRIVATE ...) for moments/
+# Zernike moment magnitudes of the rendered views (SPEC §1.6).
+target_sources(radish_descriptor PRIVATE zernike.cc)

@@ -3,9 +3,14 @@
 //
 // Implementations: EglRenderer (EGL offscreen: a GPU driver where present,
 // Mesa's llvmpipe otherwise) and CpuRasterizer (purpose-built, for CPU-only
-// machines). Thread-safety: a Renderer is used by one thread at a time; the EGL
-// one binds its context to the thread that created it, so create one per
-// worker thread and keep it for the thread's lifetime.
+// machines). Both follow the conventions of views.h and cpu_rasterizer.h, and
+// renderer_agreement_test.cc states how closely their images agree.
+//
+// Thread-safety: a Renderer is used by one thread at a time. The EGL one binds
+// its context to the thread that created it: Render() on another thread
+// returns FailedPreconditionError unless the thread holding it called
+// EglRenderer::ReleaseCurrent() first. Create one per worker thread and keep
+// it for the thread's lifetime.
 #ifndef RADISH_DESCRIPTOR_RENDER_RENDERER_H_
 #define RADISH_DESCRIPTOR_RENDER_RENDERER_H_
 
@@ -31,9 +36,11 @@ class Renderer {
 
   // Renders `views` of the mesh (vertices inside the unit ball) at
   // width x width: depth test on, no culling, no lighting, no anti-aliasing,
-  // background 0, gray[v] interpolated across each triangle. `images` is
-  // resized to views.size() * width * width floats, view-major, each image laid
-  // out as views.h says. gray.size() == mesh.vertices.size().
+  // background 0, gray[v] (in [0, 1]) interpolated across each triangle and
+  // kept in [0, 1]. `images` is resized to views.size() * width * width
+  // floats, view-major, each image laid out as views.h says.
+  // gray.size() == mesh.vertices.size(). Errors: InvalidArgumentError for a
+  // bad width, gray of the wrong size or a triangle naming a missing vertex.
   virtual absl::Status Render(const Mesh& mesh, std::span<const float> gray,
                               int width, std::span<const ViewCamera> views,
                               std::vector<float>* images) = 0;

@@ -26,7 +26,10 @@ struct ViewCamera {
 
 inline constexpr int kViewCount = 13;
 
-// The 13 cameras in SPEC order; up is +y, and -z for the view (0, 1, 0).
+// The 13 cameras in SPEC order, each a standard lookAt toward the origin:
+// toward_camera = direction / |direction|, right = normalize(cross(up_hint,
+// toward_camera)), up = cross(toward_camera, right), with up_hint +y, and -z
+// for the view (0, 1, 0). So cross(right, up) = toward_camera.
 const std::array<ViewCamera, kViewCount>& StandardViews();
 
 // A file-name-friendly name for view i, e.g. "00_p1_p1_p1" for (1, 1, 1).

@@ -2,4 +2,4 @@ add_subdirectory(mesh)
 add_subdirectory(geometry)
 add_subdirectory(render)
 add_subdirectory(moments)
-# describe_test is added by the integration step
+radish_add_test(describe_test SOURCES describe_test.cc LIBS radish_descriptor)

@@ -1,0 +1,78 @@
+#include "clients/radish/extractor_client.h"
+
+#include <grpcpp/grpcpp.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "absl/strings/str_cat.h"
+#include "services/common/status_to_grpc.h"
+
+namespace radish::cli {
+
+absl::StatusOr<std::string> ReadFileBytes(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    return absl::NotFoundError(absl::StrCat(path, ": no such file"));
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return absl::PermissionDeniedError(absl::StrCat(path, ": cannot open"));
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+ExtractorClient::ExtractorClient(std::string address,
+                                 std::chrono::milliseconds deadline)
+    : address_(std::move(address)), deadline_(deadline) {
+  grpc::ChannelArguments args;
+  args.SetMaxSendMessageSize(512 << 20);
+  args.SetMaxReceiveMessageSize(64 << 20);
+  stub_ = v1::Extractor::NewStub(grpc::CreateCustomChannel(
+      address_, grpc::InsecureChannelCredentials(), args));
+}
+
+absl::Status ExtractorClient::Explain(const grpc::Status& status) const {
+  if (status.error_code() == grpc::StatusCode::UNAVAILABLE) {
+    return absl::UnavailableError(absl::StrCat(
+        "cannot reach radish-extractor at ", address_, " (", status.error_message(),
+        "); start it with `radish-extractor --listen ", address_,
+        "` or pass --extractor HOST:PORT"));
+  }
+  return FromGrpcStatus(status);
+}
+
+absl::StatusOr<v1::Descriptor> ExtractorClient::DescribeFile(
+    const std::string& path, const v1::DescriptorParams& params) {
+  absl::StatusOr<std::string> bytes = ReadFileBytes(path);
+  if (!bytes.ok()) return bytes.status();
+  v1::DescribeRequest request;
+  request.mutable_mesh()->set_data(*std::move(bytes));
+  request.mutable_mesh()->set_filename(std::filesystem::path(path).filename());
+  *request.mutable_params() = params;
+  grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() + deadline_);
+  v1::DescribeResponse response;
+  grpc::Status s = stub_->Describe(&ctx, request, &response);
+  if (!s.ok()) return Explain(s);
+  return response.record();
+}
+
+absl::StatusOr<v1::RenderViewsResponse> ExtractorClient::RenderFile(
+    const std::string& path, const v1::DescriptorParams& params) {
+  absl::StatusOr<std::string> bytes = ReadFileBytes(path);
+  if (!bytes.ok()) return bytes.status();
+  v1::RenderViewsRequest request;
+  request.mutable_mesh()->set_data(*std::move(bytes));
+  request.mutable_mesh()->set_filename(std::filesystem::path(path).filename());
+  *request.mutable_params() = params;
+  grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() + deadline_);
+  v1::RenderViewsResponse response;
+  grpc::Status s = stub_->RenderViews(&ctx, request, &response);
+  if (!s.ok()) return Explain(s);
+  return response;
+}
+
+}  // namespace radish::cli

@@ -1,0 +1,39 @@
+// A blocking client of radish-extractor for the CLI: one channel, deadlines
+// on every call, errors that name the address and what to start.
+#ifndef RADISH_CLIENTS_RADISH_EXTRACTOR_CLIENT_H_
+#define RADISH_CLIENTS_RADISH_EXTRACTOR_CLIENT_H_
+
+#include <chrono>
+#include <memory>
+#include <string>
+
+#include "absl/status/statusor.h"
+#include "radish/v1/extractor.grpc.pb.h"
+
+namespace radish::cli {
+
+class ExtractorClient {
+ public:
+  ExtractorClient(std::string address, std::chrono::milliseconds deadline);
+
+  // Reads the file and sends it; the server's error (or a connection error
+  // naming the address) otherwise.
+  absl::StatusOr<v1::Descriptor> DescribeFile(const std::string& path,
+                                              const v1::DescriptorParams& params);
+  absl::StatusOr<v1::RenderViewsResponse> RenderFile(
+      const std::string& path, const v1::DescriptorParams& params);
+
+ private:
+  absl::Status Explain(const grpc::Status& status) const;
+
+  std::string address_;
+  std::chrono::milliseconds deadline_;
+  std::unique_ptr<v1::Extractor::Stub> stub_;
+};
+
+// Reads a whole file; NotFoundError / InvalidArgumentError naming the path.
+absl::StatusOr<std::string> ReadFileBytes(const std::string& path);
+
+}  // namespace radish::cli
+
+#endif  // RADISH_CLIENTS_RADISH_EXTRACTOR_CLIENT_H_

@@ -1,0 +1,31 @@
+# radish_index: the index library (storage, normalisers, search). No gRPC,
+# no protobuf: services/index wraps it.
+add_library(radish_index STATIC
+  descriptor_record.cc
+  distance/metric.cc
+  distance/normaliser.cc
+  storage/crc32c.cc
+  storage/log_format.cc
+  storage/log_store.cc
+  storage/mem_file_env.cc
+  storage/memory_store.cc
+  storage/posix_file_env.cc
+  storage/store_content.cc
+  search/exhaustive.cc
+  search/factory.cc
+  search/flann_prefilter.cc
+  search/rerank.cc
+  search/row_table.cc
+  index.cc
+)
+# -fopenmp-simd honours `omp simd` reductions (distance kernels) without
+# linking an OpenMP runtime.
+target_compile_options(radish_index PRIVATE -fopenmp-simd)
+# FLANN's C++ headers call LZ4 (index serialisation), hence lz4 at link time.
+target_link_libraries(radish_index
+  PUBLIC
+    absl::status absl::statusor absl::strings absl::str_format
+    absl::synchronization absl::flat_hash_map absl::flat_hash_set
+    absl::btree absl::function_ref absl::span Threads::Threads
+  PRIVATE
+    flann::flann_cpp lz4)

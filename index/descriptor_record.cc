@@ -1,0 +1,106 @@
+#include "index/descriptor_record.h"
+
+#include <cmath>
+#include <optional>
+#include <string>
+
+#include "absl/container/flat_hash_set.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/string_view.h"
+
+namespace radish::index {
+namespace {
+
+// Ids are keys in files and in messages; a bound keeps both sane.
+constexpr size_t kMaxIdBytes = 4096;
+
+absl::Status CheckFinite(absl::Span<const float> v, absl::string_view what,
+                         absl::string_view part) {
+  for (size_t i = 0; i < v.size(); ++i) {
+    if (!std::isfinite(v[i])) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(what, ": ", part, "[", i, "] is ", v[i],
+                       "; descriptor values must be finite"));
+    }
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+std::string DescriptorIdentity::ToString() const {
+  return absl::StrCat(version, " [", params, "] G=", g_size, " L=", l_size);
+}
+
+absl::Status ValidateDescriptor(const Descriptor& d, absl::string_view what) {
+  if (d.version.empty()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(what, ": the descriptor version is empty"));
+  }
+  if (d.g.empty() || d.l.empty()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(what, ": G has ", d.g.size(), " values and L has ",
+                     d.l.size(), "; both must be non-empty"));
+  }
+  if (absl::Status s = CheckFinite(d.g, what, "G"); !s.ok()) return s;
+  return CheckFinite(d.l, what, "L");
+}
+
+absl::Status CheckIdentity(const DescriptorIdentity& locked,
+                           const Descriptor& d, absl::string_view what) {
+  if (d.version != locked.version || d.params != locked.params) {
+    return absl::FailedPreconditionError(absl::StrCat(
+        what, " has descriptor ", d.version, " [", d.params,
+        "] but the index holds ", locked.version, " [", locked.params,
+        "]; descriptors of different versions or parameters are never "
+        "compared"));
+  }
+  if (d.g.size() != locked.g_size || d.l.size() != locked.l_size) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        what, " has G=", d.g.size(), " L=", d.l.size(),
+        " values but the index's descriptors have G=", locked.g_size,
+        " L=", locked.l_size));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status ValidateBatch(absl::Span<const DescriptorRecord> batch,
+                           const DescriptorIdentity* locked) {
+  absl::flat_hash_set<absl::string_view> seen;
+  seen.reserve(batch.size());
+  std::optional<DescriptorIdentity> first;
+  for (size_t i = 0; i < batch.size(); ++i) {
+    const DescriptorRecord& r = batch[i];
+    if (r.id.empty()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("item ", i, " of the batch has an empty id"));
+    }
+    if (r.id.size() > kMaxIdBytes) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("item ", i, " has an id of ", r.id.size(),
+                       " bytes; the limit is ", kMaxIdBytes));
+    }
+    if (!seen.insert(r.id).second) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("id '", r.id, "' appears more than once in one batch"));
+    }
+    const std::string what = absl::StrCat("item '", r.id, "'");
+    if (absl::Status s = ValidateDescriptor(r.descriptor, what); !s.ok()) {
+      return s;
+    }
+    if (locked != nullptr) {
+      if (absl::Status s = CheckIdentity(*locked, r.descriptor, what);
+          !s.ok()) {
+        return s;
+      }
+    } else if (!first) {
+      first = r.descriptor.identity();
+    } else if (absl::Status s = CheckIdentity(*first, r.descriptor, what);
+               !s.ok()) {
+      return s;
+    }
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace radish::index

@@ -1,0 +1,67 @@
+// What the index stores per item: an id, the descriptor (its identity and the
+// G and L vectors) and opaque metadata. Plain data, independent of the
+// extractor's types and of protobuf: the service converts.
+#ifndef RADISH_INDEX_DESCRIPTOR_RECORD_H_
+#define RADISH_INDEX_DESCRIPTOR_RECORD_H_
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/strings/string_view.h"
+#include "absl/types/span.h"
+
+namespace radish::index {
+
+// The identity an index is locked to (STYLE L6): descriptors with another
+// version, parameter key or vector sizes are never compared.
+struct DescriptorIdentity {
+  std::string version;  // e.g. "radish-rd/1"
+  std::string
+      params;  // e.g. "bin=30,grid=3,offset=0,width=256,align=none,views=13"
+  size_t g_size = 0;  // 72 for 30-degree bins
+  size_t l_size = 0;  // 468 for 13 views x 36 moments
+
+  bool operator==(const DescriptorIdentity&) const = default;
+  // "radish-rd/1 [bin=30,...] G=72 L=468", for error messages and stats.
+  std::string ToString() const;
+};
+
+// One descriptor: SPEC §1.8's 540-float record without the mesh facts.
+struct Descriptor {
+  std::string version;
+  std::string params;
+  std::vector<float> g;
+  std::vector<float> l;
+
+  DescriptorIdentity identity() const {
+    return {version, params, g.size(), l.size()};
+  }
+};
+
+struct DescriptorRecord {
+  std::string id;
+  Descriptor descriptor;
+  // Opaque bytes the index stores and returns unchanged (the service encodes
+  // whatever the caller sent).
+  std::string metadata;
+};
+
+// Checks a descriptor on its own: non-empty version, non-empty G and L, every
+// value finite. `what` names it in messages ("item 'chair_3'", "query").
+absl::Status ValidateDescriptor(const Descriptor& d, absl::string_view what);
+
+// Checks that `d` matches the locked identity; FailedPrecondition naming both.
+absl::Status CheckIdentity(const DescriptorIdentity& locked,
+                           const Descriptor& d, absl::string_view what);
+
+// Checks a batch of records for insertion: ids non-empty and unique within the
+// batch, each descriptor valid, all with one identity (and `locked`'s when
+// given). Returns InvalidArgument / FailedPrecondition naming the item.
+absl::Status ValidateBatch(absl::Span<const DescriptorRecord> batch,
+                           const DescriptorIdentity* locked);
+
+}  // namespace radish::index
+
+#endif  // RADISH_INDEX_DESCRIPTOR_RECORD_H_

@@ -1,0 +1,53 @@
+#include "index/distance/metric.h"
+
+#include <cmath>
+
+#include "absl/strings/string_view.h"
+
+namespace radish::index {
+
+absl::string_view ComponentName(Component c) {
+  switch (c) {
+    case Component::kHybrid:
+      return "hybrid";
+    case Component::kGlobal:
+      return "global";
+    case Component::kLocal:
+      return "local";
+  }
+  return "hybrid";
+}
+
+std::optional<Component> ParseComponent(absl::string_view s) {
+  if (s == "hybrid") return Component::kHybrid;
+  if (s == "global") return Component::kGlobal;
+  if (s == "local") return Component::kLocal;
+  return std::nullopt;
+}
+
+float L1Sum(const float* a, const float* b, size_t n) {
+  float s = 0;
+  // Reassociating the sum is what lets it vectorise; results differ from a
+  // sequential sum only in the last bits.
+#pragma omp simd reduction(+ : s)
+  for (size_t i = 0; i < n; ++i) s += std::fabs(a[i] - b[i]);
+  return s;
+}
+
+void ScoreRowsDispatch(Component c, const float* q, const float* rows,
+                       size_t n_rows, size_t stride, size_t g_size,
+                       size_t l_size, const Normalisers& m, double* out) {
+  switch (c) {
+    case Component::kHybrid:
+      return ScoreRows<Component::kHybrid>(q, rows, n_rows, stride, g_size,
+                                           l_size, m, out);
+    case Component::kGlobal:
+      return ScoreRows<Component::kGlobal>(q, rows, n_rows, stride, g_size,
+                                           l_size, m, out);
+    case Component::kLocal:
+      return ScoreRows<Component::kLocal>(q, rows, n_rows, stride, g_size,
+                                          l_size, m, out);
+  }
+}
+
+}  // namespace radish::index

@@ -1,0 +1,37 @@
+// CandidateSource: a pre-filter that proposes items near a query for exact
+// re-ranking (STYLE F2: the shape of faiss's IndexRefine). It indexes points
+// numbered 0..size()-1 in the scaled L1 space [G / (n_G M_g), L / (n_L M_l)],
+// where plain L1 is the hybrid distance under fixed normalisers.
+//
+// A source is immutable once built and owns its points (FLANN keeps pointers
+// into them), so Propose() may run on many threads at once. The index never
+// adds points to a built source: it builds a new one and swaps it in.
+#ifndef RADISH_INDEX_SEARCH_CANDIDATE_SOURCE_H_
+#define RADISH_INDEX_SEARCH_CANDIDATE_SOURCE_H_
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+
+namespace radish::index {
+
+class CandidateSource {
+ public:
+  virtual ~CandidateSource() = default;
+  // The factory string that builds this source ("flann-kdtree:trees=4,...").
+  virtual std::string Spec() const = 0;
+  virtual size_t size() const = 0;
+  virtual size_t memory_bytes() const = 0;
+  // Replaces *out with up to `count` point numbers near `scaled_query`
+  // (dim floats). `checks` > 0 overrides the built-in effort.
+  virtual absl::Status Propose(const float* scaled_query, size_t count,
+                               int checks,
+                               std::vector<uint32_t>* out) const = 0;
+};
+
+}  // namespace radish::index
+
+#endif  // RADISH_INDEX_SEARCH_CANDIDATE_SOURCE_H_

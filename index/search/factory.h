@@ -1,0 +1,46 @@
+// The one place a pre-filter string is parsed and printed (STYLE F3):
+//   "exact"                                   no pre-filter: scan everything
+//   "flann-kdtree:trees=4,checks=128"         FLANN randomized kd-trees
+//   "flann-kmeans:branching=32,iterations=5,checks=128"
+//                                             FLANN hierarchical k-means
+//   "flann-hc:branching=32,trees=4,leaf=100,checks=128"
+//                                             FLANN hierarchical clustering
+// Omitted keys take the defaults shown; ToString prints every key, so a
+// printed spec parses back to itself.
+#ifndef RADISH_INDEX_SEARCH_FACTORY_H_
+#define RADISH_INDEX_SEARCH_FACTORY_H_
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
+#include "index/search/candidate_source.h"
+
+namespace radish::index {
+
+struct PrefilterSpec {
+  enum class Kind { kExact, kFlannKdtree, kFlannKmeans, kFlannHc };
+  Kind kind = Kind::kFlannKdtree;
+  int trees = 4;       // kdtree, hc
+  int checks = 128;    // leaves / points visited per search (FLANN checks)
+  int branching = 32;  // kmeans, hc
+  int iterations = 5;  // kmeans
+  int leaf = 100;      // hc: leaf size
+  // FLANN's random choices are seeded with this, so a build is repeatable.
+  int seed = 1;
+
+  std::string ToString() const;
+};
+
+absl::StatusOr<PrefilterSpec> ParsePrefilterSpec(absl::string_view s);
+
+// Builds a source over `points` (n rows of `dim` floats), which it keeps.
+// InvalidArgument for kExact (it has no source), Internal if FLANN throws.
+absl::StatusOr<std::unique_ptr<CandidateSource>> BuildCandidateSource(
+    const PrefilterSpec& spec, std::vector<float> points, size_t dim);
+
+}  // namespace radish::index
+
+#endif  // RADISH_INDEX_SEARCH_FACTORY_H_

@@ -1,0 +1,69 @@
+#include "index/search/row_table.h"
+
+#include <cstring>
+
+#include "absl/strings/string_view.h"
+
+namespace radish::index {
+
+void RowTable::Append(std::string id, uint64_t doc, const float* row) {
+  const size_t r = ids_.size();
+  if (r / kChunkRows == chunks_.size()) {
+    chunks_.push_back(std::make_unique<float[]>(kChunkRows * dim_));
+  }
+  std::memcpy(mutable_row(r), row, dim_ * sizeof(float));
+  id_to_row_.emplace(id, r);
+  doc_to_row_.emplace(doc, r);
+  ids_.push_back(std::move(id));
+  docs_.push_back(doc);
+}
+
+std::optional<uint64_t> RowTable::Remove(absl::string_view id) {
+  auto it = id_to_row_.find(id);
+  if (it == id_to_row_.end()) return std::nullopt;
+  const size_t r = it->second;
+  const uint64_t doc = docs_[r];
+  id_to_row_.erase(it);
+  doc_to_row_.erase(doc);
+  const size_t last = ids_.size() - 1;
+  if (r != last) {
+    std::memcpy(mutable_row(r), row(last), dim_ * sizeof(float));
+    ids_[r] = std::move(ids_[last]);
+    docs_[r] = docs_[last];
+    id_to_row_[ids_[r]] = r;
+    doc_to_row_[docs_[r]] = r;
+  }
+  ids_.pop_back();
+  docs_.pop_back();
+  if (chunks_.size() > (ids_.size() + kChunkRows - 1) / kChunkRows) {
+    chunks_.pop_back();
+  }
+  return doc;
+}
+
+std::optional<size_t> RowTable::FindId(absl::string_view id) const {
+  auto it = id_to_row_.find(id);
+  if (it == id_to_row_.end()) return std::nullopt;
+  return it->second;
+}
+
+std::optional<size_t> RowTable::FindDoc(uint64_t doc) const {
+  auto it = doc_to_row_.find(doc);
+  if (it == doc_to_row_.end()) return std::nullopt;
+  return it->second;
+}
+
+size_t RowTable::memory_bytes() const {
+  size_t bytes = chunks_.size() * kChunkRows * dim_ * sizeof(float) +
+                 docs_.capacity() * sizeof(uint64_t) +
+                 ids_.capacity() * sizeof(std::string);
+  for (const std::string& id : ids_) {
+    if (id.capacity() > 15) bytes += id.capacity() + 1;
+  }
+  // flat_hash_map slots plus a control byte each.
+  bytes += id_to_row_.capacity() * (sizeof(std::string) + sizeof(size_t) + 1);
+  bytes += doc_to_row_.capacity() * (sizeof(uint64_t) + sizeof(size_t) + 1);
+  return bytes;
+}
+
+}  // namespace radish::index

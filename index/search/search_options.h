@@ -1,0 +1,43 @@
+// Per-call search knobs (STYLE F5) and the result type.
+#ifndef RADISH_INDEX_SEARCH_SEARCH_OPTIONS_H_
+#define RADISH_INDEX_SEARCH_SEARCH_OPTIONS_H_
+
+#include <optional>
+#include <string>
+
+#include "absl/strings/string_view.h"
+#include "index/distance/metric.h"
+
+namespace radish::index {
+
+// SPEC §1.7: which normalisers the hybrid distance divides by.
+enum class Normalisation { kGlobal, kPerQuery };
+absl::string_view NormalisationName(Normalisation n);
+std::optional<Normalisation> ParseNormalisation(absl::string_view s);
+
+struct SearchOptions {
+  // Results wanted; 1..IndexOptions::max_k.
+  int k = 10;
+  // The pre-filter proposes k * candidate_factor items for exact re-ranking;
+  // larger raises recall and cost. 1..IndexOptions::max_candidate_factor.
+  int candidate_factor = 8;
+  Component component = Component::kHybrid;
+  Normalisation normalisation = Normalisation::kGlobal;
+  // Scan every item exactly, whatever the pre-filter.
+  bool exact = false;
+  // Pre-filter effort override (FLANN `checks`); 0 keeps the index's value.
+  int checks = 0;
+};
+
+// One ranked result: d ranks (the chosen component, normalised for hybrid);
+// d_g and d_l are always the raw SPEC distances.
+struct SearchResult {
+  std::string id;
+  double d = 0;
+  double d_g = 0;
+  double d_l = 0;
+};
+
+}  // namespace radish::index
+
+#endif  // RADISH_INDEX_SEARCH_SEARCH_OPTIONS_H_

@@ -1,0 +1,109 @@
+// The byte layout shared by the log store's write-ahead log and snapshots
+// (log_store.h documents the files in prose). Little-endian fixed-width
+// integers throughout.
+//
+//   record  := length:u32  masked_crc32c:u32  type:u8  payload[length]
+//              crc covers type and payload
+//   string  := n:u32 bytes[n]
+//   floats  := n:u32 float32[n]
+//   item    := id:string  G:floats  L:floats  metadata:string
+//   identity:= has:u8 [version:string params:string g_size:u32 l_size:u32]
+//
+// Record types and payloads:
+//   kBatch (1)      seq:u64 identity n:u32 item[n] m:u32 deleted_id:string[m]
+//                   k:u32 (key:string value:string)[k]
+//   kSnapHeader (2) last_seq:u64 identity k:u32 (key value)[k] count:u64
+//   kSnapItems (3)  n:u32 item[n]
+//   kSnapEnd (4)    count:u64
+#ifndef RADISH_INDEX_STORAGE_LOG_FORMAT_H_
+#define RADISH_INDEX_STORAGE_LOG_FORMAT_H_
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
+#include "index/descriptor_record.h"
+
+namespace radish::index::log_format {
+
+inline constexpr absl::string_view kLogMagic("RDWAL\0\0\1", 8);
+inline constexpr absl::string_view kSnapMagic("RDSNP\0\0\1", 8);
+inline constexpr size_t kHeaderSize = 9;
+// A length above this is corruption, not a record.
+inline constexpr uint32_t kMaxRecordBytes = 1u << 30;
+
+enum class RecordType : uint8_t {
+  kBatch = 1,
+  kSnapHeader = 2,
+  kSnapItems = 3,
+  kSnapEnd = 4,
+};
+
+// Appends a framed record to *out.
+void AppendRecord(RecordType type, absl::string_view payload, std::string* out);
+
+// Reads framed records from a buffer, stopping at the first one that is
+// incomplete or fails its checksum.
+class RecordReader {
+ public:
+  explicit RecordReader(absl::string_view data, size_t offset)
+      : data_(data), offset_(offset) {}
+
+  enum class Result { kRecord, kEnd, kBad };
+  // kRecord: *type and *payload are set (payload points into the buffer).
+  // kEnd: clean end of data. kBad: *why says what is wrong at offset().
+  Result Next(RecordType* type, absl::string_view* payload, std::string* why);
+  // Offset of the next unread record (the valid prefix's end after kBad).
+  size_t offset() const { return offset_; }
+
+ private:
+  absl::string_view data_;
+  size_t offset_;
+};
+
+// Field encoders and a bounds-checked decoder.
+void PutU8(std::string* out, uint8_t v);
+void PutU32(std::string* out, uint32_t v);
+void PutU64(std::string* out, uint64_t v);
+void PutString(std::string* out, absl::string_view s);
+void PutFloats(std::string* out, const std::vector<float>& v);
+void PutIdentity(std::string* out, const std::optional<DescriptorIdentity>& id);
+// The item's id, G, L and metadata (not its version: the identity is stored
+// once per store).
+void PutItem(std::string* out, const DescriptorRecord& r);
+
+class Decoder {
+ public:
+  explicit Decoder(absl::string_view in) : in_(in) {}
+  bool U8(uint8_t* v);
+  bool U32(uint32_t* v);
+  bool U64(uint64_t* v);
+  bool String(std::string* s);
+  bool Floats(std::vector<float>* v);
+  bool Identity(std::optional<DescriptorIdentity>* id);
+  bool Item(DescriptorRecord* r);
+  bool done() const { return in_.empty(); }
+
+ private:
+  absl::string_view in_;
+};
+
+// A decoded kBatch payload.
+struct Batch {
+  uint64_t seq = 0;
+  std::optional<DescriptorIdentity> identity;
+  std::vector<DescriptorRecord> puts;  // version/params left empty
+  std::vector<std::string> deletes;
+  std::vector<std::pair<std::string, std::string>> meta;
+};
+std::string EncodeBatch(const Batch& b);
+absl::StatusOr<Batch> DecodeBatch(absl::string_view payload);
+
+}  // namespace radish::index::log_format
+
+#endif  // RADISH_INDEX_STORAGE_LOG_FORMAT_H_

@@ -1,0 +1,514 @@
+#include "index/storage/log_store.h"
+
+#include <algorithm>
+#include <cinttypes>
+#include <cstdio>
+#include <map>
+
+#include "absl/strings/match.h"
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/string_view.h"
+#include "index/storage/log_format.h"
+
+namespace radish::index {
+namespace lf = log_format;
+namespace {
+
+constexpr absl::string_view kLogPrefix = "wal-";
+constexpr absl::string_view kLogSuffix = ".log";
+constexpr absl::string_view kSnapPrefix = "snap-";
+constexpr absl::string_view kSnapSuffix = ".snap";
+constexpr absl::string_view kTmpSuffix = ".tmp";
+// Snapshot item records are cut at about this size.
+constexpr size_t kSnapChunkBytes = 4 << 20;
+
+std::optional<uint64_t> ParseGeneration(absl::string_view name,
+                                        absl::string_view prefix,
+                                        absl::string_view suffix) {
+  if (!absl::StartsWith(name, prefix) || !absl::EndsWith(name, suffix)) {
+    return std::nullopt;
+  }
+  name.remove_prefix(prefix.size());
+  name.remove_suffix(suffix.size());
+  uint64_t gen;
+  if (name.size() != 20 || !absl::SimpleAtoi(name, &gen)) return std::nullopt;
+  return gen;
+}
+
+}  // namespace
+
+LogStore::LogStore(std::string dir, const LogStoreOptions& options)
+    : dir_(std::move(dir)),
+      env_(options.env != nullptr ? options.env : FileEnv::Posix()),
+      compact_log_bytes_(options.compact_log_bytes) {}
+
+LogStore::~LogStore() {
+  {
+    MutexLock l(&bg_mu_);
+    stop_ = true;
+  }
+  bg_cv_.notify_all();
+  if (background_.joinable()) background_.join();
+  MutexLock w(&write_mu_);
+  if (log_ != nullptr) log_->Close().IgnoreError();
+}
+
+std::string LogStore::LogPath(uint64_t gen) const {
+  return absl::StrFormat("%s/%s%020d%s", dir_, kLogPrefix, gen, kLogSuffix);
+}
+std::string LogStore::SnapPath(uint64_t gen) const {
+  return absl::StrFormat("%s/%s%020d%s", dir_, kSnapPrefix, gen, kSnapSuffix);
+}
+
+absl::StatusOr<std::unique_ptr<LogStore>> LogStore::Open(
+    const std::string& dir, const LogStoreOptions& options) {
+  std::unique_ptr<LogStore> store(new LogStore(dir, options));
+  if (absl::Status s = store->Recover(); !s.ok()) return s;
+  if (store->compact_log_bytes_ > 0) {
+    store->background_ =
+        std::thread([s = store.get()] { s->BackgroundLoop(); });
+  }
+  return store;
+}
+
+absl::Status LogStore::Recover() {
+  if (absl::Status s = env_->CreateDirIfMissing(dir_); !s.ok()) return s;
+  absl::StatusOr<std::vector<std::string>> names = env_->ListDir(dir_);
+  if (!names.ok()) return names.status();
+  std::vector<uint64_t> snaps, logs;
+  for (const std::string& name : *names) {
+    if (absl::EndsWith(name, kTmpSuffix)) {
+      // An unfinished snapshot: the files it was to replace are all there.
+      env_->DeleteFile(absl::StrCat(dir_, "/", name)).IgnoreError();
+    } else if (auto g = ParseGeneration(name, kSnapPrefix, kSnapSuffix)) {
+      snaps.push_back(*g);
+    } else if (auto g = ParseGeneration(name, kLogPrefix, kLogSuffix)) {
+      logs.push_back(*g);
+    }
+  }
+  std::sort(logs.begin(), logs.end());
+  const uint64_t snap_gen =
+      snaps.empty() ? 0 : *std::max_element(snaps.begin(), snaps.end());
+  if (snap_gen > 0) {
+    if (absl::Status s = LoadSnapshot(snap_gen); !s.ok()) return s;
+  }
+  std::vector<uint64_t> live_logs;
+  for (uint64_t g : logs) {
+    if (g >= snap_gen) live_logs.push_back(g);
+  }
+  for (size_t i = 0; i < live_logs.size(); ++i) {
+    if (absl::Status s = ReplayLog(live_logs[i], i + 1 == live_logs.size());
+        !s.ok()) {
+      return s;
+    }
+  }
+  DeleteGenerationsBelow(snap_gen);
+
+  MutexLock w(&write_mu_);
+  gen_ = std::max<uint64_t>(
+      {uint64_t{1}, snap_gen, live_logs.empty() ? 0 : live_logs.back()});
+  if (live_logs.empty() || live_logs.back() != gen_) {
+    if (absl::Status s = StartLog(gen_); !s.ok()) return s;
+  } else {
+    absl::StatusOr<std::unique_ptr<WritableFile>> f =
+        env_->NewAppendableFile(LogPath(gen_));
+    if (!f.ok()) return f.status();
+    log_ = *std::move(f);
+    absl::StatusOr<std::string> data = env_->ReadFile(LogPath(gen_));
+    if (!data.ok()) return data.status();
+    log_bytes_ = data->size();
+  }
+  MutexLock l(&mu_);
+  last_seq_ = stats_.last_sequence;
+  snapshot_bytes_ = stats_.snapshot_bytes;
+  stats_.generation = gen_;
+  stats_.log_bytes = log_bytes_;
+  return absl::OkStatus();
+}
+
+absl::Status LogStore::LoadSnapshot(uint64_t gen) {
+  const std::string path = SnapPath(gen);
+  absl::StatusOr<std::string> data = env_->ReadFile(path);
+  if (!data.ok()) return data.status();
+  auto damaged = [&](size_t offset, absl::string_view why) {
+    return absl::DataLossError(absl::StrCat(
+        "snapshot ", path, " is damaged at byte ", offset, ": ", why,
+        "; snapshots are renamed into place only when complete, so the "
+        "medium or another writer corrupted it"));
+  };
+  if (!absl::StartsWith(*data, lf::kSnapMagic)) {
+    return damaged(0, "bad magic");
+  }
+  lf::RecordReader reader(*data, lf::kSnapMagic.size());
+  lf::RecordType type;
+  absl::string_view payload;
+  std::string why;
+  uint64_t expected = 0, seen = 0, last_seq = 0;
+  bool header = false, end = false;
+  MutexLock l(&mu_);
+  while (!end) {
+    const size_t at = reader.offset();
+    switch (reader.Next(&type, &payload, &why)) {
+      case lf::RecordReader::Result::kEnd:
+        return damaged(at, "no end record");
+      case lf::RecordReader::Result::kBad:
+        return damaged(at, why);
+      case lf::RecordReader::Result::kRecord:
+        break;
+    }
+    lf::Decoder d(payload);
+    if (type == lf::RecordType::kSnapHeader && !header) {
+      std::optional<DescriptorIdentity> identity;
+      uint32_t n;
+      if (!d.U64(&last_seq) || !d.Identity(&identity) || !d.U32(&n)) {
+        return damaged(at, "bad header");
+      }
+      std::vector<std::pair<std::string, std::string>> meta(n);
+      for (auto& [k, v] : meta) {
+        if (!d.String(&k) || !d.String(&v)) return damaged(at, "bad meta");
+      }
+      if (!d.U64(&expected) || !d.done()) return damaged(at, "bad header");
+      if (identity) content_.LockIdentity(*identity);
+      content_.Apply({}, {}, std::move(meta));
+      header = true;
+    } else if (type == lf::RecordType::kSnapItems && header) {
+      uint32_t n;
+      if (!d.U32(&n) || n > payload.size()) return damaged(at, "bad count");
+      std::vector<DescriptorRecord> items(n);
+      for (auto& r : items) {
+        if (!d.Item(&r)) return damaged(at, "bad item");
+      }
+      seen += n;
+      content_.Apply(std::move(items), {}, {});
+    } else if (type == lf::RecordType::kSnapEnd && header) {
+      uint64_t count;
+      if (!d.U64(&count) || count != expected || seen != expected) {
+        return damaged(at, "item count mismatch");
+      }
+      end = true;
+    } else {
+      return damaged(at, "unexpected record");
+    }
+  }
+  stats_.recovery.snapshot_loaded = true;
+  stats_.last_sequence = last_seq;
+  stats_.snapshot_bytes = data->size();
+  return absl::OkStatus();
+}
+
+absl::Status LogStore::ReplayLog(uint64_t gen, bool is_last) {
+  const std::string path = LogPath(gen);
+  absl::StatusOr<std::string> data = env_->ReadFile(path);
+  if (!data.ok()) return data.status();
+  size_t valid = 0;
+  std::string why;
+  if (absl::StartsWith(*data, lf::kLogMagic)) {
+    lf::RecordReader reader(*data, lf::kLogMagic.size());
+    lf::RecordType type;
+    absl::string_view payload;
+    for (;;) {
+      const size_t at = reader.offset();
+      lf::RecordReader::Result r = reader.Next(&type, &payload, &why);
+      if (r == lf::RecordReader::Result::kEnd) break;
+      if (r == lf::RecordReader::Result::kRecord &&
+          type != lf::RecordType::kBatch) {
+        r = lf::RecordReader::Result::kBad;
+        why = "a non-batch record in a log";
+      }
+      if (r == lf::RecordReader::Result::kBad) {
+        valid = at;
+        break;
+      }
+      absl::StatusOr<lf::Batch> b = lf::DecodeBatch(payload);
+      if (!b.ok()) {
+        return absl::DataLossError(
+            absl::StrCat(path, " at byte ", at, ": ", b.status().message()));
+      }
+      MutexLock l(&mu_);
+      if (b->seq <= stats_.last_sequence) {
+        return absl::DataLossError(
+            absl::StrCat(path, " at byte ", at, ": batch sequence ", b->seq,
+                         " does not follow ", stats_.last_sequence));
+      }
+      stats_.last_sequence = b->seq;
+      if (b->identity && !content_.identity()) {
+        content_.LockIdentity(*b->identity);
+      }
+      content_.Apply(std::move(b->puts), b->deletes, std::move(b->meta));
+      ++stats_.recovery.batches_replayed;
+      valid = reader.offset();
+    }
+    if (why.empty()) return absl::OkStatus();
+  } else if (lf::kLogMagic.substr(0, data->size()) == *data) {
+    why = "the file header is incomplete";
+  } else {
+    why = "bad magic";
+  }
+  // Only the newest log can end in a write a crash interrupted.
+  if (!is_last) {
+    return absl::DataLossError(absl::StrCat(
+        path, " is damaged at byte ", valid, " (", why,
+        ") but newer logs follow it; refusing to skip acknowledged batches"));
+  }
+  {
+    MutexLock l(&mu_);
+    RecoveryReport& rep = stats_.recovery;
+    rep.tail_dropped = true;
+    rep.tail_file = path;
+    rep.tail_offset = valid;
+    rep.tail_dropped_bytes = data->size() - valid;
+    rep.tail_reason = why;
+  }
+  if (valid < lf::kLogMagic.size()) {
+    MutexLock w(&write_mu_);
+    return StartLog(gen);
+  }
+  return env_->TruncateFile(path, valid);
+}
+
+absl::Status LogStore::StartLog(uint64_t gen) {
+  absl::StatusOr<std::unique_ptr<WritableFile>> f =
+      env_->NewWritableFile(LogPath(gen));
+  if (!f.ok()) return f.status();
+  if (absl::Status s = (*f)->Append(lf::kLogMagic); !s.ok()) return s;
+  if (absl::Status s = (*f)->Sync(); !s.ok()) return s;
+  if (absl::Status s = env_->SyncDir(dir_); !s.ok()) return s;
+  if (log_ != nullptr) log_->Close().IgnoreError();
+  log_ = *std::move(f);
+  log_bytes_ = lf::kLogMagic.size();
+  return absl::OkStatus();
+}
+
+absl::Status LogStore::Write(WriteBatch batch) {
+  MutexLock w(&write_mu_);
+  if (!write_error_.ok()) return write_error_;
+  lf::Batch b;
+  {
+    ReaderMutexLock r(&mu_);
+    if (absl::Status s = content_.Validate(batch); !s.ok()) return s;
+    if (!content_.identity() && !batch.puts.empty()) {
+      b.identity = batch.puts.front().descriptor.identity();
+    }
+  }
+  b.seq = last_seq_ + 1;
+  b.puts = std::move(batch.puts);
+  b.deletes = std::move(batch.deletes);
+  b.meta = std::move(batch.meta);
+  std::string record;
+  {
+    std::string payload = lf::EncodeBatch(b);
+    if (payload.size() > lf::kMaxRecordBytes) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "a batch of ", payload.size(), " bytes exceeds the limit of ",
+          lf::kMaxRecordBytes, "; split it"));
+    }
+    lf::AppendRecord(lf::RecordType::kBatch, payload, &record);
+  }
+  absl::Status s = log_->Append(record);
+  if (s.ok()) s = log_->Sync();
+  if (!s.ok()) {
+    write_error_ = absl::Status(
+        s.code(),
+        absl::StrCat("writing ", LogPath(gen_), " failed (", s.message(),
+                     "); the store accepts no writes until reopened"));
+    return write_error_;
+  }
+  last_seq_ = b.seq;
+  log_bytes_ += record.size();
+  {
+    MutexLock l(&mu_);
+    content_.Apply(std::move(b.puts), b.deletes, std::move(b.meta));
+    stats_.last_sequence = last_seq_;
+    stats_.log_bytes = log_bytes_;
+  }
+  if (compact_log_bytes_ > 0 && log_bytes_ > compact_log_bytes_ &&
+      log_bytes_ > snapshot_bytes_) {
+    {
+      MutexLock l(&bg_mu_);
+      compact_requested_ = true;
+    }
+    bg_cv_.notify_all();
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<DescriptorRecord> LogStore::Get(absl::string_view id) const {
+  ReaderMutexLock l(&mu_);
+  return content_.Get(id);
+}
+
+absl::Status LogStore::Scan(
+    absl::FunctionRef<absl::Status(const DescriptorRecord&)> fn) const {
+  ReaderMutexLock l(&mu_);
+  for (const auto& [id, r] : content_.records()) {
+    if (absl::Status s = fn(content_.Materialise(*r)); !s.ok()) return s;
+  }
+  return absl::OkStatus();
+}
+
+uint64_t LogStore::Count() const {
+  ReaderMutexLock l(&mu_);
+  return content_.records().size();
+}
+
+std::optional<DescriptorIdentity> LogStore::Identity() const {
+  ReaderMutexLock l(&mu_);
+  return content_.identity();
+}
+
+std::optional<std::string> LogStore::GetMeta(absl::string_view key) const {
+  ReaderMutexLock l(&mu_);
+  auto it = content_.meta().find(key);
+  if (it == content_.meta().end()) return std::nullopt;
+  return it->second;
+}
+
+StoreStats LogStore::Stats() const {
+  ReaderMutexLock l(&mu_);
+  StoreStats s = stats_;
+  s.kind = "log";
+  s.count = content_.records().size();
+  return s;
+}
+
+absl::Status LogStore::Compact() {
+  MutexLock c(&compact_mu_);
+  uint64_t new_gen, last_seq;
+  StoreContent::RecordMap records;
+  std::optional<DescriptorIdentity> identity;
+  absl::btree_map<std::string, std::string, std::less<>> meta;
+  {
+    MutexLock w(&write_mu_);
+    if (!write_error_.ok()) return write_error_;
+    new_gen = gen_ + 1;
+    if (absl::Status s = StartLog(new_gen); !s.ok()) return s;
+    gen_ = new_gen;
+    last_seq = last_seq_;
+    MutexLock l(&mu_);
+    records = content_.records();
+    identity = content_.identity();
+    meta = content_.meta();
+    stats_.generation = gen_;
+    stats_.log_bytes = log_bytes_;
+  }
+  uint64_t bytes = 0;
+  if (absl::Status s =
+          WriteSnapshot(new_gen, records, identity, meta, last_seq, &bytes);
+      !s.ok()) {
+    // The old snapshot and both logs still describe everything.
+    return s;
+  }
+  DeleteGenerationsBelow(new_gen);
+  {
+    MutexLock w(&write_mu_);
+    snapshot_bytes_ = bytes;
+    MutexLock l(&mu_);
+    stats_.snapshot_bytes = bytes;
+    ++stats_.compactions;
+  }
+  return absl::OkStatus();
+}
+
+absl::Status LogStore::WriteSnapshot(
+    uint64_t gen, const StoreContent::RecordMap& records,
+    const std::optional<DescriptorIdentity>& identity,
+    const absl::btree_map<std::string, std::string, std::less<>>& meta,
+    uint64_t last_seq, uint64_t* bytes) {
+  const std::string final_path = SnapPath(gen);
+  const std::string tmp_path = absl::StrCat(final_path, kTmpSuffix);
+  absl::StatusOr<std::unique_ptr<WritableFile>> f =
+      env_->NewWritableFile(tmp_path);
+  if (!f.ok()) return f.status();
+  std::string out(lf::kSnapMagic);
+  std::string payload;
+  lf::PutU64(&payload, last_seq);
+  lf::PutIdentity(&payload, identity);
+  lf::PutU32(&payload, static_cast<uint32_t>(meta.size()));
+  for (const auto& [k, v] : meta) {
+    lf::PutString(&payload, k);
+    lf::PutString(&payload, v);
+  }
+  lf::PutU64(&payload, records.size());
+  lf::AppendRecord(lf::RecordType::kSnapHeader, payload, &out);
+  *bytes = 0;
+  auto flush = [&]() -> absl::Status {
+    *bytes += out.size();
+    absl::Status s = (*f)->Append(out);
+    out.clear();
+    return s;
+  };
+  std::string items;
+  uint32_t n = 0;
+  auto emit_items = [&]() -> absl::Status {
+    payload.clear();
+    lf::PutU32(&payload, n);
+    payload.append(items);
+    lf::AppendRecord(lf::RecordType::kSnapItems, payload, &out);
+    items.clear();
+    n = 0;
+    return flush();
+  };
+  for (const auto& [id, r] : records) {
+    lf::PutItem(&items, *r);
+    ++n;
+    if (items.size() >= kSnapChunkBytes) {
+      if (absl::Status s = emit_items(); !s.ok()) return s;
+    }
+  }
+  if (n > 0) {
+    if (absl::Status s = emit_items(); !s.ok()) return s;
+  }
+  payload.clear();
+  lf::PutU64(&payload, records.size());
+  lf::AppendRecord(lf::RecordType::kSnapEnd, payload, &out);
+  if (absl::Status s = flush(); !s.ok()) return s;
+  if (absl::Status s = (*f)->Sync(); !s.ok()) return s;
+  if (absl::Status s = (*f)->Close(); !s.ok()) return s;
+  if (absl::Status s = env_->RenameFile(tmp_path, final_path); !s.ok()) {
+    return s;
+  }
+  return env_->SyncDir(dir_);
+}
+
+void LogStore::DeleteGenerationsBelow(uint64_t gen) {
+  absl::StatusOr<std::vector<std::string>> names = env_->ListDir(dir_);
+  if (!names.ok()) return;
+  for (const std::string& name : *names) {
+    std::optional<uint64_t> g = ParseGeneration(name, kLogPrefix, kLogSuffix);
+    if (!g) g = ParseGeneration(name, kSnapPrefix, kSnapSuffix);
+    if (g && *g < gen) {
+      // Best effort: a leftover is deleted on the next open.
+      env_->DeleteFile(absl::StrCat(dir_, "/", name)).IgnoreError();
+    }
+  }
+  env_->SyncDir(dir_).IgnoreError();
+}
+
+void LogStore::BackgroundLoop() {
+  MutexLock l(&bg_mu_);
+  for (;;) {
+    bg_cv_.wait(bg_mu_, [this]() ABSL_NO_THREAD_SAFETY_ANALYSIS {
+      return stop_ || compact_requested_;
+    });
+    if (stop_) return;
+    compact_requested_ = false;
+    compacting_ = true;
+    bg_mu_.Unlock();
+    // A failure leaves the old files valid; the next trigger retries.
+    Compact().IgnoreError();
+    bg_mu_.Lock();
+    compacting_ = false;
+    bg_cv_.notify_all();
+  }
+}
+
+void LogStore::WaitForCompactionForTesting() {
+  MutexLock l(&bg_mu_);
+  bg_cv_.wait(bg_mu_, [this]() ABSL_NO_THREAD_SAFETY_ANALYSIS {
+    return !compact_requested_ && !compacting_;
+  });
+}
+
+}  // namespace radish::index

@@ -1,0 +1,164 @@
+#include "index/storage/mem_file_env.h"
+
+#include <random>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/string_view.h"
+
+namespace radish::index {
+namespace {
+
+std::string DirOf(const std::string& path) {
+  size_t slash = path.rfind('/');
+  return slash == std::string::npos ? std::string(".") : path.substr(0, slash);
+}
+
+}  // namespace
+
+class MemFileEnv::File final : public WritableFile {
+ public:
+  File(MemFileEnv* env, std::shared_ptr<MemFile> f)
+      : env_(env), f_(std::move(f)) {}
+  absl::Status Append(absl::string_view data) override {
+    return env_->AppendTo(f_.get(), data);
+  }
+  absl::Status Sync() override { return env_->SyncFile(f_.get()); }
+  absl::Status Close() override { return absl::OkStatus(); }
+
+ private:
+  MemFileEnv* env_;
+  std::shared_ptr<MemFile> f_;
+};
+
+absl::Status MemFileEnv::AppendTo(MemFile* f, absl::string_view data) {
+  MutexLock l(&mu_);
+  if (failing_) return absl::InternalError("injected append failure");
+  if (fail_after_ > 0) {
+    if (data.size() >= fail_after_) {
+      // Part of the write lands, as on a full disk or a dying process.
+      f->data.append(data.data(), fail_after_ - 1);
+      failing_ = true;
+      return absl::InternalError("injected append failure");
+    }
+    fail_after_ -= data.size();
+  }
+  f->data.append(data.data(), data.size());
+  return absl::OkStatus();
+}
+
+absl::Status MemFileEnv::SyncFile(MemFile* f) {
+  MutexLock l(&mu_);
+  if (failing_) return absl::InternalError("injected sync failure");
+  f->synced = f->data.size();
+  return absl::OkStatus();
+}
+
+absl::StatusOr<std::unique_ptr<WritableFile>> MemFileEnv::NewAppendableFile(
+    const std::string& path) {
+  MutexLock l(&mu_);
+  auto& f = live_[path];
+  if (f == nullptr) f = std::make_shared<MemFile>();
+  return std::make_unique<File>(this, f);
+}
+
+absl::StatusOr<std::unique_ptr<WritableFile>> MemFileEnv::NewWritableFile(
+    const std::string& path) {
+  MutexLock l(&mu_);
+  auto& f = live_[path];
+  // A new inode: the durable namespace keeps the old one until SyncDir.
+  f = std::make_shared<MemFile>();
+  return std::make_unique<File>(this, f);
+}
+
+absl::StatusOr<std::string> MemFileEnv::ReadFile(const std::string& path) {
+  MutexLock l(&mu_);
+  auto it = live_.find(path);
+  if (it == live_.end())
+    return absl::NotFoundError(absl::StrCat(path, ": no such file"));
+  return it->second->data;
+}
+
+absl::Status MemFileEnv::RenameFile(const std::string& from,
+                                    const std::string& to) {
+  MutexLock l(&mu_);
+  auto it = live_.find(from);
+  if (it == live_.end())
+    return absl::NotFoundError(absl::StrCat(from, ": no such file"));
+  live_[to] = it->second;
+  live_.erase(from);
+  return absl::OkStatus();
+}
+
+absl::Status MemFileEnv::DeleteFile(const std::string& path) {
+  MutexLock l(&mu_);
+  if (live_.erase(path) == 0)
+    return absl::NotFoundError(absl::StrCat(path, ": no such file"));
+  return absl::OkStatus();
+}
+
+absl::Status MemFileEnv::TruncateFile(const std::string& path, uint64_t size) {
+  MutexLock l(&mu_);
+  auto it = live_.find(path);
+  if (it == live_.end())
+    return absl::NotFoundError(absl::StrCat(path, ": no such file"));
+  MemFile& f = *it->second;
+  if (size < f.data.size()) f.data.resize(size);
+  if (f.synced > f.data.size()) f.synced = f.data.size();
+  return absl::OkStatus();
+}
+
+absl::Status MemFileEnv::SyncDir(const std::string& dir) {
+  MutexLock l(&mu_);
+  for (auto it = durable_.begin(); it != durable_.end();) {
+    it = DirOf(it->first) == dir ? durable_.erase(it) : std::next(it);
+  }
+  for (const auto& [path, f] : live_) {
+    if (DirOf(path) == dir) durable_[path] = f;
+  }
+  return absl::OkStatus();
+}
+
+absl::Status MemFileEnv::CreateDirIfMissing(const std::string&) {
+  return absl::OkStatus();
+}
+
+absl::StatusOr<std::vector<std::string>> MemFileEnv::ListDir(
+    const std::string& dir) {
+  MutexLock l(&mu_);
+  std::vector<std::string> names;
+  for (const auto& [path, f] : live_) {
+    if (DirOf(path) == dir) names.push_back(path.substr(dir.size() + 1));
+  }
+  return names;
+}
+
+void MemFileEnv::CrashForTesting(uint64_t seed, bool garbage_in_torn_part) {
+  MutexLock l(&mu_);
+  std::mt19937_64 rng(seed);
+  std::map<std::string, std::shared_ptr<MemFile>> next;
+  for (const auto& [path, f] : durable_) {
+    auto copy = std::make_shared<MemFile>();
+    size_t unsynced = f->data.size() - f->synced;
+    size_t kept = unsynced == 0 ? 0 : rng() % (unsynced + 1);
+    copy->data = f->data.substr(0, f->synced + kept);
+    if (garbage_in_torn_part) {
+      for (size_t i = f->synced; i < copy->data.size(); ++i) {
+        if (rng() % 4 == 0) copy->data[i] = static_cast<char>(rng());
+      }
+    }
+    copy->synced = copy->data.size();
+    next[path] = copy;
+  }
+  live_ = next;
+  durable_ = std::move(next);
+  fail_after_ = 0;
+  failing_ = false;
+}
+
+void MemFileEnv::FailAppendsAfterForTesting(uint64_t bytes) {
+  MutexLock l(&mu_);
+  fail_after_ = bytes;
+  failing_ = false;
+}
+
+}  // namespace radish::index

@@ -1,0 +1,69 @@
+// A FileEnv that keeps files in memory and can fake a power cut, for tests
+// (like leveldb's memenv plus its fault-injection env).
+//
+// Durability model: a file's bytes survive a crash up to its last Sync(); a
+// creation, rename or deletion survives once SyncDir() ran on its directory.
+// CrashForTesting() rolls the namespace back to the last SyncDir of each
+// directory and cuts every file to its synced length plus a random part of
+// the unsynced bytes (a torn write), optionally with garbage in that part.
+// Thread-safe.
+#ifndef RADISH_INDEX_STORAGE_MEM_FILE_ENV_H_
+#define RADISH_INDEX_STORAGE_MEM_FILE_ENV_H_
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+
+#include "absl/base/thread_annotations.h"
+#include "absl/strings/string_view.h"
+#include "index/storage/file_env.h"
+#include "index/sync.h"
+
+namespace radish::index {
+
+class MemFileEnv final : public FileEnv {
+ public:
+  struct MemFile {
+    std::string data;
+    size_t synced = 0;
+  };
+
+  absl::StatusOr<std::unique_ptr<WritableFile>> NewAppendableFile(
+      const std::string& path) override;
+  absl::StatusOr<std::unique_ptr<WritableFile>> NewWritableFile(
+      const std::string& path) override;
+  absl::StatusOr<std::string> ReadFile(const std::string& path) override;
+  absl::Status RenameFile(const std::string& from,
+                          const std::string& to) override;
+  absl::Status DeleteFile(const std::string& path) override;
+  absl::Status TruncateFile(const std::string& path, uint64_t size) override;
+  absl::Status SyncDir(const std::string& dir) override;
+  absl::Status CreateDirIfMissing(const std::string& dir) override;
+  absl::StatusOr<std::vector<std::string>> ListDir(
+      const std::string& dir) override;
+
+  // Simulates a power cut (see the file comment). Deterministic in `seed`.
+  // Files still open must not be used afterwards.
+  void CrashForTesting(uint64_t seed, bool garbage_in_torn_part);
+
+  // Appends calls fail with IOError after `bytes` more bytes (0 = never).
+  void FailAppendsAfterForTesting(uint64_t bytes);
+
+ private:
+  class File;
+  friend class File;
+
+  absl::Status AppendTo(MemFile* f, absl::string_view data);
+  absl::Status SyncFile(MemFile* f);
+
+  Mutex mu_;
+  std::map<std::string, std::shared_ptr<MemFile>> live_ ABSL_GUARDED_BY(mu_);
+  std::map<std::string, std::shared_ptr<MemFile>> durable_ ABSL_GUARDED_BY(mu_);
+  uint64_t fail_after_ ABSL_GUARDED_BY(mu_) = 0;
+  bool failing_ ABSL_GUARDED_BY(mu_) = false;
+};
+
+}  // namespace radish::index
+
+#endif  // RADISH_INDEX_STORAGE_MEM_FILE_ENV_H_

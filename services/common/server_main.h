@@ -1,0 +1,42 @@
+// The start-up every radish service shares: listen, health service, server
+// reflection, message size limits, and a clean shutdown on SIGTERM/SIGINT.
+#ifndef RADISH_SERVICES_COMMON_SERVER_MAIN_H_
+#define RADISH_SERVICES_COMMON_SERVER_MAIN_H_
+
+#include <grpcpp/grpcpp.h>
+
+#include <chrono>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+
+namespace radish {
+
+struct ServerOptions {
+  std::string name;    // for logs, e.g. "radish-extractor"
+  std::string listen;  // HOST:PORT
+  int max_message_bytes = 4 << 20;
+  // How long in-flight calls get to finish after SIGTERM.
+  std::chrono::milliseconds shutdown_grace{5000};
+};
+
+// Blocks SIGTERM and SIGINT in the calling thread (and so in every thread it
+// starts later). Call first thing in main(), before any thread exists.
+void BlockTerminationSignals();
+
+// Builds and starts the server with `services`, marks it SERVING in the
+// health service, waits for SIGTERM or SIGINT, then marks it NOT_SERVING,
+// shuts down with the grace period, and calls `on_shutdown` (to drain
+// workers). Errors: UnavailableError when the address cannot be bound.
+absl::Status RunServer(const ServerOptions& options,
+                       const std::vector<grpc::Service*>& services,
+                       const std::function<void()>& on_shutdown = {});
+
+// Marks the absl flags of radish's own files as the ones --help lists.
+void SetUsage(const std::string& usage);
+
+}  // namespace radish
+
+#endif  // RADISH_SERVICES_COMMON_SERVER_MAIN_H_

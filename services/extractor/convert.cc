@@ -1,0 +1,102 @@
+#include "services/extractor/convert.h"
+
+#include "absl/strings/str_cat.h"
+
+namespace radish {
+namespace {
+
+v1::Alignment AlignmentToProto(Alignment a) {
+  switch (a) {
+    case Alignment::kNone:
+      return v1::ALIGNMENT_NONE;
+    case Alignment::kPca:
+      return v1::ALIGNMENT_PCA;
+    case Alignment::kCpca:
+      return v1::ALIGNMENT_CPCA;
+  }
+  return v1::ALIGNMENT_UNSPECIFIED;
+}
+
+}  // namespace
+
+absl::StatusOr<DescriptorParams> ParamsFromProto(
+    const v1::DescriptorParams& proto, const DescriptorParams& defaults) {
+  DescriptorParams p = defaults;
+  if (proto.bin_degrees() != 0) p.bin_degrees = proto.bin_degrees();
+  if (proto.grid() != 0) p.grid = static_cast<int>(proto.grid());
+  if (proto.gray_offset() != 0) p.gray_offset = proto.gray_offset();
+  if (proto.image_size() != 0) p.image_size = static_cast<int>(proto.image_size());
+  if (proto.views() != 0) p.views = static_cast<int>(proto.views());
+  switch (proto.align()) {
+    case v1::ALIGNMENT_UNSPECIFIED:
+      break;
+    case v1::ALIGNMENT_NONE:
+      p.align = Alignment::kNone;
+      break;
+    case v1::ALIGNMENT_PCA:
+      p.align = Alignment::kPca;
+      break;
+    case v1::ALIGNMENT_CPCA:
+      p.align = Alignment::kCpca;
+      break;
+    default:
+      return absl::InvalidArgumentError(
+          absl::StrCat("align is ", proto.align(),
+                       "; it must be ALIGNMENT_NONE, ALIGNMENT_PCA or ALIGNMENT_CPCA"));
+  }
+  if (absl::Status s = ValidateParams(p); !s.ok()) return s;
+  return p;
+}
+
+void ParamsToProto(const DescriptorParams& p, v1::DescriptorParams* proto) {
+  proto->set_bin_degrees(p.bin_degrees);
+  proto->set_grid(p.grid);
+  proto->set_gray_offset(p.gray_offset);
+  proto->set_image_size(p.image_size);
+  proto->set_align(AlignmentToProto(p.align));
+  proto->set_views(p.views);
+}
+
+void DescriptorToProto(const Descriptor& d, v1::Descriptor* proto) {
+  proto->set_version(d.version);
+  ParamsToProto(d.params, proto->mutable_params());
+  proto->mutable_global()->Assign(d.global.begin(), d.global.end());
+  proto->mutable_local()->Assign(d.local.begin(), d.local.end());
+  v1::MeshFacts* f = proto->mutable_facts();
+  f->set_vertices(d.facts.vertices);
+  f->set_triangles(d.facts.triangles);
+  f->set_total_area(d.facts.total_area);
+  v1::Ball* b = f->mutable_bounding_ball();
+  b->set_center_x(d.facts.bounding_ball.center.x);
+  b->set_center_y(d.facts.bounding_ball.center.y);
+  b->set_center_z(d.facts.bounding_ball.center.z);
+  b->set_radius(d.facts.bounding_ball.radius);
+}
+
+absl::StatusOr<Descriptor> DescriptorFromProto(const v1::Descriptor& proto) {
+  Descriptor d;
+  d.version = proto.version();
+  absl::StatusOr<DescriptorParams> params = ParamsFromProto(proto.params());
+  if (!params.ok()) return params.status();
+  d.params = *params;
+  if (proto.global_size() != d.params.global_size() ||
+      proto.local_size() != d.params.local_size()) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "descriptor has ", proto.global_size(), " global and ",
+        proto.local_size(), " local values; its parameters need ",
+        d.params.global_size(), " and ", d.params.local_size()));
+  }
+  d.global.assign(proto.global().begin(), proto.global().end());
+  d.local.assign(proto.local().begin(), proto.local().end());
+  const v1::MeshFacts& f = proto.facts();
+  d.facts.vertices = f.vertices();
+  d.facts.triangles = f.triangles();
+  d.facts.total_area = f.total_area();
+  d.facts.bounding_ball.center = {f.bounding_ball().center_x(),
+                                  f.bounding_ball().center_y(),
+                                  f.bounding_ball().center_z()};
+  d.facts.bounding_ball.radius = f.bounding_ball().radius();
+  return d;
+}
+
+}  // namespace radish

@@ -1,0 +1,23 @@
+// Conversions between radish.v1 messages and the descriptor library's types.
+#ifndef RADISH_SERVICES_EXTRACTOR_CONVERT_H_
+#define RADISH_SERVICES_EXTRACTOR_CONVERT_H_
+
+#include "absl/status/statusor.h"
+#include "radish/v1/descriptor.pb.h"
+#include "services/extractor/descriptor/descriptor.h"
+
+namespace radish {
+
+// Fields left at 0 / UNSPECIFIED take `defaults`; the result is validated
+// (InvalidArgumentError naming the field).
+absl::StatusOr<DescriptorParams> ParamsFromProto(
+    const v1::DescriptorParams& proto, const DescriptorParams& defaults = {});
+void ParamsToProto(const DescriptorParams& params, v1::DescriptorParams* proto);
+
+void DescriptorToProto(const Descriptor& d, v1::Descriptor* proto);
+// InvalidArgumentError when the vector lengths do not match the parameters.
+absl::StatusOr<Descriptor> DescriptorFromProto(const v1::Descriptor& proto);
+
+}  // namespace radish
+
+#endif  // RADISH_SERVICES_EXTRACTOR_CONVERT_H_

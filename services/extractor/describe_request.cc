@@ -1,0 +1,81 @@
+#include "services/extractor/describe_request.h"
+
+#include <chrono>
+#include <span>
+#include <string>
+
+#include "absl/strings/str_cat.h"
+#include "services/extractor/convert.h"
+#include "services/extractor/descriptor/render/png_encode.h"
+#include "services/extractor/descriptor/render/views.h"
+
+namespace radish {
+
+absl::Status CheckCallAlive(grpc::CallbackServerContext* context) {
+  if (context->IsCancelled()) {
+    return absl::CancelledError("the client cancelled the call");
+  }
+  if (context->deadline() < std::chrono::system_clock::now()) {
+    return absl::DeadlineExceededError(
+        "the call's deadline passed while the mesh waited for a render worker");
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<Mesh> ReadRequestMesh(const v1::MeshData& data,
+                                     const MeshLimits& limits) {
+  ReadOptions options;
+  options.format_hint = data.format_hint();
+  options.filename = data.filename();
+  options.limits = limits;
+  return ReadMesh(data.data(), options);
+}
+
+absl::Status DescribeInto(Describer& describer, const v1::MeshData& mesh_data,
+                          const v1::DescriptorParams& params_proto,
+                          const DescriptorParams& defaults,
+                          const MeshLimits& limits, v1::Descriptor* out) {
+  absl::StatusOr<DescriptorParams> params =
+      ParamsFromProto(params_proto, defaults);
+  if (!params.ok()) return params.status();
+  absl::StatusOr<Mesh> mesh = ReadRequestMesh(mesh_data, limits);
+  if (!mesh.ok()) return mesh.status();
+  absl::StatusOr<Descriptor> d = describer.Describe(*std::move(mesh), *params);
+  if (!d.ok()) return d.status();
+  DescriptorToProto(*d, out);
+  return absl::OkStatus();
+}
+
+absl::Status RenderInto(Describer& describer,
+                        const v1::RenderViewsRequest& request,
+                        const DescriptorParams& defaults,
+                        const MeshLimits& limits,
+                        v1::RenderViewsResponse* out) {
+  absl::StatusOr<DescriptorParams> params =
+      ParamsFromProto(request.params(), defaults);
+  if (!params.ok()) return params.status();
+  absl::StatusOr<Mesh> mesh = ReadRequestMesh(request.mesh(), limits);
+  if (!mesh.ok()) return mesh.status();
+  absl::StatusOr<RenderedViews> views =
+      describer.RenderViews(*std::move(mesh), *params);
+  if (!views.ok()) return views.status();
+  ParamsToProto(*params, out->mutable_params());
+  const size_t pixels = static_cast<size_t>(views->width) * views->width;
+  for (int i = 0; i < kViewCount; ++i) {
+    absl::StatusOr<std::string> png = EncodeGrayPng(
+        std::span<const float>(views->pixels).subspan(i * pixels, pixels),
+        views->width);
+    if (!png.ok()) return png.status();
+    v1::RenderedView* v = out->add_views();
+    v->set_index(i);
+    v->set_name(ViewName(i));
+    const Vec3& dir = StandardViews()[i].direction;
+    v->set_direction_x(static_cast<float>(dir.x));
+    v->set_direction_y(static_cast<float>(dir.y));
+    v->set_direction_z(static_cast<float>(dir.z));
+    v->set_png(*std::move(png));
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace radish

@@ -1,0 +1,35 @@
+// The work of one extractor request, on a worker thread: check the call is
+// still wanted, read the mesh, resolve the parameters, describe or render.
+#ifndef RADISH_SERVICES_EXTRACTOR_DESCRIBE_REQUEST_H_
+#define RADISH_SERVICES_EXTRACTOR_DESCRIBE_REQUEST_H_
+
+#include <grpcpp/grpcpp.h>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "radish/v1/extractor.pb.h"
+#include "services/extractor/descriptor/describe.h"
+#include "services/extractor/descriptor/mesh/reader.h"
+
+namespace radish {
+
+// DeadlineExceededError or CancelledError when the call is no longer wanted.
+absl::Status CheckCallAlive(grpc::CallbackServerContext* context);
+
+absl::StatusOr<Mesh> ReadRequestMesh(const v1::MeshData& data,
+                                     const MeshLimits& limits);
+
+absl::Status DescribeInto(Describer& describer, const v1::MeshData& mesh,
+                          const v1::DescriptorParams& params,
+                          const DescriptorParams& defaults,
+                          const MeshLimits& limits, v1::Descriptor* out);
+
+absl::Status RenderInto(Describer& describer,
+                        const v1::RenderViewsRequest& request,
+                        const DescriptorParams& defaults,
+                        const MeshLimits& limits,
+                        v1::RenderViewsResponse* out);
+
+}  // namespace radish
+
+#endif  // RADISH_SERVICES_EXTRACTOR_DESCRIBE_REQUEST_H_

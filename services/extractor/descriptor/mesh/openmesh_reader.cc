@@ -1,0 +1,607 @@
+#include "services/extractor/descriptor/mesh/openmesh_reader.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cstdint>
+#include <exception>
+#include <istream>
+#include <limits>
+#include <mutex>
+#include <optional>
+#include <streambuf>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "OpenMesh/Core/IO/IOManager.hh"
+#include "OpenMesh/Core/IO/Options.hh"
+#include "OpenMesh/Core/IO/importer/BaseImporter.hh"
+#include "OpenMesh/Core/System/omstream.hh"
+#include "absl/status/status.h"
+#include "absl/strings/ascii.h"
+#include "absl/strings/escaping.h"
+#include "absl/strings/str_cat.h"
+#include "services/extractor/descriptor/mesh/sniff.h"
+
+namespace radish {
+namespace {
+
+using OpenMesh::FaceHandle;
+using OpenMesh::HalfedgeHandle;
+using OpenMesh::VertexHandle;
+using OpenMesh::IO::BaseImporter;
+
+// Thrown by the importer to stop an OpenMesh reader at the first error: the
+// readers loop over the counts their header announced and have no other way
+// to be stopped. Caught in ReadMeshWithOpenMesh; never leaves this file.
+struct AbortRead {};
+
+// absl here is built with its own string_view type (not std's), so views
+// cross into absl calls explicitly.
+absl::string_view AsAbsl(std::string_view s) { return {s.data(), s.size()}; }
+
+bool IsBlank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; }
+
+// 1-based line of byte `offset`, for messages.
+size_t LineOf(std::string_view bytes, size_t offset) {
+  offset = std::min(offset, bytes.size());
+  return 1 + std::count(bytes.begin(), bytes.begin() + offset, '\n');
+}
+
+// The next few bytes at `offset`, printable, for messages.
+std::string TokenAt(std::string_view bytes, size_t offset) {
+  while (offset < bytes.size() && IsBlank(bytes[offset])) ++offset;
+  size_t end = offset;
+  while (end < bytes.size() && end - offset < 16 && !IsBlank(bytes[end])) ++end;
+  return absl::CHexEscape(AsAbsl(bytes.substr(offset, end - offset)));
+}
+
+// Serves `head` and then `body` as one read-only stream, so a rewritten OFF
+// header can precede the original bytes without copying them. Positions are
+// absolute over head + body.
+class TwoPartStreambuf final : public std::streambuf {
+ public:
+  TwoPartStreambuf(std::string_view head, std::string_view body)
+      : head_(head), body_(body) {
+    SetPosition(0);
+  }
+
+  size_t Position() const {
+    return in_body_ ? head_.size() + (gptr() - eback()) : gptr() - eback();
+  }
+  size_t size() const { return head_.size() + body_.size(); }
+
+ protected:
+  int_type underflow() override {
+    if (gptr() < egptr()) return traits_type::to_int_type(*gptr());
+    if (!in_body_ && !body_.empty()) {
+      SetPosition(head_.size());
+      return traits_type::to_int_type(*gptr());
+    }
+    return traits_type::eof();
+  }
+
+  pos_type seekoff(off_type off, std::ios_base::seekdir dir,
+                   std::ios_base::openmode which) override {
+    off_type base = 0;
+    if (dir == std::ios_base::cur) base = static_cast<off_type>(Position());
+    if (dir == std::ios_base::end) base = static_cast<off_type>(size());
+    return seekpos(pos_type(base + off), which);
+  }
+
+  pos_type seekpos(pos_type pos, std::ios_base::openmode which) override {
+    const off_type target = pos;
+    if (!(which & std::ios_base::in) || target < 0 ||
+        static_cast<size_t>(target) > size()) {
+      return pos_type(off_type(-1));
+    }
+    SetPosition(static_cast<size_t>(target));
+    return pos;
+  }
+
+ private:
+  // setg wants char*; the buffer is only ever read.
+  static char* Mutable(const char* p) { return const_cast<char*>(p); }
+
+  void SetPosition(size_t pos) {
+    if (pos < head_.size() || body_.empty()) {
+      in_body_ = false;
+      const char* b = head_.data();
+      setg(Mutable(b), Mutable(b + std::min(pos, head_.size())),
+           Mutable(b + head_.size()));
+    } else {
+      in_body_ = true;
+      const char* b = body_.data();
+      setg(Mutable(b), Mutable(b + (pos - head_.size())),
+           Mutable(b + body_.size()));
+    }
+  }
+
+  std::string_view head_;
+  std::string_view body_;
+  bool in_body_ = false;
+};
+
+// Collects vertices and fan-triangulated faces; checks as it goes (see the
+// header). `bytes` are the original input and `body_start` the offset in it
+// where the stream's body part begins, so messages can point at lines.
+class FaceListImporter final : public BaseImporter {
+ public:
+  FaceListImporter(const std::istream& in, const TwoPartStreambuf& buf,
+                   std::string_view bytes, size_t body_start,
+                   absl::string_view format_name, const MeshLimits& limits)
+      : in_(in),
+        buf_(buf),
+        bytes_(bytes),
+        body_start_(body_start),
+        format_(format_name),
+        limits_(limits) {}
+
+  // --- What OFF and PLY readers call. ---
+  void reserve(unsigned int n_vertices, unsigned int /*n_edges*/,
+               unsigned int n_faces) override {
+    announced_vertices_ = n_vertices;
+    announced_faces_ = n_faces;
+    if (n_faces > limits_.max_faces) {
+      Fail(absl::StrCat(format_, " header announces ", n_faces,
+                        " faces, over the limit of ", limits_.max_faces,
+                        " triangles"));
+    }
+    // Every vertex takes at least 3 bytes and every face 4, even in binary:
+    // a larger count is a truncated or corrupt file, and must not be
+    // allocated.
+    const uint64_t least = 3ull * n_vertices + 4ull * n_faces;
+    if (least > bytes_.size()) {
+      Fail(absl::StrCat(format_, " header announces ", n_vertices,
+                        " vertices and ", n_faces, " faces, more than the ",
+                        bytes_.size(), "-byte input can hold (truncated?)"));
+    }
+    mesh_.vertices.reserve(n_vertices);
+    mesh_.triangles.reserve(n_faces);
+  }
+
+  VertexHandle add_vertex(const OpenMesh::Vec3f& p) override {
+    CheckStream("vertex", mesh_.vertices.size(), announced_vertices_);
+    return AddVertex(p[0], p[1], p[2]);
+  }
+  VertexHandle add_vertex(const OpenMesh::Vec3d& p) override {
+    CheckStream("vertex", mesh_.vertices.size(), announced_vertices_);
+    return AddVertex(p[0], p[1], p[2]);
+  }
+  // PLY adds the vertex first and sets its point once read.
+  VertexHandle add_vertex() override { return AddVertex(0, 0, 0); }
+  void set_point(VertexHandle vh, const OpenMesh::Vec3f& p) override {
+    const int i = vh.idx();
+    CheckStream("vertex", i, announced_vertices_);
+    if (i < 0 || static_cast<size_t>(i) >= mesh_.vertices.size()) {
+      Fail(absl::StrCat(format_, " reader set the point of vertex ", i,
+                        ", which does not exist"));
+    }
+    mesh_.vertices[i] = {p[0], p[1], p[2]};
+  }
+
+  FaceHandle add_face(const VHandles& handles) override {
+    const uint64_t face = mesh_.source_faces;
+    CheckStream("face", face, announced_faces_);
+    if (handles.size() < 3) {
+      Fail(absl::StrCat(format_, " face ", face, " has ", handles.size(),
+                        " vertices; a face needs at least 3"));
+    }
+    // The vertex element comes first in every OFF and in PLY as written in
+    // practice; an announced count covers any order.
+    const uint64_t n = std::max<uint64_t>(announced_vertices_.value_or(0),
+                                          mesh_.vertices.size());
+    for (const VertexHandle& h : handles) {
+      if (h.idx() < 0 || static_cast<uint64_t>(h.idx()) >= n) {
+        Fail(absl::StrCat("face ", face, " refers to vertex ", h.idx(), " of ",
+                          n));
+      }
+    }
+    triangle_count_ += handles.size() - 2;
+    // Past the limit, only count: the final message gives the total.
+    if (triangle_count_ <= limits_.max_faces) {
+      const uint32_t v0 = handles[0].idx();
+      for (size_t i = 1; i + 1 < handles.size(); ++i) {
+        mesh_.triangles.push_back(
+            {v0, static_cast<uint32_t>(handles[i].idx()),
+             static_cast<uint32_t>(handles[i + 1].idx())});
+      }
+    }
+    ++mesh_.source_faces;
+    return FaceHandle(static_cast<int>(
+        std::min<uint64_t>(face, std::numeric_limits<int>::max())));
+  }
+
+  size_t n_vertices() const override { return mesh_.vertices.size(); }
+  size_t n_faces() const override { return mesh_.source_faces; }
+  size_t n_edges() const override { return 0; }
+
+  // Checks after the reader returned; `reader_ok` is its result. Trailing
+  // data can only be judged when the reader reads to the end of the data
+  // (PLY readers stop after the face element).
+  absl::Status Finish(bool reader_ok, bool check_trailing) {
+    if (announced_vertices_ && mesh_.vertices.size() < *announced_vertices_) {
+      return Error(absl::StrCat(format_, " header announces ",
+                                *announced_vertices_, " vertices, file has ",
+                                mesh_.vertices.size(), ShortfallHint()));
+    }
+    if (announced_faces_ && mesh_.source_faces < *announced_faces_) {
+      return Error(absl::StrCat(format_, " header announces ",
+                                *announced_faces_, " faces, file has ",
+                                mesh_.source_faces, ShortfallHint()));
+    }
+    if (!reader_ok || in_.bad() || !announced_vertices_) {
+      return Error(absl::StrCat("OpenMesh's ", format_,
+                                " reader could not parse the data (malformed "
+                                "or unsupported header?)"));
+    }
+    // A reader stops after the announced elements; anything but blanks
+    // after them means the header's counts are wrong.
+    size_t pos = buf_.Position();
+    if (check_trailing && pos >= head_size()) {
+      pos = pos - head_size() + body_start_;
+      while (pos < bytes_.size() && IsBlank(bytes_[pos])) ++pos;
+      if (pos < bytes_.size()) {
+        return Error(absl::StrCat(
+            format_, " file has data after the ", *announced_vertices_,
+            " vertices and ", *announced_faces_,
+            " faces its header announces (wrong count?): \"",
+            TokenAt(bytes_, pos), "\" on line ", LineOf(bytes_, pos)));
+      }
+    }
+    if (triangle_count_ > limits_.max_faces) {
+      return Error(absl::StrCat(triangle_count_,
+                                " triangles, over the limit of ",
+                                limits_.max_faces));
+    }
+    return absl::OkStatus();
+  }
+
+  absl::Status status() const { return status_; }
+  Mesh TakeMesh() { return std::move(mesh_); }
+
+  // --- Everything else is data radish does not use. ---
+  HalfedgeHandle add_edge(VertexHandle, VertexHandle) override {
+    return HalfedgeHandle();
+  }
+  FaceHandle add_face(HalfedgeHandle) override { return FaceHandle(); }
+  void add_face_texcoords(FaceHandle, VertexHandle,
+                          const std::vector<OpenMesh::Vec2f>&) override {}
+  void add_face_texcoords(FaceHandle, VertexHandle,
+                          const std::vector<OpenMesh::Vec3f>&) override {}
+  void set_face_texindex(FaceHandle, int) override {}
+  void set_halfedge(VertexHandle, HalfedgeHandle) override {}
+  void set_normal(VertexHandle, const OpenMesh::Vec3f&) override {}
+  void set_normal(VertexHandle, const OpenMesh::Vec3d&) override {}
+  void set_color(VertexHandle, const OpenMesh::Vec3uc&) override {}
+  void set_color(VertexHandle, const OpenMesh::Vec4uc&) override {}
+  void set_color(VertexHandle, const OpenMesh::Vec3f&) override {}
+  void set_color(VertexHandle, const OpenMesh::Vec4f&) override {}
+  void set_texcoord(VertexHandle, const OpenMesh::Vec2f&) override {}
+  void set_status(VertexHandle,
+                  const OpenMesh::Attributes::StatusInfo&) override {}
+  void set_next(HalfedgeHandle, HalfedgeHandle) override {}
+  void set_face(HalfedgeHandle, FaceHandle) override {}
+  void request_face_texcoords2D() override {}
+  void set_texcoord(HalfedgeHandle, const OpenMesh::Vec2f&) override {}
+  void set_texcoord(VertexHandle, const OpenMesh::Vec3f&) override {}
+  void set_texcoord(HalfedgeHandle, const OpenMesh::Vec3f&) override {}
+  void set_status(HalfedgeHandle,
+                  const OpenMesh::Attributes::StatusInfo&) override {}
+  void set_color(OpenMesh::EdgeHandle, const OpenMesh::Vec3uc&) override {}
+  void set_color(OpenMesh::EdgeHandle, const OpenMesh::Vec4uc&) override {}
+  void set_color(OpenMesh::EdgeHandle, const OpenMesh::Vec3f&) override {}
+  void set_color(OpenMesh::EdgeHandle, const OpenMesh::Vec4f&) override {}
+  void set_status(OpenMesh::EdgeHandle,
+                  const OpenMesh::Attributes::StatusInfo&) override {}
+  void set_normal(FaceHandle, const OpenMesh::Vec3f&) override {}
+  void set_normal(FaceHandle, const OpenMesh::Vec3d&) override {}
+  void set_color(FaceHandle, const OpenMesh::Vec3uc&) override {}
+  void set_color(FaceHandle, const OpenMesh::Vec4uc&) override {}
+  void set_color(FaceHandle, const OpenMesh::Vec3f&) override {}
+  void set_color(FaceHandle, const OpenMesh::Vec4f&) override {}
+  void set_status(FaceHandle,
+                  const OpenMesh::Attributes::StatusInfo&) override {}
+  void add_texture_information(int, std::string) override {}
+
+ private:
+  // Fewer elements than announced: the reader hit the end, or stopped early.
+  const char* ShortfallHint() const {
+    return in_.eof() ? " (truncated?)" : " (wrong count?)";
+  }
+
+  size_t head_size() const {
+    return buf_.size() - (bytes_.size() - body_start_);
+  }
+
+  VertexHandle AddVertex(double x, double y, double z) {
+    if (mesh_.vertices.size() >=
+        static_cast<size_t>(std::numeric_limits<int>::max())) {
+      Fail(absl::StrCat(format_,
+                        " file has more vertices than OpenMesh can "
+                        "index"));
+    }
+    mesh_.vertices.push_back({x, y, z});
+    return VertexHandle(static_cast<int>(mesh_.vertices.size() - 1));
+  }
+
+  // The reader has just read element `index` of kind `what`; a failed stream
+  // means it read past the end or hit something that is not a number.
+  void CheckStream(absl::string_view what, uint64_t index,
+                   std::optional<uint64_t> announced) {
+    if (!in_.fail()) return;
+    if (in_.eof()) {
+      if (announced) {
+        Fail(absl::StrCat(format_, " header announces ", *announced, " ",
+                          what == "vertex" ? "vertices" : "faces",
+                          ", file ends after ", index, " (truncated?)"));
+      }
+      Fail(absl::StrCat(format_, " file ends inside ", what, " ", index,
+                        " (truncated?)"));
+    }
+    size_t pos = buf_.Position();
+    pos = pos >= head_size() ? pos - head_size() + body_start_ : body_start_;
+    Fail(absl::StrCat(format_, " ", what, " ", index,
+                      ": expected a number, found \"", TokenAt(bytes_, pos),
+                      "\" on line ", LineOf(bytes_, pos),
+                      " (NaN, Inf and text are not numbers here)"));
+  }
+
+  absl::Status Error(std::string message) {
+    status_ = absl::InvalidArgumentError(std::move(message));
+    return status_;
+  }
+
+  [[noreturn]] void Fail(std::string message) {
+    status_ = absl::InvalidArgumentError(std::move(message));
+    throw AbortRead{};
+  }
+
+  const std::istream& in_;
+  const TwoPartStreambuf& buf_;
+  std::string_view bytes_;
+  size_t body_start_;
+  absl::string_view format_;
+  MeshLimits limits_;
+
+  Mesh mesh_;
+  uint64_t triangle_count_ = 0;
+  std::optional<uint64_t> announced_vertices_;
+  std::optional<uint64_t> announced_faces_;
+  absl::Status status_;
+};
+
+// An OFF header rewritten for OpenMesh, which from a stream only understands
+// "OFF" on a line of its own followed by the counts.
+struct OffHeader {
+  std::string head;   // "OFF\n<nv> <nf> 0\n"
+  size_t body_start;  // offset of the first vertex's data in the input
+};
+
+absl::StatusOr<OffHeader> ParseOffHeader(std::string_view bytes,
+                                         const MeshLimits& limits) {
+  const size_t start = SkipBlankAndCommentLines(bytes);
+  const OffKeyword keyword = ParseOffKeyword(bytes.substr(start));
+  if (!keyword.valid) {
+    return absl::InvalidArgumentError(
+        "OFF file does not start with an OFF header keyword ([ST][C][N]OFF)");
+  }
+  if (keyword.binary) {
+    return absl::InvalidArgumentError(
+        "binary OFF is not supported (OpenMesh cannot read it from memory); "
+        "convert it to ASCII OFF, PLY or STL");
+  }
+  if (keyword.four_d || keyword.n_dim) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "OFF variant \"", AsAbsl(bytes.substr(start, keyword.length)),
+        "\" is not supported: only 3-D coordinates"));
+  }
+  // Counts: vertices and faces, then edges (ignored) if on the same line.
+  size_t pos = start + keyword.length;
+  uint64_t counts[3] = {0, 0, 0};
+  static constexpr const char* kCountNames[3] = {"vertex", "face", "edge"};
+  for (int i = 0; i < 3; ++i) {
+    if (i < 2) {
+      pos = SkipBlankAndCommentLines(bytes, pos);
+    } else {
+      while (pos < bytes.size() && (bytes[pos] == ' ' || bytes[pos] == '\t')) {
+        ++pos;
+      }
+      if (pos >= bytes.size() || !absl::ascii_isdigit(bytes[pos])) break;
+    }
+    const char* first = bytes.data() + pos;
+    const char* last = bytes.data() + bytes.size();
+    const auto [end, ec] = std::from_chars(first, last, counts[i]);
+    if (ec != std::errc() || (end != last && !IsBlank(*end))) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "OFF header: expected the ", kCountNames[i], " count, found \"",
+          TokenAt(bytes, pos), "\" on line ", LineOf(bytes, pos)));
+    }
+    pos = end - bytes.data();
+  }
+  const uint64_t vertices = counts[0];
+  const uint64_t faces = counts[1];
+  if (faces > limits.max_faces) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "OFF header announces ", faces, " faces, over the limit of ",
+        limits.max_faces, " triangles"));
+  }
+  // "0 0 0\n" and "3 0 0 0\n" are the shortest vertex and face lines.
+  const uint64_t remaining = bytes.size() - pos;
+  if (vertices > remaining || faces > remaining ||
+      6 * vertices + 8 * faces > remaining + 1) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("OFF header announces ", vertices, " vertices and ", faces,
+                     " faces, more than the remaining ", remaining,
+                     " bytes can hold (truncated?)"));
+  }
+  // The edge count means nothing to a reader; 0 keeps OpenMesh's unsigned
+  // parse from failing on a huge one.
+  return OffHeader{absl::StrCat("OFF\n", vertices, " ", faces, " 0\n"), pos};
+}
+
+// Refuses, with a reason, the PLY layouts OpenMesh 9 misreads without a word:
+// list properties other than the face's vertex indices (it skips a list as
+// one scalar and reads everything after it misaligned), binary coordinates of
+// an integer type (it reads them as 0) and list counts of a type it cannot
+// read. Returns whether the face element is the last one (or there is none),
+// i.e. whether the reader consumes the data to its end.
+absl::StatusOr<bool> CheckPlyHeader(std::string_view bytes) {
+  const size_t end = bytes.find("end_header");
+  if (end == std::string_view::npos) {
+    return absl::InvalidArgumentError(
+        "PLY header has no end_header line (truncated?)");
+  }
+  struct Element {
+    std::string name;
+    std::vector<std::string> lists;  // names of its list properties
+    int coordinates = 0;             // x, y and z seen
+  };
+  std::vector<Element> elements;
+  bool binary = false;
+  size_t pos = 0;
+  for (size_t line = 1; pos < end; ++line) {
+    size_t eol = bytes.find('\n', pos);
+    if (eol == std::string_view::npos || eol > end) eol = end;
+    std::vector<std::string_view> words;
+    for (size_t i = pos; i < eol;) {
+      while (i < eol && IsBlank(bytes[i])) ++i;
+      const size_t begin = i;
+      while (i < eol && !IsBlank(bytes[i])) ++i;
+      if (i > begin) words.push_back(bytes.substr(begin, i - begin));
+    }
+    pos = eol + 1;
+    if (words.empty()) continue;
+    auto bad = [&](absl::string_view what) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("PLY header line ", line, ": ", what));
+    };
+    if (words[0] == "format") {
+      if (words.size() < 2 ||
+          (words[1] != "ascii" && words[1] != "binary_little_endian" &&
+           words[1] != "binary_big_endian")) {
+        return bad(
+            "format is not ascii, binary_little_endian or "
+            "binary_big_endian");
+      }
+      binary = words[1] != "ascii";
+    } else if (words[0] == "element") {
+      if (words.size() < 3) return bad("element without a name and count");
+      elements.push_back({std::string(words[1]), {}});
+    } else if (words[0] == "property") {
+      if (elements.empty()) return bad("property before any element");
+      Element& element = elements.back();
+      if (words.size() >= 5 && words[1] == "list") {
+        static constexpr std::string_view kCountTypes[] = {"uint8", "uint16",
+                                                           "uchar", "int"};
+        if (std::find(std::begin(kCountTypes), std::end(kCountTypes),
+                      words[2]) == std::end(kCountTypes)) {
+          return bad(absl::StrCat("list count type \"", AsAbsl(words[2]),
+                                  "\" is not one OpenMesh reads (uint8, "
+                                  "uint16, uchar, int)"));
+        }
+        element.lists.emplace_back(words[4]);
+      } else if (words.size() >= 3 && element.name == "vertex" &&
+                 (words[2] == "x" || words[2] == "y" || words[2] == "z")) {
+        ++element.coordinates;
+        const std::string_view type = words[1];
+        if (binary && type != "float" && type != "float32" &&
+            type != "double" && type != "float64") {
+          return bad(absl::StrCat("binary coordinate \"", AsAbsl(words[2]),
+                                  "\" of type \"", AsAbsl(type),
+                                  "\" is not supported (OpenMesh reads it as "
+                                  "0); use float or double"));
+        }
+      }
+    }
+  }
+  size_t face = elements.size();
+  for (size_t i = 0; i < elements.size(); ++i) {
+    if (elements[i].name == "face") {
+      face = i;
+      break;
+    }
+  }
+  const auto vertex =
+      std::find_if(elements.begin(), elements.end(),
+                   [](const Element& e) { return e.name == "vertex"; });
+  if (vertex == elements.end() || vertex->coordinates != 3) {
+    return absl::InvalidArgumentError(
+        "PLY header has no vertex element with x, y and z properties");
+  }
+  // OpenMesh reads every element up to the faces and stops there.
+  for (size_t i = 0; i < elements.size() && i <= face; ++i) {
+    for (const std::string& list : elements[i].lists) {
+      if (i == face && (list == "vertex_indices" || list == "vertex_index")) {
+        continue;
+      }
+      return absl::InvalidArgumentError(absl::StrCat(
+          "PLY list property \"", list, "\" of element \"", elements[i].name,
+          "\" is not supported (OpenMesh would misread everything after "
+          "it)"));
+    }
+  }
+  return face + 1 >= elements.size();
+}
+
+std::mutex& OpenMeshMutex() {
+  static std::mutex* mutex = new std::mutex;  // never destroyed: used at exit
+  return *mutex;
+}
+
+}  // namespace
+
+absl::StatusOr<Mesh> ReadMeshWithOpenMesh(std::string_view bytes,
+                                          MeshFormat format,
+                                          const MeshLimits& limits) {
+  std::string head;
+  size_t body_start = 0;
+  bool check_trailing = true;
+  absl::string_view name;
+  std::string extension;
+  if (format == MeshFormat::kOff) {
+    absl::StatusOr<OffHeader> header = ParseOffHeader(bytes, limits);
+    if (!header.ok()) return header.status();
+    head = std::move(header->head);
+    body_start = header->body_start;
+    name = "OFF";
+    extension = ".off";
+  } else if (format == MeshFormat::kPly) {
+    absl::StatusOr<bool> face_is_last = CheckPlyHeader(bytes);
+    if (!face_is_last.ok()) return face_is_last.status();
+    check_trailing = *face_is_last;
+    name = "PLY";
+    extension = ".ply";
+  } else {
+    return absl::InternalError(
+        absl::StrCat("ReadMeshWithOpenMesh reads OFF and PLY, not ",
+                     AsAbsl(MeshFormatName(format))));
+  }
+
+  TwoPartStreambuf buf(head, bytes.substr(body_start));
+  std::istream in(&buf);
+  FaceListImporter importer(in, buf, bytes, body_start, name, limits);
+  OpenMesh::IO::Options options;  // no normals, colours or custom properties
+  bool ok = false;
+  {
+    std::lock_guard<std::mutex> lock(OpenMeshMutex());
+    ::omerr().disable();
+    ::omlog().disable();
+    ::omout().disable();
+    try {
+      ok = OpenMesh::IO::IOManager().read(in, extension, importer, options);
+    } catch (const AbortRead&) {
+      return importer.status();
+    } catch (const std::exception& e) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("OpenMesh's ", name, " reader failed: ", e.what()));
+    } catch (...) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("OpenMesh's ", name, " reader failed"));
+    }
+  }
+  if (absl::Status s = importer.Finish(ok, check_trailing); !s.ok()) return s;
+  return importer.TakeMesh();
+}
+
+}  // namespace radish

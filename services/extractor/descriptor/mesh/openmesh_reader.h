@@ -1,0 +1,45 @@
+// Reads OFF and PLY through OpenMesh's IO layer into radish's triangle soup.
+//
+// The target is an OpenMesh::IO::BaseImporter of radish's own that only
+// collects a face list: it never builds a half-edge mesh, so the faces such a
+// mesh refuses ("complex edge": non-manifold, duplicated, inconsistently
+// oriented) all survive. Polygons are fan-triangulated (a k-gon gives k - 2
+// triangles). OpenMesh parses coordinates into float, so vertices carry
+// float32 precision (stored as double).
+//
+// OpenMesh's readers do not stop at bad data: past the end of the input or at
+// a non-number they keep delivering the counts their header announced, with
+// stale or uninitialised values. The importer therefore checks the stream at
+// every vertex and face it receives, compares the delivered counts with the
+// announced ones (reserve()), refuses data after the announced elements, and
+// stops the reader at the first error.
+//
+// Thread-safe: OpenMesh's reader modules are process-wide singletons with
+// per-read state, so reads are serialised on one mutex. OpenMesh's omerr,
+// omlog and omout streams are disabled for the process (radish reports errors
+// as Status instead).
+#ifndef RADISH_DESCRIPTOR_MESH_OPENMESH_READER_H_
+#define RADISH_DESCRIPTOR_MESH_OPENMESH_READER_H_
+
+#include <string_view>
+
+#include "absl/status/statusor.h"
+#include "services/extractor/descriptor/mesh/mesh.h"
+#include "services/extractor/descriptor/mesh/reader.h"
+
+namespace radish {
+
+// `format` is kOff or kPly. OFF: ASCII, header keyword [ST][C][N]OFF (extra
+// per-vertex values such as colours or normals are skipped), '#' comment
+// lines before the counts, counts on the keyword line or the next one.
+// Refused with a reason: OFF BINARY, 4OFF and nOFF (OpenMesh cannot read
+// them from memory). PLY: ASCII and binary (either byte order), as OpenMesh
+// reads it. Errors are InvalidArgumentError; the message does not name the
+// file (the caller adds that).
+absl::StatusOr<Mesh> ReadMeshWithOpenMesh(std::string_view bytes,
+                                          MeshFormat format,
+                                          const MeshLimits& limits);
+
+}  // namespace radish
+
+#endif  // RADISH_DESCRIPTOR_MESH_OPENMESH_READER_H_

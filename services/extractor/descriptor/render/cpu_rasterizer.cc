@@ -1,0 +1,412 @@
+#include "services/extractor/descriptor/render/cpu_rasterizer.h"
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstdlib>
+#include <limits>
+#include <utility>
+
+#include "services/extractor/descriptor/render/render_inputs.h"
+
+namespace radish {
+namespace {
+
+// llvmpipe's sub-pixel precision (FIXED_ORDER): window coordinates are
+// snapped to 1/256 pixel before coverage is decided.
+constexpr int kSubpixelBits = 8;
+constexpr int32_t kSubpixelOne = 1 << kSubpixelBits;
+// Bounds the snapped coordinates (2^15 pixels) so that edge products fit in
+// 64 bits with room to spare. Only a vertex far outside the view reaches it.
+constexpr float kMaxFixed = static_cast<float>(1 << 23);
+constexpr int kMaxWidth = 1 << 14;
+
+int32_t Snap(float window) {
+  float v = window * static_cast<float>(kSubpixelOne);
+  if (!(v >= -kMaxFixed)) v = -kMaxFixed;  // also NaN
+  if (v > kMaxFixed) v = kMaxFixed;
+    // Round to nearest even, like llvmpipe; then relative to the pixel centre
+    // grid, where centre c is at c * kSubpixelOne.
+#if defined(__SSE2__)
+  const int32_t fixed = _mm_cvtss_si32(_mm_set_ss(v));  // no libm call
+#else
+  const int32_t fixed = static_cast<int32_t>(std::lrint(v));
+#endif
+  return fixed - kSubpixelOne / 2;
+}
+
+// Edge a->b of a triangle whose interior has E > 0, evaluated at pixel
+// centres (c, r), i.e. at (c, r) * kSubpixelOne in fixed point:
+//   E = (bx - ax) (py - ay) - (by - ay) (px - ax) - bias.
+// bias is 0 where ties (a centre exactly on the edge) go to this triangle and
+// 1 elsewhere, so that inside <=> E >= 0 for every edge. Ties go to the
+// triangle on the edge's right in the image (interior at larger x) or, for
+// an edge along a row, to the one below it (interior at larger y): the
+// top-left rule in image coordinates, which is what llvmpipe does in the EGL
+// renderer's framebuffer (GL's window y is our row index there).
+struct Edge {
+  int64_t value;  // at (c0, r0), the triangle's first pixel centre
+  int64_t dx;     // per column: -(by - ay) * kSubpixelOne
+  int64_t dy;     // per row: (bx - ax) * kSubpixelOne
+};
+
+Edge MakeEdge(int32_t ax, int32_t ay, int32_t bx, int32_t by, int c0, int r0) {
+  const int64_t ex = static_cast<int64_t>(bx) - ax;
+  const int64_t ey = static_cast<int64_t>(by) - ay;
+  const bool inclusive = -ey > 0 || (ey == 0 && ex > 0);
+  const int64_t px = static_cast<int64_t>(c0) * kSubpixelOne;
+  const int64_t py = static_cast<int64_t>(r0) * kSubpixelOne;
+  return Edge{ex * (py - ay) - ey * (px - ax) - (inclusive ? 0 : 1),
+              -ey * kSubpixelOne, ex * kSubpixelOne};
+}
+
+// What a triangle needs to fill its pixels: the pixel box, the edges and the
+// gray and depth planes, gray(c, r) = g + dgdx (c - c0) + dgdy (r - r0).
+// A pixel centre may lie up to 1/512 pixel outside the unsnapped triangle, so
+// on a sliver the plane can overshoot wildly (GL's does too); gray is clamped
+// to the vertices' range.
+struct Setup {
+  int c0, c1, r0, r1;
+  Edge edge[3];
+  float g, dgdx, dgdy;
+  float z, dzdx, dzdy;
+  float g_min, g_max;  // the vertices' range, within [0, 1]
+};
+
+// One row's gray and depth at column c0. Float is enough: dgdy * dr is the
+// change across the triangle's box, no larger than the values themselves.
+struct RowStart {
+  float g, z;
+};
+
+RowStart RowAt(const Setup& s, int r) {
+  const float dr = static_cast<float>(r - s.r0);
+  return {s.g + s.dgdy * dr, s.z + s.dzdy * dr};
+}
+
+// The reference loop: exact 64-bit edges, one pixel at a time.
+void FillScalar(const Setup& s, int width, float* image, float* depth) {
+  const float dgdx = s.dgdx;
+  const float dzdx = s.dzdx;
+  int64_t row0 = s.edge[0].value, row1 = s.edge[1].value,
+          row2 = s.edge[2].value;
+  for (int r = s.r0; r <= s.r1; ++r) {
+    const RowStart start = RowAt(s, r);
+    float* image_row = image + static_cast<size_t>(r) * width;
+    float* depth_row = depth + static_cast<size_t>(r) * width;
+    int64_t e0 = row0, e1 = row1, e2 = row2;
+    bool entered = false;
+    for (int c = s.c0; c <= s.c1; ++c) {
+      if ((e0 | e1 | e2) >= 0) {
+        entered = true;
+        const float k = static_cast<float>(c - s.c0);
+        const float z = start.z + dzdx * k;
+        if (z < depth_row[c]) {
+          depth_row[c] = z;
+          image_row[c] =
+              std::min(std::max(start.g + dgdx * k, s.g_min), s.g_max);
+        }
+      } else if (entered) {
+        break;  // a row meets a triangle in one run of pixels
+      }
+      e0 += s.edge[0].dx;
+      e1 += s.edge[1].dx;
+      e2 += s.edge[2].dx;
+    }
+    row0 += s.edge[0].dy;
+    row1 += s.edge[1].dy;
+    row2 += s.edge[2].dy;
+  }
+}
+
+#if defined(__SSE2__)
+// FillSse2 keeps edge values divided by kSubpixelOne in 32 bits: with
+// E = kSubpixelOne * (A c + B r) + C, E >= 0 <=> A c + B r + floor(C /
+// kSubpixelOne) >= 0, since A c + B r is an integer. For a mesh spanning n
+// pixels, the edge components |A|, |B| <= 256 n (in 1/256 pixel), so over a
+// triangle's box (and the 3 columns before it where its first group may
+// start) the values stay below 2 * 256 n^2 + 256 n (n + 4) < 2^31 for
+// n <= kMaxSimdSpan.
+constexpr int64_t kMaxSimdSpan = 1280;
+
+__m128 Select(__m128 mask, __m128 a, __m128 b) {
+  return _mm_or_ps(_mm_and_ps(mask, a), _mm_andnot_ps(mask, b));
+}
+
+// {0, a, 2a, 3a}: SSE2 has no 32-bit multiply.
+__m128i Ramp(int32_t a) {
+  const __m128i x = _mm_set1_epi32(a);
+  return _mm_add_epi32(
+      _mm_add_epi32(_mm_slli_si128(x, 4), _mm_slli_si128(x, 8)),
+      _mm_slli_si128(x, 12));
+}
+
+// FillScalar four pixels at a time, in groups aligned to multiples of 4
+// columns: a load then never straddles an earlier triangle's store, which
+// would stall store forwarding. Requires width % 4 == 0 (a group never
+// crosses a row) and a mesh within kMaxSimdSpan.
+void FillSse2(const Setup& s, int width, float* image, float* depth) {
+  const int first = s.c0 & ~3;  // the first group's column, in [c0 - 3, c0]
+  // Per edge: the value at column `first` of the current row (scalar, for the
+  // row's run, and as 4 lanes), and its steps.
+  int32_t a[3], b[3], f[3];
+  double inv_a[3];
+  __m128i ramp[3], col_step[3], row_e[3], row_step[3];
+  for (int i = 0; i < 3; ++i) {
+    a[i] = static_cast<int32_t>(s.edge[i].dx >> kSubpixelBits);
+    b[i] = static_cast<int32_t>(s.edge[i].dy >> kSubpixelBits);
+    f[i] = static_cast<int32_t>(s.edge[i].value >> kSubpixelBits) +
+           a[i] * (first - s.c0);
+    inv_a[i] = a[i] != 0 ? 1.0 / a[i] : 0;
+    ramp[i] = Ramp(a[i]);
+    col_step[i] = _mm_set1_epi32(4 * a[i]);
+    row_e[i] = _mm_add_epi32(_mm_set1_epi32(f[i]), ramp[i]);
+    row_step[i] = _mm_set1_epi32(b[i]);
+  }
+  // Long thin triangles have wide boxes but short runs: find each row's run
+  // first, rather than test every group of the box.
+  const bool find_runs = s.c1 - first >= 12;
+  const __m128 lane_k = _mm_setr_ps(0, 1, 2, 3);
+  const __m128 four = _mm_set1_ps(4);
+  const __m128 dgdx = _mm_set1_ps(s.dgdx);
+  const __m128 dzdx = _mm_set1_ps(s.dzdx);
+  const __m128 g_min = _mm_set1_ps(s.g_min);
+  const __m128 g_max = _mm_set1_ps(s.g_max);
+  for (int r = s.r0; r <= s.r1; ++r) {
+    // Columns first + [lo, hi] hold the row's run (a superset: exact tests
+    // follow). Edge i is inside where f + a k >= 0.
+    int lo = 0, hi = s.c1 - first;
+    if (find_runs) {
+      for (int i = 0; i < 3; ++i) {
+        if (a[i] > 0) {
+          // k >= -f / a; truncating rounds down, which only adds columns.
+          if (f[i] < 0) lo = std::max(lo, static_cast<int>(-f[i] * inv_a[i]));
+        } else if (a[i] < 0) {
+          // k <= f / -a; one more column covers rounding.
+          hi = f[i] < 0 ? -1
+                        : std::min(hi, static_cast<int>(f[i] * -inv_a[i]) + 1);
+        } else if (f[i] < 0) {
+          hi = -1;
+        }
+      }
+    }
+    if (lo <= hi) {
+      lo &= ~3;  // keep groups aligned
+      const RowStart start = RowAt(s, r);
+      const __m128 g_row = _mm_set1_ps(start.g);
+      const __m128 z_row = _mm_set1_ps(start.z);
+      float* image_row = image + static_cast<size_t>(r) * width + first;
+      float* depth_row = depth + static_cast<size_t>(r) * width + first;
+      __m128i e0 = row_e[0], e1 = row_e[1], e2 = row_e[2];
+      if (lo > 0) {
+        e0 = _mm_add_epi32(_mm_set1_epi32(f[0] + a[0] * lo), ramp[0]);
+        e1 = _mm_add_epi32(_mm_set1_epi32(f[1] + a[1] * lo), ramp[1]);
+        e2 = _mm_add_epi32(_mm_set1_epi32(f[2] + a[2] * lo), ramp[2]);
+      }
+      // k counts columns from c0, the planes' origin.
+      __m128 k = _mm_add_ps(_mm_set1_ps(static_cast<float>(first + lo - s.c0)),
+                            lane_k);
+      for (int c = lo; c <= hi; c += 4) {
+        // All ones in a lane where some edge is negative.
+        const __m128i outside =
+            _mm_srai_epi32(_mm_or_si128(_mm_or_si128(e0, e1), e2), 31);
+        if (_mm_movemask_epi8(outside) != 0xFFFF) {
+          const __m128 z = _mm_add_ps(z_row, _mm_mul_ps(dzdx, k));
+          const __m128 old_z = _mm_loadu_ps(depth_row + c);
+          const __m128 pass =
+              _mm_andnot_ps(_mm_castsi128_ps(outside), _mm_cmplt_ps(z, old_z));
+          if (_mm_movemask_ps(pass) != 0) {
+            const __m128 g = _mm_min_ps(
+                _mm_max_ps(_mm_add_ps(g_row, _mm_mul_ps(dgdx, k)), g_min),
+                g_max);
+            _mm_storeu_ps(depth_row + c, Select(pass, z, old_z));
+            _mm_storeu_ps(image_row + c,
+                          Select(pass, g, _mm_loadu_ps(image_row + c)));
+          }
+        }
+        e0 = _mm_add_epi32(e0, col_step[0]);
+        e1 = _mm_add_epi32(e1, col_step[1]);
+        e2 = _mm_add_epi32(e2, col_step[2]);
+        k = _mm_add_ps(k, four);
+      }
+    }
+    for (int i = 0; i < 3; ++i) {
+      f[i] += b[i];
+      row_e[i] = _mm_add_epi32(row_e[i], row_step[i]);
+    }
+  }
+}
+#endif
+
+}  // namespace
+
+absl::Status CpuRasterizer::Render(const Mesh& mesh,
+                                   std::span<const float> gray, int width,
+                                   std::span<const ViewCamera> views,
+                                   std::vector<float>* images) {
+  if (absl::Status s = CheckRenderInputs(mesh, gray, width, kMaxWidth);
+      !s.ok()) {
+    return s;
+  }
+  const size_t vertex_count = mesh.vertices.size();
+  const size_t pixels = static_cast<size_t>(width) * width;
+  images->assign(views.size() * pixels, 0.0f);
+  depth_.resize(pixels);
+  positions_.resize(3 * vertex_count);
+  projected_.resize(vertex_count);
+  for (size_t i = 0; i < vertex_count; ++i) {
+    positions_[3 * i + 0] = static_cast<float>(mesh.vertices[i].x);
+    positions_[3 * i + 1] = static_cast<float>(mesh.vertices[i].y);
+    positions_[3 * i + 2] = static_cast<float>(mesh.vertices[i].z);
+    projected_[i].gray = gray[i];
+  }
+  for (size_t i = 0; i < views.size(); ++i) {
+    RenderView(mesh, width, views[i], images->data() + i * pixels);
+  }
+  return absl::OkStatus();
+}
+
+void CpuRasterizer::RenderView(const Mesh& mesh, int width,
+                               const ViewCamera& view, float* image) {
+  // Float arithmetic as the vertex shader does it, so that the snapped
+  // positions match the GL ones (in every case measured).
+  const float rx = static_cast<float>(view.right.x);
+  const float ry = static_cast<float>(view.right.y);
+  const float rz = static_cast<float>(view.right.z);
+  const float ux = static_cast<float>(view.up.x);
+  const float uy = static_cast<float>(view.up.y);
+  const float uz = static_cast<float>(view.up.z);
+  const float tx = static_cast<float>(view.toward_camera.x);
+  const float ty = static_cast<float>(view.toward_camera.y);
+  const float tz = static_cast<float>(view.toward_camera.z);
+  const float half = 0.5f * static_cast<float>(width);
+
+  int32_t min_x = std::numeric_limits<int32_t>::max();
+  int32_t min_y = std::numeric_limits<int32_t>::max();
+  int32_t max_x = std::numeric_limits<int32_t>::min();
+  int32_t max_y = std::numeric_limits<int32_t>::min();
+  const size_t vertex_count = projected_.size();
+  for (size_t i = 0; i < vertex_count; ++i) {
+    const float px = positions_[3 * i + 0];
+    const float py = positions_[3 * i + 1];
+    const float pz = positions_[3 * i + 2];
+    const float sx = px * rx + py * ry + pz * rz;
+    const float sy = px * ux + py * uy + pz * uz;
+    Projected& v = projected_[i];
+    // Window y grows downwards: the EGL renderer's projection negates sy.
+    v.x = sx * half + half;
+    v.y = -sy * half + half;
+    // GL's window depth, with its float rounding: clip z = -Dot(p, toward) / 2
+    // then z * 0.5 + 0.5 (depth range [0, 1]).
+    v.depth = (-0.5f * (px * tx + py * ty + pz * tz)) * 0.5f + 0.5f;
+    v.fixed_x = Snap(v.x);
+    v.fixed_y = Snap(v.y);
+    min_x = std::min(min_x, v.fixed_x);
+    max_x = std::max(max_x, v.fixed_x);
+    min_y = std::min(min_y, v.fixed_y);
+    max_y = std::max(max_y, v.fixed_y);
+  }
+  if (vertex_count == 0 || mesh.triangles.empty()) return;
+
+  // Pixel centre c lies at c * kSubpixelOne: the centres in [lo, hi] are
+  // ceil(lo / one) .. floor(hi / one).
+  const int last = width - 1;
+  auto first_centre = [](int32_t lo) {
+    return (lo + kSubpixelOne - 1) >> kSubpixelBits;
+  };
+  auto last_centre = [](int32_t hi) { return hi >> kSubpixelBits; };
+
+  // Only the mesh's bounding box can be drawn, so only it needs a clear.
+  {
+    const int c0 = std::max(first_centre(min_x), 0);
+    const int c1 = std::min(last_centre(max_x), last);
+    const int r0 = std::max(first_centre(min_y), 0);
+    const int r1 = std::min(last_centre(max_y), last);
+    for (int r = r0; r <= r1; ++r) {
+      float* row = depth_.data() + static_cast<size_t>(r) * width;
+      std::fill(row + c0, row + c1 + 1, 1.0f);  // GL's glClearDepth(1)
+    }
+  }
+#if defined(__SSE2__)
+  // FillSse2's 32-bit edges hold for every triangle when the whole mesh spans
+  // at most kMaxSimdSpan pixels.
+  const int64_t span =
+      (std::max<int64_t>(int64_t{max_x} - min_x, int64_t{max_y} - min_y) >>
+       kSubpixelBits) +
+      1;
+  const bool simd = width % 4 == 0 && span <= kMaxSimdSpan;
+#endif
+
+  constexpr double kInvOne = 1.0 / kSubpixelOne;
+  Setup s;
+  for (const Triangle& t : mesh.triangles) {
+    const Projected* v0 = &projected_[t[0]];
+    const Projected* v1 = &projected_[t[1]];
+    const Projected* v2 = &projected_[t[2]];
+    const int64_t area = (static_cast<int64_t>(v1->fixed_x) - v0->fixed_x) *
+                             (static_cast<int64_t>(v2->fixed_y) - v0->fixed_y) -
+                         (static_cast<int64_t>(v2->fixed_x) - v0->fixed_x) *
+                             (static_cast<int64_t>(v1->fixed_y) - v0->fixed_y);
+    if (area == 0) continue;  // GL draws nothing for a zero-area triangle
+    if (area < 0) std::swap(v1, v2);
+    const int32_t x0 = v0->fixed_x, y0 = v0->fixed_y;
+    const int32_t x1 = v1->fixed_x, y1 = v1->fixed_y;
+    const int32_t x2 = v2->fixed_x, y2 = v2->fixed_y;
+
+    s.c0 = std::max(first_centre(std::min({x0, x1, x2})), 0);
+    s.c1 = std::min(last_centre(std::max({x0, x1, x2})), last);
+    s.r0 = std::max(first_centre(std::min({y0, y1, y2})), 0);
+    s.r1 = std::min(last_centre(std::max({y0, y1, y2})), last);
+    if (s.c0 > s.c1 || s.r0 > s.r1) continue;  // between pixel centres
+    s.edge[0] = MakeEdge(x1, y1, x2, y2, s.c0, s.r0);
+    s.edge[1] = MakeEdge(x2, y2, x0, y0, s.c0, s.r0);
+    s.edge[2] = MakeEdge(x0, y0, x1, y1, s.c0, s.r0);
+
+    // Attribute planes on the unsnapped positions, as GL interpolates them;
+    // in double, so that only the final float rounding remains.
+    const double wx0 = v0->x, wy0 = v0->y;
+    double dx1 = v1->x - wx0, dy1 = v1->y - wy0;
+    double dx2 = v2->x - wx0, dy2 = v2->y - wy0;
+    double det = dx1 * dy2 - dx2 * dy1;
+    if (det == 0) {
+      // Collinear before snapping but not after: the snapped plane is finite.
+      dx1 = (x1 - x0) * kInvOne, dy1 = (y1 - y0) * kInvOne;
+      dx2 = (x2 - x0) * kInvOne, dy2 = (y2 - y0) * kInvOne;
+      det = dx1 * dy2 - dx2 * dy1;
+    }
+    const double inv_det = 1.0 / det;
+    const double g0 = v0->gray;
+    const double dg1 = v1->gray - g0, dg2 = v2->gray - g0;
+    const double z0 = v0->depth;
+    const double dz1 = v1->depth - z0, dz2 = v2->depth - z0;
+    const double dgdx = (dg1 * dy2 - dg2 * dy1) * inv_det;
+    const double dgdy = (dg2 * dx1 - dg1 * dx2) * inv_det;
+    const double dzdx = (dz1 * dy2 - dz2 * dy1) * inv_det;
+    const double dzdy = (dz2 * dx1 - dz1 * dx2) * inv_det;
+    // Pixel (c, r) has its centre at window (c + 0.5, r + 0.5).
+    const double ox = s.c0 + 0.5 - wx0, oy = s.r0 + 0.5 - wy0;
+    s.g = static_cast<float>(g0 + dgdx * ox + dgdy * oy);
+    s.z = static_cast<float>(z0 + dzdx * ox + dzdy * oy);
+    s.dgdx = static_cast<float>(dgdx);
+    s.dgdy = static_cast<float>(dgdy);
+    s.dzdx = static_cast<float>(dzdx);
+    s.dzdy = static_cast<float>(dzdy);
+    s.g_min = std::max(std::min({v0->gray, v1->gray, v2->gray}), 0.0f);
+    s.g_max = std::min(std::max({v0->gray, v1->gray, v2->gray}), 1.0f);
+
+#if defined(__SSE2__)
+    if (simd) {
+      FillSse2(s, width, image, depth_.data());
+      continue;
+    }
+#endif
+    FillScalar(s, width, image, depth_.data());
+  }
+}
+
+}  // namespace radish

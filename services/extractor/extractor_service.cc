@@ -1,0 +1,217 @@
+#include "services/extractor/extractor_service.h"
+
+#include <chrono>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <utility>
+
+#include "absl/base/thread_annotations.h"
+#include "services/common/status_to_grpc.h"
+#include "services/extractor/describe_request.h"
+
+namespace radish {
+namespace {
+
+using StreamRequest = v1::DescribeStreamRequest;
+using StreamResponse = v1::DescribeStreamResponse;
+
+// Runs `work` on a pool worker and finishes the unary call with its status;
+// a full queue finishes it at once with RESOURCE_EXHAUSTED.
+grpc::ServerUnaryReactor* RunUnary(
+    grpc::CallbackServerContext* context, DescriberPool* pool,
+    std::function<absl::Status(Describer&)> work) {
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  absl::Status queued = pool->Submit(
+      [context, reactor, work = std::move(work)](Describer& describer) {
+        absl::Status s = CheckCallAlive(context);
+        if (s.ok()) s = work(describer);
+        reactor->Finish(ToGrpcStatus(s));
+      });
+  if (!queued.ok()) reactor->Finish(ToGrpcStatus(queued));
+  return reactor;
+}
+
+// One DescribeStream call. Reads requests while fewer than `max_in_flight`
+// items are being described, writes one response at a time in completion
+// order, and finishes once the client has stopped sending and every item has
+// been answered. A failed item becomes an ItemError response.
+class DescribeStreamReactor final
+    : public grpc::ServerBidiReactor<StreamRequest, StreamResponse> {
+ public:
+  DescribeStreamReactor(grpc::CallbackServerContext* context,
+                        DescriberPool* pool,
+                        const ExtractorServiceOptions& options,
+                        int max_in_flight)
+      : context_(context),
+        pool_(pool),
+        options_(options),
+        max_in_flight_(max_in_flight) {
+    StartRead(&request_);
+  }
+
+  void OnReadDone(bool ok) override {
+    std::unique_lock<std::mutex> lock(mu_);
+    read_outstanding_ = false;
+    if (!ok) {
+      reads_done_ = true;
+      MaybeFinish(lock);
+      return;
+    }
+    auto request = std::make_shared<StreamRequest>(std::move(request_));
+    ++in_flight_;
+    absl::Status queued = pool_->Submit(
+        [this, request](Describer& describer) {
+          StreamResponse response = Work(describer, *request);
+          ItemDone(std::move(response));
+        },
+        /*bypass_limit=*/true);  // bounded by max_in_flight_ instead
+    if (!queued.ok()) {
+      StreamResponse response;
+      response.set_tag(request->tag());
+      SetError(queued, &response);
+      --in_flight_;
+      Enqueue(std::move(response));
+    }
+    ReadMoreIfRoom();
+  }
+
+  void OnWriteDone(bool ok) override {
+    std::unique_lock<std::mutex> lock(mu_);
+    pending_.pop_front();
+    if (!ok) {
+      broken_ = true;  // the client is gone; drop what is left
+      pending_.clear();
+    }
+    if (!pending_.empty()) {
+      StartWrite(&pending_.front());
+    } else {
+      writing_ = false;
+    }
+    MaybeFinish(lock);
+  }
+
+  void OnCancel() override {
+    std::unique_lock<std::mutex> lock(mu_);
+    broken_ = true;
+    MaybeFinish(lock);
+  }
+
+  void OnDone() override { delete this; }
+
+ private:
+  StreamResponse Work(Describer& describer, const StreamRequest& request) {
+    const auto start = std::chrono::steady_clock::now();
+    StreamResponse response;
+    response.set_tag(request.tag());
+    absl::Status s = CheckCallAlive(context_);
+    if (s.ok()) {
+      s = DescribeInto(describer, request.mesh(), request.params(),
+                       options_.defaults, options_.mesh_limits,
+                       response.mutable_record());
+    }
+    if (!s.ok()) SetError(s, &response);
+    response.set_elapsed_ms(std::chrono::duration<double, std::milli>(
+                                std::chrono::steady_clock::now() - start)
+                                .count());
+    return response;
+  }
+
+  static void SetError(const absl::Status& s, StreamResponse* response) {
+    response->clear_record();
+    response->mutable_error()->set_code(static_cast<int>(s.code()));
+    response->mutable_error()->set_message(std::string(s.message()));
+  }
+
+  void ItemDone(StreamResponse response) {
+    std::unique_lock<std::mutex> lock(mu_);
+    --in_flight_;
+    Enqueue(std::move(response));
+    ReadMoreIfRoom();
+    MaybeFinish(lock);
+  }
+
+  void Enqueue(StreamResponse response) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
+    if (broken_) return;
+    pending_.push_back(std::move(response));
+    if (!writing_) {
+      writing_ = true;
+      StartWrite(&pending_.front());
+    }
+  }
+
+  // Starts the next read unless one is outstanding or the stream already has
+  // max_in_flight_ items being described (backpressure on the client).
+  void ReadMoreIfRoom() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
+    if (reads_done_ || broken_ || read_outstanding_) return;
+    if (in_flight_ >= max_in_flight_) return;
+    read_outstanding_ = true;
+    StartRead(&request_);
+  }
+
+  // Finishes once nothing is left to do. Finish is called without the lock
+  // held, and nothing touches `this` after it: OnDone may run at once.
+  void MaybeFinish(std::unique_lock<std::mutex>& lock)
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
+    if (finished_ || in_flight_ > 0 || writing_) return;
+    if (!reads_done_ && !broken_) return;
+    finished_ = true;
+    const bool cancelled = broken_;
+    lock.unlock();
+    Finish(cancelled ? grpc::Status(grpc::StatusCode::CANCELLED,
+                                    "the client cancelled the stream")
+                     : grpc::Status::OK);
+  }
+
+  grpc::CallbackServerContext* const context_;
+  DescriberPool* const pool_;
+  const ExtractorServiceOptions& options_;
+  const int max_in_flight_;
+
+  StreamRequest request_;  // the read buffer; one read outstanding at most
+  std::mutex mu_;
+  std::deque<StreamResponse> pending_ ABSL_GUARDED_BY(mu_);  // front: writing
+  int in_flight_ ABSL_GUARDED_BY(mu_) = 0;
+  bool read_outstanding_ ABSL_GUARDED_BY(mu_) = true;  // the constructor's
+  bool reads_done_ ABSL_GUARDED_BY(mu_) = false;
+  bool writing_ ABSL_GUARDED_BY(mu_) = false;
+  bool broken_ ABSL_GUARDED_BY(mu_) = false;
+  bool finished_ ABSL_GUARDED_BY(mu_) = false;
+};
+
+}  // namespace
+
+ExtractorService::ExtractorService(DescriberPool* pool,
+                                   ExtractorServiceOptions options)
+    : pool_(pool), options_(std::move(options)) {
+  if (options_.stream_in_flight <= 0) {
+    options_.stream_in_flight = 2 * pool_->workers();
+  }
+}
+
+grpc::ServerUnaryReactor* ExtractorService::Describe(
+    grpc::CallbackServerContext* context, const v1::DescribeRequest* request,
+    v1::DescribeResponse* response) {
+  return RunUnary(context, pool_, [this, request, response](Describer& d) {
+    return DescribeInto(d, request->mesh(), request->params(),
+                        options_.defaults, options_.mesh_limits,
+                        response->mutable_record());
+  });
+}
+
+grpc::ServerBidiReactor<v1::DescribeStreamRequest, v1::DescribeStreamResponse>*
+ExtractorService::DescribeStream(grpc::CallbackServerContext* context) {
+  return new DescribeStreamReactor(context, pool_, options_,
+                                   options_.stream_in_flight);
+}
+
+grpc::ServerUnaryReactor* ExtractorService::RenderViews(
+    grpc::CallbackServerContext* context,
+    const v1::RenderViewsRequest* request, v1::RenderViewsResponse* response) {
+  return RunUnary(context, pool_, [this, request, response](Describer& d) {
+    return RenderInto(d, *request, options_.defaults, options_.mesh_limits,
+                      response);
+  });
+}
+
+}  // namespace radish

@@ -1,0 +1,63 @@
+#include "index/search/factory.h"
+
+#include "gtest/gtest.h"
+
+namespace radish::index {
+namespace {
+
+TEST(PrefilterFactory, PrintedSpecsParseBackToThemselves) {
+  for (const char* s : {"exact", "flann-kdtree:trees=4,checks=128",
+                        "flann-kmeans:branching=32,iterations=5,checks=64",
+                        "flann-hc:branching=16,trees=2,leaf=50,checks=256"}) {
+    auto spec = ParsePrefilterSpec(s);
+    ASSERT_TRUE(spec.ok()) << s << ": " << spec.status();
+    EXPECT_EQ(spec->ToString(), s);
+  }
+}
+
+TEST(PrefilterFactory, OmittedKeysTakeDefaults) {
+  auto spec = ParsePrefilterSpec("flann-kdtree:checks=32");
+  ASSERT_TRUE(spec.ok());
+  EXPECT_EQ(spec->trees, 4);
+  EXPECT_EQ(spec->checks, 32);
+  EXPECT_EQ(ParsePrefilterSpec("flann-kdtree")->ToString(),
+            "flann-kdtree:trees=4,checks=128");
+}
+
+TEST(PrefilterFactory, RejectsBadStringsWithAReason) {
+  for (const char* s :
+       {"hnsw", "flann-kdtree:trees=0", "flann-kdtree:leaves=3",
+        "flann-kdtree:trees=x", "exact:checks=3", "flann-kmeans:branching=1"}) {
+    auto spec = ParsePrefilterSpec(s);
+    EXPECT_EQ(spec.status().code(), absl::StatusCode::kInvalidArgument) << s;
+  }
+  EXPECT_NE(ParsePrefilterSpec("flann-kdtree:leaves=3")
+                .status()
+                .message()
+                .find("checks, seed, trees"),
+            absl::string_view::npos);
+}
+
+TEST(PrefilterFactory, BuildsAFlannSourceThatFindsAPointItself) {
+  std::vector<float> points;
+  for (int i = 0; i < 200; ++i) {
+    for (int d = 0; d < 8; ++d) points.push_back(static_cast<float>(i * 8 + d));
+  }
+  std::vector<float> q(points.begin() + 40 * 8, points.begin() + 41 * 8);
+  for (const char* s : {"flann-kdtree:trees=2,checks=64",
+                        "flann-kmeans:branching=8,iterations=3,checks=64",
+                        "flann-hc:branching=8,trees=2,leaf=10,checks=64"}) {
+    auto source = BuildCandidateSource(*ParsePrefilterSpec(s), points, 8);
+    ASSERT_TRUE(source.ok()) << s << ": " << source.status();
+    EXPECT_EQ((*source)->size(), 200u);
+    std::vector<uint32_t> out;
+    ASSERT_TRUE((*source)->Propose(q.data(), 5, 0, &out).ok());
+    ASSERT_FALSE(out.empty()) << s;
+    EXPECT_EQ(out[0], 40u) << s;
+  }
+  EXPECT_FALSE(
+      BuildCandidateSource(*ParsePrefilterSpec("exact"), points, 8).ok());
+}
+
+}  // namespace
+}  // namespace radish::index

@@ -1,0 +1,277 @@
+// The extractor service through its real gRPC path, in process, on a free
+// loopback port.
+#include "services/extractor/extractor_service.h"
+
+#include <grpcpp/grpcpp.h>
+#include <grpcpp/health_check_service_interface.h>
+
+#include <chrono>
+#include <map>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "services/extractor/convert.h"
+#include "services/extractor/descriptor/describe.h"
+#include "tests/testing/grpc_health.h"
+#include "tests/testing/mesh_factory.h"
+#include "tests/testing/mesh_writers.h"
+
+namespace radish {
+namespace {
+
+using ::testing::HasSubstr;
+
+class ExtractorServiceTest : public ::testing::Test {
+ protected:
+  void SetUp() override { Start(/*workers=*/2, /*queue_depth=*/0); }
+  void TearDown() override { Stop(); }
+
+  void Start(int workers, int queue_depth) {
+    auto pool = DescriberPool::Create({.workers = workers,
+                                       .queue_depth = queue_depth,
+                                       .renderer = RendererKind::kCpu});
+    ASSERT_TRUE(pool.ok()) << pool.status();
+    pool_ = *std::move(pool);
+    ExtractorServiceOptions options;
+    options.mesh_limits.max_bytes = 1 << 20;
+    service_ = std::make_unique<ExtractorService>(pool_.get(), options);
+    grpc::EnableDefaultHealthCheckService(true);
+    grpc::ServerBuilder builder;
+    int port = 0;
+    builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(),
+                             &port);
+    builder.SetMaxReceiveMessageSize(4 << 20);
+    builder.RegisterService(service_.get());
+    server_ = builder.BuildAndStart();
+    ASSERT_NE(server_, nullptr);
+    ASSERT_GT(port, 0);
+    channel_ = grpc::CreateChannel("127.0.0.1:" + std::to_string(port),
+                                   grpc::InsecureChannelCredentials());
+    stub_ = v1::Extractor::NewStub(channel_);
+  }
+
+  void Stop() {
+    if (server_) server_->Shutdown(std::chrono::system_clock::now());
+    if (pool_) pool_->Shutdown();
+    server_.reset();
+    service_.reset();
+    pool_.reset();
+  }
+
+  static v1::MeshData Obj(const Mesh& mesh) {
+    v1::MeshData data;
+    data.set_data(testing::WriteObj(mesh));
+    data.set_filename("mesh.obj");
+    return data;
+  }
+
+  grpc::Status Describe(const v1::MeshData& mesh, v1::DescribeResponse* out,
+                        std::chrono::milliseconds deadline =
+                            std::chrono::seconds(30)) {
+    grpc::ClientContext ctx;
+    ctx.set_deadline(std::chrono::system_clock::now() + deadline);
+    v1::DescribeRequest request;
+    *request.mutable_mesh() = mesh;
+    return stub_->Describe(&ctx, request, out);
+  }
+
+  std::unique_ptr<DescriberPool> pool_;
+  std::unique_ptr<ExtractorService> service_;
+  std::unique_ptr<grpc::Server> server_;
+  std::shared_ptr<grpc::Channel> channel_;
+  std::unique_ptr<v1::Extractor::Stub> stub_;
+};
+
+TEST_F(ExtractorServiceTest, DescribeMatchesTheLibrary) {
+  const Mesh mesh = testing::AsymmetricBlob(2);
+  v1::DescribeResponse response;
+  grpc::Status status = Describe(Obj(mesh), &response);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+
+  auto describer = Describer::Create(RendererKind::kCpu);
+  ASSERT_TRUE(describer.ok());
+  // The service reads the OBJ text, so compare against the same round trip.
+  auto local = (*describer)->Describe(mesh, DescriptorParams{});
+  ASSERT_TRUE(local.ok()) << local.status();
+  const v1::Descriptor& d = response.record();
+  EXPECT_EQ(d.version(), "radish-rd/1");
+  ASSERT_EQ(d.global_size(), 72);
+  ASSERT_EQ(d.local_size(), 468);
+  for (int i = 0; i < 72; ++i) EXPECT_NEAR(d.global(i), local->global[i], 1e-5);
+  for (int i = 0; i < 468; ++i)
+    EXPECT_NEAR(d.local(i), local->local[i], 1e-4 * (1 + local->local[i]));
+  EXPECT_EQ(d.facts().triangles(), mesh.triangles.size());
+  EXPECT_EQ(d.params().grid(), 3u);
+  EXPECT_EQ(d.params().align(), v1::ALIGNMENT_NONE);
+}
+
+TEST_F(ExtractorServiceTest, BadInputGetsInvalidArgumentAndServiceKeepsServing) {
+  const std::map<std::string, std::string> bad = {
+      {"empty.obj", ""},
+      {"garbage.stl", std::string("\x01\x02\xff\xfe garbage \x00\x13", 16)},
+      {"nan.obj", "v 0 0 0\nv 1 0 nan\nv 0 1 0\nf 1 2 3\n"},
+      {"range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n"},
+      {"noface.off", "OFF\n3 0 0\n0 0 0\n1 0 0\n0 1 0\n"},
+      {"same.obj", "v 1 1 1\nv 1 1 1\nv 1 1 1\nf 1 2 3\n"},
+      {"truncated.off", "OFF\n4 2 0\n0 0 0\n1 0 0\n"},
+  };
+  for (const auto& [name, bytes] : bad) {
+    v1::MeshData data;
+    data.set_data(bytes);
+    data.set_filename(name);
+    v1::DescribeResponse response;
+    grpc::Status status = Describe(data, &response);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << name;
+    EXPECT_FALSE(status.error_message().empty()) << name;
+  }
+  // Over the service's configured byte limit (1 MiB here).
+  v1::MeshData big;
+  big.set_data(std::string(2 << 20, ' '));
+  big.set_filename("big.obj");
+  v1::DescribeResponse response;
+  grpc::Status status = Describe(big, &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(status.error_message(), HasSubstr("limit"));
+
+  // Bad parameters.
+  grpc::ClientContext ctx;
+  v1::DescribeRequest request;
+  *request.mutable_mesh() = Obj(testing::Box({1, 1, 1}));
+  request.mutable_params()->set_bin_degrees(7);
+  status = stub_->Describe(&ctx, request, &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(status.error_message(), HasSubstr("bin_degrees"));
+
+  // Still serving.
+  status = Describe(Obj(testing::Box({1, 2, 3})), &response);
+  EXPECT_TRUE(status.ok()) << status.error_message();
+}
+
+TEST_F(ExtractorServiceTest, StreamAnswersEveryItemWithItsTag) {
+  grpc::ClientContext ctx;
+  auto stream = stub_->DescribeStream(&ctx);
+  const int kItems = 12;
+  std::map<std::string, bool> expect_ok;
+  for (int i = 0; i < kItems; ++i) {
+    v1::DescribeStreamRequest request;
+    request.set_tag("item-" + std::to_string(i));
+    if (i % 3 == 1) {
+      request.mutable_mesh()->set_data("not a mesh");
+      request.mutable_mesh()->set_filename("bad.off");
+      expect_ok[request.tag()] = false;
+    } else {
+      *request.mutable_mesh() = Obj(testing::Box({1.0 + i, 1, 0.5}));
+      expect_ok[request.tag()] = true;
+    }
+    ASSERT_TRUE(stream->Write(request));
+  }
+  stream->WritesDone();
+  v1::DescribeStreamResponse response;
+  std::map<std::string, bool> got_ok;
+  while (stream->Read(&response)) {
+    EXPECT_EQ(got_ok.count(response.tag()), 0u) << "duplicate " << response.tag();
+    got_ok[response.tag()] = response.has_record();
+    if (response.has_error()) {
+      EXPECT_EQ(response.error().code(), grpc::StatusCode::INVALID_ARGUMENT);
+      EXPECT_FALSE(response.error().message().empty());
+    } else {
+      EXPECT_EQ(response.record().local_size(), 468);
+    }
+  }
+  grpc::Status status = stream->Finish();
+  EXPECT_TRUE(status.ok()) << status.error_message();
+  EXPECT_EQ(got_ok, expect_ok);
+}
+
+TEST_F(ExtractorServiceTest, ManyConcurrentStreamsAndCalls) {
+  std::vector<std::thread> clients;
+  std::atomic<int> ok{0};
+  for (int c = 0; c < 6; ++c) {
+    clients.emplace_back([&, c] {
+      grpc::ClientContext ctx;
+      auto stream = stub_->DescribeStream(&ctx);
+      for (int i = 0; i < 5; ++i) {
+        v1::DescribeStreamRequest request;
+        request.set_tag(std::to_string(c * 100 + i));
+        *request.mutable_mesh() = Obj(testing::Icosphere(1, 1.0 + c));
+        if (!stream->Write(request)) return;
+      }
+      stream->WritesDone();
+      v1::DescribeStreamResponse response;
+      while (stream->Read(&response))
+        if (response.has_record()) ++ok;
+      stream->Finish();
+    });
+  }
+  for (auto& t : clients) t.join();
+  EXPECT_EQ(ok.load(), 30);
+}
+
+TEST_F(ExtractorServiceTest, RenderViewsGivesThirteenPngs) {
+  grpc::ClientContext ctx;
+  v1::RenderViewsRequest request;
+  *request.mutable_mesh() = Obj(testing::Torus(1, 0.3, 24, 12));
+  request.mutable_params()->set_image_size(64);
+  v1::RenderViewsResponse response;
+  grpc::Status status = stub_->RenderViews(&ctx, request, &response);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  ASSERT_EQ(response.views_size(), 13);
+  for (int i = 0; i < 13; ++i) {
+    EXPECT_EQ(response.views(i).index(), static_cast<uint32_t>(i));
+    EXPECT_EQ(response.views(i).png().substr(1, 3), "PNG");
+    EXPECT_FALSE(response.views(i).name().empty());
+  }
+  EXPECT_EQ(response.params().image_size(), 64u);
+}
+
+TEST_F(ExtractorServiceTest, ExpiredDeadlineIsHonoured) {
+  v1::DescribeResponse response;
+  grpc::Status status = Describe(Obj(testing::Icosphere(3)), &response,
+                                 std::chrono::milliseconds(0));
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
+  status = Describe(Obj(testing::Icosphere(1)), &response);
+  EXPECT_TRUE(status.ok());
+}
+
+TEST_F(ExtractorServiceTest, FullQueueGivesResourceExhausted) {
+  Stop();
+  Start(/*workers=*/1, /*queue_depth=*/1);
+  // Many slow calls at once: one runs, one waits, the rest are refused.
+  const v1::MeshData mesh = Obj(testing::Icosphere(5));
+  std::vector<std::thread> clients;
+  std::atomic<int> ok{0}, exhausted{0};
+  for (int i = 0; i < 8; ++i) {
+    clients.emplace_back([&] {
+      v1::DescribeResponse response;
+      grpc::Status s = Describe(mesh, &response);
+      if (s.ok()) ++ok;
+      if (s.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED) {
+        EXPECT_THAT(s.error_message(), HasSubstr("queue"));
+        ++exhausted;
+      }
+    });
+  }
+  for (auto& t : clients) t.join();
+  EXPECT_GE(ok.load(), 1);
+  EXPECT_GE(exhausted.load(), 1);
+  EXPECT_EQ(ok.load() + exhausted.load(), 8);
+}
+
+TEST_F(ExtractorServiceTest, HealthServiceReportsServing) {
+  auto health = server_->GetHealthCheckService();
+  ASSERT_NE(health, nullptr);
+  health->SetServingStatus(true);
+  absl::StatusOr<int> status = testing::HealthCheck(channel_);
+  ASSERT_TRUE(status.ok()) << status.status();
+  EXPECT_EQ(*status, 1);  // SERVING
+  health->SetServingStatus(false);
+  status = testing::HealthCheck(channel_);
+  ASSERT_TRUE(status.ok()) << status.status();
+  EXPECT_EQ(*status, 2);  // NOT_SERVING
+}
+
+}  // namespace
+}  // namespace radish
