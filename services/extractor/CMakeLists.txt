@@ -1,8 +1,8 @@
 # The extractor service: a thin gRPC adapter over radish_descriptor.
 add_library(radish_extractor_service STATIC
-  convert.cc describer_pool.cc describe_request.cc extractor_service.cc)
+  describer_pool.cc describe_request.cc extractor_service.cc)
 target_link_libraries(radish_extractor_service
-  PUBLIC radish_descriptor radish_proto radish_service_common)
+  PUBLIC radish_descriptor radish_descriptor_convert radish_proto radish_service_common)
 
 add_executable(radish-extractor main.cc)
 target_link_libraries(radish-extractor PRIVATE radish_extractor_service

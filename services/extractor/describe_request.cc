@@ -5,7 +5,7 @@
 #include <string>
 
 #include "absl/strings/str_cat.h"
-#include "services/extractor/convert.h"
+#include "services/common/descriptor_convert.h"
 #include "services/extractor/descriptor/render/png_encode.h"
 #include "services/extractor/descriptor/render/views.h"
 

@@ -13,7 +13,7 @@
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
-#include "services/extractor/convert.h"
+#include "services/common/descriptor_convert.h"
 #include "services/extractor/descriptor/describe.h"
 #include "tests/testing/grpc_health.h"
 #include "tests/testing/mesh_factory.h"

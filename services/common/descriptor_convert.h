@@ -1,6 +1,6 @@
 // Conversions between radish.v1 messages and the descriptor library's types.
-#ifndef RADISH_SERVICES_EXTRACTOR_CONVERT_H_
-#define RADISH_SERVICES_EXTRACTOR_CONVERT_H_
+#ifndef RADISH_SERVICES_COMMON_DESCRIPTOR_CONVERT_H_
+#define RADISH_SERVICES_COMMON_DESCRIPTOR_CONVERT_H_
 
 #include "absl/status/statusor.h"
 #include "radish/v1/descriptor.pb.h"
@@ -20,4 +20,4 @@ absl::StatusOr<Descriptor> DescriptorFromProto(const v1::Descriptor& proto);
 
 }  // namespace radish
 
-#endif  // RADISH_SERVICES_EXTRACTOR_CONVERT_H_
+#endif  // RADISH_SERVICES_COMMON_DESCRIPTOR_CONVERT_H_

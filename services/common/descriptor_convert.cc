@@ -1,4 +1,4 @@
-#include "services/extractor/convert.h"
+#include "services/common/descriptor_convert.h"
 
 #include "absl/strings/str_cat.h"
 
