@@ -102,8 +102,13 @@ std::string WriteStlBinary(const Mesh& m) {
 }
 
 Mesh RoundToFloat(Mesh m) {
-  for (Vec3& v : m.vertices)
-    v = {static_cast<float>(v.x), static_cast<float>(v.y), static_cast<float>(v.z)};
+  // Through a volatile: GCC 12 at -O2 was seen dropping the round trip for
+  // some coordinates of this loop.
+  auto round = [](double d) {
+    volatile float f = static_cast<float>(d);
+    return static_cast<double>(f);
+  };
+  for (Vec3& v : m.vertices) v = {round(v.x), round(v.y), round(v.z)};
   return m;
 }
 

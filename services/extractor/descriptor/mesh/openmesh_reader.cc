@@ -161,28 +161,27 @@ class FaceListImporter final : public BaseImporter {
   }
 
   VertexHandle add_vertex(const OpenMesh::Vec3f& p) override {
-    CheckStream("vertex", mesh_.vertices.size(), announced_vertices_);
+    ++points_;
     return AddVertex(p[0], p[1], p[2]);
   }
   VertexHandle add_vertex(const OpenMesh::Vec3d& p) override {
-    CheckStream("vertex", mesh_.vertices.size(), announced_vertices_);
+    ++points_;
     return AddVertex(p[0], p[1], p[2]);
   }
   // PLY adds the vertex first and sets its point once read.
   VertexHandle add_vertex() override { return AddVertex(0, 0, 0); }
   void set_point(VertexHandle vh, const OpenMesh::Vec3f& p) override {
     const int i = vh.idx();
-    CheckStream("vertex", i, announced_vertices_);
     if (i < 0 || static_cast<size_t>(i) >= mesh_.vertices.size()) {
       Fail(absl::StrCat(format_, " reader set the point of vertex ", i,
                         ", which does not exist"));
     }
     mesh_.vertices[i] = {p[0], p[1], p[2]};
+    ++points_;
   }
 
   FaceHandle add_face(const VHandles& handles) override {
     const uint64_t face = mesh_.source_faces;
-    CheckStream("face", face, announced_faces_);
     if (handles.size() < 3) {
       Fail(absl::StrCat(format_, " face ", face, " has ", handles.size(),
                         " vertices; a face needs at least 3"));
@@ -257,6 +256,37 @@ class FaceListImporter final : public BaseImporter {
     return absl::OkStatus();
   }
 
+  // The stream failed (and threw) inside the reader: it read past the end, or
+  // met something that is not a number. Says which element and where.
+  absl::Status StreamFailure() {
+    const bool in_vertices =
+        !announced_vertices_ || points_ < *announced_vertices_;
+    const absl::string_view what = in_vertices ? "vertex" : "face";
+    const uint64_t index = in_vertices ? points_ : mesh_.source_faces;
+    const std::optional<uint64_t> announced =
+        in_vertices ? announced_vertices_ : announced_faces_;
+    if (in_.eof()) {
+      if (announced) {
+        return Error(absl::StrCat(format_, " header announces ", *announced,
+                                  in_vertices ? " vertices" : " faces",
+                                  ", file ends after ", index,
+                                  " (truncated?)"));
+      }
+      return Error(absl::StrCat(format_, " file ends inside its header"));
+    }
+    size_t pos = buf_.Position();
+    pos = pos >= head_size() ? pos - head_size() + body_start_ : body_start_;
+    if (!announced_vertices_) {
+      return Error(absl::StrCat(
+          "OpenMesh's ", format_, " reader cannot parse its header near \"",
+          TokenAt(bytes_, pos), "\" on line ", LineOf(bytes_, pos)));
+    }
+    return Error(absl::StrCat(
+        format_, " ", what, " ", index, ": expected a number, found \"",
+        TokenAt(bytes_, pos), "\" on line ", LineOf(bytes_, pos),
+        " (NaN, Inf and text are not numbers here)"));
+  }
+
   absl::Status status() const { return status_; }
   Mesh TakeMesh() { return std::move(mesh_); }
 
@@ -325,28 +355,6 @@ class FaceListImporter final : public BaseImporter {
     return VertexHandle(static_cast<int>(mesh_.vertices.size() - 1));
   }
 
-  // The reader has just read element `index` of kind `what`; a failed stream
-  // means it read past the end or hit something that is not a number.
-  void CheckStream(absl::string_view what, uint64_t index,
-                   std::optional<uint64_t> announced) {
-    if (!in_.fail()) return;
-    if (in_.eof()) {
-      if (announced) {
-        Fail(absl::StrCat(format_, " header announces ", *announced, " ",
-                          what == "vertex" ? "vertices" : "faces",
-                          ", file ends after ", index, " (truncated?)"));
-      }
-      Fail(absl::StrCat(format_, " file ends inside ", what, " ", index,
-                        " (truncated?)"));
-    }
-    size_t pos = buf_.Position();
-    pos = pos >= head_size() ? pos - head_size() + body_start_ : body_start_;
-    Fail(absl::StrCat(format_, " ", what, " ", index,
-                      ": expected a number, found \"", TokenAt(bytes_, pos),
-                      "\" on line ", LineOf(bytes_, pos),
-                      " (NaN, Inf and text are not numbers here)"));
-  }
-
   absl::Status Error(std::string message) {
     status_ = absl::InvalidArgumentError(std::move(message));
     return status_;
@@ -365,6 +373,7 @@ class FaceListImporter final : public BaseImporter {
   MeshLimits limits_;
 
   Mesh mesh_;
+  uint64_t points_ = 0;  // vertices whose coordinates were delivered
   uint64_t triangle_count_ = 0;
   std::optional<uint64_t> announced_vertices_;
   std::optional<uint64_t> announced_faces_;
@@ -372,7 +381,9 @@ class FaceListImporter final : public BaseImporter {
 };
 
 // An OFF header rewritten for OpenMesh, which from a stream only understands
-// "OFF" on a line of its own followed by the counts.
+// "OFF" on a line of its own followed by the counts: its header flags (C, N,
+// ST, BINARY) are set only when it opens a file by name, which radish never
+// does, so it reads the plain layout and skips the rest of each vertex line.
 struct OffHeader {
   std::string head;   // "OFF\n<nv> <nf> 0\n"
   size_t body_start;  // offset of the first vertex's data in the input
@@ -580,6 +591,10 @@ absl::StatusOr<Mesh> ReadMeshWithOpenMesh(std::string_view bytes,
 
   TwoPartStreambuf buf(head, bytes.substr(body_start));
   std::istream in(&buf);
+  // The readers ignore the stream state and keep looping over announced
+  // counts (and per-face sizes) with stale values; an exception at the first
+  // failed extraction stops them there.
+  in.exceptions(std::ios_base::failbit | std::ios_base::badbit);
   FaceListImporter importer(in, buf, bytes, body_start, name, limits);
   OpenMesh::IO::Options options;  // no normals, colours or custom properties
   bool ok = false;
@@ -593,6 +608,11 @@ absl::StatusOr<Mesh> ReadMeshWithOpenMesh(std::string_view bytes,
     } catch (const AbortRead&) {
       return importer.status();
     } catch (const std::exception& e) {
+      // std::ios_base::failure from the stream (caught as std::exception:
+      // libstdc++ throws it in two ABIs), or OpenMesh's own.
+      if (in.rdstate() & (std::ios_base::failbit | std::ios_base::badbit)) {
+        return importer.StreamFailure();
+      }
       return absl::InvalidArgumentError(
           absl::StrCat("OpenMesh's ", name, " reader failed: ", e.what()));
     } catch (...) {

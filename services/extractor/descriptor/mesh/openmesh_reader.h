@@ -9,10 +9,12 @@
 //
 // OpenMesh's readers do not stop at bad data: past the end of the input or at
 // a non-number they keep delivering the counts their header announced, with
-// stale or uninitialised values. The importer therefore checks the stream at
-// every vertex and face it receives, compares the delivered counts with the
-// announced ones (reserve()), refuses data after the announced elements, and
-// stops the reader at the first error.
+// stale or uninitialised values. So the stream throws at the first failed
+// extraction (which stops the reader, and says where), the importer compares
+// the delivered counts with the announced ones (reserve()) and refuses
+// counts the input cannot hold, and data after the last element the reader
+// consumes means a wrong count. Layouts OpenMesh 9 would misread silently are
+// refused by name (see ReadMeshWithOpenMesh).
 //
 // Thread-safe: OpenMesh's reader modules are process-wide singletons with
 // per-read state, so reads are serialised on one mutex. OpenMesh's omerr,
@@ -29,13 +31,21 @@
 
 namespace radish {
 
-// `format` is kOff or kPly. OFF: ASCII, header keyword [ST][C][N]OFF (extra
-// per-vertex values such as colours or normals are skipped), '#' comment
-// lines before the counts, counts on the keyword line or the next one.
-// Refused with a reason: OFF BINARY, 4OFF and nOFF (OpenMesh cannot read
-// them from memory). PLY: ASCII and binary (either byte order), as OpenMesh
-// reads it. Errors are InvalidArgumentError; the message does not name the
-// file (the caller adds that).
+// `format` is kOff or kPly. Errors are InvalidArgumentError; the message
+// does not name the file (the caller adds that).
+//
+// OFF: ASCII, header keyword [ST][C][N]OFF (extra per-vertex values such as
+// colours or normals are skipped), '#' lines before the counts, counts on the
+// keyword line ("OFF 8 12 0", "OFF8 12 0") or the next one. Refused: OFF
+// BINARY, 4OFF and nOFF (OpenMesh cannot read them from memory), comments
+// among the vertices and faces, values after a face's indices (face colours).
+//
+// PLY: ASCII and binary, either byte order. Refused: list properties other
+// than the face's vertex_indices/vertex_index in the elements up to the faces
+// (OpenMesh skips a list as one value), integer coordinates in binary files
+// (read as 0), list counts other than uint8, uint16, uchar and int. Elements
+// after the face element are not read, so extra faces cannot be detected
+// when such elements follow.
 absl::StatusOr<Mesh> ReadMeshWithOpenMesh(std::string_view bytes,
                                           MeshFormat format,
                                           const MeshLimits& limits);

@@ -586,6 +586,23 @@ TEST(ReadMesh, RejectsOffAndPlyCountsThatDisagreeWithTheBody) {
                  "PLY header announces 81 faces");
 }
 
+TEST(ReadMesh, StopsOpenMeshAtTheFirstUnreadableNumber) {
+  // A face "of 4e9 vertices" in a tiny file: OpenMesh alone would try to read
+  // (and store) 4e9 indices from the failed stream.
+  const std::string vertices = "0 0 0\n1 0 0\n0 1 0\n";
+  EXPECT_INVALID(
+      StatusOf("OFF\n3 1 0\n" + vertices + "4000000000 0 1 2\n",
+               Named("d.off")),
+      "OFF header announces 1 faces, file ends after 0 (truncated?)");
+  EXPECT_INVALID(
+      StatusOf(PlyHeader("ascii", 3, 1) + vertices + "4000000000 0 1 2\n",
+               Named("d.ply")),
+      "PLY header announces 1 faces, file ends after 0 (truncated?)");
+  EXPECT_INVALID(StatusOf("OFF\n3 2 0\n" + vertices + "3 0 1 x\n3 0 1 2\n",
+                          Named("x.off")),
+                 "OFF face 0: expected a number, found \"x\" on line 6");
+}
+
 TEST(ReadMesh, RejectsNanAndInfCoordinates) {
   const std::string faces = "f 1 2 3\n";
   EXPECT_INVALID(
