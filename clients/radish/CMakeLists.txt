@@ -1,4 +1,5 @@
-# radish: the thin command-line client.
-add_executable(radish main.cc extractor_client.cc)
+# radish: the thin command-line client, one file per subcommand.
+add_executable(radish main.cc common_flags.cc extractor_client.cc
+  describe_command.cc render_command.cc)
 target_link_libraries(radish PRIVATE radish_proto radish_service_common
   absl::flags_parse absl::strings)

@@ -1,0 +1,26 @@
+// Flags shared by several subcommands.
+#ifndef RADISH_CLIENTS_RADISH_COMMON_FLAGS_H_
+#define RADISH_CLIENTS_RADISH_COMMON_FLAGS_H_
+
+#include <string>
+
+#include "absl/flags/declare.h"
+#include "absl/status/statusor.h"
+#include "clients/radish/extractor_client.h"
+#include "radish/v1/descriptor.pb.h"
+
+ABSL_DECLARE_FLAG(std::string, extractor);
+ABSL_DECLARE_FLAG(bool, json);
+ABSL_DECLARE_FLAG(int, deadline_s);
+
+namespace radish::cli {
+
+// Descriptor parameters from --align and --width; unset ones stay 0 so the
+// server's defaults apply.
+absl::StatusOr<v1::DescriptorParams> ParamsFromFlags();
+
+ExtractorClient MakeExtractorClient();
+
+}  // namespace radish::cli
+
+#endif  // RADISH_CLIENTS_RADISH_COMMON_FLAGS_H_
