@@ -5,3 +5,17 @@ target_compile_definitions(cli_extractor_test PRIVATE
   RADISH_EXTRACTOR_BIN="$<TARGET_FILE:radish-extractor>"
   RADISH_CLI_BIN="$<TARGET_FILE:radish>")
 add_dependencies(cli_extractor_test radish-extractor radish)
+
+# The Python client (clients/python) over the same protos, with Debian's
+# python3-grpcio: the system interpreter, whatever python3 is first on PATH.
+find_program(RADISH_SYSTEM_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(RADISH_SYSTEM_PYTHON)
+  add_test(NAME python_extractor_client_test
+    COMMAND ${RADISH_SYSTEM_PYTHON} -m unittest -v test_extractor_client
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/tests/python)
+  set_tests_properties(python_extractor_client_test PROPERTIES
+    ENVIRONMENT "RADISH_EXTRACTOR_BIN=$<TARGET_FILE:radish-extractor>;RADISH_PY_GEN_DIR=${CMAKE_BINARY_DIR}/python-gen"
+    TIMEOUT 120)
+else()
+  message(STATUS "no /usr/bin/python3: the Python client test is not run")
+endif()
