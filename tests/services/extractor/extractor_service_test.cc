@@ -113,6 +113,8 @@ TEST_F(ExtractorServiceTest, BadInputGetsInvalidArgumentAndServiceKeepsServing) 
       {"empty.obj", ""},
       {"garbage.stl", std::string("\x01\x02\xff\xfe garbage \x00\x13", 16)},
       {"nan.obj", "v 0 0 0\nv 1 0 nan\nv 0 1 0\nf 1 2 3\n"},
+      {"inf.obj", "v 0 0 0\nv 1 0 inf\nv 0 1 0\nf 1 2 3\n"},
+      {"counts.off", "OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"},
       {"range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n"},
       {"noface.off", "OFF\n3 0 0\n0 0 0\n1 0 0\n0 1 0\n"},
       {"same.obj", "v 1 1 1\nv 1 1 1\nv 1 1 1\nf 1 2 3\n"},

@@ -255,3 +255,42 @@ TEST(Describe, CpuRasteriserAndEglGiveTheSameDescriptors) {
 
 }  // namespace
 }  // namespace radish
+
+#include "services/extractor/descriptor/geometry/local_centres.h"
+
+namespace radish {
+namespace {
+
+// Through the whole pipeline: the pixel under a visible vertex's projection
+// holds that vertex's gray g(d(v)), up to the change of the interpolated gray
+// over half a pixel (|grad g| <= about 2 per unit here; half a pixel diagonal
+// is 0.0055 at W = 256, so 0.02 leaves room; a wrong axis, sign or image
+// orientation moves it by 0.1 to 1).
+TEST(Describe, RenderedGrayAtAVertexIsItsDistanceToTheNearestCentre) {
+  auto describer = MakeDescriber();
+  const Mesh sphere = testing::Icosphere(4);  // centred unit sphere: normalising is the identity
+  DescriptorParams params;
+  params.gray_offset = 0.25;
+  auto views = describer->RenderViews(sphere, params);
+  ASSERT_TRUE(views.ok()) << views.status();
+  const std::vector<float> gray = VertexGray(sphere, params.grid, params.gray_offset);
+  const int w = views->width;
+  int checked = 0;
+  for (int v = 0; v < kViewCount; ++v) {
+    const ViewCamera& cam = StandardViews()[v];
+    for (size_t i = 0; i < sphere.vertices.size(); ++i) {
+      const Vec3& p = sphere.vertices[i];
+      if (Dot(p, cam.toward_camera) < 0.3) continue;  // hidden or at the rim
+      const double sx = Dot(p, cam.right), sy = Dot(p, cam.up);
+      const int col = static_cast<int>((sx + 1) / 2 * w);
+      const int row = static_cast<int>((1 - sy) / 2 * w);
+      const float pixel = views->pixels[static_cast<size_t>(v) * w * w + row * w + col];
+      EXPECT_NEAR(pixel, gray[i], 0.02) << "view " << v << " vertex " << i;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 13 * 800);  // about 900 vertices face each camera
+}
+
+}  // namespace
+}  // namespace radish
