@@ -43,36 +43,37 @@ absl::Status ExtractorClient::Explain(const grpc::Status& status) const {
   return FromGrpcStatus(status);
 }
 
-absl::StatusOr<v1::Descriptor> ExtractorClient::DescribeFile(
-    const std::string& path, const v1::DescriptorParams& params) {
+// Both calls send a mesh file and parameters; only the RPC differs.
+template <typename Request, typename Response, typename Rpc>
+absl::StatusOr<Response> ExtractorClient::CallWithFile(
+    const std::string& path, const v1::DescriptorParams& params, Rpc rpc) {
   absl::StatusOr<std::string> bytes = ReadFileBytes(path);
   if (!bytes.ok()) return bytes.status();
-  v1::DescribeRequest request;
+  Request request;
   request.mutable_mesh()->set_data(*std::move(bytes));
   request.mutable_mesh()->set_filename(std::filesystem::path(path).filename());
   *request.mutable_params() = params;
   grpc::ClientContext ctx;
   ctx.set_deadline(std::chrono::system_clock::now() + deadline_);
-  v1::DescribeResponse response;
-  grpc::Status s = stub_->Describe(&ctx, request, &response);
+  Response response;
+  grpc::Status s = (stub_.get()->*rpc)(&ctx, request, &response);
   if (!s.ok()) return Explain(s);
-  return response.record();
+  return response;
+}
+
+absl::StatusOr<v1::Descriptor> ExtractorClient::DescribeFile(
+    const std::string& path, const v1::DescriptorParams& params) {
+  absl::StatusOr<v1::DescribeResponse> r =
+      CallWithFile<v1::DescribeRequest, v1::DescribeResponse>(
+          path, params, &v1::Extractor::Stub::Describe);
+  if (!r.ok()) return r.status();
+  return r->record();
 }
 
 absl::StatusOr<v1::RenderViewsResponse> ExtractorClient::RenderFile(
     const std::string& path, const v1::DescriptorParams& params) {
-  absl::StatusOr<std::string> bytes = ReadFileBytes(path);
-  if (!bytes.ok()) return bytes.status();
-  v1::RenderViewsRequest request;
-  request.mutable_mesh()->set_data(*std::move(bytes));
-  request.mutable_mesh()->set_filename(std::filesystem::path(path).filename());
-  *request.mutable_params() = params;
-  grpc::ClientContext ctx;
-  ctx.set_deadline(std::chrono::system_clock::now() + deadline_);
-  v1::RenderViewsResponse response;
-  grpc::Status s = stub_->RenderViews(&ctx, request, &response);
-  if (!s.ok()) return Explain(s);
-  return response;
+  return CallWithFile<v1::RenderViewsRequest, v1::RenderViewsResponse>(
+      path, params, &v1::Extractor::Stub::RenderViews);
 }
 
 }  // namespace radish::cli

@@ -25,6 +25,10 @@ class ExtractorClient {
 
  private:
   absl::Status Explain(const grpc::Status& status) const;
+  template <typename Request, typename Response, typename Rpc>
+  absl::StatusOr<Response> CallWithFile(const std::string& path,
+                                        const v1::DescriptorParams& params,
+                                        Rpc rpc);
 
   std::string address_;
   std::chrono::milliseconds deadline_;
