@@ -1,5 +1,7 @@
+add_subdirectory(eval)
+
 # radish: the thin command-line client, one file per subcommand.
 add_executable(radish main.cc common_flags.cc extractor_client.cc
-  describe_command.cc render_command.cc)
+  describe_command.cc render_command.cc eval_command.cc plot_command.cc)
 target_link_libraries(radish PRIVATE radish_proto radish_service_common
-  absl::flags_parse absl::strings)
+  absl::flags_parse absl::strings radish_eval)

@@ -19,6 +19,8 @@ struct Command {
 
 int RunDescribe(const Args& args);
 int RunRender(const Args& args);
+int RunEval(const Args& args);
+int RunPlot(const Args& args);
 
 // Prints "radish NAME: message" to stderr and returns `code`.
 int Fail(const char* command, const std::string& message, int code);

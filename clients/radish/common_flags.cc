@@ -9,6 +9,9 @@ ABSL_FLAG(bool, json, false, "machine-readable output: one JSON object a line");
 ABSL_FLAG(int, deadline_s, 60, "deadline of each call, in seconds");
 ABSL_FLAG(std::string, align, "",
           "descriptor alignment: none, pca or cpca (default: the server's)");
+ABSL_FLAG(std::string, out, "",
+          "where results go: render: a folder for the PNG files; eval: a "
+          "results JSON file; plot: the SVG file");
 ABSL_FLAG(int, width, 0, "rendered view width W (default: the server's, 256)");
 
 namespace radish::cli {

@@ -12,6 +12,7 @@
 ABSL_DECLARE_FLAG(std::string, extractor);
 ABSL_DECLARE_FLAG(bool, json);
 ABSL_DECLARE_FLAG(int, deadline_s);
+ABSL_DECLARE_FLAG(std::string, out);
 
 namespace radish::cli {
 

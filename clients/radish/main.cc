@@ -15,6 +15,8 @@ namespace {
 constexpr Command kCommands[] = {
     {"describe", "describe MESH...          each mesh's descriptor", &RunDescribe},
     {"render", "render MESH --out DIR     the 13 views as PNG files", &RunRender},
+    {"eval", "eval --cla F.cla ...      retrieval metrics (NN FT ST E DCG AP, PR)", &RunEval},
+    {"plot", "plot A.json... --out F    PR curves of several results, one SVG", &RunPlot},
 };
 
 std::string Usage() {
@@ -24,6 +26,9 @@ std::string Usage() {
                   "\nExamples:\n"
                   "  radish describe chair.obj --json\n"
                   "  radish render chair.obj --out views/\n"
+                  "  radish eval --cla shapes-dev.cla --models models.txt \\\n"
+                  "      --from_matrix lf.f32 --out lf.json --plot pr.svg\n"
+                  "  radish plot lf.json sph.json --out pr.svg\n"
                   "\nradish --help lists every flag.\n");
   return s;
 }
@@ -37,7 +42,24 @@ int Fail(const char* command, const std::string& message, int code) {
 
 }  // namespace radish::cli
 
+namespace {
+
+// SPEC §3 spells flags with dashes (--from-matrix); absl names them with
+// underscores. Rewrites the name part of every --flag[=value] argument.
+void AcceptDashedFlagNames(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    char* a = argv[i];
+    if (a[0] != '-' || a[1] != '-') continue;
+    for (char* c = a + 2; *c && *c != '='; ++c) {
+      if (*c == '-') *c = '_';
+    }
+  }
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
+  AcceptDashedFlagNames(argc, argv);
   const std::string usage = radish::cli::Usage();
   radish::SetUsage(usage);
   std::vector<char*> positional = absl::ParseCommandLine(argc, argv);

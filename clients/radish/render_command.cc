@@ -7,8 +7,6 @@
 #include "clients/radish/command.h"
 #include "clients/radish/common_flags.h"
 
-ABSL_FLAG(std::string, out, "", "render: folder for the PNG files");
-
 namespace radish::cli {
 
 int RunRender(const Args& paths) {

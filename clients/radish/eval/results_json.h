@@ -1,0 +1,52 @@
+// Evaluation results as JSON, for `radish eval --json/--out` and `radish plot`.
+//
+// One result is one JSON object on one line:
+//   {"label": "lightfield-v1.8", "NN": 0.67667, "FT": …, "ST": …, "E": …,
+//    "DCG": …, "AP": …, "queries": 300, "models": 300, "skipped": 0,
+//    "recall": [0.05, …, 1], "pr": [0.76555, …], "cla": "…", "matrix": "…"}
+// The metric keys are those of the dev set's baselines/metrics.json. Reading
+// also accepts that file's shape: an object whose members are such objects,
+// each labelled by its key when it has no "label".
+//
+// Plain functions; no state.
+#ifndef RADISH_CLIENTS_RADISH_EVAL_RESULTS_JSON_H_
+#define RADISH_CLIENTS_RADISH_EVAL_RESULTS_JSON_H_
+
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
+#include "clients/radish/eval/metrics.h"
+
+namespace radish::eval {
+
+struct Results {
+  std::string label;  // legend text; may be empty
+  Scores metrics;     // the means over queries
+  int queries = 0;
+  int models = 0;
+  int skipped = 0;
+  std::string cla;     // provenance, optional: the class file
+  std::string matrix;  // and the matrix evaluated
+};
+
+Results ResultsFrom(const Evaluation& ev, std::string label);
+
+// One line, no trailing newline; numbers in shortest round-trip form.
+std::string ResultsToJson(const Results& r);
+
+// Parses one result object, or an object of them (see above). Requires the
+// keys NN, FT, ST, E, DCG, AP and a 20-value "pr" in each; `source` names
+// the text in error messages.
+absl::StatusOr<std::vector<Results>> ParseResultsJson(
+    absl::string_view text, absl::string_view source = "results");
+absl::StatusOr<std::vector<Results>> ReadResultsJsonFile(
+    const std::string& path);
+
+// `s` as a JSON string literal, quotes included.
+std::string JsonQuote(absl::string_view s);
+
+}  // namespace radish::eval
+
+#endif  // RADISH_CLIENTS_RADISH_EVAL_RESULTS_JSON_H_

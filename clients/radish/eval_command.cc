@@ -1,0 +1,183 @@
+// radish eval: retrieval metrics of a distance matrix under the Princeton
+// Shape Benchmark conventions (SPEC §4). The maths is in eval/ (radish_eval);
+// this file reads the inputs, calls Evaluate() and prints.
+//
+// Exit status: 0 done; 1 an input could not be read or is invalid (malformed
+// class file, unknown model, wrong matrix size, NaN) or an output could not be
+// written; 2 the command line is wrong.
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "absl/flags/declare.h"
+#include "absl/flags/flag.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "clients/radish/command.h"
+#include "clients/radish/common_flags.h"
+#include "clients/radish/eval/cla.h"
+#include "clients/radish/eval/distance_matrix.h"
+#include "clients/radish/eval/metrics.h"
+#include "clients/radish/eval/pr_plot.h"
+#include "clients/radish/eval/results_json.h"
+
+ABSL_FLAG(std::string, cla, "",
+          "eval: the PSB class file, e.g. --cla shapes-dev.cla (SPEC §4)");
+ABSL_FLAG(std::string, models, "",
+          "eval: the models list (one id a line) giving the matrix's row and "
+          "column order; "
+          "default: the class file's order");
+ABSL_FLAG(std::string, from_matrix, "",
+          "eval: evaluate this N x N float32 little-endian row-major distance "
+          "matrix, "
+          "e.g. --from_matrix lightfield.f32");
+ABSL_FLAG(std::string, matrix, "",
+          "eval: write the all-pairs distance matrix of the stored models to "
+          "this file");
+ABSL_FLAG(std::string, plot, "",
+          "eval: also draw the PR curve as an SVG file, e.g. pr.svg");
+ABSL_FLAG(std::string, label, "",
+          "eval: the name of this result in tables, JSON and plot legends "
+          "(default: the matrix file's stem)");
+// Defined by render_command.cc; eval writes the results JSON there, plot the
+// SVG.
+
+namespace radish::cli {
+namespace {
+
+constexpr char kEvalUsage[] =
+    "usage: radish eval --cla F.cla [--models LIST] --from_matrix M.f32 "
+    "[--label NAME]\n"
+    "                   [--json] [--out results.json] [--plot pr.svg]\n"
+    "example:\n"
+    "  radish eval --cla shapes-dev.cla --models models.txt \\\n"
+    "      --from_matrix baselines/lightfield-v1.8.f32 --out lightfield.json "
+    "--plot pr.svg";
+
+void PrintTable(const eval::Results& r) {
+  std::printf("%-20s %7s %7s %7s %7s %7s %7s %8s %7s\n", "label", "NN", "FT",
+              "ST", "E", "DCG", "AP", "queries", "models");
+  const eval::Scores& m = r.metrics;
+  std::printf("%-20s %7.4f %7.4f %7.4f %7.4f %7.4f %7.4f %8d %7d\n",
+              r.label.c_str(), m.nn, m.ft, m.st, m.e, m.dcg, m.ap, r.queries,
+              r.models);
+  if (r.skipped > 0) {
+    std::printf("(%d models skipped as queries: alone in their class)\n",
+                r.skipped);
+  }
+  std::printf("\ninterpolated precision at recall:\n");
+  for (int half = 0; half < 2; ++half) {
+    std::string recall = "  recall   ", precision = "  precision";
+    for (int l = half * 10; l < half * 10 + 10; ++l) {
+      absl::StrAppend(&recall, absl::StrFormat(" %6.2f", eval::RecallLevel(l)));
+      absl::StrAppend(&precision, absl::StrFormat(" %6.4f", m.pr[l]));
+    }
+    std::printf("%s\n%s\n", recall.c_str(), precision.c_str());
+  }
+}
+
+}  // namespace
+
+int RunEval(const Args& args) {
+  const std::string cla_path = absl::GetFlag(FLAGS_cla);
+  const std::string models_path = absl::GetFlag(FLAGS_models);
+  const std::string matrix_in = absl::GetFlag(FLAGS_from_matrix);
+  const std::string matrix_out = absl::GetFlag(FLAGS_matrix);
+  const std::string plot_path = absl::GetFlag(FLAGS_plot);
+  const std::string out_path = absl::GetFlag(FLAGS_out);
+  if (!args.empty()) {
+    return Fail(
+        "eval",
+        absl::StrCat("unexpected argument '", args[0], "'\n", kEvalUsage), 2);
+  }
+  if (cla_path.empty())
+    return Fail("eval", absl::StrCat("--cla is required\n", kEvalUsage), 2);
+  if (!matrix_in.empty() && !matrix_out.empty()) {
+    return Fail("eval",
+                "--matrix writes the matrix computed from the stored models; "
+                "it cannot be "
+                "combined with --from_matrix",
+                2);
+  }
+  if (matrix_in.empty()) {
+    return Fail(
+        "eval",
+        "evaluating stored models needs radish-index (not available yet); use "
+        "--from_matrix M.f32\n" +
+            std::string(kEvalUsage),
+        1);
+  }
+
+  absl::StatusOr<eval::Classification> cla = eval::ReadClaFile(cla_path);
+  if (!cla.ok()) return Fail("eval", std::string(cla.status().message()), 1);
+  std::vector<std::string> models;
+  if (models_path.empty()) {
+    models = cla->ModelsInOrder();
+  } else {
+    absl::StatusOr<std::vector<std::string>> list =
+        eval::ReadModelListFile(models_path);
+    if (!list.ok())
+      return Fail("eval", std::string(list.status().message()), 1);
+    models = *std::move(list);
+    for (size_t i = 0; i < models.size(); ++i) {
+      if (!cla->ClassOf(models[i])) {
+        return Fail(
+            "eval",
+            absl::StrCat(models_path, " line ", i + 1, " (model '", models[i],
+                         "'): not in the class file ", cla_path),
+            1);
+      }
+    }
+    if (models.size() < cla->model_count()) {
+      std::fprintf(stderr,
+                   "radish eval: note: %zu of the class file's %zu models are "
+                   "not in %s and "
+                   "are left out (class sizes count listed models only)\n",
+                   cla->model_count() - models.size(), cla->model_count(),
+                   models_path.c_str());
+    }
+  }
+
+  absl::StatusOr<eval::DistanceMatrix> matrix =
+      eval::ReadDistanceMatrixFile(matrix_in, models.size());
+  if (!matrix.ok())
+    return Fail("eval", std::string(matrix.status().message()), 1);
+  absl::StatusOr<eval::Evaluation> ev = eval::Evaluate(*matrix, *cla, models);
+  if (!ev.ok()) {
+    return Fail("eval", absl::StrCat(matrix_in, ": ", ev.status().message()),
+                1);
+  }
+
+  std::string label = absl::GetFlag(FLAGS_label);
+  if (label.empty()) label = std::filesystem::path(matrix_in).stem().string();
+  eval::Results results = eval::ResultsFrom(*ev, label);
+  results.cla = cla_path;
+  results.matrix = matrix_in;
+  const std::string json = eval::ResultsToJson(results);
+
+  if (!out_path.empty()) {
+    std::ofstream out(out_path, std::ios::binary | std::ios::trunc);
+    out << json << "\n";
+    out.close();
+    if (!out) return Fail("eval", "cannot write " + out_path, 1);
+  }
+  if (!plot_path.empty()) {
+    absl::Status s =
+        eval::WritePrPlotSvg({{label, results.metrics.pr}}, plot_path);
+    if (!s.ok()) return Fail("eval", std::string(s.message()), 1);
+  }
+  if (absl::GetFlag(FLAGS_json)) {
+    std::printf("%s\n", json.c_str());
+  } else {
+    PrintTable(results);
+    if (!out_path.empty()) std::printf("\nresults: %s\n", out_path.c_str());
+    if (!plot_path.empty())
+      std::printf("%splot: %s\n", out_path.empty() ? "\n" : "",
+                  plot_path.c_str());
+  }
+  return 0;
+}
+
+}  // namespace radish::cli

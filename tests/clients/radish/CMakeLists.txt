@@ -1,0 +1,16 @@
+# radish_eval (clients/radish/eval/): one binary per unit.
+radish_add_test(radish_eval_cla_test SOURCES eval/cla_test.cc LIBS radish_eval)
+radish_add_test(radish_eval_distance_matrix_test SOURCES eval/distance_matrix_test.cc
+  LIBS radish_eval)
+radish_add_test(radish_eval_metrics_test SOURCES eval/metrics_test.cc LIBS radish_eval)
+radish_add_test(radish_eval_pr_plot_test SOURCES eval/pr_plot_test.cc LIBS radish_eval)
+radish_add_test(radish_eval_results_json_test SOURCES eval/results_json_test.cc
+  LIBS radish_eval)
+radish_add_test(radish_eval_baselines_test SOURCES eval/baselines_test.cc LIBS radish_eval)
+
+# The eval and plot subcommands run as a user runs them.
+radish_add_test(radish_eval_command_test SOURCES eval_command_test.cc
+  LIBS radish_eval radish_testing_grpc)
+target_compile_definitions(radish_eval_command_test PRIVATE
+  RADISH_CLI_BIN="$<TARGET_FILE:radish>")
+add_dependencies(radish_eval_command_test radish)

@@ -1,0 +1,101 @@
+#include "clients/radish/eval/results_json.h"
+
+#include <string>
+
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+
+namespace radish::eval {
+namespace {
+
+using ::testing::HasSubstr;
+
+Results Sample() {
+  Results r;
+  r.label = "hybrid \"paper\" \\ 1";
+  r.metrics = {0.1, 0.2, 0.3, 0.4, 0.5, 0.0, {}};
+  for (int l = 0; l < kRecallLevels; ++l) r.metrics.pr[l] = 1.0 / (l + 3);
+  r.metrics.ap = 0.123456789012345678;
+  r.queries = 299;
+  r.models = 300;
+  r.skipped = 1;
+  r.cla = "a.cla";
+  r.matrix = "m.f32";
+  return r;
+}
+
+TEST(ResultsJson, IsOneLineAndRoundTripsExactly) {
+  const Results r = Sample();
+  const std::string json = ResultsToJson(r);
+  EXPECT_EQ(json.find('\n'), std::string::npos);
+  EXPECT_THAT(json, HasSubstr("\"NN\": 0.1, \"FT\": 0.2"));
+  EXPECT_THAT(json, HasSubstr("\"queries\": 299, \"models\": 300"));
+  EXPECT_THAT(json, HasSubstr("\"recall\": [0.05, 0.1, 0.15"));
+  absl::StatusOr<std::vector<Results>> back = ParseResultsJson(json);
+  ASSERT_TRUE(back.ok()) << back.status();
+  ASSERT_EQ(back->size(), 1u);
+  const Results& b = (*back)[0];
+  EXPECT_EQ(b.label, r.label);
+  EXPECT_EQ(b.metrics.nn, r.metrics.nn);
+  EXPECT_EQ(b.metrics.dcg, r.metrics.dcg);
+  EXPECT_EQ(b.metrics.ap, r.metrics.ap);  // shortest round-trip digits
+  EXPECT_EQ(b.metrics.pr, r.metrics.pr);
+  EXPECT_EQ(b.queries, 299);
+  EXPECT_EQ(b.models, 300);
+  EXPECT_EQ(b.skipped, 1);
+  EXPECT_EQ(b.cla, "a.cla");
+  EXPECT_EQ(b.matrix, "m.f32");
+}
+
+TEST(ResultsJson, ReadsAnObjectOfResultsLabelledByKey) {
+  std::string pr = "[";
+  for (int l = 0; l < kRecallLevels; ++l)
+    pr += (l ? ", " : "") + std::to_string(1 - l / 20.0);
+  pr += "]";
+  const std::string text =
+      "{\n \"lf\": {\"NN\": 0.6, \"FT\": 0.3, \"ST\": 0.4, \"E\": 0.2, "
+      "\"DCG\": 0.6, \"AP\": 0.4, \"queries\": 300, \"pr\": " +
+      pr +
+      "},\n \"sph\": {\"label\": \"SPH\", \"NN\": 0.6, \"FT\": 0.3, "
+      "\"ST\": 0.4, \"E\": 0.2, \"DCG\": 0.6, \"AP\": 0.4, \"pr\": " +
+      pr + "},\n \"note\": \"ignored\"\n}\n";
+  absl::StatusOr<std::vector<Results>> rs = ParseResultsJson(text);
+  ASSERT_TRUE(rs.ok()) << rs.status();
+  ASSERT_EQ(rs->size(), 2u);
+  EXPECT_EQ((*rs)[0].label, "lf");
+  EXPECT_EQ((*rs)[1].label, "SPH");
+  EXPECT_EQ((*rs)[0].queries, 300);
+  EXPECT_DOUBLE_EQ((*rs)[0].metrics.pr[19], 0.05);
+}
+
+TEST(ResultsJson, ExplainsWhatIsMissing) {
+  absl::StatusOr<std::vector<Results>> bad =
+      ParseResultsJson("{\"NN\": 1,", "r.json");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_THAT(bad.status().message(),
+              HasSubstr("r.json: not valid JSON at byte"));
+
+  bad = ParseResultsJson("{\"NN\": 1, \"pr\": []}", "r.json");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_THAT(bad.status().message(),
+              HasSubstr("r.json: missing the number \"FT\""));
+
+  bad = ParseResultsJson(
+      "{\"NN\": 1, \"FT\": 1, \"ST\": 1, \"E\": 1, \"DCG\": 1, \"AP\": 1, "
+      "\"pr\": [1, 2]}",
+      "r.json");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_THAT(bad.status().message(),
+              HasSubstr("\"pr\" must be an array of 20 precisions"));
+
+  bad = ParseResultsJson("[1, 2, 3]", "r.json");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_THAT(bad.status().message(), HasSubstr("no evaluation result in it"));
+}
+
+TEST(ResultsJson, QuotesControlCharacters) {
+  EXPECT_EQ(JsonQuote("a\"b\\c\n\x01"), "\"a\\\"b\\\\c\\n\\u0001\"");
+}
+
+}  // namespace
+}  // namespace radish::eval
