@@ -4,7 +4,8 @@
 
 #include "absl/flags/flag.h"
 
-ABSL_FLAG(std::string, extractor, "127.0.0.1:50051", "radish-extractor address");
+ABSL_FLAG(std::string, extractor, "127.0.0.1:50051",
+          "radish-extractor address");
 ABSL_FLAG(bool, json, false, "machine-readable output: one JSON object a line");
 ABSL_FLAG(int, deadline_s, 60, "deadline of each call, in seconds");
 ABSL_FLAG(std::string, align, "",

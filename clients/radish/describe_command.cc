@@ -12,7 +12,8 @@ namespace radish::cli {
 int RunDescribe(const Args& paths) {
   if (paths.empty()) return Fail("describe", "name at least one mesh file", 2);
   absl::StatusOr<v1::DescriptorParams> params = ParamsFromFlags();
-  if (!params.ok()) return Fail("describe", std::string(params.status().message()), 2);
+  if (!params.ok())
+    return Fail("describe", std::string(params.status().message()), 2);
   ExtractorClient client = MakeExtractorClient();
   const bool json = absl::GetFlag(FLAGS_json);
   int failed = 0;

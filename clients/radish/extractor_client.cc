@@ -17,7 +17,8 @@ absl::StatusOr<std::string> ReadFileBytes(const std::string& path) {
     return absl::NotFoundError(absl::StrCat(path, ": no such file"));
   }
   std::ifstream in(path, std::ios::binary);
-  if (!in) return absl::PermissionDeniedError(absl::StrCat(path, ": cannot open"));
+  if (!in)
+    return absl::PermissionDeniedError(absl::StrCat(path, ": cannot open"));
   std::ostringstream ss;
   ss << in.rdbuf();
   return ss.str();
@@ -36,9 +37,9 @@ ExtractorClient::ExtractorClient(std::string address,
 absl::Status ExtractorClient::Explain(const grpc::Status& status) const {
   if (status.error_code() == grpc::StatusCode::UNAVAILABLE) {
     return absl::UnavailableError(absl::StrCat(
-        "cannot reach radish-extractor at ", address_, " (", status.error_message(),
-        "); start it with `radish-extractor --listen ", address_,
-        "` or pass --extractor HOST:PORT"));
+        "cannot reach radish-extractor at ", address_, " (",
+        status.error_message(), "); start it with `radish-extractor --listen ",
+        address_, "` or pass --extractor HOST:PORT"));
   }
   return FromGrpcStatus(status);
 }

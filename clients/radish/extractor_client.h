@@ -18,8 +18,8 @@ class ExtractorClient {
 
   // Reads the file and sends it; the server's error (or a connection error
   // naming the address) otherwise.
-  absl::StatusOr<v1::Descriptor> DescribeFile(const std::string& path,
-                                              const v1::DescriptorParams& params);
+  absl::StatusOr<v1::Descriptor> DescribeFile(
+      const std::string& path, const v1::DescriptorParams& params);
   absl::StatusOr<v1::RenderViewsResponse> RenderFile(
       const std::string& path, const v1::DescriptorParams& params);
 

@@ -13,15 +13,21 @@ namespace radish::cli {
 namespace {
 
 constexpr Command kCommands[] = {
-    {"describe", "describe MESH...          each mesh's descriptor", &RunDescribe},
-    {"render", "render MESH --out DIR     the 13 views as PNG files", &RunRender},
-    {"eval", "eval --cla F.cla ...      retrieval metrics (NN FT ST E DCG AP, PR)", &RunEval},
-    {"plot", "plot A.json... --out F    PR curves of several results, one SVG", &RunPlot},
+    {"describe", "describe MESH...          each mesh's descriptor",
+     &RunDescribe},
+    {"render", "render MESH --out DIR     the 13 views as PNG files",
+     &RunRender},
+    {"eval",
+     "eval --cla F.cla ...      retrieval metrics (NN FT ST E DCG AP, PR)",
+     &RunEval},
+    {"plot", "plot A.json... --out F    PR curves of several results, one SVG",
+     &RunPlot},
 };
 
 std::string Usage() {
   std::string s = "radish: find 3D models by their shape.\n\nCommands:\n";
-  for (const Command& c : kCommands) absl::StrAppend(&s, "  radish ", c.synopsis, "\n");
+  for (const Command& c : kCommands)
+    absl::StrAppend(&s, "  radish ", c.synopsis, "\n");
   absl::StrAppend(&s,
                   "\nExamples:\n"
                   "  radish describe chair.obj --json\n"
@@ -72,6 +78,7 @@ int main(int argc, char** argv) {
   for (const radish::cli::Command& c : radish::cli::kCommands) {
     if (name == c.name) return c.run(args);
   }
-  std::fprintf(stderr, "radish: unknown command '%s'\n\n%s", name.c_str(), usage.c_str());
+  std::fprintf(stderr, "radish: unknown command '%s'\n\n%s", name.c_str(),
+               usage.c_str());
   return 2;
 }

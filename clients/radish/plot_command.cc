@@ -16,7 +16,6 @@
 #include "clients/radish/eval/pr_plot.h"
 #include "clients/radish/eval/results_json.h"
 
-
 namespace radish::cli {
 namespace {
 

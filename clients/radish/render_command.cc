@@ -15,17 +15,22 @@ int RunRender(const Args& paths) {
     return Fail("render", "usage: radish render MESH --out DIR", 2);
   }
   absl::StatusOr<v1::DescriptorParams> params = ParamsFromFlags();
-  if (!params.ok()) return Fail("render", std::string(params.status().message()), 2);
+  if (!params.ok())
+    return Fail("render", std::string(params.status().message()), 2);
   ExtractorClient client = MakeExtractorClient();
-  absl::StatusOr<v1::RenderViewsResponse> views = client.RenderFile(paths[0], *params);
+  absl::StatusOr<v1::RenderViewsResponse> views =
+      client.RenderFile(paths[0], *params);
   if (!views.ok()) {
-    return Fail("render", paths[0] + ": " + std::string(views.status().message()), 1);
+    return Fail("render",
+                paths[0] + ": " + std::string(views.status().message()), 1);
   }
   std::error_code ec;
   std::filesystem::create_directories(out, ec);
-  if (ec) return Fail("render", "cannot create " + out + ": " + ec.message(), 1);
+  if (ec)
+    return Fail("render", "cannot create " + out + ": " + ec.message(), 1);
   for (const v1::RenderedView& v : views->views()) {
-    const std::string file = (std::filesystem::path(out) / (v.name() + ".png")).string();
+    const std::string file =
+        (std::filesystem::path(out) / (v.name() + ".png")).string();
     std::ofstream f(file, std::ios::binary);
     f.write(v.png().data(), static_cast<std::streamsize>(v.png().size()));
     if (!f) return Fail("render", "cannot write " + file, 1);

@@ -25,7 +25,8 @@ absl::StatusOr<DescriptorParams> ParamsFromProto(
   if (proto.bin_degrees() != 0) p.bin_degrees = proto.bin_degrees();
   if (proto.grid() != 0) p.grid = static_cast<int>(proto.grid());
   if (proto.gray_offset() != 0) p.gray_offset = proto.gray_offset();
-  if (proto.image_size() != 0) p.image_size = static_cast<int>(proto.image_size());
+  if (proto.image_size() != 0)
+    p.image_size = static_cast<int>(proto.image_size());
   if (proto.views() != 0) p.views = static_cast<int>(proto.views());
   switch (proto.align()) {
     case v1::ALIGNMENT_UNSPECIFIED:
@@ -40,9 +41,9 @@ absl::StatusOr<DescriptorParams> ParamsFromProto(
       p.align = Alignment::kCpca;
       break;
     default:
-      return absl::InvalidArgumentError(
-          absl::StrCat("align is ", proto.align(),
-                       "; it must be ALIGNMENT_NONE, ALIGNMENT_PCA or ALIGNMENT_CPCA"));
+      return absl::InvalidArgumentError(absl::StrCat(
+          "align is ", proto.align(),
+          "; it must be ALIGNMENT_NONE, ALIGNMENT_PCA or ALIGNMENT_CPCA"));
   }
   if (absl::Status s = ValidateParams(p); !s.ok()) return s;
   return p;
@@ -81,10 +82,10 @@ absl::StatusOr<Descriptor> DescriptorFromProto(const v1::Descriptor& proto) {
   d.params = *params;
   if (proto.global_size() != d.params.global_size() ||
       proto.local_size() != d.params.local_size()) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "descriptor has ", proto.global_size(), " global and ",
-        proto.local_size(), " local values; its parameters need ",
-        d.params.global_size(), " and ", d.params.local_size()));
+    return absl::InvalidArgumentError(
+        absl::StrCat("descriptor has ", proto.global_size(), " global and ",
+                     proto.local_size(), " local values; its parameters need ",
+                     d.params.global_size(), " and ", d.params.local_size()));
   }
   d.global.assign(proto.global().begin(), proto.global().end());
   d.local.assign(proto.local().begin(), proto.local().end());

@@ -41,7 +41,9 @@ void SetUsage(const std::string& usage) {
            absl::StrContains(file, "tests/bench/");
   };
   config.contains_helpshort_flags = config.contains_help_flags;
-  config.normalize_filename = [](absl::string_view f) { return std::string(f); };
+  config.normalize_filename = [](absl::string_view f) {
+    return std::string(f);
+  };
   absl::SetFlagsUsageConfig(config);
 }
 
@@ -61,9 +63,9 @@ absl::Status RunServer(const ServerOptions& options,
 
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (!server || bound_port == 0) {
-    return absl::UnavailableError(absl::StrCat(
-        options.name, ": cannot listen on ", options.listen,
-        " (address in use, or not a HOST:PORT this machine has)"));
+    return absl::UnavailableError(
+        absl::StrCat(options.name, ": cannot listen on ", options.listen,
+                     " (address in use, or not a HOST:PORT this machine has)"));
   }
   grpc::HealthCheckServiceInterface* health = server->GetHealthCheckService();
   if (health) health->SetServingStatus(true);

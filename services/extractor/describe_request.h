@@ -27,8 +27,7 @@ absl::Status DescribeInto(Describer& describer, const v1::MeshData& mesh,
 absl::Status RenderInto(Describer& describer,
                         const v1::RenderViewsRequest& request,
                         const DescriptorParams& defaults,
-                        const MeshLimits& limits,
-                        v1::RenderViewsResponse* out);
+                        const MeshLimits& limits, v1::RenderViewsResponse* out);
 
 }  // namespace radish
 

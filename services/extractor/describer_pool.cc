@@ -27,7 +27,8 @@ absl::StatusOr<std::unique_ptr<DescriberPool>> DescriberPool::Create(
       {
         std::lock_guard<std::mutex> lock(start_mu);
         if (d.ok()) {
-          if (p->renderer_name_.empty()) p->renderer_name_ = (*d)->renderer_name();
+          if (p->renderer_name_.empty())
+            p->renderer_name_ = (*d)->renderer_name();
         } else if (first_error.ok()) {
           first_error = d.status();
         }

@@ -206,8 +206,8 @@ ExtractorService::DescribeStream(grpc::CallbackServerContext* context) {
 }
 
 grpc::ServerUnaryReactor* ExtractorService::RenderViews(
-    grpc::CallbackServerContext* context,
-    const v1::RenderViewsRequest* request, v1::RenderViewsResponse* response) {
+    grpc::CallbackServerContext* context, const v1::RenderViewsRequest* request,
+    v1::RenderViewsResponse* response) {
   return RunUnary(context, pool_, [this, request, response](Describer& d) {
     return RenderInto(d, *request, options_.defaults, options_.mesh_limits,
                       response);

@@ -43,9 +43,10 @@ int main(int argc, char** argv) {
   }
 
   absl::StatusOr<std::unique_ptr<radish::DescriberPool>> pool =
-      radish::DescriberPool::Create({.workers = absl::GetFlag(FLAGS_workers),
-                                     .queue_depth = absl::GetFlag(FLAGS_queue_depth),
-                                     .renderer = kind});
+      radish::DescriberPool::Create(
+          {.workers = absl::GetFlag(FLAGS_workers),
+           .queue_depth = absl::GetFlag(FLAGS_queue_depth),
+           .renderer = kind});
   if (!pool.ok()) {
     spdlog::error("cannot start render workers: {}", pool.status().ToString());
     return 1;
@@ -64,8 +65,8 @@ int main(int argc, char** argv) {
   server.listen = absl::GetFlag(FLAGS_listen);
   // Room for the largest mesh plus the message's own fields.
   server.max_message_bytes = static_cast<int>(max_bytes + (1 << 20));
-  absl::Status s = radish::RunServer(server, {&service},
-                                     [&] { (*pool)->Shutdown(); });
+  absl::Status s =
+      radish::RunServer(server, {&service}, [&] { (*pool)->Shutdown(); });
   if (!s.ok()) {
     spdlog::error("{}", s.ToString());
     return 1;

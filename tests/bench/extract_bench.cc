@@ -70,7 +70,8 @@ std::string CpuModel() {
 int Run() {
   const std::string dir = absl::GetFlag(FLAGS_meshes);
   if (dir.empty() || !std::filesystem::is_directory(dir)) {
-    std::fprintf(stderr, "extract_bench: --meshes must name a folder (got '%s')\n",
+    std::fprintf(stderr,
+                 "extract_bench: --meshes must name a folder (got '%s')\n",
                  dir.c_str());
     return 2;
   }
@@ -84,7 +85,8 @@ int Run() {
 
   RendererKind kind;
   if (!ParseRendererKind(absl::GetFlag(FLAGS_renderer), &kind)) {
-    std::fprintf(stderr, "extract_bench: --renderer must be auto, egl or cpu\n");
+    std::fprintf(stderr,
+                 "extract_bench: --renderer must be auto, egl or cpu\n");
     return 2;
   }
   DescriptorParams params;
@@ -113,13 +115,17 @@ int Run() {
       Sample& s = samples[i];
       const auto start = Clock::now();
       absl::StatusOr<Mesh> mesh = ReadMeshFile(files[i]);
-      s.read_ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+      s.read_ms =
+          std::chrono::duration<double, std::milli>(Clock::now() - start)
+              .count();
       if (!mesh.ok()) {
         s.error = mesh.status().ToString();
         continue;
       }
       auto d = (*describer)->Describe(*std::move(mesh), params, &s.stages);
-      s.total_ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+      s.total_ms =
+          std::chrono::duration<double, std::milli>(Clock::now() - start)
+              .count();
       s.ok = d.ok();
       if (!d.ok()) s.error = d.status().ToString();
     }
@@ -139,7 +145,8 @@ int Run() {
     const Sample& s = samples[i];
     if (!s.ok) {
       ++failed;
-      std::fprintf(stderr, "failed: %s: %s\n", files[i].c_str(), s.error.c_str());
+      std::fprintf(stderr, "failed: %s: %s\n", files[i].c_str(),
+                   s.error.c_str());
       continue;
     }
     stage["read"].push_back(s.read_ms);
@@ -151,13 +158,16 @@ int Run() {
     total.push_back(s.total_ms);
   }
   const int ok = static_cast<int>(total.size());
-  std::printf("renderer: %s, jobs %d, width %d, align %s\n", renderer_name.c_str(),
-              jobs, params.image_size, std::string(AlignmentName(params.align)).c_str());
+  std::printf("renderer: %s, jobs %d, width %d, align %s\n",
+              renderer_name.c_str(), jobs, params.image_size,
+              std::string(AlignmentName(params.align)).c_str());
   std::printf("%-10s %10s %10s\n", "stage", "median_ms", "p90_ms");
-  const char* order[] = {"read", "normalise", "align", "global", "render", "zernike"};
+  const char* order[] = {"read",   "normalise", "align",
+                         "global", "render",    "zernike"};
   std::vector<std::string> med_json, p90_json;
   for (const char* name : order) {
-    const double med = Percentile(stage[name], 0.5), p90 = Percentile(stage[name], 0.9);
+    const double med = Percentile(stage[name], 0.5),
+                 p90 = Percentile(stage[name], 0.9);
     std::printf("%-10s %10.3f %10.3f\n", name, med, p90);
     med_json.push_back(absl::StrFormat("\"%s\": %.4f", name, med));
     p90_json.push_back(absl::StrFormat("\"%s\": %.4f", name, p90));
@@ -168,9 +178,12 @@ int Run() {
               static_cast<int>(files.size()), failed, wall_s, ok / wall_s);
   if (absl::GetFlag(FLAGS_json)) {
     std::printf(
-        "{\"meshes\": %d, \"failed\": %d, \"median_ms\": %.4f, \"p90_ms\": %.4f, "
-        "\"meshes_per_s\": %.3f, \"jobs\": %d, \"width\": %d, \"align\": \"%s\", "
-        "\"renderer\": \"%s\", \"stage_median_ms\": {%s}, \"stage_p90_ms\": {%s}, "
+        "{\"meshes\": %d, \"failed\": %d, \"median_ms\": %.4f, \"p90_ms\": "
+        "%.4f, "
+        "\"meshes_per_s\": %.3f, \"jobs\": %d, \"width\": %d, \"align\": "
+        "\"%s\", "
+        "\"renderer\": \"%s\", \"stage_median_ms\": {%s}, \"stage_p90_ms\": "
+        "{%s}, "
         "\"machine\": {\"cpu\": \"%s\", \"cores\": %u}}\n",
         static_cast<int>(files.size()), failed, median, p90, ok / wall_s, jobs,
         params.image_size, std::string(AlignmentName(params.align)).c_str(),
@@ -187,7 +200,8 @@ int Run() {
 int main(int argc, char** argv) {
   absl::SetProgramUsageMessage(
       "Times the descriptor pipeline stage by stage.\n"
-      "Example: extract_bench --meshes ../shared/data/shapes-dev/meshes --jobs 2 --json");
+      "Example: extract_bench --meshes ../shared/data/shapes-dev/meshes --jobs "
+      "2 --json");
   absl::ParseCommandLine(argc, argv);
   return radish::Run();
 }

@@ -21,11 +21,14 @@ using ::testing::HasSubstr;
 class CliExtractorTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    addr_ = new std::string("127.0.0.1:" + std::to_string(testing::FreeLoopbackPort()));
-    server_ = new testing::Subprocess(
-        {RADISH_EXTRACTOR_BIN, "--listen=" + *addr_, "--workers=2", "--renderer=cpu"},
-        ::testing::TempDir() + "/cli-extractor.log");
-    auto channel = grpc::CreateChannel(*addr_, grpc::InsecureChannelCredentials());
+    addr_ = new std::string("127.0.0.1:" +
+                            std::to_string(testing::FreeLoopbackPort()));
+    server_ =
+        new testing::Subprocess({RADISH_EXTRACTOR_BIN, "--listen=" + *addr_,
+                                 "--workers=2", "--renderer=cpu"},
+                                ::testing::TempDir() + "/cli-extractor.log");
+    auto channel =
+        grpc::CreateChannel(*addr_, grpc::InsecureChannelCredentials());
     for (int i = 0; i < 100; ++i) {
       auto s = testing::HealthCheck(channel, std::chrono::milliseconds(200));
       if (s.ok() && *s == 1) return;
@@ -39,7 +42,8 @@ class CliExtractorTest : public ::testing::Test {
     delete addr_;
   }
 
-  static std::string WriteFile(const std::string& name, const std::string& bytes) {
+  static std::string WriteFile(const std::string& name,
+                               const std::string& bytes) {
     const std::string path = ::testing::TempDir() + "/" + name;
     std::ofstream(path, std::ios::binary) << bytes;
     return path;
@@ -53,40 +57,50 @@ std::string* CliExtractorTest::addr_ = nullptr;
 testing::Subprocess* CliExtractorTest::server_ = nullptr;
 
 TEST_F(CliExtractorTest, DescribePrintsOneJsonObjectPerMesh) {
-  const std::string a = WriteFile("sphere.obj", testing::WriteObj(testing::Icosphere(2)));
-  const std::string b = WriteFile("box.stl", testing::WriteStlBinary(testing::Box({1, 2, 3})));
+  const std::string a =
+      WriteFile("sphere.obj", testing::WriteObj(testing::Icosphere(2)));
+  const std::string b =
+      WriteFile("box.stl", testing::WriteStlBinary(testing::Box({1, 2, 3})));
   std::string out;
-  EXPECT_EQ(testing::RunCommand({RADISH_CLI_BIN, "describe", "--extractor=" + *addr_,
-                                 "--json", a, b},
+  EXPECT_EQ(testing::RunCommand({RADISH_CLI_BIN, "describe",
+                                 "--extractor=" + *addr_, "--json", a, b},
                                 &out),
             0)
       << out;
-  EXPECT_THAT(out, HasSubstr("{\"id\": \"sphere\", \"version\": \"radish-rd/1\", \"triangles\": 320"));
-  EXPECT_THAT(out, HasSubstr("{\"id\": \"box\", \"version\": \"radish-rd/1\", \"triangles\": 12"));
+  EXPECT_THAT(out, HasSubstr("{\"id\": \"sphere\", \"version\": "
+                             "\"radish-rd/1\", \"triangles\": 320"));
+  EXPECT_THAT(
+      out,
+      HasSubstr(
+          "{\"id\": \"box\", \"version\": \"radish-rd/1\", \"triangles\": 12"));
 }
 
 TEST_F(CliExtractorTest, ABadFileIsReportedAndTheRestGoesOn) {
   const std::string bad = WriteFile("bad.off", "OFF\n3 1 0\n0 0 0\n");
-  const std::string good = WriteFile("torus.obj", testing::WriteObj(testing::Torus(1, 0.3, 16, 8)));
+  const std::string good =
+      WriteFile("torus.obj", testing::WriteObj(testing::Torus(1, 0.3, 16, 8)));
   std::string out;
-  EXPECT_EQ(testing::RunCommand({RADISH_CLI_BIN, "describe", "--extractor=" + *addr_, bad,
-                                 good, "/nonexistent/x.obj"},
-                                &out),
-            1);
+  EXPECT_EQ(
+      testing::RunCommand({RADISH_CLI_BIN, "describe", "--extractor=" + *addr_,
+                           bad, good, "/nonexistent/x.obj"},
+                          &out),
+      1);
   EXPECT_THAT(out, HasSubstr("bad.off"));
   EXPECT_THAT(out, HasSubstr("torus"));
   EXPECT_THAT(out, HasSubstr("no such file"));
 }
 
 TEST_F(CliExtractorTest, RenderWritesThirteenPngs) {
-  const std::string mesh = WriteFile("blob.obj", testing::WriteObj(testing::AsymmetricBlob(2)));
+  const std::string mesh =
+      WriteFile("blob.obj", testing::WriteObj(testing::AsymmetricBlob(2)));
   const std::string dir = ::testing::TempDir() + "/views";
   std::filesystem::remove_all(dir);
   std::string out;
-  ASSERT_EQ(testing::RunCommand({RADISH_CLI_BIN, "render", "--extractor=" + *addr_, mesh,
-                                 "--out=" + dir, "--width=64"},
-                                &out),
-            0)
+  ASSERT_EQ(
+      testing::RunCommand({RADISH_CLI_BIN, "render", "--extractor=" + *addr_,
+                           mesh, "--out=" + dir, "--width=64"},
+                          &out),
+      0)
       << out;
   int pngs = 0;
   for (const auto& e : std::filesystem::directory_iterator(dir)) {
@@ -98,11 +112,12 @@ TEST_F(CliExtractorTest, RenderWritesThirteenPngs) {
 
 TEST(CliErrors, UnreachableExtractorNamesTheAddress) {
   std::string out;
-  const std::string addr = "127.0.0.1:" + std::to_string(testing::FreeLoopbackPort());
+  const std::string addr =
+      "127.0.0.1:" + std::to_string(testing::FreeLoopbackPort());
   const std::string mesh = ::testing::TempDir() + "/cube.obj";
   std::ofstream(mesh) << testing::WriteObj(testing::Box({1, 1, 1}));
-  EXPECT_EQ(testing::RunCommand({RADISH_CLI_BIN, "describe", "--extractor=" + addr,
-                                 "--deadline_s=3", mesh},
+  EXPECT_EQ(testing::RunCommand({RADISH_CLI_BIN, "describe",
+                                 "--extractor=" + addr, "--deadline_s=3", mesh},
                                 &out),
             1);
   EXPECT_THAT(out, HasSubstr(addr));

@@ -14,9 +14,9 @@ namespace radish::testing {
 
 // The serving status of the whole server (service ""): 1 = SERVING,
 // 2 = NOT_SERVING; an error when the call fails.
-absl::StatusOr<int> HealthCheck(const std::shared_ptr<grpc::Channel>& channel,
-                                std::chrono::milliseconds timeout =
-                                    std::chrono::seconds(5));
+absl::StatusOr<int> HealthCheck(
+    const std::shared_ptr<grpc::Channel>& channel,
+    std::chrono::milliseconds timeout = std::chrono::seconds(5));
 
 }  // namespace radish::testing
 

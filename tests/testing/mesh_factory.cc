@@ -1,7 +1,7 @@
 #include "tests/testing/mesh_factory.h"
 
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <numbers>
 #include <random>
@@ -10,7 +10,8 @@
 namespace radish::testing {
 namespace {
 
-uint32_t Midpoint(Mesh& m, std::map<std::pair<uint32_t, uint32_t>, uint32_t>& cache,
+uint32_t Midpoint(Mesh& m,
+                  std::map<std::pair<uint32_t, uint32_t>, uint32_t>& cache,
                   uint32_t a, uint32_t b) {
   auto key = std::minmax(a, b);
   auto it = cache.find(key);
@@ -58,10 +59,12 @@ Mesh Icosphere(int subdivisions, double radius, Vec3 center) {
 Mesh Box(Vec3 h, Vec3 c) {
   Mesh m;
   for (int i = 0; i < 8; ++i)
-    m.vertices.push_back({c.x + ((i & 1) ? h.x : -h.x), c.y + ((i & 2) ? h.y : -h.y),
+    m.vertices.push_back({c.x + ((i & 1) ? h.x : -h.x),
+                          c.y + ((i & 2) ? h.y : -h.y),
                           c.z + ((i & 4) ? h.z : -h.z)});
-  m.triangles = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
-                 {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+  m.triangles = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6},
+                 {0, 1, 4}, {1, 5, 4}, {2, 6, 3}, {3, 6, 7},
+                 {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
   m.source_faces = m.triangles.size();
   return m;
 }
@@ -73,9 +76,12 @@ Mesh Torus(double R, double r, int nu, int nv) {
     for (int j = 0; j < nv; ++j) {
       double u = two_pi * i / nu, v = two_pi * j / nv;
       m.vertices.push_back({(R + r * std::cos(v)) * std::cos(u),
-                            (R + r * std::cos(v)) * std::sin(u), r * std::sin(v)});
+                            (R + r * std::cos(v)) * std::sin(u),
+                            r * std::sin(v)});
     }
-  auto idx = [&](int i, int j) { return static_cast<uint32_t>((i % nu) * nv + (j % nv)); };
+  auto idx = [&](int i, int j) {
+    return static_cast<uint32_t>((i % nu) * nv + (j % nv));
+  };
   for (int i = 0; i < nu; ++i)
     for (int j = 0; j < nv; ++j) {
       m.triangles.push_back({idx(i, j), idx(i + 1, j), idx(i + 1, j + 1)});

@@ -16,7 +16,8 @@ void Append(std::string& out, T value) {
 }
 
 Vec3 FaceNormal(const Mesh& m, const Triangle& t) {
-  Vec3 n = Cross(m.vertices[t[1]] - m.vertices[t[0]], m.vertices[t[2]] - m.vertices[t[0]]);
+  Vec3 n = Cross(m.vertices[t[1]] - m.vertices[t[0]],
+                 m.vertices[t[2]] - m.vertices[t[0]]);
   double len = Norm(n);
   return len > 0 ? (1.0 / len) * n : Vec3{0, 0, 1};
 }
@@ -25,31 +26,39 @@ Vec3 FaceNormal(const Mesh& m, const Triangle& t) {
 
 std::string WriteObj(const Mesh& m) {
   std::string out = "# written by radish tests\n";
-  for (const Vec3& v : m.vertices) absl::StrAppendFormat(&out, "v %.17g %.17g %.17g\n", v.x, v.y, v.z);
+  for (const Vec3& v : m.vertices)
+    absl::StrAppendFormat(&out, "v %.17g %.17g %.17g\n", v.x, v.y, v.z);
   for (const Triangle& t : m.triangles)
     absl::StrAppendFormat(&out, "f %d %d %d\n", t[0] + 1, t[1] + 1, t[2] + 1);
   return out;
 }
 
 std::string WriteOff(const Mesh& m) {
-  std::string out = absl::StrFormat("OFF\n%d %d 0\n", m.vertices.size(), m.triangles.size());
-  for (const Vec3& v : m.vertices) absl::StrAppendFormat(&out, "%.17g %.17g %.17g\n", v.x, v.y, v.z);
-  for (const Triangle& t : m.triangles) absl::StrAppendFormat(&out, "3 %d %d %d\n", t[0], t[1], t[2]);
+  std::string out =
+      absl::StrFormat("OFF\n%d %d 0\n", m.vertices.size(), m.triangles.size());
+  for (const Vec3& v : m.vertices)
+    absl::StrAppendFormat(&out, "%.17g %.17g %.17g\n", v.x, v.y, v.z);
+  for (const Triangle& t : m.triangles)
+    absl::StrAppendFormat(&out, "3 %d %d %d\n", t[0], t[1], t[2]);
   return out;
 }
 
-static std::string PlyHeader(const Mesh& m, const char* format, const char* coord_type) {
+static std::string PlyHeader(const Mesh& m, const char* format,
+                             const char* coord_type) {
   return absl::StrFormat(
       "ply\nformat %s 1.0\nelement vertex %d\nproperty %s x\nproperty %s y\n"
       "property %s z\nelement face %d\nproperty list uchar int vertex_indices\n"
       "end_header\n",
-      format, m.vertices.size(), coord_type, coord_type, coord_type, m.triangles.size());
+      format, m.vertices.size(), coord_type, coord_type, coord_type,
+      m.triangles.size());
 }
 
 std::string WritePlyAscii(const Mesh& m) {
   std::string out = PlyHeader(m, "ascii", "double");
-  for (const Vec3& v : m.vertices) absl::StrAppendFormat(&out, "%.17g %.17g %.17g\n", v.x, v.y, v.z);
-  for (const Triangle& t : m.triangles) absl::StrAppendFormat(&out, "3 %d %d %d\n", t[0], t[1], t[2]);
+  for (const Vec3& v : m.vertices)
+    absl::StrAppendFormat(&out, "%.17g %.17g %.17g\n", v.x, v.y, v.z);
+  for (const Triangle& t : m.triangles)
+    absl::StrAppendFormat(&out, "3 %d %d %d\n", t[0], t[1], t[2]);
   return out;
 }
 
@@ -71,10 +80,12 @@ std::string WriteStlAscii(const Mesh& m) {
   std::string out = "solid radish\n";
   for (const Triangle& t : m.triangles) {
     Vec3 n = FaceNormal(m, t);
-    absl::StrAppendFormat(&out, "  facet normal %.9g %.9g %.9g\n    outer loop\n", n.x, n.y, n.z);
+    absl::StrAppendFormat(
+        &out, "  facet normal %.9g %.9g %.9g\n    outer loop\n", n.x, n.y, n.z);
     for (uint32_t i : t) {
       const Vec3& v = m.vertices[i];
-      absl::StrAppendFormat(&out, "      vertex %.17g %.17g %.17g\n", v.x, v.y, v.z);
+      absl::StrAppendFormat(&out, "      vertex %.17g %.17g %.17g\n", v.x, v.y,
+                            v.z);
     }
     out += "    endloop\n  endfacet\n";
   }

@@ -23,12 +23,12 @@ std::string ReadFileOrDie(const std::string& path);
 
 }  // namespace radish::testing
 
-#define RADISH_REQUIRE_SHARED_DATA(var)                                   \
-  auto var##_opt = ::radish::testing::ShapesDevDir();                     \
-  if (!var##_opt) {                                                       \
+#define RADISH_REQUIRE_SHARED_DATA(var)                                       \
+  auto var##_opt = ::radish::testing::ShapesDevDir();                         \
+  if (!var##_opt) {                                                           \
     GTEST_SKIP() << "shared data set not found at ../shared/data/shapes-dev " \
-                    "(relative to the project root); skipping";           \
-  }                                                                       \
+                    "(relative to the project root); skipping";               \
+  }                                                                           \
   const std::string var = *var##_opt
 
 #endif  // RADISH_TESTS_TESTING_SHARED_DATA_H_

@@ -98,9 +98,9 @@ absl::StatusOr<Descriptor> Describer::Describe(Mesh mesh,
   d.local.resize(static_cast<size_t>(kViewCount) * kZernikeCount);
   const size_t pixels = static_cast<size_t>(w) * w;
   for (int v = 0; v < kViewCount; ++v) {
-    zernike.Compute(std::span<const float>(images_).subspan(v * pixels, pixels),
-                    std::span<float>(d.local).subspan(v * kZernikeCount,
-                                                      kZernikeCount));
+    zernike.Compute(
+        std::span<const float>(images_).subspan(v * pixels, pixels),
+        std::span<float>(d.local).subspan(v * kZernikeCount, kZernikeCount));
   }
   if (times) times->zernike_ms = MsSince(start);
   return d;
@@ -116,8 +116,8 @@ absl::StatusOr<RenderedViews> Describer::RenderViews(
   out.width = params.image_size;
   const std::vector<float> gray =
       VertexGray(mesh, params.grid, params.gray_offset);
-  if (absl::Status s = renderer_->Render(mesh, gray, out.width,
-                                         StandardViews(), &out.pixels);
+  if (absl::Status s = renderer_->Render(mesh, gray, out.width, StandardViews(),
+                                         &out.pixels);
       !s.ok()) {
     return s;
   }

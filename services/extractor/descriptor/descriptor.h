@@ -17,15 +17,15 @@ namespace radish {
 inline constexpr char kDescriptorVersion[] = "radish-rd/1";
 
 struct DescriptorParams {
-  double bin_degrees = 30;   // SPEC §1.4: must divide 180
-  int grid = 3;              // SPEC §1.5: N, local centres N^3
-  double gray_offset = 0;    // SPEC §1.5: o in [0, 1)
-  int image_size = 256;      // SPEC §1.6: W
+  double bin_degrees = 30;             // SPEC §1.4: must divide 180
+  int grid = 3;                        // SPEC §1.5: N, local centres N^3
+  double gray_offset = 0;              // SPEC §1.5: o in [0, 1)
+  int image_size = 256;                // SPEC §1.6: W
   Alignment align = Alignment::kNone;  // SPEC §1.3 (paper-exact default)
-  int views = 13;            // SPEC §1.6: the fixed 13-view set
+  int views = 13;                      // SPEC §1.6: the fixed 13-view set
 
-  int global_size() const;   // (180/bin) * (360/bin): 72 by default
-  int local_size() const;    // views * 36: 468
+  int global_size() const;  // (180/bin) * (360/bin): 72 by default
+  int local_size() const;   // views * 36: 468
 };
 
 bool operator==(const DescriptorParams& a, const DescriptorParams& b);

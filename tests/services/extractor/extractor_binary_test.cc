@@ -29,12 +29,15 @@ TEST(ExtractorBinary, HelpDescribesTheFlags) {
 
 TEST(ExtractorBinary, RejectsAnUnknownRenderer) {
   std::string out;
-  EXPECT_EQ(testing::RunCommand({RADISH_EXTRACTOR_BIN, "--renderer=vulkan"}, &out), 2);
+  EXPECT_EQ(
+      testing::RunCommand({RADISH_EXTRACTOR_BIN, "--renderer=vulkan"}, &out),
+      2);
   EXPECT_THAT(out, HasSubstr("--renderer"));
 }
 
 TEST(ExtractorBinary, ServesThenStopsCleanlyOnSigterm) {
-  const std::string addr = "127.0.0.1:" + std::to_string(testing::FreeLoopbackPort());
+  const std::string addr =
+      "127.0.0.1:" + std::to_string(testing::FreeLoopbackPort());
   const std::string log = ::testing::TempDir() + "/extractor.log";
   testing::Subprocess server({RADISH_EXTRACTOR_BIN, "--listen=" + addr,
                               "--workers=1", "--renderer=cpu"},
@@ -42,9 +45,12 @@ TEST(ExtractorBinary, ServesThenStopsCleanlyOnSigterm) {
   auto channel = grpc::CreateChannel(addr, grpc::InsecureChannelCredentials());
   int serving = 0;
   for (int i = 0; i < 100 && serving != 1; ++i) {
-    absl::StatusOr<int> s = testing::HealthCheck(channel, std::chrono::milliseconds(200));
-    if (s.ok()) serving = *s;
-    else std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    absl::StatusOr<int> s =
+        testing::HealthCheck(channel, std::chrono::milliseconds(200));
+    if (s.ok())
+      serving = *s;
+    else
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
   ASSERT_EQ(serving, 1) << "the extractor did not become healthy; see " << log;
 

@@ -68,9 +68,9 @@ class ExtractorServiceTest : public ::testing::Test {
     return data;
   }
 
-  grpc::Status Describe(const v1::MeshData& mesh, v1::DescribeResponse* out,
-                        std::chrono::milliseconds deadline =
-                            std::chrono::seconds(30)) {
+  grpc::Status Describe(
+      const v1::MeshData& mesh, v1::DescribeResponse* out,
+      std::chrono::milliseconds deadline = std::chrono::seconds(30)) {
     grpc::ClientContext ctx;
     ctx.set_deadline(std::chrono::system_clock::now() + deadline);
     v1::DescribeRequest request;
@@ -108,7 +108,8 @@ TEST_F(ExtractorServiceTest, DescribeMatchesTheLibrary) {
   EXPECT_EQ(d.params().align(), v1::ALIGNMENT_NONE);
 }
 
-TEST_F(ExtractorServiceTest, BadInputGetsInvalidArgumentAndServiceKeepsServing) {
+TEST_F(ExtractorServiceTest,
+       BadInputGetsInvalidArgumentAndServiceKeepsServing) {
   const std::map<std::string, std::string> bad = {
       {"empty.obj", ""},
       {"garbage.stl", std::string("\x01\x02\xff\xfe garbage \x00\x13", 16)},
@@ -174,7 +175,8 @@ TEST_F(ExtractorServiceTest, StreamAnswersEveryItemWithItsTag) {
   v1::DescribeStreamResponse response;
   std::map<std::string, bool> got_ok;
   while (stream->Read(&response)) {
-    EXPECT_EQ(got_ok.count(response.tag()), 0u) << "duplicate " << response.tag();
+    EXPECT_EQ(got_ok.count(response.tag()), 0u)
+        << "duplicate " << response.tag();
     got_ok[response.tag()] = response.has_record();
     if (response.has_error()) {
       EXPECT_EQ(response.error().code(), grpc::StatusCode::INVALID_ARGUMENT);

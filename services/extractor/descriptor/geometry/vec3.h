@@ -1,5 +1,6 @@
 // Small fixed-size vector types used across the descriptor library.
-// Plain structs with value semantics; no allocation, safe to copy across threads.
+// Plain structs with value semantics; no allocation, safe to copy across
+// threads.
 #ifndef RADISH_DESCRIPTOR_GEOMETRY_VEC3_H_
 #define RADISH_DESCRIPTOR_GEOMETRY_VEC3_H_
 

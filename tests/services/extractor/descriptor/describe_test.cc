@@ -139,7 +139,8 @@ TEST(Describe, RejectsBadParametersWithoutComputing) {
   const Mesh mesh = testing::Box({1, 1, 1});
   DescriptorParams p;
   p.bin_degrees = 7;
-  EXPECT_THAT(describer->Describe(mesh, p).status().message(), HasSubstr("bin_degrees"));
+  EXPECT_THAT(describer->Describe(mesh, p).status().message(),
+              HasSubstr("bin_degrees"));
   p = {};
   p.grid = 0;
   EXPECT_EQ(describer->Describe(mesh, p).status().code(),
@@ -246,8 +247,10 @@ TEST(Describe, CpuRasteriserAndEglGiveTheSameDescriptors) {
   std::sort(diffs.begin(), diffs.end());
   const double median = diffs[diffs.size() / 2];
   const double p95 = diffs[diffs.size() * 95 / 100];
-  std::printf("CPU vs EGL, relative L1 difference of L: median %.3g, p95 %.3g, max %.3g (%zu meshes)\n",
-              median, p95, diffs.back(), diffs.size());
+  std::printf(
+      "CPU vs EGL, relative L1 difference of L: median %.3g, p95 %.3g, max "
+      "%.3g (%zu meshes)\n",
+      median, p95, diffs.back(), diffs.size());
   EXPECT_LT(median, 1e-5);
   EXPECT_LT(p95, 1e-3);
   EXPECT_LT(diffs.back(), 5e-2);
@@ -268,12 +271,14 @@ namespace {
 // orientation moves it by 0.1 to 1).
 TEST(Describe, RenderedGrayAtAVertexIsItsDistanceToTheNearestCentre) {
   auto describer = MakeDescriber();
-  const Mesh sphere = testing::Icosphere(4);  // centred unit sphere: normalising is the identity
+  const Mesh sphere = testing::Icosphere(
+      4);  // centred unit sphere: normalising is the identity
   DescriptorParams params;
   params.gray_offset = 0.25;
   auto views = describer->RenderViews(sphere, params);
   ASSERT_TRUE(views.ok()) << views.status();
-  const std::vector<float> gray = VertexGray(sphere, params.grid, params.gray_offset);
+  const std::vector<float> gray =
+      VertexGray(sphere, params.grid, params.gray_offset);
   const int w = views->width;
   int checked = 0;
   for (int v = 0; v < kViewCount; ++v) {
@@ -284,7 +289,8 @@ TEST(Describe, RenderedGrayAtAVertexIsItsDistanceToTheNearestCentre) {
       const double sx = Dot(p, cam.right), sy = Dot(p, cam.up);
       const int col = static_cast<int>((sx + 1) / 2 * w);
       const int row = static_cast<int>((1 - sy) / 2 * w);
-      const float pixel = views->pixels[static_cast<size_t>(v) * w * w + row * w + col];
+      const float pixel =
+          views->pixels[static_cast<size_t>(v) * w * w + row * w + col];
       EXPECT_NEAR(pixel, gray[i], 0.02) << "view " << v << " vertex " << i;
       ++checked;
     }
