@@ -15,6 +15,8 @@ PACKAGES=(
   libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri libgles-dev
   # tests
   libgtest-dev libgmock-dev
+  # benchmarks only: FAISS HNSW as the peer of tests/bench/index_bench
+  libfaiss-dev libblas-dev liblapack-dev libgomp1
   # Python client and its tests
   python3 python3-grpcio python3-grpc-tools
 )

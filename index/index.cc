@@ -22,13 +22,9 @@ std::vector<float> RowOf(const Descriptor& d) {
   return row;
 }
 
-// Per-dimension weights of the scaled L1 space (candidate_source.h).
-void ScaleRow(const float* row, size_t g_size, size_t l_size,
-              const Normalisers& m, float* out) {
-  const float wg = static_cast<float>(InverseOrZero(m.m_g) / g_size);
-  const float wl = static_cast<float>(InverseOrZero(m.m_l) / l_size);
-  for (size_t i = 0; i < g_size; ++i) out[i] = row[i] * wg;
-  for (size_t i = g_size; i < g_size + l_size; ++i) out[i] = row[i] * wl;
+// Per-component weights of the scaled L1 space (candidate_source.h).
+float WeightOf(double m, size_t size) {
+  return static_cast<float>(InverseOrZero(m) / size);
 }
 
 }  // namespace
@@ -325,12 +321,10 @@ absl::StatusOr<std::vector<SearchResult>> Index::SearchRow(
     ranked = ExhaustiveTopK(q, table_, g, l, options.component, m, k);
     return ToResults(q, table_, g, l, ranked);
   }
-  std::vector<float> scaled(g + l);
-  ScaleRow(q, g, l, prefilter_->scale, scaled.data());
   std::vector<uint32_t> points;
   if (absl::Status s = prefilter_->source->Propose(
-          scaled.data(), k * static_cast<size_t>(options.candidate_factor),
-          options.checks, &points);
+          q, k * static_cast<size_t>(options.candidate_factor), options.checks,
+          &points);
       !s.ok()) {
     return s;
   }
@@ -388,33 +382,31 @@ void Index::MaybeRebuild() {
 void Index::Rebuild() {
   const auto start = std::chrono::steady_clock::now();
   auto pf = std::make_shared<Prefilter>();
-  std::vector<float> points;
-  size_t dim;
+  RowTable::Frozen rows;
+  size_t g_size;
   {
-    // Holding the writer lock keeps the copy and the cut consistent with
-    // the dead-point counting; searches go on meanwhile.
+    // The writer lock keeps the view and the cut consistent with the
+    // dead-point counting. No rows are copied: the view shares the table's
+    // chunks (a write to one of them copies it first, row_table.h), so the
+    // exclusive section is short and searches resume at once.
     MutexLock w(&write_mu_);
-    {
-      ReaderMutexLock r(&mu_);
-      if (!RebuildWanted()) return;
-      const size_t g = identity_->g_size, lsz = identity_->l_size;
-      const size_t n = table_.size();
-      dim = g + lsz;
-      pf->scale = norm_->value();
-      pf->cut = next_doc_;
-      pf->docs.resize(n);
-      points.resize(n * dim);
-      for (size_t i = 0; i < n; ++i) {
-        ScaleRow(table_.row(i), g, lsz, pf->scale, points.data() + i * dim);
-        pf->docs[i] = table_.doc(i);
-      }
-    }
     MutexLock l(&mu_);
+    if (!RebuildWanted()) return;
+    g_size = identity_->g_size;
+    const size_t n = table_.size();
+    pf->scale = norm_->value();
+    pf->cut = next_doc_;
+    pf->docs.resize(n);
+    for (size_t i = 0; i < n; ++i) pf->docs[i] = table_.doc(i);
+    rows = table_.Freeze();
     building_cut_ = pf->cut;
     building_dead_ = 0;
   }
+  const size_t l_size = rows.dim - g_size;
   absl::StatusOr<std::unique_ptr<CandidateSource>> source =
-      BuildCandidateSource(spec_, std::move(points), dim);
+      BuildCandidateSource(spec_, std::move(rows), g_size,
+                           WeightOf(pf->scale.m_g, g_size),
+                           WeightOf(pf->scale.m_l, l_size));
   MutexLock l(&mu_);
   building_cut_.reset();
   if (!source.ok()) {

@@ -4,8 +4,8 @@
 //
 // Search: under `global` normalisation with the hybrid component, the
 // pre-filter proposes k * candidate_factor items in the scaled L1 space of
-// its build, items written after that build (at most a few percent of the
-// set) are added to them, and everything is re-ranked by the exact hybrid
+// its build (below), items written after that build (at most a few percent of
+// the set) are added to them, and everything is re-ranked by the exact hybrid
 // distance with the current normalisers. `exact`, the `global` and `local`
 // components, per-query normalisation (which needs every distance anyway),
 // small sets and a set whose pre-filter is not built yet scan exactly.
@@ -16,8 +16,19 @@
 // return once durable. Searches never wait for an fsync; they wait only for
 // the short in-memory apply step.
 //
-// The pre-filter is immutable once built; rebuilding copies the scaled rows
-// under a read lock, builds without locks, and swaps the new one in, so no
+// Memory: the RowTable holds the only in-memory copy of the rows the index
+// keeps. The pre-filter does not copy them: it is built over a frozen view
+// that shares the table's chunks (row_table.h) and searches raw rows in the
+// weighted L1 space w_g L1(G) + w_l L1(L), w_c = 1 / (n_c M_c) with the
+// normalisers of its build (flann_prefilter.h), which is the scaled L1 space
+// without a scaled copy. A write to a row the view still shares copies that
+// row's chunk first, so until the next build, deletes and replacements can
+// cost up to one extra chunk (1024 rows) each. The store keeps its own copy
+// (both LogStore and MemoryStore hold records in RAM).
+//
+// The pre-filter is immutable once built; rebuilding freezes the table's
+// rows under the writer lock (no copy: a few pointers per 1024 rows and the
+// document numbers), builds without locks, and swaps the new one in, so no
 // search ever races FLANN and no insert waits for a build.
 //
 // Thread-safe: any number of searches, reads and writers at once (writers
@@ -48,8 +59,10 @@
 namespace radish::index {
 
 struct IndexOptions {
-  // Pre-filter factory string (search/factory.h).
-  std::string prefilter = "flann-kdtree:trees=4,checks=128";
+  // Pre-filter factory string (search/factory.h). Hierarchical clustering
+  // reached recall@10 0.994 at 1M descriptors with p50 1.3 ms, where the
+  // kd-tree stayed near 0.92 (docs/performance.md).
+  std::string prefilter = "flann-hc:branching=32,trees=4,leaf=100,checks=1024";
   // Below this many items every search scans exactly (cheaper than FLANN).
   size_t prefilter_min_items = 2000;
   // Rebuild once this many items (at least rebuild_min_pending, and this

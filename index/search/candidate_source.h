@@ -1,11 +1,14 @@
 // CandidateSource: a pre-filter that proposes items near a query for exact
 // re-ranking (STYLE F2: the shape of faiss's IndexRefine). It indexes points
 // numbered 0..size()-1 in the scaled L1 space [G / (n_G M_g), L / (n_L M_l)],
-// where plain L1 is the hybrid distance under fixed normalisers.
+// where plain L1 is the hybrid distance under fixed normalisers; the index's
+// sources hold raw rows [G | L] and weigh the components instead of scaling
+// the rows (factory.h), so queries are raw rows too.
 //
-// A source is immutable once built and owns its points (FLANN keeps pointers
-// into them), so Propose() may run on many threads at once. The index never
-// adds points to a built source: it builds a new one and swaps it in.
+// A source is immutable once built and keeps its points alive (FLANN keeps
+// pointers into them; they may be shared, read-only, with a RowTable), so
+// Propose() may run on many threads at once. The index never adds points to
+// a built source: it builds a new one and swaps it in.
 #ifndef RADISH_INDEX_SEARCH_CANDIDATE_SOURCE_H_
 #define RADISH_INDEX_SEARCH_CANDIDATE_SOURCE_H_
 
@@ -25,10 +28,9 @@ class CandidateSource {
   virtual std::string Spec() const = 0;
   virtual size_t size() const = 0;
   virtual size_t memory_bytes() const = 0;
-  // Replaces *out with up to `count` point numbers near `scaled_query`
-  // (dim floats). `checks` > 0 overrides the built-in effort.
-  virtual absl::Status Propose(const float* scaled_query, size_t count,
-                               int checks,
+  // Replaces *out with up to `count` point numbers near `query` (dim floats,
+  // in the source's space). `checks` > 0 overrides the built-in effort.
+  virtual absl::Status Propose(const float* query, size_t count, int checks,
                                std::vector<uint32_t>* out) const = 0;
 };
 

@@ -88,7 +88,32 @@ absl::StatusOr<std::unique_ptr<CandidateSource>> BuildCandidateSource(
   if (spec.kind == PrefilterSpec::Kind::kExact) {
     return absl::InvalidArgumentError("'exact' builds no candidate source");
   }
-  return FlannPrefilter::Build(spec, std::move(points), dim);
+  if (dim == 0 || points.empty() || points.size() % dim != 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("a FLANN pre-filter needs a non-empty n x ", dim,
+                     " point matrix; got ", points.size(), " floats"));
+  }
+  RowTable table(dim);
+  const size_t n = points.size() / dim;
+  for (size_t i = 0; i < n; ++i) {
+    table.Append(absl::StrCat(i), i, points.data() + i * dim);
+  }
+  WeightedL1 distance;
+  distance.g_size = dim;
+  return FlannPrefilter::Build(spec, table.Freeze(), distance);
+}
+
+absl::StatusOr<std::unique_ptr<CandidateSource>> BuildCandidateSource(
+    const PrefilterSpec& spec, RowTable::Frozen rows, size_t g_size, float w_g,
+    float w_l) {
+  if (spec.kind == PrefilterSpec::Kind::kExact) {
+    return absl::InvalidArgumentError("'exact' builds no candidate source");
+  }
+  WeightedL1 distance;
+  distance.g_size = g_size;
+  distance.w_g = w_g;
+  distance.w_l = w_l;
+  return FlannPrefilter::Build(spec, std::move(rows), distance);
 }
 
 }  // namespace radish::index

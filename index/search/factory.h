@@ -17,6 +17,7 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 #include "index/search/candidate_source.h"
+#include "index/search/row_table.h"
 
 namespace radish::index {
 
@@ -36,10 +37,18 @@ struct PrefilterSpec {
 
 absl::StatusOr<PrefilterSpec> ParsePrefilterSpec(absl::string_view s);
 
-// Builds a source over `points` (n rows of `dim` floats), which it keeps.
+// Builds a source over `points` (n rows of `dim` floats, copied into chunks
+// the source keeps) in plain L1.
 // InvalidArgument for kExact (it has no source), Internal if FLANN throws.
 absl::StatusOr<std::unique_ptr<CandidateSource>> BuildCandidateSource(
     const PrefilterSpec& spec, std::vector<float> points, size_t dim);
+
+// Builds a source over raw rows [G | L] shared with a RowTable (no copy), in
+// the weighted L1 space w_g * L1(G) + w_l * L1(L): with w_c = 1 / (n_c M_c)
+// the hybrid distance under normalisers M. Queries are raw rows too.
+absl::StatusOr<std::unique_ptr<CandidateSource>> BuildCandidateSource(
+    const PrefilterSpec& spec, RowTable::Frozen rows, size_t g_size, float w_g,
+    float w_l);
 
 }  // namespace radish::index
 

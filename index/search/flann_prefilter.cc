@@ -6,53 +6,80 @@
 #include "flann/flann.hpp"
 
 namespace radish::index {
+namespace {
 
-struct FlannPrefilter::Impl {
-  std::unique_ptr<flann::Index<flann::L1<float>>> index;
+// A FLANN index whose points are given as row pointers: NNIndex keeps one
+// pointer per point anyway (points_), so rows need not be one contiguous
+// matrix; this fills points_ directly instead of through setDataset().
+template <template <typename> class Base>
+class RowPointerIndex final : public Base<WeightedL1> {
+ public:
+  RowPointerIndex(const flann::IndexParams& params, WeightedL1 distance,
+                  const RowTable::Frozen& rows)
+      : Base<WeightedL1>(params, distance) {
+    // The index classes redeclare these private; name them in NNIndex,
+    // where they are protected.
+    using NN = flann::NNIndex<WeightedL1>;
+    this->NN::size_ = rows.n;
+    this->NN::veclen_ = rows.dim;
+    this->NN::last_id_ = 0;
+    this->NN::removed_ = false;
+    this->NN::removed_count_ = 0;
+    this->NN::points_.resize(rows.n);
+    for (size_t i = 0; i < rows.n; ++i) {
+      // FLANN declares points mutable but never writes through them.
+      this->NN::points_[i] = const_cast<float*>(rows.row(i));
+    }
+  }
 };
 
-FlannPrefilter::FlannPrefilter(const PrefilterSpec& spec,
-                               std::vector<float> points, size_t dim)
-    : spec_(spec),
-      points_(std::move(points)),
-      dim_(dim),
-      n_(dim == 0 ? 0 : points_.size() / dim),
-      impl_(std::make_unique<Impl>()) {}
+}  // namespace
+
+struct FlannPrefilter::Impl {
+  std::unique_ptr<flann::NNIndex<WeightedL1>> index;
+};
+
+FlannPrefilter::FlannPrefilter(const PrefilterSpec& spec, RowTable::Frozen rows)
+    : spec_(spec), rows_(std::move(rows)), impl_(std::make_unique<Impl>()) {}
 
 FlannPrefilter::~FlannPrefilter() = default;
 
 absl::StatusOr<std::unique_ptr<CandidateSource>> FlannPrefilter::Build(
-    const PrefilterSpec& spec, std::vector<float> points, size_t dim) {
-  if (dim == 0 || points.empty() || points.size() % dim != 0) {
+    const PrefilterSpec& spec, RowTable::Frozen rows, WeightedL1 distance) {
+  if (rows.dim == 0 || rows.n == 0) {
     return absl::InvalidArgumentError(
-        absl::StrCat("a FLANN pre-filter needs a non-empty n x ", dim,
-                     " point matrix; got ", points.size(), " floats"));
+        absl::StrCat("a FLANN pre-filter needs a non-empty n x ", rows.dim,
+                     " point matrix; got ", rows.n, " rows"));
   }
-  std::unique_ptr<FlannPrefilter> p(
-      new FlannPrefilter(spec, std::move(points), dim));
-  flann::IndexParams params;
-  switch (spec.kind) {
-    case PrefilterSpec::Kind::kFlannKdtree:
-      params = flann::KDTreeIndexParams(spec.trees);
-      break;
-    case PrefilterSpec::Kind::kFlannKmeans:
-      params = flann::KMeansIndexParams(spec.branching, spec.iterations);
-      break;
-    case PrefilterSpec::Kind::kFlannHc:
-      params = flann::HierarchicalClusteringIndexParams(
-          spec.branching, flann::FLANN_CENTERS_RANDOM, spec.trees, spec.leaf);
-      break;
-    case PrefilterSpec::Kind::kExact:
-      return absl::InvalidArgumentError("'exact' builds no FLANN index");
-  }
+  std::unique_ptr<FlannPrefilter> p(new FlannPrefilter(spec, std::move(rows)));
   try {
     // FLANN draws its random choices from rand(); seeding makes a build
-    // repeatable for a given content.
+    // repeatable for a given content (the kd-tree's shuffle is not seeded).
     flann::seed_random(static_cast<unsigned>(spec.seed));
-    flann::Matrix<float> m(p->points_.data(), p->n_, dim);
-    p->impl_->index =
-        std::make_unique<flann::Index<flann::L1<float>>>(m, params);
-    p->impl_->index->buildIndex();
+    std::unique_ptr<flann::NNIndex<WeightedL1>> index;
+    switch (spec.kind) {
+      case PrefilterSpec::Kind::kFlannKdtree:
+        index = std::make_unique<RowPointerIndex<flann::KDTreeIndex>>(
+            flann::KDTreeIndexParams(spec.trees), distance, p->rows_);
+        break;
+      case PrefilterSpec::Kind::kFlannKmeans:
+        index = std::make_unique<RowPointerIndex<flann::KMeansIndex>>(
+            flann::KMeansIndexParams(spec.branching, spec.iterations), distance,
+            p->rows_);
+        break;
+      case PrefilterSpec::Kind::kFlannHc:
+        index = std::make_unique<
+            RowPointerIndex<flann::HierarchicalClusteringIndex>>(
+            flann::HierarchicalClusteringIndexParams(
+                spec.branching, flann::FLANN_CENTERS_RANDOM, spec.trees,
+                spec.leaf),
+            distance, p->rows_);
+        break;
+      case PrefilterSpec::Kind::kExact:
+        return absl::InvalidArgumentError("'exact' builds no FLANN index");
+    }
+    index->buildIndex();
+    p->impl_->index = std::move(index);
   } catch (const std::exception& e) {
     return absl::InternalError(
         absl::StrCat("building the FLANN index failed: ", e.what()));
@@ -61,20 +88,23 @@ absl::StatusOr<std::unique_ptr<CandidateSource>> FlannPrefilter::Build(
 }
 
 size_t FlannPrefilter::memory_bytes() const {
+  // The rows belong to the table (shared chunks); count FLANN's structure
+  // and its point pointers only.
   size_t flann_bytes = 0;
   if (impl_->index != nullptr) flann_bytes = impl_->index->usedMemory();
-  return points_.size() * sizeof(float) + flann_bytes;
+  return flann_bytes + rows_.n * sizeof(float*) +
+         rows_.chunks.capacity() * sizeof(rows_.chunks[0]);
 }
 
-absl::Status FlannPrefilter::Propose(const float* scaled_query, size_t count,
+absl::Status FlannPrefilter::Propose(const float* query, size_t count,
                                      int checks,
                                      std::vector<uint32_t>* out) const {
   out->clear();
-  count = std::min(count, n_);
+  count = std::min(count, rows_.n);
   if (count == 0) return absl::OkStatus();
   std::vector<size_t> indices(count);
   std::vector<float> dists(count);
-  flann::Matrix<float> q(const_cast<float*>(scaled_query), 1, dim_);
+  flann::Matrix<float> q(const_cast<float*>(query), 1, rows_.dim);
   flann::Matrix<size_t> mi(indices.data(), 1, count);
   flann::Matrix<float> md(dists.data(), 1, count);
   flann::SearchParams sp(checks > 0 ? checks : spec_.checks);
@@ -88,7 +118,7 @@ absl::Status FlannPrefilter::Propose(const float* scaled_query, size_t count,
   out->reserve(static_cast<size_t>(found));
   for (int i = 0; i < found; ++i) {
     // FLANN pads with -1 (as size_t) when it finds fewer than asked.
-    if (indices[i] < n_) out->push_back(static_cast<uint32_t>(indices[i]));
+    if (indices[i] < rows_.n) out->push_back(static_cast<uint32_t>(indices[i]));
   }
   return absl::OkStatus();
 }

@@ -6,10 +6,33 @@
 
 namespace radish::index {
 
+float* RowTable::mutable_row(size_t i) {
+  std::shared_ptr<float[]>& chunk = chunks_[i / kChunkRows];
+  // Only Freeze() adds owners, and it runs under the same exclusive lock as
+  // this write, so use_count() cannot grow meanwhile.
+  if (i < frozen_rows_ && chunk.use_count() > 1) {
+    std::shared_ptr<float[]> copy(new float[kChunkRows * dim_]);
+    std::memcpy(copy.get(), chunk.get(), kChunkRows * dim_ * sizeof(float));
+    chunk = std::move(copy);
+    ++copied_chunks_;
+  }
+  return chunk.get() + (i % kChunkRows) * dim_;
+}
+
+RowTable::Frozen RowTable::Freeze() {
+  Frozen f;
+  f.n = ids_.size();
+  f.dim = dim_;
+  f.chunks.assign(chunks_.begin(),
+                  chunks_.begin() + (f.n + kChunkRows - 1) / kChunkRows);
+  frozen_rows_ = f.n;
+  return f;
+}
+
 void RowTable::Append(std::string id, uint64_t doc, const float* row) {
   const size_t r = ids_.size();
   if (r / kChunkRows == chunks_.size()) {
-    chunks_.push_back(std::make_unique<float[]>(kChunkRows * dim_));
+    chunks_.push_back(std::shared_ptr<float[]>(new float[kChunkRows * dim_]));
   }
   std::memcpy(mutable_row(r), row, dim_ * sizeof(float));
   id_to_row_.emplace(id, r);

@@ -5,7 +5,16 @@
 // earlier can tell stale points from live ones.
 //
 // Removal moves the last row into the hole (rows stay dense for scans).
-// Not thread-safe: the Index guards it.
+//
+// Sharing: Freeze() hands out the chunks holding rows 0..size()-1 (shared
+// ownership, no copy) to a reader that needs them unchanged for a while
+// without the owner's lock: the pre-filter builds over them and keeps
+// pointing into them, so the index holds one copy of each descriptor.
+// Writes to a frozen row of a chunk still shared copy that chunk first
+// (copy-on-write), so a frozen view never changes; appends past the frozen
+// rows write in place (no reader looks there).
+//
+// Not thread-safe: the Index guards it (Freeze and writes exclusively).
 #ifndef RADISH_INDEX_SEARCH_ROW_TABLE_H_
 #define RADISH_INDEX_SEARCH_ROW_TABLE_H_
 
@@ -25,6 +34,16 @@ class RowTable final : public RowSet {
  public:
   static constexpr size_t kChunkRows = 1024;
 
+  // An immutable view of rows 0..n-1 that keeps their chunks alive.
+  struct Frozen {
+    std::vector<std::shared_ptr<const float[]>> chunks;
+    size_t n = 0;
+    size_t dim = 0;
+    const float* row(size_t i) const {
+      return chunks[i / kChunkRows].get() + (i % kChunkRows) * dim;
+    }
+  };
+
   RowTable() = default;
   explicit RowTable(size_t dim) : dim_(dim) {}
 
@@ -43,15 +62,23 @@ class RowTable final : public RowSet {
   std::optional<size_t> FindId(absl::string_view id) const;
   std::optional<size_t> FindDoc(uint64_t doc) const;
 
+  // Shares rows 0..size()-1 (file comment).
+  Frozen Freeze();
+
+  // Rows, ids and maps; chunks shared with a frozen view count once here.
   size_t memory_bytes() const;
+  // Chunks copied because a frozen view still shared them.
+  uint64_t copied_chunks() const { return copied_chunks_; }
 
  private:
-  float* mutable_row(size_t i) {
-    return chunks_[i / kChunkRows].get() + (i % kChunkRows) * dim_;
-  }
+  // For writing row i: copies its chunk first if a frozen view shares it.
+  float* mutable_row(size_t i);
 
   size_t dim_ = 0;
-  std::vector<std::unique_ptr<float[]>> chunks_;
+  std::vector<std::shared_ptr<float[]>> chunks_;
+  // Rows below this may be shared with a frozen view.
+  size_t frozen_rows_ = 0;
+  uint64_t copied_chunks_ = 0;
   std::vector<std::string> ids_;
   std::vector<uint64_t> docs_;
   absl::flat_hash_map<std::string, size_t> id_to_row_;

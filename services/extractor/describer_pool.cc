@@ -1,94 +1,48 @@
 #include "services/extractor/describer_pool.h"
 
+#include <mutex>
+#include <thread>
 #include <utility>
 
-#include "absl/strings/str_cat.h"
-
 namespace radish {
+namespace {
+
+// The Describer of the worker thread running this code. A thread_local owner
+// destroys it on its own thread at exit, where its EGL context is current.
+thread_local std::unique_ptr<Describer> worker_describer;
+
+}  // namespace
 
 absl::StatusOr<std::unique_ptr<DescriberPool>> DescriberPool::Create(
     DescriberPoolOptions options) {
-  int workers = options.workers > 0
-                    ? options.workers
-                    : std::max(1u, std::thread::hardware_concurrency());
-  int depth = options.queue_depth > 0 ? options.queue_depth : 4 * workers;
-  std::unique_ptr<DescriberPool> pool(new DescriberPool(depth));
-
-  // Each worker creates its Describer on its own thread (an EGL context is
-  // bound to the thread that makes it current) and reports back.
-  std::mutex start_mu;
-  std::condition_variable start_cv;
-  int started = 0;
-  absl::Status first_error;
-  for (int i = 0; i < workers; ++i) {
-    pool->threads_.emplace_back([&, p = pool.get()] {
-      absl::StatusOr<std::unique_ptr<Describer>> d =
-          Describer::Create(options.renderer);
-      {
-        std::lock_guard<std::mutex> lock(start_mu);
-        if (d.ok()) {
-          if (p->renderer_name_.empty())
-            p->renderer_name_ = (*d)->renderer_name();
-        } else if (first_error.ok()) {
-          first_error = d.status();
-        }
-        ++started;
-      }
-      start_cv.notify_all();
-      if (d.ok()) p->WorkerLoop(*std::move(d));
-    });
-  }
-  std::unique_lock<std::mutex> lock(start_mu);
-  start_cv.wait(lock, [&] { return started == workers; });
-  if (!first_error.ok()) {
-    lock.unlock();
-    pool->Shutdown();
-    return first_error;
-  }
+  const int workers =
+      options.workers > 0
+          ? options.workers
+          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  std::unique_ptr<DescriberPool> pool(new DescriberPool());
+  std::mutex name_mu;
+  absl::StatusOr<std::unique_ptr<WorkerPool>> workers_pool = WorkerPool::Create(
+      {.threads = workers,
+       .queue_depth =
+           options.queue_depth > 0 ? options.queue_depth : 4 * workers,
+       .queue_name = "render queue (--queue_depth)",
+       .thread_init = [&](int) -> absl::Status {
+         absl::StatusOr<std::unique_ptr<Describer>> d =
+             Describer::Create(options.renderer);
+         if (!d.ok()) return d.status();
+         worker_describer = *std::move(d);
+         std::lock_guard<std::mutex> lock(name_mu);
+         pool->renderer_name_ = worker_describer->renderer_name();
+         return absl::OkStatus();
+       }});
+  if (!workers_pool.ok()) return workers_pool.status();
+  pool->pool_ = *std::move(workers_pool);
   return pool;
 }
 
-DescriberPool::~DescriberPool() { Shutdown(); }
-
 absl::Status DescriberPool::Submit(Job job, bool bypass_limit) {
-  {
-    std::lock_guard<std::mutex> lock(mu_);
-    if (stopping_) {
-      return absl::UnavailableError("the extractor is shutting down");
-    }
-    if (!bypass_limit && static_cast<int>(queue_.size()) >= queue_depth_) {
-      return absl::ResourceExhaustedError(absl::StrCat(
-          "render queue full (", queue_depth_,
-          " meshes waiting, --queue_depth); retry later or use more workers"));
-    }
-    queue_.push_back(std::move(job));
-  }
-  cv_.notify_one();
-  return absl::OkStatus();
-}
-
-void DescriberPool::Shutdown() {
-  {
-    std::lock_guard<std::mutex> lock(mu_);
-    stopping_ = true;
-  }
-  cv_.notify_all();
-  for (std::thread& t : threads_)
-    if (t.joinable()) t.join();
-}
-
-void DescriberPool::WorkerLoop(std::unique_ptr<Describer> describer) {
-  for (;;) {
-    Job job;
-    {
-      std::unique_lock<std::mutex> lock(mu_);
-      cv_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
-      if (queue_.empty()) return;  // stopping, and drained
-      job = std::move(queue_.front());
-      queue_.pop_front();
-    }
-    job(*describer);
-  }
+  return pool_->Submit([job = std::move(job)] { job(*worker_describer); },
+                       bypass_limit);
 }
 
 }  // namespace radish

@@ -1,3 +1,26 @@
 # Benchmarks: separate programs, outside ctest (STYLE: L7, F7).
 add_executable(extract_bench extract_bench.cc)
 target_link_libraries(extract_bench PRIVATE radish_descriptor absl::flags_parse absl::strings)
+
+# index_bench: the index against its exact scan and FAISS HNSW. FAISS is a
+# benchmark-only dependency (Debian's libfaiss-dev ships only a static
+# library, which needs OpenMP, BLAS and LAPACK): index_bench is built only
+# where it is found.
+find_path(RADISH_FAISS_INCLUDE_DIR faiss/IndexHNSW.h)
+find_library(RADISH_FAISS_LIBRARY NAMES faiss)
+find_package(OpenMP COMPONENTS CXX)
+find_package(BLAS)
+find_package(LAPACK)
+if(RADISH_FAISS_INCLUDE_DIR AND RADISH_FAISS_LIBRARY AND OpenMP_CXX_FOUND
+   AND BLAS_FOUND AND LAPACK_FOUND)
+  add_executable(index_bench index_bench.cc)
+  target_include_directories(index_bench SYSTEM PRIVATE ${RADISH_FAISS_INCLUDE_DIR})
+  target_compile_definitions(index_bench PRIVATE RADISH_BENCH_HAVE_FAISS=1)
+  target_link_libraries(index_bench PRIVATE
+    radish_index radish_descriptor absl::flags_parse absl::strings
+    ${RADISH_FAISS_LIBRARY} OpenMP::OpenMP_CXX ${LAPACK_LIBRARIES} ${BLAS_LIBRARIES})
+  message(STATUS "index_bench: FAISS found (${RADISH_FAISS_LIBRARY})")
+else()
+  message(STATUS "index_bench: not built; FAISS (libfaiss-dev), OpenMP, BLAS "
+                 "or LAPACK not found")
+endif()

@@ -1,0 +1,96 @@
+#include "services/common/worker_pool.h"
+
+#include <algorithm>
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+
+namespace radish {
+
+WorkerPool::WorkerPool(const WorkerPoolOptions& options)
+    : queue_depth_(static_cast<size_t>(std::max(options.queue_depth, 1))),
+      queue_name_(options.queue_name) {}
+
+absl::StatusOr<std::unique_ptr<WorkerPool>> WorkerPool::Create(
+    WorkerPoolOptions options) {
+  std::unique_ptr<WorkerPool> pool(new WorkerPool(options));
+  const int threads = std::max(options.threads, 1);
+  std::mutex start_mu;
+  std::condition_variable start_cv;
+  int started = 0;
+  absl::Status first_error;
+  pool->threads_.reserve(threads);
+  for (int i = 0; i < threads; ++i) {
+    pool->threads_.emplace_back([&, i, p = pool.get()] {
+      absl::Status s =
+          options.thread_init ? options.thread_init(i) : absl::OkStatus();
+      {
+        std::lock_guard<std::mutex> lock(start_mu);
+        if (!s.ok() && first_error.ok()) first_error = s;
+        ++started;
+      }
+      start_cv.notify_all();
+      // A thread whose init failed takes no tasks; Create shuts down.
+      if (s.ok()) p->Loop();
+    });
+  }
+  {
+    std::unique_lock<std::mutex> lock(start_mu);
+    start_cv.wait(lock, [&] { return started == threads; });
+  }
+  if (!first_error.ok()) {
+    pool->Shutdown();
+    return first_error;
+  }
+  return pool;
+}
+
+WorkerPool::~WorkerPool() { Shutdown(); }
+
+absl::Status WorkerPool::Submit(std::function<void()> task, bool bypass_limit) {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (stop_) {
+      return absl::UnavailableError("the server is shutting down");
+    }
+    if (!bypass_limit && queue_.size() >= queue_depth_) {
+      return absl::ResourceExhaustedError(
+          absl::StrCat(queue_name_, " full: ", queue_depth_,
+                       " calls are already waiting for a worker; retry later "
+                       "or with fewer concurrent calls"));
+    }
+    queue_.push_back(std::move(task));
+  }
+  cv_.notify_one();
+  return absl::OkStatus();
+}
+
+void WorkerPool::Shutdown() {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    stop_ = true;
+  }
+  cv_.notify_all();
+  for (std::thread& t : threads_) {
+    if (t.joinable()) t.join();
+  }
+}
+
+void WorkerPool::Loop() {
+  for (;;) {
+    std::function<void()> task;
+    {
+      std::unique_lock<std::mutex> lock(mu_);
+      cv_.wait(lock, [this]() ABSL_NO_THREAD_SAFETY_ANALYSIS {
+        return stop_ || !queue_.empty();
+      });
+      // Drain before stopping: every queued task finishes its call.
+      if (queue_.empty()) return;
+      task = std::move(queue_.front());
+      queue_.pop_front();
+    }
+    task();
+  }
+}
+
+}  // namespace radish

@@ -1,0 +1,68 @@
+// WorkerPool: threads that run a service's blocking work (rendering, searches,
+// fsyncs) off the gRPC reaction threads, behind a bounded queue, so that an
+// overloaded server answers RESOURCE_EXHAUSTED instead of queueing forever.
+//
+// Thread-safe. Shutdown() runs what is queued, then joins; Submit after it is
+// UNAVAILABLE.
+#ifndef RADISH_SERVICES_COMMON_WORKER_POOL_H_
+#define RADISH_SERVICES_COMMON_WORKER_POOL_H_
+
+#include <condition_variable>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "absl/base/thread_annotations.h"
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+
+namespace radish {
+
+struct WorkerPoolOptions {
+  int threads = 1;      // >= 1
+  int queue_depth = 1;  // tasks that may wait beyond the running ones
+  // Names the queue and its flag in the RESOURCE_EXHAUSTED message, e.g.
+  // "render queue (--queue_depth)".
+  std::string queue_name = "work queue";
+  // Runs on each worker thread, with its index, before the thread takes any
+  // task: per-thread state (a renderer context) is made here.
+  std::function<absl::Status(int)> thread_init;
+};
+
+class WorkerPool {
+ public:
+  // Starts the threads and waits for every thread_init. Errors: the first
+  // thread_init failure (the pool is then shut down).
+  static absl::StatusOr<std::unique_ptr<WorkerPool>> Create(
+      WorkerPoolOptions options);
+  ~WorkerPool();  // Shutdown()
+
+  // Queues `task`. RESOURCE_EXHAUSTED when the queue is full (unless
+  // `bypass_limit`: for callers that bound their own in-flight work),
+  // UNAVAILABLE after Shutdown.
+  absl::Status Submit(std::function<void()> task, bool bypass_limit = false);
+  void Shutdown();  // idempotent
+
+  int threads() const { return static_cast<int>(threads_.size()); }
+  int queue_depth() const { return static_cast<int>(queue_depth_); }
+
+ private:
+  explicit WorkerPool(const WorkerPoolOptions& options);
+  void Loop();
+
+  const size_t queue_depth_;
+  const std::string queue_name_;
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::deque<std::function<void()>> queue_ ABSL_GUARDED_BY(mu_);
+  bool stop_ ABSL_GUARDED_BY(mu_) = false;
+  std::vector<std::thread> threads_;
+};
+
+}  // namespace radish
+
+#endif  // RADISH_SERVICES_COMMON_WORKER_POOL_H_

@@ -1,0 +1,72 @@
+// radish.v1.Index over the callback API: a thin adapter over the index
+// library (index/index.h). Insert hands items to an InsertCommitter (group
+// commit, one fsync per group); Search and Delete run on a small WorkerPool,
+// never on a gRPC reaction thread; Get and Stats only read memory and run
+// inline.
+#ifndef RADISH_SERVICES_INDEX_INDEX_SERVICE_H_
+#define RADISH_SERVICES_INDEX_INDEX_SERVICE_H_
+
+#include <memory>
+#include <string>
+
+#include "index/index.h"
+#include "radish/v1/index.grpc.pb.h"
+#include "services/common/worker_pool.h"
+#include "services/index/insert_committer.h"
+
+namespace radish {
+
+struct IndexServiceOptions {
+  // Shown by Stats.
+  std::string data_dir;
+  // Must equal the index's IndexOptions::max_k (both come from --max_k).
+  int max_k = 10000;
+  // Search results per streamed message.
+  int results_per_message = 256;
+  // Unanswered items one Insert stream may have before the server stops
+  // reading it (backpressure).
+  int stream_in_flight = 1024;
+  // Items one group commit may hold.
+  size_t max_group = 4096;
+  // Search / delete workers (0: one per core) and calls that may wait.
+  int workers = 0;
+  int queue_depth = 256;
+};
+
+class IndexService final : public v1::Index::CallbackService {
+ public:
+  // `index` must outlive the service.
+  IndexService(index::Index* index, IndexServiceOptions options);
+  ~IndexService() override;
+
+  // Answers what is queued, then stops the committer and the workers. Call
+  // after the server has shut down (RunServer's on_shutdown).
+  void Shutdown();
+
+  grpc::ServerBidiReactor<v1::InsertRequest, v1::InsertResponse>* Insert(
+      grpc::CallbackServerContext* context) override;
+  grpc::ServerUnaryReactor* Get(grpc::CallbackServerContext* context,
+                                const v1::GetRequest* request,
+                                v1::GetResponse* response) override;
+  grpc::ServerUnaryReactor* Delete(grpc::CallbackServerContext* context,
+                                   const v1::DeleteRequest* request,
+                                   v1::DeleteResponse* response) override;
+  grpc::ServerUnaryReactor* Stats(grpc::CallbackServerContext* context,
+                                  const v1::StatsRequest* request,
+                                  v1::StatsResponse* response) override;
+  grpc::ServerWriteReactor<v1::SearchResponse>* Search(
+      grpc::CallbackServerContext* context,
+      const v1::SearchRequest* request) override;
+
+  const InsertCommitter& committer() const { return committer_; }
+
+ private:
+  index::Index* const index_;
+  const IndexServiceOptions options_;
+  InsertCommitter committer_;
+  std::unique_ptr<WorkerPool> pool_;
+};
+
+}  // namespace radish
+
+#endif  // RADISH_SERVICES_INDEX_INDEX_SERVICE_H_

@@ -1,0 +1,669 @@
+// index_bench: radish's pre-filtered search against its exact scan and
+// against FAISS IndexHNSWFlat (METRIC_L1), on descriptors built from the
+// dev set's real ones.
+//
+//   index_bench --n N [--k 10] [--threads T] [--queries Q] [--json]
+//               [--dev DIR] [--prefilter SPEC] [--candidate_factor C]
+//               [--checks X] [--store memory|log] [--faiss_m M]
+//               [--faiss_ef_search 16,32,...] [--faiss_ef_construction E]
+//
+// Data. The 300 meshes of DIR/meshes are described with the descriptor
+// library (CPU renderer, default DescriptorParams) and cached in
+// /tmp/radish-index-bench/ under a key of the parameters and the mesh files'
+// names, sizes and times, so later runs skip the extraction. Items are
+// generated in order, item j from an RNG seeded with (seed, j):
+//   j < 300: real descriptor j itself;
+//   j >= 300: a perturbed copy of a parent p drawn uniformly from the items
+//     0 .. min(j, N) - 1 (real or already perturbed), of class c (its real
+//     ancestor's class in shapes-dev.cla):
+//       sigma_j ~ U(0.02, 0.15) and t_j ~ U(-1, 1) drawn per copy,
+//       delta_c,i ~ N(0, 1) per class and component (from (seed, c)),
+//       x_i = max(0, p_i * (1 + sigma_j * z_i) * (1 + 0.05 * t_j * delta_c,i))
+//     with z_i ~ N(0, 1) per component: multiplicative noise of a per-copy
+//     strength plus a small drift shared by the class. Copies of copies make
+//     families of varying density around each real shape (copies of one real
+//     descriptor only would be near-equidistant from a query, a degenerate
+//     nearest-neighbour problem).
+// Queries are items N .. N+Q-1: perturbed copies of inserted items that are
+// never inserted themselves (held out). Deterministic for a given --seed.
+//
+// Build. The records are written to the store first (NewMemoryStore(), or a
+// LogStore in a temporary directory with --store log), then Index::Create
+// loads them, computes the normalisers and builds the pre-filter once:
+// "build time" is that call. Resident memory is the growth of
+// /proc/self/statm's resident pages (after malloc_trim) around filling the
+// store (the store's copy: both stores keep records in RAM) and around
+// Index::Create (the index's rows, ids, maps and pre-filter), each divided
+// by n; bytes_per_descriptor is the index alone, total_bytes_per_descriptor
+// adds the store.
+//
+// Search. Ground truth is the index's exact scan (SearchOptions::exact).
+// Latency (p50, p99) is measured one query at a time on one thread; qps with
+// --threads searchers sharing the index, over the query list repeated until
+// about a second has passed. FAISS gets the same vectors in the scaled L1
+// space [G / (72 M_g), L / (468 M_l)] with the index's normalisers, where L1
+// is the hybrid distance; it is searched one query per call with one OpenMP
+// thread per searcher. Each --faiss_ef_search value is measured; the faiss_*
+// JSON fields are the first value whose recall reaches radish's (else the
+// most accurate).
+//
+// With --json the last line is one JSON object (fields in PrintJson).
+#include <malloc.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <random>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "absl/flags/flag.h"
+#include "absl/flags/parse.h"
+#include "absl/flags/usage.h"
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "absl/strings/str_split.h"
+#include "index/index.h"
+#include "index/storage/log_store.h"
+#include "index/storage/memory_store.h"
+#include "services/extractor/descriptor/describe.h"
+#include "services/extractor/descriptor/mesh/reader.h"
+
+#if RADISH_BENCH_HAVE_FAISS
+#include <omp.h>
+
+#include "faiss/IndexHNSW.h"
+#endif
+
+ABSL_FLAG(int64_t, n, 10000, "descriptors in the index");
+ABSL_FLAG(int, k, 10, "results per query");
+ABSL_FLAG(int, threads, 2, "concurrent searchers for the qps figures");
+ABSL_FLAG(int, queries, 200, "held-out queries");
+ABSL_FLAG(bool, json, false, "print one JSON object as the last line");
+ABSL_FLAG(std::string, dev, "", "shapes-dev folder (default: find it)");
+ABSL_FLAG(std::string, prefilter, "",
+          "pre-filter spec (default: IndexOptions)");
+ABSL_FLAG(int, candidate_factor, 0, "k * this are re-ranked (0: default)");
+ABSL_FLAG(int, checks, 0, "pre-filter effort override (0: the spec's)");
+ABSL_FLAG(std::string, store, "memory", "memory or log (a temporary dir)");
+ABSL_FLAG(uint64_t, seed, 1, "generator seed");
+ABSL_FLAG(int, faiss_m, 32, "FAISS HNSW M");
+ABSL_FLAG(int, faiss_ef_construction, 40, "FAISS HNSW efConstruction");
+ABSL_FLAG(std::string, faiss_ef_search, "16,32,64,128,256",
+          "FAISS HNSW efSearch values to measure");
+ABSL_FLAG(bool, faiss, true, "run the FAISS comparison (when built with it)");
+
+namespace radish {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+using index::Index;
+
+double Seconds(Clock::time_point since) {
+  return std::chrono::duration<double>(Clock::now() - since).count();
+}
+
+double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const double pos = q * (v.size() - 1);
+  const size_t lo = static_cast<size_t>(pos);
+  const size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (pos - lo) * (v[hi] - v[lo]);
+}
+
+std::string CpuModel() {
+  std::ifstream in("/proc/cpuinfo");
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("model name", 0) == 0)
+      return line.substr(line.find(':') + 2);
+  }
+  return "unknown";
+}
+
+// Resident bytes, after returning free heap pages to the system.
+int64_t ResidentBytes() {
+  malloc_trim(0);
+  std::ifstream in("/proc/self/statm");
+  int64_t size = 0, resident = 0;
+  in >> size >> resident;
+  return resident * sysconf(_SC_PAGESIZE);
+}
+
+// Stable across runs and builds (absl::Hash is seeded per process).
+uint64_t Mix(uint64_t x) {  // splitmix64's finaliser
+  x += 0x9e3779b97f4a7c15ull;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+  return x ^ (x >> 31);
+}
+uint64_t Fnv1a(absl::string_view s) {
+  uint64_t h = 0xcbf29ce484222325ull;
+  for (unsigned char c : s) h = (h ^ c) * 0x100000001b3ull;
+  return h;
+}
+
+// ---- Real descriptors, described once and cached ----
+
+struct Real {
+  std::string name;
+  int cls = 0;
+  std::vector<float> g, l;
+};
+
+std::optional<std::string> FindDev() {
+  if (!absl::GetFlag(FLAGS_dev).empty()) return absl::GetFlag(FLAGS_dev);
+  if (const char* env = std::getenv("RADISH_SHARED_DATA")) return env;
+  for (fs::path p = fs::current_path(); !p.empty(); p = p.parent_path()) {
+    fs::path c = p / "shared" / "data" / "shapes-dev";
+    if (fs::is_directory(c / "meshes")) return c.string();
+    if (p == p.parent_path()) break;
+  }
+  return std::nullopt;
+}
+
+// Class index of each model id, from the PSB .cla file.
+std::map<std::string, int> ReadClasses(const std::string& dev) {
+  std::map<std::string, int> out;
+  std::ifstream in(dev + "/shapes-dev.cla");
+  std::string line;
+  int cls = -1, left = 0;
+  std::getline(in, line);  // "PSB 1"
+  std::getline(in, line);  // classes, models
+  while (std::getline(in, line)) {
+    std::vector<std::string> f = absl::StrSplit(line, ' ', absl::SkipEmpty());
+    if (f.empty()) continue;
+    if (left == 0 && f.size() == 3) {
+      ++cls;
+      (void)absl::SimpleAtoi(f[2], &left);
+      continue;
+    }
+    if (left > 0) {
+      out[f[0]] = cls;
+      --left;
+    }
+  }
+  return out;
+}
+
+absl::StatusOr<std::vector<Real>> LoadReal(const std::string& dev) {
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(dev + "/meshes")) {
+    if (e.is_regular_file()) files.push_back(e.path());
+  }
+  std::sort(files.begin(), files.end());
+  if (files.empty()) return absl::NotFoundError("no meshes in " + dev);
+  const DescriptorParams params;
+  std::string key = ParamsKey(params);
+  for (const fs::path& f : files) {
+    absl::StrAppend(&key, "|", f.filename().string(), ":", fs::file_size(f),
+                    ":", fs::last_write_time(f).time_since_epoch().count());
+  }
+  const fs::path cache_dir = "/tmp/radish-index-bench";
+  const fs::path cache =
+      cache_dir / absl::StrFormat("dev-%016x.bin", Fnv1a(key));
+  const std::map<std::string, int> classes = ReadClasses(dev);
+  std::vector<Real> real(files.size());
+  for (size_t i = 0; i < files.size(); ++i) {
+    real[i].name = files[i].stem().string();
+    auto it = classes.find(real[i].name);
+    real[i].cls = it == classes.end() ? 0 : it->second;
+  }
+  const size_t gs = params.global_size(), ls = params.local_size();
+  if (std::ifstream in(cache, std::ios::binary); in) {
+    for (Real& r : real) {
+      r.g.resize(gs);
+      r.l.resize(ls);
+      in.read(reinterpret_cast<char*>(r.g.data()), gs * sizeof(float));
+      in.read(reinterpret_cast<char*>(r.l.data()), ls * sizeof(float));
+    }
+    if (in) return real;
+  }
+  std::fprintf(stderr, "describing %zu meshes (cached in %s)\n", files.size(),
+               cache.c_str());
+  std::atomic<size_t> next{0};
+  std::atomic<bool> failed{false};
+  std::string error;
+  std::mutex mu;
+  auto worker = [&] {
+    auto describer = Describer::Create(RendererKind::kCpu);
+    if (!describer.ok()) {
+      std::lock_guard<std::mutex> l(mu);
+      error = describer.status().ToString();
+      failed = true;
+      return;
+    }
+    for (size_t i; (i = next.fetch_add(1)) < files.size();) {
+      absl::StatusOr<Mesh> mesh = ReadMeshFile(files[i].string());
+      absl::StatusOr<radish::Descriptor> d =
+          mesh.ok() ? (*describer)->Describe(*std::move(mesh), params)
+                    : absl::StatusOr<radish::Descriptor>(mesh.status());
+      if (!d.ok()) {
+        std::lock_guard<std::mutex> l(mu);
+        error = absl::StrCat(files[i].string(), ": ", d.status().ToString());
+        failed = true;
+        return;
+      }
+      real[i].g = std::move(d->global);
+      real[i].l = std::move(d->local);
+    }
+  };
+  std::vector<std::thread> threads;
+  for (unsigned t = 0; t < std::max(1u, std::thread::hardware_concurrency());
+       ++t) {
+    threads.emplace_back(worker);
+  }
+  for (auto& t : threads) t.join();
+  if (failed) return absl::InternalError(error);
+  fs::create_directories(cache_dir);
+  const std::string tmp = cache.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    for (const Real& r : real) {
+      out.write(reinterpret_cast<const char*>(r.g.data()), gs * sizeof(float));
+      out.write(reinterpret_cast<const char*>(r.l.data()), ls * sizeof(float));
+    }
+  }
+  fs::rename(tmp, cache);
+  return real;
+}
+
+// ---- The generator (file comment) ----
+
+// Items 0..count-1 as rows [G | L] (file comment), generated in order: an
+// item depends on its parent, an earlier item below n.
+std::vector<float> Generate(const std::vector<Real>& real, uint64_t seed,
+                            size_t n, size_t count) {
+  const size_t gs = real[0].g.size(), dim = gs + real[0].l.size();
+  int classes = 0;
+  for (const Real& r : real) classes = std::max(classes, r.cls + 1);
+  std::vector<std::vector<float>> drift(classes, std::vector<float>(dim));
+  for (int c = 0; c < classes; ++c) {
+    std::mt19937_64 rng(Mix(Mix(seed) ^ (uint64_t{0xc1a55} << 32) ^ c));
+    std::normal_distribution<float> n01;
+    for (float& v : drift[c]) v = n01(rng);
+  }
+  std::vector<float> rows(count * dim);
+  // The class of each item (its real ancestor's).
+  std::vector<int> cls(count);
+  std::normal_distribution<float> n01;
+  for (size_t j = 0; j < count; ++j) {
+    float* out = rows.data() + j * dim;
+    if (j < real.size()) {
+      std::copy(real[j].g.begin(), real[j].g.end(), out);
+      std::copy(real[j].l.begin(), real[j].l.end(), out + gs);
+      cls[j] = real[j].cls;
+      continue;
+    }
+    std::mt19937_64 rng(Mix(Mix(seed) ^ j));
+    const size_t parent =
+        std::uniform_int_distribution<size_t>(0, std::min(j, n) - 1)(rng);
+    const float sigma =
+        std::uniform_real_distribution<float>(0.02f, 0.15f)(rng);
+    const float t = std::uniform_real_distribution<float>(-1, 1)(rng);
+    cls[j] = cls[parent];
+    const std::vector<float>& d = drift[cls[j]];
+    const float* p = rows.data() + parent * dim;
+    for (size_t i = 0; i < dim; ++i) {
+      out[i] = std::max(0.0f,
+                        p[i] * (1 + sigma * n01(rng)) * (1 + 0.05f * t * d[i]));
+    }
+  }
+  return rows;
+}
+
+index::Descriptor DescriptorOf(const float* row, size_t gs, size_t ls) {
+  return {kDescriptorVersion, ParamsKey(DescriptorParams{}),
+          std::vector<float>(row, row + gs),
+          std::vector<float>(row + gs, row + gs + ls)};
+}
+
+std::string IdOf(uint64_t j) { return absl::StrFormat("b%08d", j); }
+
+// ---- Measurement ----
+
+struct Figures {
+  double recall = 0;
+  double p50_ms = 0, p99_ms = 0, qps = 0;
+};
+
+// Runs `search(q)` (returning ids) for every query: latency one at a time,
+// then qps with `threads` threads.
+template <typename SearchFn>
+Figures Measure(const std::vector<index::Descriptor>& queries,
+                const std::vector<std::set<std::string>>* truth, int threads,
+                double min_seconds, SearchFn search,
+                std::vector<std::vector<std::string>>* results = nullptr) {
+  Figures f;
+  std::vector<double> lat;
+  double hits = 0, wanted = 0;
+  for (size_t i = 0; i < queries.size(); ++i) {
+    const auto start = Clock::now();
+    std::vector<std::string> ids = search(queries[i]);
+    lat.push_back(Seconds(start) * 1e3);
+    if (truth != nullptr) {
+      for (const std::string& id : ids) hits += (*truth)[i].count(id);
+      wanted += (*truth)[i].size();
+    }
+    if (results != nullptr) results->push_back(std::move(ids));
+  }
+  f.recall = wanted > 0 ? hits / wanted : 1;
+  f.p50_ms = Percentile(lat, 0.5);
+  f.p99_ms = Percentile(lat, 0.99);
+  // Enough passes for about min_seconds of wall time.
+  const double pass_s = Percentile(lat, 0.5) * 1e-3 * queries.size() / threads;
+  const size_t total =
+      queries.size() *
+      std::max<size_t>(
+          1, static_cast<size_t>(min_seconds / std::max(pass_s, 1e-9)));
+  std::atomic<size_t> next{0};
+  const auto start = Clock::now();
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t) {
+    pool.emplace_back([&] {
+      for (size_t i; (i = next.fetch_add(1)) < total;) {
+        search(queries[i % queries.size()]);
+      }
+    });
+  }
+  for (auto& t : pool) t.join();
+  f.qps = total / Seconds(start);
+  return f;
+}
+
+std::vector<std::string> Ids(
+    const absl::StatusOr<std::vector<index::SearchResult>>& r) {
+  std::vector<std::string> ids;
+  if (!r.ok()) {
+    std::fprintf(stderr, "index_bench: search failed: %s\n",
+                 r.status().ToString().c_str());
+    std::exit(1);
+  }
+  for (const auto& x : *r) ids.push_back(x.id);
+  return ids;
+}
+
+int Run() {
+  const int64_t n = absl::GetFlag(FLAGS_n);
+  const int k = absl::GetFlag(FLAGS_k);
+  const int threads = std::max(1, absl::GetFlag(FLAGS_threads));
+  const int nq = std::max(1, absl::GetFlag(FLAGS_queries));
+  std::optional<std::string> dev = FindDev();
+  if (!dev) {
+    std::fprintf(stderr, "index_bench: shapes-dev not found; pass --dev\n");
+    return 2;
+  }
+  const auto t_describe = Clock::now();
+  absl::StatusOr<std::vector<Real>> real = LoadReal(*dev);
+  if (!real.ok()) {
+    std::fprintf(stderr, "index_bench: %s\n", real.status().ToString().c_str());
+    return 1;
+  }
+  std::fprintf(stderr, "%zu real descriptors in %.1f s\n", real->size(),
+               Seconds(t_describe));
+  const auto t_gen = Clock::now();
+  const size_t gs = real->front().g.size(), ls = real->front().l.size();
+  const size_t dim = gs + ls;
+  std::vector<float> data =
+      Generate(*real, absl::GetFlag(FLAGS_seed), n, n + nq);
+  std::fprintf(stderr, "generated %lld + %d items in %.1f s\n",
+               static_cast<long long>(n), nq, Seconds(t_gen));
+  auto item = [&](size_t j) {
+    return DescriptorOf(data.data() + j * dim, gs, ls);
+  };
+
+  index::IndexOptions options;
+  if (!absl::GetFlag(FLAGS_prefilter).empty()) {
+    options.prefilter = absl::GetFlag(FLAGS_prefilter);
+  }
+  options.background_rebuild = false;  // Create builds once, synchronously
+  options.max_batch = 1 << 20;
+  options.store.compact_log_bytes = 0;
+  index::SearchOptions so;
+  so.k = k;
+  if (absl::GetFlag(FLAGS_candidate_factor) > 0) {
+    so.candidate_factor = absl::GetFlag(FLAGS_candidate_factor);
+  }
+  so.checks = absl::GetFlag(FLAGS_checks);
+
+  // Fill the store.
+  const std::string store_kind = absl::GetFlag(FLAGS_store);
+  std::string store_dir;
+  const int64_t rss0 = ResidentBytes();
+  const auto t_fill = Clock::now();
+  std::unique_ptr<index::DescriptorStore> store;
+  if (store_kind == "log") {
+    store_dir = absl::StrFormat("/tmp/radish-index-bench/store-%d", getpid());
+    fs::remove_all(store_dir);
+    auto s = index::LogStore::Open(store_dir, options.store);
+    if (!s.ok()) {
+      std::fprintf(stderr, "index_bench: %s\n", s.status().ToString().c_str());
+      return 1;
+    }
+    store = *std::move(s);
+  } else {
+    store = index::NewMemoryStore();
+  }
+  {
+    constexpr int64_t kBatch = 20000;
+    std::vector<index::DescriptorRecord> batch;
+    for (int64_t b = 0; b < n; b += kBatch) {
+      batch.resize(std::min(kBatch, n - b));
+      std::vector<std::thread> gens;
+      for (int t = 0; t < 2; ++t) {
+        gens.emplace_back([&, t] {
+          for (size_t i = t; i < batch.size(); i += 2) {
+            batch[i] = {IdOf(b + i), item(b + i), ""};
+          }
+        });
+      }
+      for (auto& t : gens) t.join();
+      if (absl::Status s = store->Put(std::move(batch)); !s.ok()) {
+        std::fprintf(stderr, "index_bench: %s\n", s.ToString().c_str());
+        return 1;
+      }
+      batch.clear();
+    }
+  }
+  const double fill_s = Seconds(t_fill);
+  const int64_t rss1 = ResidentBytes();
+
+  const auto t_build = Clock::now();
+  absl::StatusOr<std::unique_ptr<Index>> created =
+      Index::Create(std::move(store), options);
+  if (!created.ok()) {
+    std::fprintf(stderr, "index_bench: %s\n",
+                 created.status().ToString().c_str());
+    return 1;
+  }
+  std::unique_ptr<Index> idx = *std::move(created);
+  const double build_s = Seconds(t_build);
+  const int64_t rss2 = ResidentBytes();
+  const index::IndexStats stats = idx->Stats();
+  const double store_bpd = double(rss1 - rss0) / n;
+  const double index_bpd = double(rss2 - rss1) / n;
+  const double raw_bpd = dim * sizeof(float);
+  std::printf(
+      "n %lld, dim %zu, store %s; fill %.1f s, index build %.1f s "
+      "(pre-filter %.1f s)\n",
+      static_cast<long long>(n), dim, store_kind.c_str(), fill_s, build_s,
+      stats.last_build_seconds);
+  std::printf(
+      "resident per descriptor: index %.0f B (%.2fx raw %.0f B), store %.0f "
+      "B, total %.0f B (%.2fx); Stats().memory_bytes/n %.0f B\n",
+      index_bpd, index_bpd / raw_bpd, raw_bpd, store_bpd, index_bpd + store_bpd,
+      (index_bpd + store_bpd) / raw_bpd, double(stats.memory_bytes) / n);
+
+  std::vector<index::Descriptor> queries;
+  for (int i = 0; i < nq; ++i) queries.push_back(item(n + i));
+
+  // Exact: the ground truth.
+  index::SearchOptions exact = so;
+  exact.exact = true;
+  std::vector<std::vector<std::string>> truth_ids;
+  const Figures ex = Measure(
+      queries, nullptr, threads, 1.0,
+      [&](const index::Descriptor& q) { return Ids(idx->Search(q, exact)); },
+      &truth_ids);
+  std::vector<std::set<std::string>> truth;
+  for (auto& ids : truth_ids) truth.emplace_back(ids.begin(), ids.end());
+  const Figures pf = Measure(
+      queries, &truth, threads, 1.0,
+      [&](const index::Descriptor& q) { return Ids(idx->Search(q, so)); });
+  std::printf("%-44s %8s %8s %8s %9s\n", "method", "recall", "p50_ms", "p99_ms",
+              "qps");
+  std::printf("%-44s %8.4f %8.3f %8.3f %9.1f\n", "exact", 1.0, ex.p50_ms,
+              ex.p99_ms, ex.qps);
+  const std::string pf_name =
+      absl::StrCat(stats.prefilter, " cf=", so.candidate_factor,
+                   so.checks > 0 ? absl::StrCat(" checks=", so.checks) : "");
+  std::printf("%-44s %8.4f %8.3f %8.3f %9.1f\n", pf_name.c_str(), pf.recall,
+              pf.p50_ms, pf.p99_ms, pf.qps);
+
+  // FAISS HNSW over the same scaled vectors.
+  struct FaissRow {
+    int ef;
+    Figures f;
+  };
+  std::vector<FaissRow> faiss_rows;
+  double faiss_build_s = 0, faiss_bpd = 0;
+  const index::Normalisers m = stats.normalisers;
+  auto scaled = [&](const index::Descriptor& d, float* out) {
+    const float wg = m.m_g > 0 ? float(1 / (m.m_g * gs)) : 0.f;
+    const float wl = m.m_l > 0 ? float(1 / (m.m_l * ls)) : 0.f;
+    for (size_t i = 0; i < gs; ++i) out[i] = d.g[i] * wg;
+    for (size_t i = 0; i < ls; ++i) out[gs + i] = d.l[i] * wl;
+  };
+  bool faiss_ran = false;
+#if RADISH_BENCH_HAVE_FAISS
+  if (absl::GetFlag(FLAGS_faiss)) {
+    faiss_ran = true;
+    const int64_t frss0 = ResidentBytes();
+    const auto t_faiss = Clock::now();
+    faiss::IndexHNSWFlat hnsw(static_cast<int>(dim),
+                              absl::GetFlag(FLAGS_faiss_m), faiss::METRIC_L1);
+    hnsw.hnsw.efConstruction = absl::GetFlag(FLAGS_faiss_ef_construction);
+    omp_set_num_threads(static_cast<int>(std::thread::hardware_concurrency()));
+    constexpr int64_t kBatch = 50000;
+    std::vector<float> buf;
+    for (int64_t b = 0; b < n; b += kBatch) {
+      const int64_t cnt = std::min(kBatch, n - b);
+      buf.resize(cnt * dim);
+      for (int64_t i = 0; i < cnt; ++i) {
+        scaled(item(b + i), buf.data() + i * dim);
+      }
+      hnsw.add(cnt, buf.data());
+    }
+    buf.clear();
+    buf.shrink_to_fit();
+    faiss_build_s = Seconds(t_faiss);
+    faiss_bpd = double(ResidentBytes() - frss0) / n;
+    omp_set_num_threads(1);
+    for (absl::string_view ef_s :
+         absl::StrSplit(absl::GetFlag(FLAGS_faiss_ef_search), ',')) {
+      int ef;
+      if (!absl::SimpleAtoi(ef_s, &ef)) continue;
+      // Set on the index: the searches below only read it.
+      hnsw.hnsw.efSearch = ef;
+      const Figures f = Measure(
+          queries, &truth, threads, 1.0, [&](const index::Descriptor& q) {
+            std::vector<float> qv(dim);
+            scaled(q, qv.data());
+            std::vector<float> dist(k);
+            std::vector<faiss::Index::idx_t> labels(k);
+            hnsw.search(1, qv.data(), k, dist.data(), labels.data());
+            std::vector<std::string> ids;
+            for (faiss::Index::idx_t l : labels) {
+              if (l >= 0) ids.push_back(IdOf(l));
+            }
+            return ids;
+          });
+      faiss_rows.push_back({ef, f});
+      std::printf("%-44s %8.4f %8.3f %8.3f %9.1f\n",
+                  absl::StrFormat("faiss-hnsw M=%d efC=%d efSearch=%d",
+                                  absl::GetFlag(FLAGS_faiss_m),
+                                  hnsw.hnsw.efConstruction, ef)
+                      .c_str(),
+                  f.recall, f.p50_ms, f.p99_ms, f.qps);
+    }
+    std::printf("faiss build %.1f s, resident %.0f B per descriptor\n",
+                faiss_build_s, faiss_bpd);
+  }
+#endif
+  // The FAISS row compared: the first at or above radish's recall.
+  const FaissRow* chosen = nullptr;
+  for (const FaissRow& r : faiss_rows) {
+    if (r.f.recall >= pf.recall) {
+      chosen = &r;
+      break;
+    }
+  }
+  if (chosen == nullptr && !faiss_rows.empty()) {
+    chosen = &*std::max_element(faiss_rows.begin(), faiss_rows.end(),
+                                [](const FaissRow& a, const FaissRow& b) {
+                                  return a.f.recall < b.f.recall;
+                                });
+  }
+  if (!store_dir.empty()) {
+    idx.reset();
+    fs::remove_all(store_dir);
+  }
+
+  if (absl::GetFlag(FLAGS_json)) {
+    std::string faiss_json = "null";
+    if (chosen != nullptr) {
+      faiss_json = absl::StrFormat(
+          "{\"m\": %d, \"ef_construction\": %d, \"ef_search\": %d, "
+          "\"build_s\": %.2f, \"bytes_per_descriptor\": %.1f}",
+          absl::GetFlag(FLAGS_faiss_m),
+          absl::GetFlag(FLAGS_faiss_ef_construction), chosen->ef, faiss_build_s,
+          faiss_bpd);
+    }
+    absl::PrintF(
+        "{\"n\": %lld, \"k\": %d, \"queries\": %d, \"threads\": %d, "
+        "\"prefilter\": \"%s\", \"candidate_factor\": %d, \"checks\": %d, "
+        "\"store\": \"%s\", \"recall_at_k\": %.4f, \"p50_ms\": %.4f, "
+        "\"p99_ms\": %.4f, \"qps\": %.1f, \"exact_p50_ms\": %.4f, "
+        "\"exact_p99_ms\": %.4f, \"exact_qps\": %.2f, \"speedup_vs_exact\": "
+        "%.2f, \"build_s\": %.2f, \"prefilter_build_s\": %.2f, "
+        "\"bytes_per_descriptor\": %.1f, \"store_bytes_per_descriptor\": %.1f, "
+        "\"total_bytes_per_descriptor\": %.1f, \"raw_bytes_per_descriptor\": "
+        "%.0f, \"faiss_recall_at_k\": %s, \"faiss_p50_ms\": %s, "
+        "\"faiss_p99_ms\": %s, \"faiss_qps\": %s, \"faiss\": %s, "
+        "\"machine\": {\"cpu\": \"%s\", \"cores\": %u}}\n",
+        static_cast<long long>(n), k, nq, threads, stats.prefilter,
+        so.candidate_factor, so.checks, store_kind, pf.recall, pf.p50_ms,
+        pf.p99_ms, pf.qps, ex.p50_ms, ex.p99_ms, ex.qps, ex.p50_ms / pf.p50_ms,
+        build_s, stats.last_build_seconds, index_bpd, store_bpd,
+        index_bpd + store_bpd, raw_bpd,
+        chosen ? absl::StrFormat("%.4f", chosen->f.recall) : "null",
+        chosen ? absl::StrFormat("%.4f", chosen->f.p50_ms) : "null",
+        chosen ? absl::StrFormat("%.4f", chosen->f.p99_ms) : "null",
+        chosen ? absl::StrFormat("%.1f", chosen->f.qps) : "null", faiss_json,
+        CpuModel(), std::thread::hardware_concurrency());
+  } else if (!faiss_ran) {
+    std::printf("(FAISS comparison not run)\n");
+  }
+  return 0;
+}
+
+}  // namespace
+}  // namespace radish
+
+int main(int argc, char** argv) {
+  absl::SetProgramUsageMessage(
+      "Benchmarks the index: pre-filtered search, exact scan, FAISS HNSW.\n"
+      "Example: index_bench --n 100000 --threads 2 --json");
+  absl::ParseCommandLine(argc, argv);
+  return radish::Run();
+}

@@ -1,0 +1,106 @@
+// services/index/convert: the message <-> library conversions the service
+// relies on for exact round trips.
+#include "services/index/convert.h"
+
+#include "absl/strings/str_cat.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+
+namespace radish {
+namespace {
+
+using ::testing::HasSubstr;
+
+TEST(ParamsFromKey, InvertsParamsKey) {
+  DescriptorParams p;
+  p.bin_degrees = 15;
+  p.grid = 4;
+  p.gray_offset = 0.25;
+  p.image_size = 128;
+  p.align = Alignment::kCpca;
+  absl::StatusOr<DescriptorParams> back = ParamsFromKey(ParamsKey(p));
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_TRUE(*back == p);
+  EXPECT_TRUE(*ParamsFromKey(ParamsKey(DescriptorParams{})) ==
+              DescriptorParams{});
+}
+
+TEST(ParamsFromKey, RejectsMalformedKeys) {
+  for (const char* key : {"", "bin=30",
+                          "bin=x,grid=3,offset=0,width=256,"
+                          "align=none,views=13",
+                          "bin=30,grid=3,offset=0,width=256,align=sideways,"
+                          "views=13",
+                          "bin=30,grid=3,offset=0,width=256,align=none,"
+                          "views=13,colour=red"}) {
+    EXPECT_EQ(ParamsFromKey(key).status().code(),
+              absl::StatusCode::kInvalidArgument)
+        << key;
+  }
+}
+
+TEST(ItemExtras, RoundTripFactsAndMetadata) {
+  v1::MeshFacts facts;
+  facts.set_vertices(12);
+  facts.set_triangles(20);
+  facts.set_total_area(3.5);
+  facts.mutable_bounding_ball()->set_center_y(-1.25);
+  facts.mutable_bounding_ball()->set_radius(2);
+  google::protobuf::Map<std::string, std::string> meta;
+  meta["b"] = "2";
+  meta["a"] = std::string("\0x", 2);
+  const std::string bytes = EncodeItemExtras(facts, meta);
+  v1::MeshFacts facts_back;
+  google::protobuf::Map<std::string, std::string> meta_back;
+  ASSERT_TRUE(DecodeItemExtras(bytes, &facts_back, &meta_back).ok());
+  EXPECT_EQ(facts_back.SerializeAsString(), facts.SerializeAsString());
+  EXPECT_EQ(meta_back.size(), 2u);
+  EXPECT_EQ(meta_back.at("a"), std::string("\0x", 2));
+  EXPECT_EQ(meta_back.at("b"), "2");
+}
+
+TEST(ItemExtras, EncodingIgnoresMapOrder) {
+  google::protobuf::Map<std::string, std::string> one, two;
+  for (int i = 0; i < 50; ++i)
+    one.insert({absl::StrCat("k", i), std::string(3, 'v')});
+  for (int i = 49; i >= 0; --i)
+    two.insert({absl::StrCat("k", i), std::string(3, 'v')});
+  EXPECT_EQ(EncodeItemExtras({}, one), EncodeItemExtras({}, two));
+}
+
+TEST(ItemExtras, TruncatedBytesAreDataLoss) {
+  google::protobuf::Map<std::string, std::string> meta;
+  meta["key"] = "value";
+  const std::string bytes = EncodeItemExtras({}, meta);
+  for (size_t n : {size_t{0}, size_t{1}, size_t{30}, bytes.size() - 1}) {
+    v1::MeshFacts f;
+    google::protobuf::Map<std::string, std::string> m;
+    EXPECT_EQ(DecodeItemExtras(bytes.substr(0, n), &f, &m).code(),
+              absl::StatusCode::kDataLoss)
+        << n;
+  }
+}
+
+TEST(SearchOptionsFromProto, NamesTheLimitForBadK) {
+  v1::SearchRequest r;
+  absl::StatusOr<index::SearchOptions> o = SearchOptionsFromProto(r, 500);
+  EXPECT_EQ(o.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(o.status().message(), HasSubstr("1..500"));
+  r.set_k(501);
+  EXPECT_EQ(SearchOptionsFromProto(r, 500).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  r.set_k(7);
+  r.set_normalisation(v1::NORMALISATION_PER_QUERY);
+  r.set_component(v1::COMPONENT_LOCAL);
+  r.set_exact(true);
+  o = SearchOptionsFromProto(r, 500);
+  ASSERT_TRUE(o.ok());
+  EXPECT_EQ(o->k, 7);
+  EXPECT_EQ(o->normalisation, index::Normalisation::kPerQuery);
+  EXPECT_EQ(o->component, index::Component::kLocal);
+  EXPECT_TRUE(o->exact);
+  EXPECT_EQ(o->candidate_factor, index::SearchOptions{}.candidate_factor);
+}
+
+}  // namespace
+}  // namespace radish

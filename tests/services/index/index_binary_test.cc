@@ -1,0 +1,255 @@
+// The radish-index binary itself: flags, health, SIGTERM, and durability
+// under SIGKILL at random moments of an insert stream.
+#include <grpcpp/grpcpp.h>
+#include <signal.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <memory>
+#include <mutex>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "radish/v1/index.grpc.pb.h"
+#include "tests/services/index/index_test_util.h"
+#include "tests/testing/grpc_health.h"
+#include "tests/testing/subprocess.h"
+
+namespace radish {
+namespace {
+
+using ::testing::HasSubstr;
+using Clock = std::chrono::steady_clock;
+
+// The item a crash round sends as its i-th: a function of (round, i), so the
+// test regenerates it to check a recovered copy bit for bit.
+v1::InsertRequest CrashItem(int round, int i) {
+  std::mt19937 rng(static_cast<uint32_t>(round * 1'000'003 + i));
+  v1::InsertRequest r = testing::InsertOf(absl::StrCat("r", round, "_", i),
+                                          testing::RandomDescriptor(rng));
+  (*r.mutable_metadata())["round"] = std::to_string(round);
+  return r;
+}
+
+std::string ReadAll(const std::string& path) {
+  std::ifstream in(path);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// A radish-index child process on a free port, serving once Start returns
+// true.
+class IndexProcess {
+ public:
+  IndexProcess(const std::string& data, const std::string& log)
+      : addr_(absl::StrCat("127.0.0.1:", testing::FreeLoopbackPort())),
+        process_({RADISH_INDEX_BIN, "--listen=" + addr_, "--data=" + data,
+                  "--workers=1"},
+                 log) {
+    // Short reconnect backoff: the first health checks race the start-up,
+    // and gRPC's default would wait a second after each refused connect.
+    grpc::ChannelArguments args;
+    args.SetInt(GRPC_ARG_INITIAL_RECONNECT_BACKOFF_MS, 50);
+    args.SetInt(GRPC_ARG_MIN_RECONNECT_BACKOFF_MS, 50);
+    args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, 100);
+    channel_ = grpc::CreateCustomChannel(
+        addr_, grpc::InsecureChannelCredentials(), args);
+    stub_ = v1::Index::NewStub(channel_);
+  }
+
+  bool WaitHealthy() {
+    for (int i = 0; i < 150; ++i) {
+      absl::StatusOr<int> s =
+          testing::HealthCheck(channel_, std::chrono::milliseconds(200));
+      if (s.ok() && *s == 1) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    return false;
+  }
+
+  v1::Index::Stub* stub() { return stub_.get(); }
+  testing::Subprocess& process() { return process_; }
+
+ private:
+  std::string addr_;
+  testing::Subprocess process_;
+  std::shared_ptr<grpc::Channel> channel_;
+  std::unique_ptr<v1::Index::Stub> stub_;
+};
+
+// Expects item (round, i) to be stored exactly as sent.
+void ExpectStored(v1::Index::Stub* stub, int round, int i) {
+  const v1::InsertRequest want = CrashItem(round, i);
+  grpc::ClientContext ctx;
+  v1::GetRequest get;
+  get.set_id(want.id());
+  v1::GetResponse got;
+  grpc::Status s = stub->Get(&ctx, get, &got);
+  ASSERT_TRUE(s.ok()) << "acknowledged " << want.id()
+                      << " is missing: " << s.error_message();
+  EXPECT_TRUE(testing::SameBits(got.record().global(), want.record().global()))
+      << want.id();
+  EXPECT_TRUE(testing::SameBits(got.record().local(), want.record().local()))
+      << want.id();
+  EXPECT_EQ(got.metadata().at("round"), std::to_string(round));
+}
+
+uint64_t Count(v1::Index::Stub* stub) {
+  grpc::ClientContext ctx;
+  v1::StatsResponse stats;
+  EXPECT_TRUE(stub->Stats(&ctx, {}, &stats).ok());
+  return stats.count();
+}
+
+TEST(IndexBinary, HelpDescribesTheFlags) {
+  std::string out;
+  EXPECT_EQ(testing::RunCommand({RADISH_INDEX_BIN, "--help"}, &out), 1)
+      << out;  // absl exits 1 after --help
+  for (const char* flag : {"--listen", "--data", "--prefilter", "--max_k"}) {
+    EXPECT_THAT(out, HasSubstr(flag));
+  }
+  EXPECT_THAT(out, HasSubstr("Example"));
+}
+
+TEST(IndexBinary, RejectsABadPrefilterString) {
+  const std::string data = ::testing::TempDir() + "/index_bad_flag";
+  std::string out;
+  EXPECT_EQ(testing::RunCommand({RADISH_INDEX_BIN, "--data=" + data,
+                                 "--prefilter=annoy:trees=3"},
+                                &out),
+            2)
+      << out;
+  EXPECT_THAT(out, HasSubstr("annoy"));
+  std::filesystem::remove_all(data);
+}
+
+TEST(IndexBinary, ServesThenStopsCleanlyOnSigtermAndKeepsTheData) {
+  const std::string data = ::testing::TempDir() + "/index_sigterm";
+  const std::string log = ::testing::TempDir() + "/index_sigterm.log";
+  std::filesystem::remove_all(data);
+  {
+    IndexProcess server(data, log);
+    ASSERT_TRUE(server.WaitHealthy()) << ReadAll(log);
+    std::vector<v1::InsertRequest> requests;
+    for (int i = 0; i < 20; ++i) requests.push_back(CrashItem(0, i));
+    std::vector<v1::InsertResponse> responses;
+    ASSERT_TRUE(
+        testing::InsertStream(server.stub(), requests, &responses).ok());
+    ASSERT_EQ(responses.size(), 20u);
+    server.process().Signal(SIGTERM);
+    EXPECT_EQ(server.process().Wait(std::chrono::seconds(15)), 0)
+        << ReadAll(log);
+  }
+  IndexProcess again(data, log);
+  ASSERT_TRUE(again.WaitHealthy()) << ReadAll(log);
+  EXPECT_EQ(Count(again.stub()), 20u);
+  for (int i = 0; i < 20; ++i) ExpectStored(again.stub(), 0, i);
+  again.process().Signal(SIGTERM);
+  EXPECT_EQ(again.process().Wait(std::chrono::seconds(15)), 0);
+  std::filesystem::remove_all(data);
+}
+
+// Streams inserts, SIGKILLs the server at a random moment, restarts it and
+// checks that every acknowledged item is there, bit for bit; many rounds
+// over one data directory. Ends with a torn tail appended by hand.
+TEST(IndexBinary, AcknowledgedItemsSurviveSigkillAtRandomMoments) {
+  const std::string data = ::testing::TempDir() + "/index_sigkill";
+  const std::string log = ::testing::TempDir() + "/index_sigkill.log";
+  std::filesystem::remove_all(data);
+  const uint32_t seed = std::random_device{}();
+  SCOPED_TRACE(absl::StrCat("seed ", seed));
+  std::mt19937 rng(seed);
+  constexpr int kMaxRounds = 15;
+  constexpr int kMaxItemsPerRound = 4000;
+  const auto budget_end = Clock::now() + std::chrono::seconds(40);
+
+  std::vector<std::vector<int>> acked(kMaxRounds);
+  uint64_t total_acked = 0, total_sent = 0;
+  int round = 0;
+  for (; round < kMaxRounds && Clock::now() < budget_end; ++round) {
+    IndexProcess server(data, log);
+    ASSERT_TRUE(server.WaitHealthy()) << ReadAll(log);
+    // The previous round's acknowledgements are the ones a kill threatens.
+    if (round > 0) {
+      for (int i : acked[round - 1]) ExpectStored(server.stub(), round - 1, i);
+      const uint64_t count = Count(server.stub());
+      EXPECT_GE(count, total_acked);
+      EXPECT_LE(count, total_sent);
+    }
+    if (::testing::Test::HasFailure()) break;
+
+    grpc::ClientContext ctx;
+    auto stream = server.stub()->Insert(&ctx);
+    std::mutex mu;
+    int sent = 0;
+    std::thread writer([&] {
+      for (int i = 0; i < kMaxItemsPerRound; ++i) {
+        {
+          std::lock_guard<std::mutex> l(mu);
+          ++sent;  // counted before the write: it may be stored unacked
+        }
+        if (!stream->Write(CrashItem(round, i))) break;
+      }
+      stream->WritesDone();
+    });
+    std::thread reader([&] {
+      v1::InsertResponse r;
+      while (stream->Read(&r)) {
+        if (r.has_error()) {
+          ADD_FAILURE() << r.id() << ": " << r.error().message();
+          continue;
+        }
+        const int i = std::stoi(r.id().substr(r.id().find('_') + 1));
+        std::lock_guard<std::mutex> l(mu);
+        acked[round].push_back(i);
+      }
+    });
+    std::this_thread::sleep_for(std::chrono::milliseconds(
+        std::uniform_int_distribution<int>(5, 400)(rng)));
+    server.process().Signal(SIGKILL);
+    EXPECT_EQ(server.process().Wait(std::chrono::seconds(10)), 128 + SIGKILL);
+    writer.join();
+    reader.join();
+    stream->Finish().IgnoreError();
+    total_acked += acked[round].size();
+    total_sent += sent;
+    std::printf("round %d: sent %d, acknowledged %zu before SIGKILL\n", round,
+                sent, acked[round].size());
+  }
+  EXPECT_GE(round, 10) << "fewer rounds than planned fit in the budget";
+  EXPECT_GT(total_acked, 0u);
+
+  // A torn write: half a record header at the end of the newest log.
+  std::filesystem::path newest;
+  for (const auto& e : std::filesystem::directory_iterator(data)) {
+    if (e.path().extension() == ".log" &&
+        (newest.empty() || e.path().filename() > newest.filename())) {
+      newest = e.path();
+    }
+  }
+  ASSERT_FALSE(newest.empty());
+  {
+    std::ofstream out(newest, std::ios::app | std::ios::binary);
+    out.write("\x40\x00\x00\x00\x12", 5);
+  }
+  IndexProcess final_server(data, log);
+  ASSERT_TRUE(final_server.WaitHealthy()) << ReadAll(log);
+  for (int r = 0; r < round; ++r) {
+    for (int i : acked[r]) ExpectStored(final_server.stub(), r, i);
+  }
+  EXPECT_GE(Count(final_server.stub()), total_acked);
+  final_server.process().Signal(SIGTERM);
+  EXPECT_EQ(final_server.process().Wait(std::chrono::seconds(15)), 0);
+  EXPECT_THAT(ReadAll(log), HasSubstr("torn tail"));
+  std::filesystem::remove_all(data);
+}
+
+}  // namespace
+}  // namespace radish
