@@ -11,7 +11,8 @@ endif()
 
 option(RADISH_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(RADISH_BUILD_BENCH "Build the benchmarks under tests/bench" ON)
-option(RADISH_SANITIZE "Sanitizers to build with, e.g. address,undefined or thread" "")
+set(RADISH_SANITIZE "" CACHE STRING
+    "Sanitizers to build with, e.g. address,undefined or thread")
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)

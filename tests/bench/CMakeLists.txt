@@ -1,6 +1,9 @@
 # Benchmarks: separate programs, outside ctest (STYLE: L7, F7).
+add_library(radish_bench_util STATIC bench_util.cc)
+
 add_executable(extract_bench extract_bench.cc)
-target_link_libraries(extract_bench PRIVATE radish_descriptor absl::flags_parse absl::strings)
+target_link_libraries(extract_bench PRIVATE radish_descriptor radish_bench_util
+  absl::flags_parse absl::strings)
 
 # index_bench: the index against its exact scan and FAISS HNSW. FAISS is a
 # benchmark-only dependency (Debian's libfaiss-dev ships only a static
@@ -17,10 +20,16 @@ if(RADISH_FAISS_INCLUDE_DIR AND RADISH_FAISS_LIBRARY AND OpenMP_CXX_FOUND
   target_include_directories(index_bench SYSTEM PRIVATE ${RADISH_FAISS_INCLUDE_DIR})
   target_compile_definitions(index_bench PRIVATE RADISH_BENCH_HAVE_FAISS=1)
   target_link_libraries(index_bench PRIVATE
-    radish_index radish_descriptor absl::flags_parse absl::strings
+    radish_index radish_descriptor radish_bench_util absl::flags_parse absl::strings
     ${RADISH_FAISS_LIBRARY} OpenMP::OpenMP_CXX ${LAPACK_LIBRARIES} ${BLAS_LIBRARIES})
   message(STATUS "index_bench: FAISS found (${RADISH_FAISS_LIBRARY})")
 else()
   message(STATUS "index_bench: not built; FAISS (libfaiss-dev), OpenMP, BLAS "
                  "or LAPACK not found")
 endif()
+
+# ranking_compare: global vs per-query normalisation and the components alone
+# on the dev set (docs/normalisation.md).
+add_executable(ranking_compare ranking_compare.cc)
+target_link_libraries(ranking_compare PRIVATE radish_index radish_descriptor radish_eval
+  absl::flags_parse absl::strings)

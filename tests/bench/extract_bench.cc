@@ -24,6 +24,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "services/extractor/descriptor/describe.h"
+#include "tests/bench/bench_util.h"
 #include "services/extractor/descriptor/mesh/reader.h"
 
 ABSL_FLAG(std::string, meshes, "", "folder of mesh files (required)");
@@ -37,6 +38,9 @@ ABSL_FLAG(bool, json, false, "print one JSON object as the last line");
 namespace radish {
 namespace {
 
+using bench::CpuModel;
+using bench::Percentile;
+
 using Clock = std::chrono::steady_clock;
 
 struct Sample {
@@ -46,26 +50,6 @@ struct Sample {
   bool ok = false;
   std::string error;
 };
-
-double Percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const double pos = q * (v.size() - 1);
-  const size_t lo = static_cast<size_t>(pos);
-  const size_t hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (pos - lo) * (v[hi] - v[lo]);
-}
-
-std::string CpuModel() {
-  std::ifstream in("/proc/cpuinfo");
-  for (std::string line; std::getline(in, line);) {
-    if (line.rfind("model name", 0) == 0) {
-      auto colon = line.find(':');
-      return line.substr(colon + 2);
-    }
-  }
-  return "unknown";
-}
 
 int Run() {
   const std::string dir = absl::GetFlag(FLAGS_meshes);

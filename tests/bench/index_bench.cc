@@ -76,6 +76,7 @@
 #include "index/storage/log_store.h"
 #include "index/storage/memory_store.h"
 #include "services/extractor/descriptor/describe.h"
+#include "tests/bench/bench_util.h"
 #include "services/extractor/descriptor/mesh/reader.h"
 
 #if RADISH_BENCH_HAVE_FAISS
@@ -105,30 +106,15 @@ ABSL_FLAG(bool, faiss, true, "run the FAISS comparison (when built with it)");
 namespace radish {
 namespace {
 
+using bench::CpuModel;
+using bench::Percentile;
+
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 using index::Index;
 
 double Seconds(Clock::time_point since) {
   return std::chrono::duration<double>(Clock::now() - since).count();
-}
-
-double Percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const double pos = q * (v.size() - 1);
-  const size_t lo = static_cast<size_t>(pos);
-  const size_t hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (pos - lo) * (v[hi] - v[lo]);
-}
-
-std::string CpuModel() {
-  std::ifstream in("/proc/cpuinfo");
-  for (std::string line; std::getline(in, line);) {
-    if (line.rfind("model name", 0) == 0)
-      return line.substr(line.find(':') + 2);
-  }
-  return "unknown";
 }
 
 // Resident bytes, after returning free heap pages to the system.
