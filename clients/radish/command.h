@@ -21,6 +21,10 @@ int RunDescribe(const Args& args);
 int RunRender(const Args& args);
 int RunEval(const Args& args);
 int RunPlot(const Args& args);
+int RunIngest(const Args& args);
+int RunQuery(const Args& args);
+int RunStats(const Args& args);
+int RunDelete(const Args& args);
 
 // Prints "radish NAME: message" to stderr and returns `code`.
 int Fail(const char* command, const std::string& message, int code);

@@ -6,6 +6,7 @@
 
 ABSL_FLAG(std::string, extractor, "127.0.0.1:50051",
           "radish-extractor address");
+ABSL_FLAG(std::string, index, "127.0.0.1:50052", "radish-index address");
 ABSL_FLAG(bool, json, false, "machine-readable output: one JSON object a line");
 ABSL_FLAG(int, deadline_s, 60, "deadline of each call, in seconds");
 ABSL_FLAG(std::string, align, "",
@@ -39,6 +40,14 @@ absl::StatusOr<v1::DescriptorParams> ParamsFromFlags() {
 ExtractorClient MakeExtractorClient() {
   return ExtractorClient(absl::GetFlag(FLAGS_extractor),
                          std::chrono::seconds(absl::GetFlag(FLAGS_deadline_s)));
+}
+
+IndexClient MakeIndexClient() {
+  return IndexClient(absl::GetFlag(FLAGS_index), CallDeadline());
+}
+
+std::chrono::milliseconds CallDeadline() {
+  return std::chrono::seconds(absl::GetFlag(FLAGS_deadline_s));
 }
 
 }  // namespace radish::cli

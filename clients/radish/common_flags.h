@@ -2,14 +2,17 @@
 #ifndef RADISH_CLIENTS_RADISH_COMMON_FLAGS_H_
 #define RADISH_CLIENTS_RADISH_COMMON_FLAGS_H_
 
+#include <chrono>
 #include <string>
 
 #include "absl/flags/declare.h"
 #include "absl/status/statusor.h"
 #include "clients/radish/extractor_client.h"
+#include "clients/radish/index_client.h"
 #include "radish/v1/descriptor.pb.h"
 
 ABSL_DECLARE_FLAG(std::string, extractor);
+ABSL_DECLARE_FLAG(std::string, index);
 ABSL_DECLARE_FLAG(bool, json);
 ABSL_DECLARE_FLAG(int, deadline_s);
 ABSL_DECLARE_FLAG(std::string, out);
@@ -21,6 +24,10 @@ namespace radish::cli {
 absl::StatusOr<v1::DescriptorParams> ParamsFromFlags();
 
 ExtractorClient MakeExtractorClient();
+IndexClient MakeIndexClient();
+
+// The per-call deadline, --deadline_s.
+std::chrono::milliseconds CallDeadline();
 
 }  // namespace radish::cli
 

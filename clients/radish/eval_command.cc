@@ -1,16 +1,21 @@
 // radish eval: retrieval metrics of a distance matrix under the Princeton
 // Shape Benchmark conventions (SPEC §4). The maths is in eval/ (radish_eval);
-// this file reads the inputs, calls Evaluate() and prints.
+// this file reads the inputs, calls Evaluate() and prints. The matrix comes
+// from --from_matrix, or else from radish-index: one exact Search by id per
+// model of the class file (k = every stored model), so the index computes
+// every distance with its global normalisers.
 //
 // Exit status: 0 done; 1 an input could not be read or is invalid (malformed
-// class file, unknown model, wrong matrix size, NaN) or an output could not be
-// written; 2 the command line is wrong.
+// class file, unknown model, wrong matrix size, NaN, a model not stored) or
+// an output could not be written or radish-index failed; 2 the command line is
+// wrong.
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
 
+#include "absl/container/flat_hash_map.h"
 #include "absl/flags/declare.h"
 #include "absl/flags/flag.h"
 #include "absl/strings/str_cat.h"
@@ -48,10 +53,13 @@ namespace radish::cli {
 namespace {
 
 constexpr char kEvalUsage[] =
-    "usage: radish eval --cla F.cla [--models LIST] --from_matrix M.f32 "
-    "[--label NAME]\n"
-    "                   [--json] [--out results.json] [--plot pr.svg]\n"
+    "usage: radish eval --cla F.cla [--models LIST] [--from_matrix M.f32 | "
+    "--matrix OUT.f32]\n"
+    "                   [--label NAME] [--json] [--out results.json] "
+    "[--plot pr.svg]\n"
     "example:\n"
+    "  radish eval --cla shapes-dev.cla --matrix radish.f32 --json   "
+    "(the stored models)\n"
     "  radish eval --cla shapes-dev.cla --models models.txt \\\n"
     "      --from_matrix baselines/lightfield-v1.8.f32 --out lightfield.json "
     "--plot pr.svg";
@@ -78,6 +86,63 @@ void PrintTable(const eval::Results& r) {
   }
 }
 
+// The exact all-pairs hybrid distances of the stored `models`, in that order:
+// one exact Search by id per model with k = every stored model, so the index
+// does all the maths (global normalisers included).
+absl::StatusOr<eval::DistanceMatrix> MatrixFromIndex(
+    const std::vector<std::string>& models) {
+  IndexClient index = MakeIndexClient();
+  absl::StatusOr<v1::StatsResponse> stats = index.Stats();
+  if (!stats.ok()) return stats.status();
+  if (stats->count() > stats->max_k()) {
+    return absl::FailedPreconditionError(absl::StrCat(
+        "radish-index at ", index.address(), " holds ", stats->count(),
+        " models but returns at most ", stats->max_k(),
+        " results a search; restart it with a larger --max_k"));
+  }
+  absl::flat_hash_map<std::string, size_t> column;
+  for (size_t j = 0; j < models.size(); ++j) column[models[j]] = j;
+  eval::DistanceMatrix matrix(models.size());
+  for (size_t i = 0; i < models.size(); ++i) {
+    v1::SearchRequest request;
+    request.set_id(models[i]);
+    request.set_k(static_cast<uint32_t>(stats->count()));
+    request.set_exact(true);
+    request.set_normalisation(v1::NORMALISATION_GLOBAL);
+    request.set_component(v1::COMPONENT_HYBRID);
+    std::vector<bool> seen(models.size(), false);
+    absl::Status s = index.Search(request, [&](const v1::SearchResult& r) {
+      auto it = column.find(r.id());
+      if (it == column.end()) return;  // stored but not evaluated
+      matrix.at(i, it->second) = static_cast<float>(r.distance());
+      seen[it->second] = true;
+    });
+    if (!s.ok()) {
+      if (s.code() == absl::StatusCode::kNotFound) {
+        return absl::NotFoundError(absl::StrCat(
+            "model '", models[i],
+            "' of the class file is not stored in "
+            "radish-index at ",
+            index.address(),
+            "; ingest it first (radish ingest) or pass --models LIST"));
+      }
+      return absl::Status(s.code(), absl::StrCat("searching with '", models[i],
+                                                 "': ", s.message()));
+    }
+    for (size_t j = 0; j < models.size(); ++j) {
+      if (!seen[j]) {
+        return absl::NotFoundError(absl::StrCat(
+            "model '", models[j],
+            "' of the class file is not stored in "
+            "radish-index at ",
+            index.address(),
+            "; ingest it first (radish ingest) or pass --models LIST"));
+      }
+    }
+  }
+  return matrix;
+}
+
 }  // namespace
 
 int RunEval(const Args& args) {
@@ -101,15 +166,6 @@ int RunEval(const Args& args) {
                 "combined with --from_matrix",
                 2);
   }
-  if (matrix_in.empty()) {
-    return Fail(
-        "eval",
-        "evaluating stored models needs radish-index (not available yet); use "
-        "--from_matrix M.f32\n" +
-            std::string(kEvalUsage),
-        1);
-  }
-
   absl::StatusOr<eval::Classification> cla = eval::ReadClaFile(cla_path);
   if (!cla.ok()) return Fail("eval", std::string(cla.status().message()), 1);
   std::vector<std::string> models;
@@ -141,20 +197,32 @@ int RunEval(const Args& args) {
   }
 
   absl::StatusOr<eval::DistanceMatrix> matrix =
-      eval::ReadDistanceMatrixFile(matrix_in, models.size());
+      matrix_in.empty()
+          ? MatrixFromIndex(models)
+          : eval::ReadDistanceMatrixFile(matrix_in, models.size());
   if (!matrix.ok())
     return Fail("eval", std::string(matrix.status().message()), 1);
+  if (!matrix_out.empty()) {
+    absl::Status s = eval::WriteDistanceMatrixFile(*matrix, matrix_out);
+    if (!s.ok()) return Fail("eval", std::string(s.message()), 1);
+  }
+  const std::string source =
+      matrix_in.empty() ? "radish-index at " + absl::GetFlag(FLAGS_index)
+                        : matrix_in;
   absl::StatusOr<eval::Evaluation> ev = eval::Evaluate(*matrix, *cla, models);
   if (!ev.ok()) {
-    return Fail("eval", absl::StrCat(matrix_in, ": ", ev.status().message()),
-                1);
+    return Fail("eval", absl::StrCat(source, ": ", ev.status().message()), 1);
   }
 
   std::string label = absl::GetFlag(FLAGS_label);
-  if (label.empty()) label = std::filesystem::path(matrix_in).stem().string();
+  if (label.empty()) {
+    label = matrix_in.empty()
+                ? "radish"
+                : std::filesystem::path(matrix_in).stem().string();
+  }
   eval::Results results = eval::ResultsFrom(*ev, label);
   results.cla = cla_path;
-  results.matrix = matrix_in;
+  results.matrix = matrix_in.empty() ? matrix_out : matrix_in;
   const std::string json = eval::ResultsToJson(results);
 
   if (!out_path.empty()) {

@@ -13,29 +13,51 @@ namespace radish::cli {
 namespace {
 
 constexpr Command kCommands[] = {
-    {"describe", "describe MESH...          each mesh's descriptor",
-     &RunDescribe},
-    {"render", "render MESH --out DIR     the 13 views as PNG files",
-     &RunRender},
+    {"ingest",
+     "ingest PATH... [--force]   describe and store meshes and folders",
+     &RunIngest},
+    {"query",
+     "query MESH | --id ID [-k 10] the nearest stored models, streamed",
+     &RunQuery},
     {"eval",
-     "eval --cla F.cla ...      retrieval metrics (NN FT ST E DCG AP, PR)",
+     "eval --cla F.cla ...        retrieval metrics (NN FT ST E DCG AP, PR)",
      &RunEval},
-    {"plot", "plot A.json... --out F    PR curves of several results, one SVG",
+    {"plot",
+     "plot A.json... --out F      PR curves of several results, one SVG",
      &RunPlot},
+    {"render", "render MESH --out DIR       the 13 views as PNG files",
+     &RunRender},
+    {"stats", "stats [--json]              what radish-index holds", &RunStats},
+    {"delete", "delete ID...                remove stored models", &RunDelete},
+    {"describe", "describe MESH...            each mesh's descriptor",
+     &RunDescribe},
 };
 
 std::string Usage() {
   std::string s = "radish: find 3D models by their shape.\n\nCommands:\n";
   for (const Command& c : kCommands)
     absl::StrAppend(&s, "  radish ", c.synopsis, "\n");
-  absl::StrAppend(&s,
-                  "\nExamples:\n"
-                  "  radish describe chair.obj --json\n"
-                  "  radish render chair.obj --out views/\n"
-                  "  radish eval --cla shapes-dev.cla --models models.txt \\\n"
-                  "      --from_matrix lf.f32 --out lf.json --plot pr.svg\n"
-                  "  radish plot lf.json sph.json --out pr.svg\n"
-                  "\nradish --help lists every flag.\n");
+  absl::StrAppend(
+      &s,
+      "\nExamples:\n"
+      "  radish ingest meshes/                  # resumable; --force redoes "
+      "all\n"
+      "  radish query chair.obj -k 10           # or: radish query --id m42 "
+      "--json\n"
+      "  radish query --id m42 --exact --component local --normalisation "
+      "per-query\n"
+      "  radish eval --cla shapes-dev.cla --matrix radish.f32 --json\n"
+      "  radish eval --cla shapes-dev.cla --models models.txt \\\n"
+      "      --from_matrix lf.f32 --out lf.json --plot pr.svg\n"
+      "  radish plot lf.json sph.json --out pr.svg\n"
+      "  radish render chair.obj --out views/\n"
+      "  radish stats --json\n"
+      "  radish delete m42 m43\n"
+      "  radish describe chair.obj --json\n"
+      "\nServices: --extractor ADDR [127.0.0.1:50051], --index ADDR "
+      "[127.0.0.1:50052];\n"
+      "start them with `radish-extractor` and `radish-index --data DIR`.\n"
+      "radish --help lists every flag.\n");
   return s;
 }
 

@@ -19,3 +19,12 @@ if(RADISH_SYSTEM_PYTHON)
 else()
   message(STATUS "no /usr/bin/python3: the Python client test is not run")
 endif()
+
+# The whole stack: both services and the CLI over 40 meshes of shapes-dev.
+radish_add_test(stack_e2e_test SOURCES stack_e2e_test.cc
+  LIBS radish_testing_grpc radish_eval)
+target_compile_definitions(stack_e2e_test PRIVATE
+  RADISH_EXTRACTOR_BIN="$<TARGET_FILE:radish-extractor>"
+  RADISH_INDEX_BIN="$<TARGET_FILE:radish-index>"
+  RADISH_CLI_BIN="$<TARGET_FILE:radish>")
+add_dependencies(stack_e2e_test radish-extractor radish-index radish)

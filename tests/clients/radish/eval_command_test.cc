@@ -92,14 +92,15 @@ TEST_F(EvalErrors, UsageErrorsExitTwo) {
   EXPECT_THAT(out, HasSubstr("name at least one results file"));
 }
 
-TEST_F(EvalErrors, StoredModelsNeedTheIndex) {
+TEST_F(EvalErrors, StoredModelsNeedAReachableIndex) {
   std::string out;
-  EXPECT_EQ(Radish({"eval", "--cla", cla_}, &out), 1);
-  EXPECT_THAT(
-      out,
-      HasSubstr(
-          "evaluating stored models needs radish-index (not available yet); "
-          "use --from_matrix"));
+  const std::string addr =
+      "127.0.0.1:" + std::to_string(testing::FreeLoopbackPort());
+  EXPECT_EQ(Radish({"eval", "--cla", cla_, "--index=" + addr, "--deadline_s=3"},
+                   &out),
+            1);
+  EXPECT_THAT(out, HasSubstr("cannot reach radish-index at " + addr));
+  EXPECT_THAT(out, HasSubstr("radish-index --listen"));
 }
 
 TEST_F(EvalErrors, BadInputsExitOneWithTheReason) {

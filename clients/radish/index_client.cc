@@ -1,0 +1,115 @@
+#include "clients/radish/index_client.h"
+
+#include <grpcpp/grpcpp.h>
+
+#include "absl/strings/str_cat.h"
+#include "services/common/status_to_grpc.h"
+
+namespace radish::cli {
+
+IndexClient::IndexClient(std::string address,
+                         std::chrono::milliseconds deadline)
+    : address_(std::move(address)), deadline_(deadline) {
+  grpc::ChannelArguments args;
+  args.SetMaxSendMessageSize(64 << 20);
+  args.SetMaxReceiveMessageSize(64 << 20);
+  stub_ = v1::Index::NewStub(grpc::CreateCustomChannel(
+      address_, grpc::InsecureChannelCredentials(), args));
+}
+
+absl::Status IndexClient::Explain(const grpc::Status& status) const {
+  if (status.error_code() == grpc::StatusCode::UNAVAILABLE) {
+    return absl::UnavailableError(absl::StrCat(
+        "cannot reach radish-index at ", address_, " (", status.error_message(),
+        "); start it with `radish-index --listen ", address_,
+        "` or pass --index HOST:PORT"));
+  }
+  if (status.error_code() == grpc::StatusCode::DEADLINE_EXCEEDED) {
+    return absl::DeadlineExceededError(absl::StrCat(
+        "radish-index at ", address_, " did not answer in time (",
+        status.error_message(), "); raise --deadline_s or check the server"));
+  }
+  return FromGrpcStatus(status);
+}
+
+void IndexClient::SetDeadline(grpc::ClientContext* ctx) const {
+  ctx->set_deadline(std::chrono::system_clock::now() + deadline_);
+}
+
+absl::StatusOr<v1::StatsResponse> IndexClient::Stats() {
+  grpc::ClientContext ctx;
+  SetDeadline(&ctx);
+  v1::StatsResponse response;
+  grpc::Status s = stub_->Stats(&ctx, v1::StatsRequest(), &response);
+  if (!s.ok()) return Explain(s);
+  return response;
+}
+
+absl::StatusOr<v1::GetResponse> IndexClient::Get(const std::string& id) {
+  grpc::ClientContext ctx;
+  SetDeadline(&ctx);
+  v1::GetRequest request;
+  request.set_id(id);
+  v1::GetResponse response;
+  grpc::Status s = stub_->Get(&ctx, request, &response);
+  if (!s.ok()) return Explain(s);
+  return response;
+}
+
+absl::StatusOr<uint64_t> IndexClient::Delete(
+    const std::vector<std::string>& ids) {
+  grpc::ClientContext ctx;
+  SetDeadline(&ctx);
+  v1::DeleteRequest request;
+  for (const std::string& id : ids) request.add_ids(id);
+  v1::DeleteResponse response;
+  grpc::Status s = stub_->Delete(&ctx, request, &response);
+  if (!s.ok()) return Explain(s);
+  return response.deleted();
+}
+
+absl::Status IndexClient::Search(
+    const v1::SearchRequest& request,
+    const std::function<void(const v1::SearchResult&)>& on_result) {
+  grpc::ClientContext ctx;
+  SetDeadline(&ctx);
+  std::unique_ptr<grpc::ClientReader<v1::SearchResponse>> reader =
+      stub_->Search(&ctx, request);
+  v1::SearchResponse response;
+  while (reader->Read(&response)) {
+    for (const v1::SearchResult& r : response.results()) on_result(r);
+  }
+  grpc::Status s = reader->Finish();
+  if (!s.ok()) return Explain(s);
+  return absl::OkStatus();
+}
+
+IndexClient::InsertStream::InsertStream(const IndexClient* client,
+                                        std::chrono::milliseconds deadline)
+    : client_(client) {
+  ctx_.set_deadline(std::chrono::system_clock::now() + deadline);
+  stream_ = client_->stub_->Insert(&ctx_);
+}
+
+bool IndexClient::InsertStream::Write(const v1::InsertRequest& request) {
+  return stream_->Write(request);
+}
+
+bool IndexClient::InsertStream::WritesDone() { return stream_->WritesDone(); }
+
+bool IndexClient::InsertStream::Read(v1::InsertResponse* response) {
+  return stream_->Read(response);
+}
+
+absl::Status IndexClient::InsertStream::Finish() {
+  grpc::Status s = stream_->Finish();
+  if (!s.ok()) return client_->Explain(s);
+  return absl::OkStatus();
+}
+
+std::unique_ptr<IndexClient::InsertStream> IndexClient::OpenInsert(
+    std::chrono::milliseconds deadline) {
+  return std::unique_ptr<InsertStream>(new InsertStream(this, deadline));
+}
+
+}  // namespace radish::cli

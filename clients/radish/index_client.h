@@ -1,0 +1,78 @@
+// A blocking client of radish-index for the CLI: one channel, a deadline on
+// every call, errors that name the address and what to start (SPEC §2, §3).
+//
+// Unary calls and Search block until done. Insert is a bidirectional stream:
+// OpenInsert() returns an InsertStream whose Write() may be called from one
+// thread while Read() is called from another (gRPC's synchronous streams allow
+// one writer and one reader at a time). Not otherwise thread-safe.
+#ifndef RADISH_CLIENTS_RADISH_INDEX_CLIENT_H_
+#define RADISH_CLIENTS_RADISH_INDEX_CLIENT_H_
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "radish/v1/index.grpc.pb.h"
+
+namespace radish::cli {
+
+class IndexClient {
+ public:
+  IndexClient(std::string address, std::chrono::milliseconds deadline);
+
+  const std::string& address() const { return address_; }
+
+  absl::StatusOr<v1::StatsResponse> Stats();
+  // NotFoundError for an unknown id.
+  absl::StatusOr<v1::GetResponse> Get(const std::string& id);
+  // All or nothing (index.proto): the number deleted, or the server's error.
+  absl::StatusOr<uint64_t> Delete(const std::vector<std::string>& ids);
+  // Calls `on_result` for each result as it arrives, in rank order; returns
+  // the stream's final status.
+  absl::Status Search(
+      const v1::SearchRequest& request,
+      const std::function<void(const v1::SearchResult&)>& on_result);
+
+  // One Insert stream with its own deadline (a long ingest needs more than
+  // one call's worth).
+  class InsertStream {
+   public:
+    // False once the stream is broken; Finish() then says why.
+    bool Write(const v1::InsertRequest& request);
+    bool WritesDone();
+    // False once the server has sent every acknowledgement (or failed).
+    bool Read(v1::InsertResponse* response);
+    // After Read() returned false: the stream's status, explained.
+    absl::Status Finish();
+
+   private:
+    friend class IndexClient;
+    InsertStream(const IndexClient* client, std::chrono::milliseconds deadline);
+    const IndexClient* client_;
+    grpc::ClientContext ctx_;
+    std::unique_ptr<
+        grpc::ClientReaderWriter<v1::InsertRequest, v1::InsertResponse>>
+        stream_;
+  };
+  std::unique_ptr<InsertStream> OpenInsert(std::chrono::milliseconds deadline);
+
+  // A gRPC status as an absl::Status; UNAVAILABLE becomes "cannot reach
+  // radish-index at ADDR ...; start it with `radish-index --listen ADDR` or
+  // pass --index HOST:PORT".
+  absl::Status Explain(const grpc::Status& status) const;
+
+ private:
+  void SetDeadline(grpc::ClientContext* ctx) const;
+
+  std::string address_;
+  std::chrono::milliseconds deadline_;
+  std::unique_ptr<v1::Index::Stub> stub_;
+};
+
+}  // namespace radish::cli
+
+#endif  // RADISH_CLIENTS_RADISH_INDEX_CLIENT_H_

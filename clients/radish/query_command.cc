@@ -1,0 +1,111 @@
+// radish query MESH | --id ID [-k 10]: the stored models nearest to a mesh
+// (described through radish-extractor) or to a stored model, printed as each
+// result arrives from radish-index's Search stream (SPEC §3).
+//
+// Exit status: 0 done; 1 a service failed or refused the query; 2 bad usage.
+#include <cstdio>
+#include <string>
+
+#include "absl/flags/flag.h"
+#include "absl/strings/str_cat.h"
+#include "clients/radish/command.h"
+#include "clients/radish/common_flags.h"
+#include "clients/radish/eval/results_json.h"
+
+ABSL_FLAG(std::string, id, "", "query: search with this stored model");
+ABSL_FLAG(int, k, 10, "query: results wanted (1..the index's max_k)");
+ABSL_FLAG(bool, exact, false,
+          "query: skip the pre-filter and scan every stored descriptor");
+ABSL_FLAG(std::string, normalisation, "global",
+          "query: global (the stored set's maxima) or per-query");
+ABSL_FLAG(std::string, component, "hybrid",
+          "query: the distance ranked by: hybrid, global or local");
+
+namespace radish::cli {
+namespace {
+
+constexpr char kQueryUsage[] =
+    "usage: radish query MESH | --id ID [-k 10] [--exact] "
+    "[--normalisation global|per-query]\n"
+    "                    [--component hybrid|global|local] [--json]";
+
+absl::Status FillOptions(v1::SearchRequest* request) {
+  const int k = absl::GetFlag(FLAGS_k);
+  if (k < 1) return absl::InvalidArgumentError("-k must be at least 1");
+  request->set_k(k);
+  request->set_exact(absl::GetFlag(FLAGS_exact));
+  const std::string norm = absl::GetFlag(FLAGS_normalisation);
+  if (norm == "global") {
+    request->set_normalisation(v1::NORMALISATION_GLOBAL);
+  } else if (norm == "per-query" || norm == "per_query") {
+    request->set_normalisation(v1::NORMALISATION_PER_QUERY);
+  } else {
+    return absl::InvalidArgumentError(
+        "--normalisation must be global or per-query");
+  }
+  const std::string component = absl::GetFlag(FLAGS_component);
+  if (component == "hybrid") {
+    request->set_component(v1::COMPONENT_HYBRID);
+  } else if (component == "global") {
+    request->set_component(v1::COMPONENT_GLOBAL);
+  } else if (component == "local") {
+    request->set_component(v1::COMPONENT_LOCAL);
+  } else {
+    return absl::InvalidArgumentError(
+        "--component must be hybrid, global or local");
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+int RunQuery(const Args& args) {
+  const std::string id = absl::GetFlag(FLAGS_id);
+  if (args.size() > 1 || (args.empty() == id.empty())) {
+    return Fail("query",
+                absl::StrCat("name one mesh file or --id ID\n", kQueryUsage),
+                2);
+  }
+  v1::SearchRequest request;
+  if (absl::Status s = FillOptions(&request); !s.ok()) {
+    return Fail("query", absl::StrCat(s.message(), "\n", kQueryUsage), 2);
+  }
+  if (!id.empty()) {
+    request.set_id(id);
+  } else {
+    absl::StatusOr<v1::DescriptorParams> params = ParamsFromFlags();
+    if (!params.ok())
+      return Fail("query", std::string(params.status().message()), 2);
+    absl::StatusOr<v1::Descriptor> d =
+        MakeExtractorClient().DescribeFile(args[0], *params);
+    if (!d.ok()) {
+      return Fail("query", absl::StrCat(args[0], ": ", d.status().message()),
+                  1);
+    }
+    *request.mutable_record() = *std::move(d);
+  }
+
+  const bool json = absl::GetFlag(FLAGS_json);
+  if (!json) {
+    std::printf("%5s  %-24s %12s %12s %12s\n", "rank", "id", "distance",
+                "d_global", "d_local");
+  }
+  IndexClient index = MakeIndexClient();
+  absl::Status s = index.Search(request, [&](const v1::SearchResult& r) {
+    if (json) {
+      std::printf(
+          "{\"rank\": %u, \"id\": %s, \"distance\": %.9g, \"d_global\": %.9g, "
+          "\"d_local\": %.9g}\n",
+          r.rank(), eval::JsonQuote(r.id()).c_str(), r.distance(), r.d_global(),
+          r.d_local());
+    } else {
+      std::printf("%5u  %-24s %12.6f %12.6f %12.6f\n", r.rank(), r.id().c_str(),
+                  r.distance(), r.d_global(), r.d_local());
+    }
+    std::fflush(stdout);
+  });
+  if (!s.ok()) return Fail("query", std::string(s.message()), 1);
+  return 0;
+}
+
+}  // namespace radish::cli

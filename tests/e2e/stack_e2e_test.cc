@@ -1,0 +1,412 @@
+// The whole stack end to end: radish-extractor and radish-index as real
+// processes on free loopback ports with a temporary data directory, driven by
+// the radish CLI over 40 meshes of the shared dev set (10 classes × 4).
+//
+// Every test is self-contained (CTest runs each in its own process): the
+// suite's first user starts the services and ingests the 40 meshes.
+#include <signal.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
+#include "clients/radish/eval/cla.h"
+#include "clients/radish/eval/results_json.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "tests/testing/grpc_health.h"
+#include "tests/testing/mesh_factory.h"
+#include "tests/testing/mesh_writers.h"
+#include "tests/testing/shared_data.h"
+#include "tests/testing/subprocess.h"
+
+namespace radish {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using ::testing::Not;
+
+constexpr int kClasses = 10;
+constexpr int kPerClass = 4;
+constexpr int kModels = kClasses * kPerClass;
+
+// The value after "key": in a one-line JSON object (numbers and strings).
+std::string Field(const std::string& line, const std::string& key) {
+  const std::string needle = "\"" + key + "\": ";
+  const size_t at = line.find(needle);
+  if (at == std::string::npos) return "";
+  size_t begin = at + needle.size();
+  if (line[begin] == '"') {
+    const size_t end = line.find('"', begin + 1);
+    return line.substr(begin + 1, end - begin - 1);
+  }
+  const size_t end = line.find_first_of(",}", begin);
+  return line.substr(begin, end - begin);
+}
+double Number(const std::string& line, const std::string& key) {
+  const std::string v = Field(line, key);
+  return v.empty() ? NAN : std::strtod(v.c_str(), nullptr);
+}
+
+std::vector<std::string> Lines(const std::string& text) {
+  std::vector<std::string> out;
+  for (absl::string_view l : absl::StrSplit(text, '\n', absl::SkipEmpty())) {
+    out.emplace_back(l);
+  }
+  return out;
+}
+
+// The last line that starts with '{' and contains `key`.
+std::string LastJsonWith(const std::string& text, const std::string& key) {
+  std::string found;
+  for (const std::string& l : Lines(text)) {
+    if (!l.empty() && l[0] == '{' && l.find("\"" + key + "\"") != l.npos) {
+      found = l;
+    }
+  }
+  return found;
+}
+
+bool WaitServing(const std::string& addr) {
+  auto channel = grpc::CreateChannel(addr, grpc::InsecureChannelCredentials());
+  for (int i = 0; i < 150; ++i) {
+    auto s = testing::HealthCheck(channel, std::chrono::milliseconds(200));
+    if (s.ok() && *s == 1) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  return false;
+}
+
+class StackE2eTest : public ::testing::Test {
+ protected:
+  static void TearDownTestSuite() {
+    for (testing::Subprocess* p : {extractor_, index_}) {
+      if (p == nullptr) continue;
+      p->Signal(SIGTERM);
+      p->Wait(std::chrono::seconds(10));
+      delete p;
+    }
+    extractor_ = index_ = nullptr;
+    if (!root_.empty()) fs::remove_all(root_);
+  }
+
+  // Starts the services and ingests the 40 meshes, once per process.
+  void SetUp() override {
+    auto dir = testing::ShapesDevDir();
+    if (!dir) return;  // each test skips through RADISH_REQUIRE_SHARED_DATA
+    if (extractor_ != nullptr) return;
+    root_ = ::testing::TempDir() + "/stack-e2e-" + std::to_string(getpid());
+    fs::remove_all(root_);
+    fs::create_directories(root_ + "/meshes");
+    PickModels(*dir);
+
+    extractor_addr_ =
+        "127.0.0.1:" + std::to_string(testing::FreeLoopbackPort());
+    index_addr_ = "127.0.0.1:" + std::to_string(testing::FreeLoopbackPort());
+    extractor_ = new testing::Subprocess(
+        {RADISH_EXTRACTOR_BIN, "--listen=" + extractor_addr_, "--workers=2",
+         "--renderer=cpu"},
+        root_ + "/extractor.log");
+    index_ =
+        new testing::Subprocess({RADISH_INDEX_BIN, "--listen=" + index_addr_,
+                                 "--data=" + root_ + "/data"},
+                                root_ + "/index.log");
+    ASSERT_TRUE(WaitServing(extractor_addr_)) << "radish-extractor";
+    ASSERT_TRUE(WaitServing(index_addr_)) << "radish-index";
+    first_ingest_rc_ =
+        Cli({"ingest", "--json", root_ + "/meshes"}, &first_ingest_out_);
+  }
+
+  // The first 4 models of each of the first 10 classes of shapes-dev.cla
+  // whose meshes are there, copied into root_/meshes; writes root_/dev40.cla.
+  static void PickModels(const std::string& dir) {
+    absl::StatusOr<eval::Classification> cla =
+        eval::ReadClaFile(dir + "/shapes-dev.cla");
+    ASSERT_TRUE(cla.ok()) << cla.status();
+    std::map<std::string, fs::path> mesh_of;
+    for (const auto& e : fs::directory_iterator(dir + "/meshes")) {
+      mesh_of[e.path().stem().string()] = e.path();
+    }
+    std::string text;
+    int classes = 0;
+    for (const eval::ModelClass& c : cla->classes()) {
+      std::vector<std::string> ids;
+      for (const std::string& m : c.models) {
+        if (mesh_of.count(m) && ids.size() < kPerClass) ids.push_back(m);
+      }
+      if (ids.size() < kPerClass) continue;
+      absl::StrAppend(&text, "\n", c.name, " 0 ", kPerClass, "\n");
+      for (const std::string& id : ids) {
+        absl::StrAppend(&text, id, "\n");
+        fs::copy_file(mesh_of[id],
+                      root_ + "/meshes/" + mesh_of[id].filename().string());
+        models_.push_back(id);
+      }
+      if (++classes == kClasses) break;
+    }
+    ASSERT_EQ(classes, kClasses);
+    std::ofstream(root_ + "/dev40.cla") << "PSB 1\n"
+                                        << kClasses << " " << kModels << "\n"
+                                        << text;
+  }
+
+  static int Cli(std::vector<std::string> args, std::string* out) {
+    args.insert(args.begin(), {RADISH_CLI_BIN, "--extractor=" + extractor_addr_,
+                               "--index=" + index_addr_, "--deadline_s=60"});
+    return testing::RunCommand(args, out);
+  }
+
+  static int StoredCount() {
+    std::string out;
+    if (Cli({"stats", "--json"}, &out) != 0) return -1;
+    return static_cast<int>(Number(LastJsonWith(out, "count"), "count"));
+  }
+
+  static inline testing::Subprocess* extractor_ = nullptr;
+  static inline testing::Subprocess* index_ = nullptr;
+  static inline std::string extractor_addr_, index_addr_, root_;
+  static inline std::vector<std::string> models_;  // the 40, in .cla order
+  static inline int first_ingest_rc_ = -1;
+  static inline std::string first_ingest_out_;
+};
+
+TEST_F(StackE2eTest, IngestStoresEveryMeshThenARerunSkipsThemAll) {
+  RADISH_REQUIRE_SHARED_DATA(dir);
+  const std::string summary = LastJsonWith(first_ingest_out_, "ingested");
+  EXPECT_EQ(first_ingest_rc_, 0) << first_ingest_out_;
+  EXPECT_EQ(Number(summary, "ingested"), kModels) << summary;
+  EXPECT_EQ(Number(summary, "skipped"), 0) << summary;
+  EXPECT_EQ(Number(summary, "failed"), 0) << summary;
+  EXPECT_EQ(StoredCount(), kModels);
+
+  std::string out;
+  EXPECT_EQ(Cli({"ingest", "--json", root_ + "/meshes"}, &out), 0) << out;
+  const std::string again = LastJsonWith(out, "ingested");
+  EXPECT_EQ(Number(again, "ingested"), 0) << again;
+  EXPECT_EQ(Number(again, "skipped"), kModels) << again;
+  EXPECT_EQ(Number(again, "failed"), 0) << again;
+
+  // The text form says the same in words.
+  EXPECT_EQ(Cli({"ingest", root_ + "/meshes"}, &out), 0) << out;
+  EXPECT_THAT(out, HasSubstr("ingested 0, skipped 40"));
+}
+
+TEST_F(StackE2eTest, ABadFileIsReportedAndTheRestIsIngested) {
+  RADISH_REQUIRE_SHARED_DATA(dir);
+  const std::string mixed = root_ + "/mixed";
+  fs::create_directories(mixed);
+  std::ofstream(mixed + "/e2e_bad.off") << "OFF\n3 1 0\n0 0 0\n";
+  std::ofstream(mixed + "/e2e_sphere.OBJ")
+      << testing::WriteObj(testing::Icosphere(2));
+  std::ofstream(mixed + "/e2e_box.stl", std::ios::binary)
+      << testing::WriteStlBinary(testing::Box({1, 2, 3}));
+  std::ofstream(mixed + "/notes.txt") << "not a mesh\n";
+  std::string out;
+  EXPECT_EQ(Cli({"ingest", "--json", mixed}, &out), 1) << out;
+  const std::string summary = LastJsonWith(out, "ingested");
+  EXPECT_EQ(Number(summary, "ingested"), 2) << summary;
+  EXPECT_EQ(Number(summary, "failed"), 1) << summary;
+  EXPECT_THAT(summary, HasSubstr("e2e_bad.off")) << summary;
+  EXPECT_THAT(out, Not(HasSubstr("notes")));
+  EXPECT_EQ(StoredCount(), kModels + 2);
+  EXPECT_EQ(Cli({"delete", "e2e_sphere", "e2e_box"}, &out), 0) << out;
+  EXPECT_EQ(StoredCount(), kModels);
+}
+
+TEST_F(StackE2eTest, AQueryRanksItsOwnMeshFirstAtDistanceZero) {
+  RADISH_REQUIRE_SHARED_DATA(dir);
+  ASSERT_EQ(first_ingest_rc_, 0) << first_ingest_out_;
+  const std::string self = models_[5];
+  fs::path mesh;
+  for (const auto& e : fs::directory_iterator(root_ + "/meshes")) {
+    if (e.path().stem() == self) mesh = e.path();
+  }
+  for (const std::vector<std::string>& query :
+       {std::vector<std::string>{"query", mesh.string(), "-k", "10", "--json"},
+        std::vector<std::string>{"query", "--id", self, "-k", "10", "--json",
+                                 "--exact"}}) {
+    std::string out;
+    ASSERT_EQ(Cli(query, &out), 0) << out;
+    std::vector<std::string> results;
+    for (const std::string& l : Lines(out)) {
+      if (l.rfind("{\"rank\"", 0) == 0) results.push_back(l);
+    }
+    ASSERT_EQ(results.size(), 10u) << out;
+    EXPECT_EQ(Field(results[0], "id"), self) << out;
+    EXPECT_NEAR(Number(results[0], "distance"), 0, 1e-9) << out;
+    EXPECT_NEAR(Number(results[0], "d_global"), 0, 1e-9) << out;
+    EXPECT_NEAR(Number(results[0], "d_local"), 0, 1e-9) << out;
+    for (size_t r = 0; r < results.size(); ++r) {
+      EXPECT_EQ(Number(results[r], "rank"), r + 1) << results[r];
+      if (r > 0) {
+        EXPECT_GE(Number(results[r], "distance"),
+                  Number(results[r - 1], "distance"))
+            << out;
+      }
+    }
+  }
+  std::string table;
+  ASSERT_EQ(Cli({"query", "--id", self, "-k", "3"}, &table), 0) << table;
+  EXPECT_THAT(table, HasSubstr("d_global"));
+  EXPECT_THAT(table, HasSubstr(self));
+}
+
+// NN and FT (and ST) recomputed with plain loops from the written matrix.
+TEST_F(StackE2eTest, EvalMetricsMatchARecomputationFromTheMatrixFile) {
+  RADISH_REQUIRE_SHARED_DATA(dir);
+  ASSERT_EQ(first_ingest_rc_, 0) << first_ingest_out_;
+  const std::string matrix_path = root_ + "/dev40.f32";
+  std::string out;
+  ASSERT_EQ(Cli({"eval", "--cla", root_ + "/dev40.cla", "--matrix", matrix_path,
+                 "--json"},
+                &out),
+            0)
+      << out;
+  const std::vector<std::string> lines = Lines(out);
+  ASSERT_FALSE(lines.empty());
+  absl::StatusOr<std::vector<eval::Results>> parsed =
+      eval::ParseResultsJson(lines.back());
+  ASSERT_TRUE(parsed.ok()) << parsed.status() << "\n" << out;
+  ASSERT_EQ(parsed->size(), 1u);
+  const eval::Results& got = (*parsed)[0];
+  EXPECT_EQ(got.queries, kModels);
+  EXPECT_EQ(got.models, kModels);
+
+  std::ifstream in(matrix_path, std::ios::binary);
+  std::vector<char> bytes((std::istreambuf_iterator<char>(in)),
+                          std::istreambuf_iterator<char>());
+  ASSERT_EQ(bytes.size(), size_t{kModels} * kModels * 4);
+  std::vector<float> d(kModels * kModels);
+  std::memcpy(d.data(), bytes.data(), bytes.size());  // little-endian host
+  auto at = [&](int i, int j) { return d[i * kModels + j]; };
+  for (int i = 0; i < kModels; ++i) {
+    EXPECT_EQ(at(i, i), 0.0f) << "row " << i;
+    for (int j = 0; j < kModels; ++j) {
+      EXPECT_TRUE(std::isfinite(at(i, j)));
+      EXPECT_NEAR(at(i, j), at(j, i), 1e-6 * (1 + std::fabs(at(i, j))))
+          << i << "," << j;
+      if (i != j) {
+        EXPECT_GT(at(i, j), 0.0f) << i << "," << j;
+      }
+    }
+  }
+
+  // Models are in class order: class of model i is i / kPerClass.
+  double nn = 0, ft = 0, st = 0;
+  for (int q = 0; q < kModels; ++q) {
+    std::vector<int> others;
+    for (int j = 0; j < kModels; ++j) {
+      if (j != q) others.push_back(j);
+    }
+    std::stable_sort(others.begin(), others.end(),
+                     [&](int a, int b) { return at(q, a) < at(q, b); });
+    auto hit = [&](int j) { return j / kPerClass == q / kPerClass; };
+    nn += hit(others[0]);
+    int hits = 0;
+    for (int r = 0; r < 2 * (kPerClass - 1); ++r) {
+      hits += hit(others[r]);
+      if (r == kPerClass - 2) ft += hits / double(kPerClass - 1);
+    }
+    st += hits / double(kPerClass - 1);
+  }
+  EXPECT_NEAR(got.metrics.nn, nn / kModels, 1e-9);
+  EXPECT_NEAR(got.metrics.ft, ft / kModels, 1e-9);
+  EXPECT_NEAR(got.metrics.st, st / kModels, 1e-9);
+  // Shape retrieval beats chance (1/39 per slot) on real classes.
+  EXPECT_GT(got.metrics.nn, 0.3);
+}
+
+TEST_F(StackE2eTest, StatsCountsTheModelsAndDeleteRemovesOne) {
+  RADISH_REQUIRE_SHARED_DATA(dir);
+  ASSERT_EQ(first_ingest_rc_, 0) << first_ingest_out_;
+  EXPECT_EQ(StoredCount(), kModels);
+  std::string out;
+  ASSERT_EQ(Cli({"delete", models_[0]}, &out), 0) << out;
+  EXPECT_EQ(StoredCount(), kModels - 1);
+  // Unknown ids: nothing is deleted.
+  EXPECT_EQ(Cli({"delete", models_[1], "no-such-model"}, &out), 1) << out;
+  EXPECT_THAT(out, HasSubstr("no-such-model"));
+  EXPECT_EQ(StoredCount(), kModels - 1);
+  // Resumable: ingesting the folder again stores only the missing one.
+  ASSERT_EQ(Cli({"ingest", "--json", root_ + "/meshes"}, &out), 0) << out;
+  const std::string summary = LastJsonWith(out, "ingested");
+  EXPECT_EQ(Number(summary, "ingested"), 1) << summary;
+  EXPECT_EQ(Number(summary, "skipped"), kModels - 1) << summary;
+  EXPECT_EQ(StoredCount(), kModels);
+}
+
+// Ctrl-C during a long ingest (all of shapes-dev, into an index of its own):
+// whatever the moment, the summary comes out and what it counts as ingested
+// is exactly what the index holds.
+TEST_F(StackE2eTest, InterruptKeepsEverythingAcknowledged) {
+  RADISH_REQUIRE_SHARED_DATA(dir);
+  const std::string addr =
+      "127.0.0.1:" + std::to_string(testing::FreeLoopbackPort());
+  testing::Subprocess index({RADISH_INDEX_BIN, "--listen=" + addr,
+                             "--data=" + root_ + "/data-interrupt"},
+                            root_ + "/index-interrupt.log");
+  ASSERT_TRUE(WaitServing(addr));
+  const std::string log = root_ + "/ingest-interrupt.log";
+  testing::Subprocess ingest(
+      {RADISH_CLI_BIN, "--extractor=" + extractor_addr_, "--index=" + addr,
+       "ingest", "--json", dir + "/meshes"},
+      log);
+  std::this_thread::sleep_for(std::chrono::milliseconds(400));
+  ingest.Signal(SIGINT);
+  const std::optional<int> rc = ingest.Wait(std::chrono::seconds(60));
+  ASSERT_TRUE(rc.has_value());
+  std::ifstream in(log);
+  const std::string out((std::istreambuf_iterator<char>(in)),
+                        std::istreambuf_iterator<char>());
+  EXPECT_TRUE(*rc == 130 || *rc == 0) << *rc << "\n" << out;
+  const std::string summary = LastJsonWith(out, "ingested");
+  ASSERT_FALSE(summary.empty()) << out;
+  EXPECT_EQ(Number(summary, "failed"), 0) << summary;
+  EXPECT_EQ(Field(summary, "interrupted"), *rc == 130 ? "true" : "false");
+  std::string stats;
+  ASSERT_EQ(testing::RunCommand(
+                {RADISH_CLI_BIN, "--index=" + addr, "stats", "--json"}, &stats),
+            0)
+      << stats;
+  EXPECT_EQ(Number(LastJsonWith(stats, "count"), "count"),
+            Number(summary, "ingested"))
+      << summary;
+  index.Signal(SIGTERM);
+  index.Wait(std::chrono::seconds(10));
+}
+
+TEST(StackErrors, UnreachableIndexNamesTheAddress) {
+  const std::string addr =
+      "127.0.0.1:" + std::to_string(testing::FreeLoopbackPort());
+  const std::string mesh = ::testing::TempDir() + "/unreachable.obj";
+  std::ofstream(mesh) << testing::WriteObj(testing::Box({1, 1, 1}));
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"stats"},
+        std::vector<std::string>{"ingest", mesh},
+        std::vector<std::string>{"query", "--id", "x"},
+        std::vector<std::string>{"delete", "x"}}) {
+    std::vector<std::string> argv = {RADISH_CLI_BIN, "--index=" + addr,
+                                     "--deadline_s=3"};
+    argv.insert(argv.end(), args.begin(), args.end());
+    std::string out;
+    EXPECT_EQ(testing::RunCommand(argv, &out), 1) << args[0] << ": " << out;
+    EXPECT_THAT(out, HasSubstr(addr)) << args[0];
+    EXPECT_THAT(out, HasSubstr("radish-index --listen")) << args[0];
+  }
+}
+
+}  // namespace
+}  // namespace radish
