@@ -34,7 +34,7 @@ constexpr Command kCommands[] = {
 };
 
 std::string Usage() {
-  std::string s = "radish: find 3D models by their shape.\n\nCommands:\n";
+  std::string s = "find 3D models by their shape.\n\nCommands:\n";
   for (const Command& c : kCommands)
     absl::StrAppend(&s, "  radish ", c.synopsis, "\n");
   absl::StrAppend(
@@ -92,7 +92,7 @@ int main(int argc, char** argv) {
   radish::SetUsage(usage);
   std::vector<char*> positional = absl::ParseCommandLine(argc, argv);
   if (positional.size() < 2) {
-    std::fputs(usage.c_str(), stderr);
+    std::fprintf(stderr, "radish: %s", usage.c_str());
     return 2;
   }
   const std::string name = positional[1];
