@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "absl/strings/str_cat.h"
+#include "clients/radish/rpc_channel.h"
 #include "services/common/status_to_grpc.h"
 
 namespace radish::cli {
@@ -27,21 +28,12 @@ absl::StatusOr<std::string> ReadFileBytes(const std::string& path) {
 ExtractorClient::ExtractorClient(std::string address,
                                  std::chrono::milliseconds deadline)
     : address_(std::move(address)), deadline_(deadline) {
-  grpc::ChannelArguments args;
-  args.SetMaxSendMessageSize(512 << 20);
-  args.SetMaxReceiveMessageSize(64 << 20);
-  stub_ = v1::Extractor::NewStub(grpc::CreateCustomChannel(
-      address_, grpc::InsecureChannelCredentials(), args));
+  // Meshes may be large; descriptors and PNGs are small.
+  stub_ = v1::Extractor::NewStub(MakeChannel(address_, 512 << 20, 64 << 20));
 }
 
 absl::Status ExtractorClient::Explain(const grpc::Status& status) const {
-  if (status.error_code() == grpc::StatusCode::UNAVAILABLE) {
-    return absl::UnavailableError(absl::StrCat(
-        "cannot reach radish-extractor at ", address_, " (",
-        status.error_message(), "); start it with `radish-extractor --listen ",
-        address_, "` or pass --extractor HOST:PORT"));
-  }
-  return FromGrpcStatus(status);
+  return ExplainRpcError(status, "radish-extractor", address_, "extractor");
 }
 
 // Both calls send a mesh file and parameters; only the RPC differs.

@@ -3,6 +3,7 @@
 #include <grpcpp/grpcpp.h>
 
 #include "absl/strings/str_cat.h"
+#include "clients/radish/rpc_channel.h"
 #include "services/common/status_to_grpc.h"
 
 namespace radish::cli {
@@ -10,26 +11,11 @@ namespace radish::cli {
 IndexClient::IndexClient(std::string address,
                          std::chrono::milliseconds deadline)
     : address_(std::move(address)), deadline_(deadline) {
-  grpc::ChannelArguments args;
-  args.SetMaxSendMessageSize(64 << 20);
-  args.SetMaxReceiveMessageSize(64 << 20);
-  stub_ = v1::Index::NewStub(grpc::CreateCustomChannel(
-      address_, grpc::InsecureChannelCredentials(), args));
+  stub_ = v1::Index::NewStub(MakeChannel(address_, 64 << 20, 64 << 20));
 }
 
 absl::Status IndexClient::Explain(const grpc::Status& status) const {
-  if (status.error_code() == grpc::StatusCode::UNAVAILABLE) {
-    return absl::UnavailableError(absl::StrCat(
-        "cannot reach radish-index at ", address_, " (", status.error_message(),
-        "); start it with `radish-index --listen ", address_,
-        "` or pass --index HOST:PORT"));
-  }
-  if (status.error_code() == grpc::StatusCode::DEADLINE_EXCEEDED) {
-    return absl::DeadlineExceededError(absl::StrCat(
-        "radish-index at ", address_, " did not answer in time (",
-        status.error_message(), "); raise --deadline_s or check the server"));
-  }
-  return FromGrpcStatus(status);
+  return ExplainRpcError(status, "radish-index", address_, "index");
 }
 
 void IndexClient::SetDeadline(grpc::ClientContext* ctx) const {

@@ -1,0 +1,30 @@
+// What every CLI client of a radish service shares: its channel and the
+// errors a person can act on when the service is down or slow.
+#ifndef RADISH_CLIENTS_RADISH_RPC_CHANNEL_H_
+#define RADISH_CLIENTS_RADISH_RPC_CHANNEL_H_
+
+#include <grpcpp/grpcpp.h>
+
+#include <memory>
+#include <string>
+
+#include "absl/status/status.h"
+
+namespace radish::cli {
+
+// An insecure channel to `address` with the given message size limits.
+std::shared_ptr<grpc::Channel> MakeChannel(const std::string& address,
+                                           int max_send_bytes,
+                                           int max_receive_bytes);
+
+// UNAVAILABLE and DEADLINE_EXCEEDED name the service, its address and what to
+// do (start `service --listen ADDR` or pass `--flag`); other codes pass
+// through with the server's message.
+absl::Status ExplainRpcError(const grpc::Status& status,
+                             const std::string& service,
+                             const std::string& address,
+                             const std::string& flag);
+
+}  // namespace radish::cli
+
+#endif  // RADISH_CLIENTS_RADISH_RPC_CHANNEL_H_
