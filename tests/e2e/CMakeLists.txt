@@ -16,8 +16,14 @@ if(RADISH_SYSTEM_PYTHON)
   set_tests_properties(python_extractor_client_test PROPERTIES
     ENVIRONMENT "RADISH_EXTRACTOR_BIN=$<TARGET_FILE:radish-extractor>;RADISH_PY_GEN_DIR=${CMAKE_BINARY_DIR}/python-gen"
     TIMEOUT 120)
+  add_test(NAME python_index_client_test
+    COMMAND ${RADISH_SYSTEM_PYTHON} -m unittest -v test_index_client
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/tests/python)
+  set_tests_properties(python_index_client_test PROPERTIES
+    ENVIRONMENT "RADISH_INDEX_BIN=$<TARGET_FILE:radish-index>;RADISH_EXTRACTOR_BIN=$<TARGET_FILE:radish-extractor>;RADISH_PY_GEN_DIR=${CMAKE_BINARY_DIR}/python-gen"
+    TIMEOUT 120)
 else()
-  message(STATUS "no /usr/bin/python3: the Python client test is not run")
+  message(STATUS "no /usr/bin/python3: the Python client tests are not run")
 endif()
 
 # The whole stack: both services and the CLI over 40 meshes of shapes-dev.

@@ -1,14 +1,17 @@
-"""A minimal Python client for radish-extractor (and, next, radish-index).
+"""A minimal Python client for radish-extractor and radish-index.
 
 It uses only Debian's python3-grpcio and python3-grpc-tools and radish's
 .proto files: the stubs are generated from proto/ into a cache folder the
 first time they are needed, so nothing generated is committed and no radish
 code is shared with the C++ side.
 
-    from radish_client import Extractor
-    with Extractor("127.0.0.1:50051") as ex:
+    from radish_client import Extractor, Index, ingest
+    with Extractor("127.0.0.1:50051") as ex, Index("127.0.0.1:50052") as ix:
         d = ex.describe("chair.obj")
-        print(d.version, len(d.global_), len(d.local))
+        print(d.version, len(getattr(d, "global")), len(d.local))
+        ingest(ex, ix, ["chair.obj", "table.obj"])   # ids "chair", "table"
+        for r in ix.search(record=d, k=5):
+            print(r.rank, r.id, r.distance)
 """
 import os
 import sys
@@ -46,6 +49,7 @@ def _generated_dir():
 
 sys.path.insert(0, _generated_dir())
 from radish.v1 import descriptor_pb2, extractor_pb2, extractor_pb2_grpc  # noqa: E402
+from radish.v1 import index_pb2, index_pb2_grpc  # noqa: E402
 import grpc  # noqa: E402  Debian: python3-grpcio
 
 MAX_MESSAGE = 512 << 20
@@ -95,3 +99,97 @@ class Extractor:
                 yield r.tag, None, r.error
             else:
                 yield r.tag, r.record, None
+
+
+class Index:
+    """Blocking client of radish.v1.Index with a deadline on every call."""
+
+    def __init__(self, address="127.0.0.1:50052", timeout_s=60.0):
+        self._channel = grpc.insecure_channel(address, options=[
+            ("grpc.max_send_message_length", MAX_MESSAGE),
+            ("grpc.max_receive_message_length", MAX_MESSAGE)])
+        self._stub = index_pb2_grpc.IndexStub(self._channel)
+        self._timeout = timeout_s
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def close(self):
+        self._channel.close()
+
+    def insert(self, items, upsert=False):
+        """Inserts (id, descriptor[, metadata dict]) items over one Insert stream.
+
+        Returns [(id, ItemError or None)], one per item in the order the index
+        answered (each once that item is durable).
+        """
+        requests = []
+        for item in items:
+            item_id, record = item[0], item[1]
+            metadata = item[2] if len(item) > 2 else None
+            requests.append(index_pb2.InsertRequest(
+                id=item_id, record=record, metadata=metadata or {}, upsert=upsert))
+        answers = []
+        timeout = self._timeout * max(1, len(requests))
+        for r in self._stub.Insert(iter(requests), timeout=timeout):
+            answers.append((r.id, r.error if r.HasField("error") else None))
+        return answers
+
+    def get(self, item_id):
+        """The radish.v1.GetResponse (id, record, metadata) of a stored id."""
+        return self._stub.Get(index_pb2.GetRequest(id=item_id), timeout=self._timeout)
+
+    def delete(self, ids):
+        """Deletes every id or none; returns how many were deleted."""
+        return self._stub.Delete(index_pb2.DeleteRequest(ids=list(ids)),
+                                 timeout=self._timeout).deleted
+
+    def stats(self):
+        return self._stub.Stats(index_pb2.StatsRequest(), timeout=self._timeout)
+
+    def search(self, record=None, id=None, k=10, exact=False, **knobs):
+        """Yields radish.v1.SearchResult in rank order as they stream.
+
+        Give exactly one of record (a Descriptor) or id (a stored model);
+        knobs are further SearchRequest fields (normalisation, component,
+        candidate_factor, checks).
+        """
+        if (record is None) == (id is None):
+            raise ValueError("search takes exactly one of record or id")
+        if record is not None:
+            request = index_pb2.SearchRequest(record=record, k=k, exact=exact, **knobs)
+        else:
+            request = index_pb2.SearchRequest(id=id, k=k, exact=exact, **knobs)
+        for response in self._stub.Search(request, timeout=self._timeout):
+            for result in response.results:
+                yield result
+
+
+def _stem(path):
+    return os.path.splitext(os.path.basename(path))[0]
+
+
+def ingest(extractor, index, paths, id_of=_stem, upsert=False):
+    """Describes paths over one DescribeStream and inserts them over one Insert.
+
+    Ids are id_of(path) (the file name without its extension by default).
+    Returns {path: ItemError or None}: the extractor's error for a mesh it
+    could not describe, else the index's answer for its id.
+    """
+    paths = list(paths)
+    ids = {p: id_of(p) for p in paths}
+    outcome = {}
+    items = []
+    for path, record, error in extractor.describe_many(paths):
+        if error is not None:
+            outcome[path] = error
+        else:
+            items.append((ids[path], record, {"path": path}))
+    answers = dict(index.insert(items, upsert=upsert)) if items else {}
+    for path in paths:
+        if path not in outcome:
+            outcome[path] = answers.get(ids[path])
+    return outcome

@@ -1,0 +1,187 @@
+"""The Python client against real radish-extractor and radish-index processes.
+
+Run by CTest with RADISH_EXTRACTOR_BIN and RADISH_INDEX_BIN set; uses only
+Debian's python3-grpcio and python3-grpc-tools and radish's .proto files.
+"""
+import os
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import unittest
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "clients", "python"))
+import grpc  # noqa: E402
+import radish_client  # noqa: E402
+
+
+def free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def box_obj(sx, sy, sz):
+    """An axis-aligned box sx x sy x sz as a closed, outward-facing OBJ."""
+    v = [(x * sx, y * sy, z * sz) for x in (-0.5, 0.5) for y in (-0.5, 0.5) for z in (-0.5, 0.5)]
+    # Vertex i has x = i>>2, y = (i>>1)&1, z = i&1 (1-based below).
+    quads = [(1, 2, 4, 3), (5, 7, 8, 6),   # x-, x+
+             (1, 5, 6, 2), (3, 4, 8, 7),   # y-, y+
+             (1, 3, 7, 5), (2, 6, 8, 4)]   # z-, z+
+    faces = []
+    for a, b, c, d in quads:
+        faces += [(a, b, c), (a, c, d)]
+    return obj(v, faces)
+
+
+def tetrahedron_obj():
+    v = [(1, 1, 1), (1, -1, -1), (-1, 1, -1), (-1, -1, 1)]
+    return obj(v, [(1, 2, 3), (1, 4, 2), (1, 3, 4), (2, 4, 3)])
+
+
+def octahedron_obj():
+    v = [(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)]
+    faces = [(1, 3, 5), (3, 2, 5), (2, 4, 5), (4, 1, 5),
+             (3, 1, 6), (2, 3, 6), (4, 2, 6), (1, 4, 6)]
+    return obj(v, faces)
+
+
+def obj(vertices, faces):
+    lines = ["v %g %g %g" % p for p in vertices] + ["f %d %d %d" % f for f in faces]
+    return ("\n".join(lines) + "\n").encode()
+
+
+MESHES = {
+    "cube": box_obj(1, 1, 1),
+    "slab": box_obj(2, 2, 0.5),
+    "beam": box_obj(4, 1, 1),
+    "brick": box_obj(3, 2, 1),
+    "tetrahedron": tetrahedron_obj(),
+    "octahedron": octahedron_obj(),
+}
+
+
+def start(argv, name, log_dir):
+    log = open(os.path.join(log_dir, name + ".log"), "wb")
+    proc = subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT)
+    proc.log = log
+    return proc
+
+
+def wait_ready(addr, proc, name):
+    channel = grpc.insecure_channel(addr)
+    try:
+        grpc.channel_ready_future(channel).result(timeout=20)
+    except grpc.FutureTimeoutError:
+        raise AssertionError("%s did not listen on %s (exit %r)" % (name, addr, proc.poll()))
+    finally:
+        channel.close()
+
+
+class IndexClientTest(unittest.TestCase):
+    def setUp(self):
+        self.tmp = tempfile.mkdtemp(prefix="py-index-")
+        self.procs = {}
+        self.extractor_addr = "127.0.0.1:%d" % free_port()
+        self.index_addr = "127.0.0.1:%d" % free_port()
+        self.procs["radish-extractor"] = start(
+            [os.environ["RADISH_EXTRACTOR_BIN"], "--listen=" + self.extractor_addr,
+             "--workers=1", "--renderer=cpu"], "extractor", self.tmp)
+        self.procs["radish-index"] = start(
+            [os.environ["RADISH_INDEX_BIN"], "--listen", self.index_addr,
+             "--data", os.path.join(self.tmp, "data"), "--workers=2"], "index", self.tmp)
+        for name, addr in (("radish-extractor", self.extractor_addr),
+                           ("radish-index", self.index_addr)):
+            wait_ready(addr, self.procs[name], name)
+        self.extractor = radish_client.Extractor(self.extractor_addr)
+        self.index = radish_client.Index(self.index_addr)
+        self.paths = []
+        for name, data in MESHES.items():
+            path = os.path.join(self.tmp, name + ".obj")
+            with open(path, "wb") as f:
+                f.write(data)
+            self.paths.append(path)
+
+    def tearDown(self):
+        self.extractor.close()
+        self.index.close()
+        codes = {}
+        for name, proc in self.procs.items():
+            proc.send_signal(signal.SIGTERM)
+        for name, proc in self.procs.items():
+            try:
+                codes[name] = proc.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                codes[name] = "killed after 20 s"
+            proc.log.close()
+        failed = {n: c for n, c in codes.items() if c != 0}
+        if failed:
+            logs = {n: open(os.path.join(self.tmp, n.split("-")[1] + ".log"), "rb").read()[-2000:]
+                    for n in failed}
+            shutil.rmtree(self.tmp, ignore_errors=True)
+            raise AssertionError("on SIGTERM: %r\n%r" % (failed, logs))
+        shutil.rmtree(self.tmp, ignore_errors=True)
+
+    def ingest_all(self):
+        outcome = radish_client.ingest(self.extractor, self.index, self.paths)
+        self.assertEqual(set(outcome), set(self.paths))
+        self.assertEqual({p: e for p, e in outcome.items() if e is not None}, {})
+        self.assertEqual(self.index.stats().count, len(MESHES))
+
+    def assert_ranked(self, results, first):
+        self.assertEqual(len(results), len(MESHES))
+        self.assertEqual([r.rank for r in results], list(range(1, len(MESHES) + 1)))
+        self.assertEqual(results[0].id, first)
+        self.assertEqual(results[0].distance, 0.0)
+        distances = [r.distance for r in results]
+        self.assertEqual(distances, sorted(distances))
+        self.assertGreater(distances[1], 0.0, "another shape ties %s" % first)
+        self.assertEqual(set(r.id for r in results), set(MESHES))
+
+    def test_ingest_then_search_by_descriptor_and_by_id(self):
+        self.ingest_all()
+        stats = self.index.stats()
+        self.assertEqual(stats.descriptor_version, "radish-rd/1")
+
+        stored = self.index.get("brick")
+        self.assertEqual(stored.id, "brick")
+        self.assertEqual(stored.metadata["path"], os.path.join(self.tmp, "brick.obj"))
+
+        query = self.extractor.describe(os.path.join(self.tmp, "brick.obj"))
+        for exact in (True, False):
+            with self.subTest(by="descriptor", exact=exact):
+                self.assert_ranked(list(self.index.search(record=query, k=10, exact=exact)),
+                                   "brick")
+            with self.subTest(by="id", exact=exact):
+                self.assert_ranked(list(self.index.search(id="tetrahedron", k=10, exact=exact)),
+                                   "tetrahedron")
+
+        top = list(self.index.search(id="cube", k=2))
+        self.assertEqual([r.rank for r in top], [1, 2])
+        self.assertEqual(top[0].id, "cube")
+
+    def test_bad_item_is_an_item_error_and_stores_nothing(self):
+        self.ingest_all()
+        record = self.index.get("cube").record
+        answers = self.index.insert([("", record), ("cube", record)])
+        errors = [e for _, e in answers]
+        self.assertEqual(len(answers), 2)
+        codes = sorted(e.code for e in errors if e is not None)
+        # The empty id is refused; "cube" is already stored and upsert is off.
+        self.assertEqual(codes, sorted([grpc.StatusCode.INVALID_ARGUMENT.value[0],
+                                        grpc.StatusCode.ALREADY_EXISTS.value[0]]))
+        by_id = dict(answers)
+        self.assertEqual(by_id[""].code, grpc.StatusCode.INVALID_ARGUMENT.value[0])
+        self.assertEqual(by_id["cube"].code, grpc.StatusCode.ALREADY_EXISTS.value[0])
+        self.assertEqual(self.index.stats().count, len(MESHES))
+
+        with self.assertRaises(grpc.RpcError) as caught:
+            self.index.get("no-such-model")
+        self.assertEqual(caught.exception.code(), grpc.StatusCode.NOT_FOUND)
+
+
+if __name__ == "__main__":
+    unittest.main()
