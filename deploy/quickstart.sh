@@ -4,7 +4,8 @@
 # data directory ./radish-data, ingests a sample collection that it generates
 # (15 meshes in 5 shape classes), and streams the answer to "which stored
 # models look like this one?". Run again, it reuses the build and the data
-# (ingest skips what is stored). Ctrl-C stops everything cleanly.
+# (ingest skips what is stored). On a terminal the services then keep
+# running until Ctrl-C, which stops everything cleanly.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD=${RADISH_BUILD_DIR:-build}
@@ -58,4 +59,12 @@ echo "== which stored models look like torus-a.obj? (streamed as they arrive)"
 "${RADISH[@]}" query "$DATA/samples/torus-a.obj" -k 5
 echo "== the index"
 "${RADISH[@]}" stats
-echo "== done; logs in $DATA/*.log (services stop now)"
+if [ -t 0 ] && [ -t 1 ]; then
+  # On a terminal the stack stays up to be tried; Ctrl-C stops it cleanly.
+  echo "== radish is running: extractor $EXTRACTOR_ADDR, index $INDEX_ADDR (data in $DATA/index)"
+  echo "   try: ${RADISH[*]} query $DATA/samples/cone-a.obj -k 5"
+  echo "   Ctrl-C stops both services."
+  wait
+else
+  echo "== done; logs in $DATA/*.log (services stop now)"
+fi
