@@ -55,14 +55,15 @@ import grpc  # noqa: E402  Debian: python3-grpcio
 MAX_MESSAGE = 512 << 20
 
 
-class Extractor:
-    """Blocking client of radish.v1.Extractor with a deadline on every call."""
+class _Client:
+    """A channel with radish's message limits, a deadline for every call, and
+    the context-manager protocol."""
 
-    def __init__(self, address="127.0.0.1:50051", timeout_s=60.0):
+    def __init__(self, address, timeout_s, stub_class):
         self._channel = grpc.insecure_channel(address, options=[
             ("grpc.max_send_message_length", MAX_MESSAGE),
             ("grpc.max_receive_message_length", MAX_MESSAGE)])
-        self._stub = extractor_pb2_grpc.ExtractorStub(self._channel)
+        self._stub = stub_class(self._channel)
         self._timeout = timeout_s
 
     def __enter__(self):
@@ -73,6 +74,13 @@ class Extractor:
 
     def close(self):
         self._channel.close()
+
+
+class Extractor(_Client):
+    """Blocking client of radish.v1.Extractor with a deadline on every call."""
+
+    def __init__(self, address="127.0.0.1:50051", timeout_s=60.0):
+        super().__init__(address, timeout_s, extractor_pb2_grpc.ExtractorStub)
 
     @staticmethod
     def _mesh(path=None, data=None, filename=None):
@@ -101,24 +109,11 @@ class Extractor:
                 yield r.tag, r.record, None
 
 
-class Index:
+class Index(_Client):
     """Blocking client of radish.v1.Index with a deadline on every call."""
 
     def __init__(self, address="127.0.0.1:50052", timeout_s=60.0):
-        self._channel = grpc.insecure_channel(address, options=[
-            ("grpc.max_send_message_length", MAX_MESSAGE),
-            ("grpc.max_receive_message_length", MAX_MESSAGE)])
-        self._stub = index_pb2_grpc.IndexStub(self._channel)
-        self._timeout = timeout_s
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-
-    def close(self):
-        self._channel.close()
+        super().__init__(address, timeout_s, index_pb2_grpc.IndexStub)
 
     def insert(self, items, upsert=False):
         """Inserts (id, descriptor[, metadata dict]) items over one Insert stream.
