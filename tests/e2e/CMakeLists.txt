@@ -10,18 +10,17 @@ add_dependencies(cli_extractor_test radish-extractor radish)
 # python3-grpcio: the system interpreter, whatever python3 is first on PATH.
 find_program(RADISH_SYSTEM_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(RADISH_SYSTEM_PYTHON)
-  add_test(NAME python_extractor_client_test
-    COMMAND ${RADISH_SYSTEM_PYTHON} -m unittest -v test_extractor_client
-    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/tests/python)
-  set_tests_properties(python_extractor_client_test PROPERTIES
-    ENVIRONMENT "RADISH_EXTRACTOR_BIN=$<TARGET_FILE:radish-extractor>;RADISH_PY_GEN_DIR=${CMAKE_BINARY_DIR}/python-gen"
-    TIMEOUT 120)
-  add_test(NAME python_index_client_test
-    COMMAND ${RADISH_SYSTEM_PYTHON} -m unittest -v test_index_client
-    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/tests/python)
-  set_tests_properties(python_index_client_test PROPERTIES
-    ENVIRONMENT "RADISH_INDEX_BIN=$<TARGET_FILE:radish-index>;RADISH_EXTRACTOR_BIN=$<TARGET_FILE:radish-extractor>;RADISH_PY_GEN_DIR=${CMAKE_BINARY_DIR}/python-gen"
-    TIMEOUT 120)
+  set(RADISH_PY_ENV
+    "RADISH_EXTRACTOR_BIN=$<TARGET_FILE:radish-extractor>"
+    "RADISH_INDEX_BIN=$<TARGET_FILE:radish-index>"
+    "RADISH_PY_GEN_DIR=${CMAKE_BINARY_DIR}/python-gen")
+  foreach(name extractor_client index_client)
+    add_test(NAME python_${name}_test
+      COMMAND ${RADISH_SYSTEM_PYTHON} -m unittest -v test_${name}
+      WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/tests/python)
+    set_tests_properties(python_${name}_test PROPERTIES
+      ENVIRONMENT "${RADISH_PY_ENV}" TIMEOUT 120)
+  endforeach()
 else()
   message(STATUS "no /usr/bin/python3: the Python client tests are not run")
 endif()
