@@ -1,13 +1,19 @@
 // ranking_compare: how the hybrid distance ranks the dev set under `global`
 // and `per-query` normalisation (SPEC §1.7), and under each component alone.
 //
-//   ranking_compare --dev ../shared/data/shapes-dev [--align none] [--json]
+//   ranking_compare --dev ../shared/data/shapes-dev [--align none] [--width 256]
+//       [--grid 3] [--offset 0] [--bin 30] [--weight_local 0.3,0.5,0.7] [--json]
 //
 // Describes every mesh, stores them in an index, ranks every model against
 // all others with an exact search in each configuration, and reports the
 // retrieval metrics of each (radish_eval, SPEC §4) and how far the per-query
 // rankings move from the global ones: mean overlap of the top 10, and the
-// share of queries whose first result changes.
+// share of queries whose first result changes. The descriptor parameters
+// (DescriptorParams) can be set by flag; their defaults are the library's.
+// --weight_local adds weighted fusions of the two components,
+// d = (1-w) d_g/M_g + w d_l/M_l, computed here from the exact hybrid/global
+// search's d_g and d_l and the index's global normalisers (w = 0.5 ranks as
+// the plain hybrid distance does).
 #include <cstdio>
 #include <map>
 #include <string>
@@ -16,7 +22,9 @@
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
 #include "absl/flags/usage.h"
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_split.h"
 #include "clients/radish/eval/cla.h"
 #include "clients/radish/eval/metrics.h"
 #include "index/index.h"
@@ -26,6 +34,14 @@
 
 ABSL_FLAG(std::string, dev, "../shared/data/shapes-dev", "the shapes-dev folder");
 ABSL_FLAG(std::string, align, "none", "none, pca or cpca");
+ABSL_FLAG(int, width, radish::DescriptorParams{}.image_size, "image size W (SPEC 1.6)");
+ABSL_FLAG(int, grid, radish::DescriptorParams{}.grid, "local grid N (SPEC 1.5)");
+ABSL_FLAG(double, offset, radish::DescriptorParams{}.gray_offset,
+          "gray offset o (SPEC 1.5)");
+ABSL_FLAG(double, bin, radish::DescriptorParams{}.bin_degrees,
+          "global bin size in degrees (SPEC 1.4)");
+ABSL_FLAG(std::string, weight_local, "",
+          "comma-separated local weights w for fused rows (1-w) d_g/M_g + w d_l/M_l");
 ABSL_FLAG(bool, json, false, "print one JSON object as the last line");
 
 namespace radish {
@@ -50,6 +66,25 @@ int Run() {
     std::fprintf(stderr, "ranking_compare: --align must be none, pca or cpca\n");
     return 2;
   }
+  params.image_size = absl::GetFlag(FLAGS_width);
+  params.grid = absl::GetFlag(FLAGS_grid);
+  params.gray_offset = absl::GetFlag(FLAGS_offset);
+  params.bin_degrees = absl::GetFlag(FLAGS_bin);
+  if (absl::Status s = ValidateParams(params); !s.ok()) {
+    std::fprintf(stderr, "ranking_compare: %s\n", s.ToString().c_str());
+    return 2;
+  }
+  std::vector<double> weights;
+  for (absl::string_view w : absl::StrSplit(absl::GetFlag(FLAGS_weight_local), ',',
+                                            absl::SkipWhitespace())) {
+    double v;
+    if (!absl::SimpleAtod(w, &v) || v < 0 || v > 1) {
+      std::fprintf(stderr, "ranking_compare: --weight_local wants numbers in [0, 1]\n");
+      return 2;
+    }
+    weights.push_back(v);
+  }
+  std::printf("params: %s\n", ParamsKey(params).c_str());
 
   auto describer = Describer::Create(RendererKind::kCpu);
   if (!describer.ok()) return 1;
@@ -81,6 +116,8 @@ int Run() {
   std::printf("%-18s %6s %6s %6s %6s %6s %6s\n", "configuration", "NN", "FT", "ST",
               "E", "DCG", "AP");
   std::string json = "{";
+  // d_g and d_l of every pair, from the exact hybrid/global search.
+  std::vector<std::vector<double>> dg(n, std::vector<double>(n, 0)), dl = dg;
   for (size_t c = 0; c < std::size(configs); ++c) {
     eval::DistanceMatrix matrix(n);
     rankings[c].resize(n);
@@ -94,6 +131,10 @@ int Run() {
       if (!results.ok()) return 1;
       for (const index::SearchResult& r : *results) {
         matrix.at(q, position[r.id]) = static_cast<float>(r.d);
+        if (c == 0) {
+          dg[q][position[r.id]] = r.d_g;
+          dl[q][position[r.id]] = r.d_l;
+        }
         if (r.id != models[q]) rankings[c][q].push_back(r.id);
       }
     }
@@ -106,6 +147,24 @@ int Run() {
         "%s\"%s\": {\"NN\": %.4f, \"FT\": %.4f, \"ST\": %.4f, \"E\": %.4f, "
         "\"DCG\": %.4f, \"AP\": %.4f}",
         c ? ", " : "", configs[c].name, m.nn, m.ft, m.st, m.e, m.dcg, m.ap);
+  }
+  const auto stats = (*idx)->Stats();
+  for (double w : weights) {
+    eval::DistanceMatrix matrix(n);
+    for (size_t q = 0; q < n; ++q)
+      for (size_t t = 0; t < n; ++t)
+        matrix.at(q, t) = static_cast<float>((1 - w) * dg[q][t] / stats.normalisers.m_g +
+                                             w * dl[q][t] / stats.normalisers.m_l);
+    auto e = eval::Evaluate(matrix, *cla, models);
+    if (!e.ok()) return 1;
+    const eval::Scores& m = e->mean;
+    const std::string name = absl::StrFormat("fused w=%.2f", w);
+    std::printf("%-18s %6.3f %6.3f %6.3f %6.3f %6.3f %6.3f\n", name.c_str(), m.nn, m.ft,
+                m.st, m.e, m.dcg, m.ap);
+    json += absl::StrFormat(
+        ", \"%s\": {\"NN\": %.4f, \"FT\": %.4f, \"ST\": %.4f, \"E\": %.4f, "
+        "\"DCG\": %.4f, \"AP\": %.4f}",
+        name, m.nn, m.ft, m.st, m.e, m.dcg, m.ap);
   }
   // How far per-query moves the hybrid rankings away from global.
   double overlap = 0;
@@ -123,14 +182,13 @@ int Run() {
   std::printf("per-query vs global (hybrid): mean top-10 overlap %.3f; first result "
               "changes for %d of %zu queries\n",
               overlap, first_changed, n);
-  const auto stats = (*idx)->Stats();
   std::printf("global normalisers: M_g %.6f, M_l %.6f\n", stats.normalisers.m_g,
               stats.normalisers.m_l);
   if (absl::GetFlag(FLAGS_json)) {
     std::printf("%s, \"top10_overlap\": %.4f, \"first_changed\": %d, \"queries\": %zu, "
-                "\"align\": \"%s\"}\n",
+                "\"align\": \"%s\", \"params\": \"%s\"}\n",
                 json.c_str(), overlap, first_changed, n,
-                std::string(AlignmentName(params.align)).c_str());
+                std::string(AlignmentName(params.align)).c_str(), ParamsKey(params).c_str());
   }
   return 0;
 }
