@@ -28,6 +28,17 @@ class WritableFile {
   virtual absl::Status Close() = 0;
 };
 
+// Positional reads of a file that may still be growing (the log being
+// appended) or that may already be unlinked (a log compaction deleted): an
+// open handle keeps the bytes readable, as an open POSIX fd does. Thread-safe.
+class RandomAccessFile {
+ public:
+  virtual ~RandomAccessFile() = default;
+  // Reads exactly `n` bytes at `offset` into *out; fewer is DataLoss.
+  virtual absl::Status Read(uint64_t offset, size_t n,
+                            std::string* out) const = 0;
+};
+
 class FileEnv {
  public:
   virtual ~FileEnv() = default;
@@ -42,6 +53,9 @@ class FileEnv {
   virtual absl::StatusOr<std::unique_ptr<WritableFile>> NewWritableFile(
       const std::string& path) = 0;
   virtual absl::StatusOr<std::string> ReadFile(const std::string& path) = 0;
+  // Opens for positional reads.
+  virtual absl::StatusOr<std::unique_ptr<RandomAccessFile>> NewRandomAccessFile(
+      const std::string& path) = 0;
   // Atomic replace; durable after SyncDir of the directory.
   virtual absl::Status RenameFile(const std::string& from,
                                   const std::string& to) = 0;

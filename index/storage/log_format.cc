@@ -151,7 +151,28 @@ bool Decoder::Item(DescriptorRecord* r) {
          Floats(&r->descriptor.l) && String(&r->metadata);
 }
 
-std::string EncodeBatch(const Batch& b) {
+bool Decoder::ItemId(std::string* id) {
+  uint32_t n;
+  if (!String(id)) return false;
+  for (int i = 0; i < 2; ++i) {
+    if (!U32(&n) || in_.size() / sizeof(float) < n) return false;
+    in_.remove_prefix(n * sizeof(float));
+  }
+  if (!U32(&n) || in_.size() < n) return false;
+  in_.remove_prefix(n);
+  return true;
+}
+
+absl::StatusOr<DescriptorRecord> DecodeItem(absl::string_view bytes) {
+  Decoder d(bytes);
+  DescriptorRecord r;
+  if (!d.Item(&r) || !d.done()) {
+    return absl::DataLossError("a stored item does not decode");
+  }
+  return r;
+}
+
+std::string EncodeBatch(const Batch& b, std::vector<ItemSpan>* spans) {
   std::string out;
   size_t floats = 0;
   for (const auto& r : b.puts)
@@ -160,7 +181,12 @@ std::string EncodeBatch(const Batch& b) {
   PutU64(&out, b.seq);
   PutIdentity(&out, b.identity);
   PutU32(&out, static_cast<uint32_t>(b.puts.size()));
-  for (const auto& r : b.puts) PutItem(&out, r);
+  if (spans != nullptr) spans->clear();
+  for (const auto& r : b.puts) {
+    const size_t start = out.size();
+    PutItem(&out, r);
+    if (spans != nullptr) spans->push_back({start, out.size() - start});
+  }
   PutU32(&out, static_cast<uint32_t>(b.deletes.size()));
   for (const auto& id : b.deletes) PutString(&out, id);
   PutU32(&out, static_cast<uint32_t>(b.meta.size()));
@@ -171,7 +197,8 @@ std::string EncodeBatch(const Batch& b) {
   return out;
 }
 
-absl::StatusOr<Batch> DecodeBatch(absl::string_view payload) {
+absl::StatusOr<Batch> DecodeBatch(absl::string_view payload,
+                                  std::vector<ItemSpan>* spans) {
   Decoder d(payload);
   Batch b;
   uint32_t n;
@@ -184,8 +211,15 @@ absl::StatusOr<Batch> DecodeBatch(absl::string_view payload) {
   // Counts are bounded by the payload so a bad one cannot allocate wildly.
   if (!d.U32(&n) || n > payload.size()) return bad("put count");
   b.puts.resize(n);
+  if (spans != nullptr) spans->clear();
   for (auto& r : b.puts) {
-    if (!d.Item(&r)) return bad("item");
+    if (spans != nullptr) {
+      const size_t start = payload.size() - d.remaining();
+      if (!d.ItemId(&r.id)) return bad("item");
+      spans->push_back({start, payload.size() - d.remaining() - start});
+    } else if (!d.Item(&r)) {
+      return bad("item");
+    }
   }
   if (!d.U32(&n) || n > payload.size()) return bad("delete count");
   b.deletes.resize(n);

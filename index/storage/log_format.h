@@ -87,7 +87,10 @@ class Decoder {
   bool Floats(std::vector<float>* v);
   bool Identity(std::optional<DescriptorIdentity>* id);
   bool Item(DescriptorRecord* r);
+  // Reads an item's id and skips its floats and metadata.
+  bool ItemId(std::string* id);
   bool done() const { return in_.empty(); }
+  size_t remaining() const { return in_.size(); }
 
  private:
   absl::string_view in_;
@@ -101,8 +104,20 @@ struct Batch {
   std::vector<std::string> deletes;
   std::vector<std::pair<std::string, std::string>> meta;
 };
-std::string EncodeBatch(const Batch& b);
-absl::StatusOr<Batch> DecodeBatch(absl::string_view payload);
+// Where one item's bytes (id, G, L, metadata as PutItem writes them) lie
+// within a payload.
+struct ItemSpan {
+  size_t offset = 0;
+  size_t length = 0;
+};
+// With `spans`, also reports each put's span in the payload.
+std::string EncodeBatch(const Batch& b, std::vector<ItemSpan>* spans = nullptr);
+// With `spans`, the puts carry only their ids (no floats are decoded) and
+// *spans their spans in the payload.
+absl::StatusOr<Batch> DecodeBatch(absl::string_view payload,
+                                  std::vector<ItemSpan>* spans = nullptr);
+// Decodes exactly one item (its bytes as ItemSpan locates them).
+absl::StatusOr<DescriptorRecord> DecodeItem(absl::string_view bytes);
 
 }  // namespace radish::index::log_format
 

@@ -5,11 +5,13 @@
 #include <cstdio>
 #include <map>
 
+#include "absl/container/flat_hash_set.h"
 #include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/string_view.h"
+#include "index/storage/crc32c.h"
 #include "index/storage/log_format.h"
 
 namespace radish::index {
@@ -147,6 +149,7 @@ absl::Status LogStore::LoadSnapshot(uint64_t gen) {
   std::string why;
   uint64_t expected = 0, seen = 0, last_seq = 0;
   bool header = false, end = false;
+  if (absl::Status s = OpenForReads(SnapKey(gen), path); !s.ok()) return s;
   MutexLock l(&mu_);
   while (!end) {
     const size_t at = reader.offset();
@@ -170,18 +173,26 @@ absl::Status LogStore::LoadSnapshot(uint64_t gen) {
         if (!d.String(&k) || !d.String(&v)) return damaged(at, "bad meta");
       }
       if (!d.U64(&expected) || !d.done()) return damaged(at, "bad header");
-      if (identity) content_.LockIdentity(*identity);
-      content_.Apply({}, {}, std::move(meta));
+      if (identity) identity_ = *identity;
+      Apply({}, {}, std::move(meta));
       header = true;
     } else if (type == lf::RecordType::kSnapItems && header) {
       uint32_t n;
       if (!d.U32(&n) || n > payload.size()) return damaged(at, "bad count");
-      std::vector<DescriptorRecord> items(n);
-      for (auto& r : items) {
-        if (!d.Item(&r)) return damaged(at, "bad item");
+      const uint64_t base =
+          static_cast<uint64_t>(payload.data() - data->data());
+      std::vector<std::pair<std::string, Location>> items(n);
+      for (auto& [id, loc] : items) {
+        const size_t start = payload.size() - d.remaining();
+        if (!d.ItemId(&id)) return damaged(at, "bad item");
+        const size_t len = payload.size() - d.remaining() - start;
+        loc.file = SnapKey(gen);
+        loc.offset = base + start;
+        loc.length = static_cast<uint32_t>(len);
+        loc.crc = crc32c::Value(payload.substr(start, len));
       }
       seen += n;
-      content_.Apply(std::move(items), {}, {});
+      Apply(std::move(items), {}, {});
     } else if (type == lf::RecordType::kSnapEnd && header) {
       uint64_t count;
       if (!d.U64(&count) || count != expected || seen != expected) {
@@ -204,6 +215,8 @@ absl::Status LogStore::ReplayLog(uint64_t gen, bool is_last) {
   if (!data.ok()) return data.status();
   size_t valid = 0;
   std::string why;
+  if (absl::Status s = OpenForReads(LogKey(gen), path); !s.ok()) return s;
+  std::vector<lf::ItemSpan> spans;
   if (absl::StartsWith(*data, lf::kLogMagic)) {
     lf::RecordReader reader(*data, lf::kLogMagic.size());
     lf::RecordType type;
@@ -221,7 +234,7 @@ absl::Status LogStore::ReplayLog(uint64_t gen, bool is_last) {
         valid = at;
         break;
       }
-      absl::StatusOr<lf::Batch> b = lf::DecodeBatch(payload);
+      absl::StatusOr<lf::Batch> b = lf::DecodeBatch(payload, &spans);
       if (!b.ok()) {
         return absl::DataLossError(
             absl::StrCat(path, " at byte ", at, ": ", b.status().message()));
@@ -233,10 +246,20 @@ absl::Status LogStore::ReplayLog(uint64_t gen, bool is_last) {
                          " does not follow ", stats_.last_sequence));
       }
       stats_.last_sequence = b->seq;
-      if (b->identity && !content_.identity()) {
-        content_.LockIdentity(*b->identity);
+      if (b->identity && !identity_) identity_ = *b->identity;
+      const uint64_t base =
+          static_cast<uint64_t>(payload.data() - data->data());
+      std::vector<std::pair<std::string, Location>> puts(b->puts.size());
+      for (size_t i = 0; i < puts.size(); ++i) {
+        puts[i].first = std::move(b->puts[i].id);
+        Location& loc = puts[i].second;
+        loc.file = LogKey(gen);
+        loc.offset = base + spans[i].offset;
+        loc.length = static_cast<uint32_t>(spans[i].length);
+        loc.crc =
+            crc32c::Value(payload.substr(spans[i].offset, spans[i].length));
       }
-      content_.Apply(std::move(b->puts), b->deletes, std::move(b->meta));
+      Apply(std::move(puts), b->deletes, std::move(b->meta));
       ++stats_.recovery.batches_replayed;
       valid = reader.offset();
     }
@@ -275,10 +298,94 @@ absl::Status LogStore::StartLog(uint64_t gen) {
   if (absl::Status s = (*f)->Append(lf::kLogMagic); !s.ok()) return s;
   if (absl::Status s = (*f)->Sync(); !s.ok()) return s;
   if (absl::Status s = env_->SyncDir(dir_); !s.ok()) return s;
+  if (absl::Status s = OpenForReads(LogKey(gen), LogPath(gen)); !s.ok()) {
+    return s;
+  }
   if (log_ != nullptr) log_->Close().IgnoreError();
   log_ = *std::move(f);
   log_bytes_ = lf::kLogMagic.size();
   return absl::OkStatus();
+}
+
+absl::Status LogStore::OpenForReads(uint64_t key, const std::string& path) {
+  absl::StatusOr<std::unique_ptr<RandomAccessFile>> f =
+      env_->NewRandomAccessFile(path);
+  if (!f.ok()) return f.status();
+  std::shared_ptr<const RandomAccessFile> shared = *std::move(f);
+  MutexLock l(&mu_);
+  files_[key] = std::move(shared);
+  return absl::OkStatus();
+}
+
+absl::Status LogStore::Validate(const WriteBatch& batch) const {
+  if (absl::Status s = ValidateBatch(
+          batch.puts, identity_.has_value() ? &*identity_ : nullptr);
+      !s.ok()) {
+    return s;
+  }
+  absl::flat_hash_set<absl::string_view> seen;
+  for (const auto& r : batch.puts) seen.insert(r.id);
+  for (const auto& id : batch.deletes) {
+    if (!seen.insert(id).second) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("id '", id, "' appears more than once in one batch"));
+    }
+    if (records_.find(id) == records_.end()) {
+      return absl::NotFoundError(
+          absl::StrCat("cannot delete '", id, "': no such id"));
+    }
+  }
+  return absl::OkStatus();
+}
+
+void LogStore::Apply(std::vector<std::pair<std::string, Location>> puts,
+                     const std::vector<std::string>& deletes,
+                     std::vector<std::pair<std::string, std::string>> meta) {
+  for (auto& [id, loc] : puts) records_.insert_or_assign(std::move(id), loc);
+  for (const auto& id : deletes) {
+    auto it = records_.find(id);
+    if (it != records_.end()) records_.erase(it);
+  }
+  for (auto& [k, v] : meta) meta_.insert_or_assign(std::move(k), std::move(v));
+}
+
+absl::Status LogStore::ReadItem(const FileMap& files, const Location& loc,
+                                std::string* bytes) {
+  auto it = files.find(loc.file);
+  if (it == files.end()) {
+    return absl::InternalError(
+        absl::StrCat("no open file for location key ", loc.file));
+  }
+  if (absl::Status s = it->second->Read(loc.offset, loc.length, bytes);
+      !s.ok()) {
+    return s;
+  }
+  if (crc32c::Value(*bytes) != loc.crc) {
+    return absl::DataLossError(
+        absl::StrCat("an item at byte ", loc.offset,
+                     " fails its checksum: the file changed under the store"));
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<DescriptorRecord> LogStore::ReadRecord(
+    const RandomAccessFile& file, const Location& loc,
+    const std::optional<DescriptorIdentity>& identity, std::string* buf) {
+  if (absl::Status s = file.Read(loc.offset, loc.length, buf); !s.ok()) {
+    return s;
+  }
+  if (crc32c::Value(*buf) != loc.crc) {
+    return absl::DataLossError(
+        absl::StrCat("an item at byte ", loc.offset,
+                     " fails its checksum: the file changed under the store"));
+  }
+  absl::StatusOr<DescriptorRecord> r = lf::DecodeItem(*buf);
+  if (!r.ok()) return r.status();
+  if (identity) {
+    r->descriptor.version = identity->version;
+    r->descriptor.params = identity->params;
+  }
+  return r;
 }
 
 absl::Status LogStore::Write(WriteBatch batch) {
@@ -287,8 +394,8 @@ absl::Status LogStore::Write(WriteBatch batch) {
   lf::Batch b;
   {
     ReaderMutexLock r(&mu_);
-    if (absl::Status s = content_.Validate(batch); !s.ok()) return s;
-    if (!content_.identity() && !batch.puts.empty()) {
+    if (absl::Status s = Validate(batch); !s.ok()) return s;
+    if (!identity_ && !batch.puts.empty()) {
       b.identity = batch.puts.front().descriptor.identity();
     }
   }
@@ -297,13 +404,26 @@ absl::Status LogStore::Write(WriteBatch batch) {
   b.deletes = std::move(batch.deletes);
   b.meta = std::move(batch.meta);
   std::string record;
+  std::vector<std::pair<std::string, Location>> puts(b.puts.size());
   {
-    std::string payload = lf::EncodeBatch(b);
+    std::vector<lf::ItemSpan> spans;
+    std::string payload = lf::EncodeBatch(b, &spans);
     if (payload.size() > lf::kMaxRecordBytes) {
       return absl::InvalidArgumentError(absl::StrCat(
           "a batch of ", payload.size(), " bytes exceeds the limit of ",
           lf::kMaxRecordBytes, "; split it"));
     }
+    const uint64_t base = log_bytes_ + lf::kHeaderSize;
+    for (size_t i = 0; i < puts.size(); ++i) {
+      puts[i].first = std::move(b.puts[i].id);
+      Location& loc = puts[i].second;
+      loc.file = LogKey(gen_);
+      loc.offset = base + spans[i].offset;
+      loc.length = static_cast<uint32_t>(spans[i].length);
+      loc.crc = crc32c::Value(
+          absl::string_view(payload).substr(spans[i].offset, spans[i].length));
+    }
+    b.puts.clear();
     lf::AppendRecord(lf::RecordType::kBatch, payload, &record);
   }
   absl::Status s = log_->Append(record);
@@ -319,7 +439,8 @@ absl::Status LogStore::Write(WriteBatch batch) {
   log_bytes_ += record.size();
   {
     MutexLock l(&mu_);
-    content_.Apply(std::move(b.puts), b.deletes, std::move(b.meta));
+    if (b.identity && !identity_) identity_ = *b.identity;
+    Apply(std::move(puts), b.deletes, std::move(b.meta));
     stats_.last_sequence = last_seq_;
     stats_.log_bytes = log_bytes_;
   }
@@ -335,33 +456,67 @@ absl::Status LogStore::Write(WriteBatch batch) {
 }
 
 absl::StatusOr<DescriptorRecord> LogStore::Get(absl::string_view id) const {
-  ReaderMutexLock l(&mu_);
-  return content_.Get(id);
+  Location loc;
+  std::shared_ptr<const RandomAccessFile> file;
+  std::optional<DescriptorIdentity> identity;
+  {
+    ReaderMutexLock l(&mu_);
+    auto it = records_.find(id);
+    if (it == records_.end()) {
+      return absl::NotFoundError(absl::StrCat("no item with id '", id, "'"));
+    }
+    loc = it->second;
+    auto f = files_.find(loc.file);
+    if (f == files_.end()) {
+      return absl::InternalError(
+          absl::StrCat("no open file for the location of '", id, "'"));
+    }
+    file = f->second;
+    identity = identity_;
+  }
+  // The handle keeps the file readable even if a compaction deletes it now.
+  std::string buf;
+  return ReadRecord(*file, loc, identity, &buf);
 }
 
 absl::Status LogStore::Scan(
     absl::FunctionRef<absl::Status(const DescriptorRecord&)> fn) const {
   ReaderMutexLock l(&mu_);
-  for (const auto& [id, r] : content_.records()) {
-    if (absl::Status s = fn(content_.Materialise(*r)); !s.ok()) return s;
+  std::string buf;
+  const RandomAccessFile* file = nullptr;
+  uint64_t key = ~uint64_t{0};
+  for (const auto& [id, loc] : records_) {
+    if (loc.file != key) {
+      auto f = files_.find(loc.file);
+      if (f == files_.end()) {
+        return absl::InternalError(
+            absl::StrCat("no open file for the location of '", id, "'"));
+      }
+      file = f->second.get();
+      key = loc.file;
+    }
+    absl::StatusOr<DescriptorRecord> r =
+        ReadRecord(*file, loc, identity_, &buf);
+    if (!r.ok()) return r.status();
+    if (absl::Status s = fn(*r); !s.ok()) return s;
   }
   return absl::OkStatus();
 }
 
 uint64_t LogStore::Count() const {
   ReaderMutexLock l(&mu_);
-  return content_.records().size();
+  return records_.size();
 }
 
 std::optional<DescriptorIdentity> LogStore::Identity() const {
   ReaderMutexLock l(&mu_);
-  return content_.identity();
+  return identity_;
 }
 
 std::optional<std::string> LogStore::GetMeta(absl::string_view key) const {
   ReaderMutexLock l(&mu_);
-  auto it = content_.meta().find(key);
-  if (it == content_.meta().end()) return std::nullopt;
+  auto it = meta_.find(key);
+  if (it == meta_.end()) return std::nullopt;
   return it->second;
 }
 
@@ -369,16 +524,18 @@ StoreStats LogStore::Stats() const {
   ReaderMutexLock l(&mu_);
   StoreStats s = stats_;
   s.kind = "log";
-  s.count = content_.records().size();
+  s.count = records_.size();
+  s.cached_descriptor_bytes = 0;  // locations only; floats stay in the files
   return s;
 }
 
 absl::Status LogStore::Compact() {
   MutexLock c(&compact_mu_);
   uint64_t new_gen, last_seq;
-  StoreContent::RecordMap records;
+  LocationMap records;
+  FileMap files;
   std::optional<DescriptorIdentity> identity;
-  absl::btree_map<std::string, std::string, std::less<>> meta;
+  MetaMap meta;
   {
     MutexLock w(&write_mu_);
     if (!write_error_.ok()) return write_error_;
@@ -387,40 +544,65 @@ absl::Status LogStore::Compact() {
     gen_ = new_gen;
     last_seq = last_seq_;
     MutexLock l(&mu_);
-    records = content_.records();
-    identity = content_.identity();
-    meta = content_.meta();
+    records = records_;
+    files = files_;
+    identity = identity_;
+    meta = meta_;
     stats_.generation = gen_;
     stats_.log_bytes = log_bytes_;
   }
   uint64_t bytes = 0;
-  if (absl::Status s =
-          WriteSnapshot(new_gen, records, identity, meta, last_seq, &bytes);
+  std::vector<Location> placed;
+  if (absl::Status s = WriteSnapshot(new_gen, records, files, identity, meta,
+                                     last_seq, &bytes, &placed);
       !s.ok()) {
     // The old snapshot and both logs still describe everything.
     return s;
   }
-  DeleteGenerationsBelow(new_gen);
+  // The snapshot is in place: opening it for reads must succeed before the
+  // locations move to it; otherwise the old files stay (deleted on reopen).
+  if (absl::Status s = OpenForReads(SnapKey(new_gen), SnapPath(new_gen));
+      !s.ok()) {
+    return s;
+  }
   {
     MutexLock w(&write_mu_);
     snapshot_bytes_ = bytes;
     MutexLock l(&mu_);
+    // Ids still where the copy found them move to the snapshot; ids written
+    // since live in the new log. Both maps are in id order: one merge walk.
+    auto live = records_.begin();
+    size_t i = 0;
+    for (const auto& [id, old] : records) {
+      while (live != records_.end() && live->first < id) ++live;
+      if (live != records_.end() && live->first == id && live->second == old) {
+        live->second = placed[i];
+      }
+      ++i;
+    }
+    // Nothing names an older file now; readers that copied a handle before
+    // this point keep theirs until they finish.
+    files_.erase(files_.begin(), files_.lower_bound(LogKey(new_gen)));
     stats_.snapshot_bytes = bytes;
     ++stats_.compactions;
   }
+  records.clear();
+  files.clear();
+  DeleteGenerationsBelow(new_gen);
   return absl::OkStatus();
 }
 
 absl::Status LogStore::WriteSnapshot(
-    uint64_t gen, const StoreContent::RecordMap& records,
-    const std::optional<DescriptorIdentity>& identity,
-    const absl::btree_map<std::string, std::string, std::less<>>& meta,
-    uint64_t last_seq, uint64_t* bytes) {
+    uint64_t gen, const LocationMap& records, const FileMap& files,
+    const std::optional<DescriptorIdentity>& identity, const MetaMap& meta,
+    uint64_t last_seq, uint64_t* bytes, std::vector<Location>* placed) {
   const std::string final_path = SnapPath(gen);
   const std::string tmp_path = absl::StrCat(final_path, kTmpSuffix);
   absl::StatusOr<std::unique_ptr<WritableFile>> f =
       env_->NewWritableFile(tmp_path);
   if (!f.ok()) return f.status();
+  placed->clear();
+  placed->reserve(records.size());
   std::string out(lf::kSnapMagic);
   std::string payload;
   lf::PutU64(&payload, last_seq);
@@ -441,7 +623,15 @@ absl::Status LogStore::WriteSnapshot(
   };
   std::string items;
   uint32_t n = 0;
+  size_t first = 0;  // index in *placed of the chunk's first item
   auto emit_items = [&]() -> absl::Status {
+    // The chunk's items start after the unflushed bytes, the record header
+    // and the item count.
+    const uint64_t base = *bytes + out.size() + lf::kHeaderSize + 4;
+    for (size_t i = first; i < placed->size(); ++i) {
+      (*placed)[i].offset += base;
+    }
+    first = placed->size();
     payload.clear();
     lf::PutU32(&payload, n);
     payload.append(items);
@@ -450,8 +640,15 @@ absl::Status LogStore::WriteSnapshot(
     n = 0;
     return flush();
   };
-  for (const auto& [id, r] : records) {
-    lf::PutItem(&items, *r);
+  std::string item;
+  for (const auto& [id, loc] : records) {
+    // The item's bytes are the same in a log batch and a snapshot chunk.
+    if (absl::Status s = ReadItem(files, loc, &item); !s.ok()) return s;
+    Location to = loc;
+    to.file = SnapKey(gen);
+    to.offset = items.size();  // made absolute by emit_items
+    placed->push_back(to);
+    items.append(item);
     ++n;
     if (items.size() >= kSnapChunkBytes) {
       if (absl::Status s = emit_items(); !s.ok()) return s;

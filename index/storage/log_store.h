@@ -1,5 +1,8 @@
-// LogStore: the default DescriptorStore. Records live in memory and durably
-// in a data directory holding a checksummed write-ahead log and snapshots.
+// LogStore: the default DescriptorStore. Records live durably in a data
+// directory holding a checksummed write-ahead log and snapshots; memory holds
+// only, per id, where its item's bytes lie (file, offset, length, CRC-32C of
+// the item), never its floats: Get, Scan and compaction pread them from the
+// files (Stats().cached_descriptor_bytes is 0).
 //
 // Files (NNN = a 20-digit generation number):
 //   wal-NNN.log    "RDWAL\0\0\1", then kBatch records, one per Write().
@@ -25,27 +28,33 @@
 // are deleted.
 //
 // Compact(): under the writer lock, creates wal-(G+1).log (fsync, fsync dir),
-// copies the content (shared record pointers, no floats) and switches writes
-// to the new log; then, without blocking writers, writes snap-(G+1).snap.tmp,
-// fsyncs it, renames it into place, fsyncs the directory, and deletes older
-// generations. A crash at any point leaves either the old snapshot with both
-// logs or the new snapshot with the new log. Runs on a background thread
+// copies the per-id locations (no floats) and switches writes to the new
+// log; then, without blocking writers, copies each item's bytes from the old
+// files (checking each item's CRC) into snap-(G+1).snap.tmp, fsyncs it,
+// renames it into place, fsyncs the directory, repoints every id not
+// overwritten meanwhile at the new snapshot, and deletes older generations.
+// Files are read through open handles shared by readers (shared_ptr), so a
+// reader that looked a location up before the repoint still preads a
+// deleted file safely. A crash at any point leaves either the old snapshot with
+// both logs or the new snapshot with the new log. Runs on a background thread
 // when the log outgrows both `compact_log_bytes` and the last snapshot.
 //
 // Thread-safe. Writers serialise on one lock; Get, Scan and Stats only wait
-// for the in-memory apply step, never for an fsync.
+// for the in-memory apply step, never for an fsync. Get preads outside the
+// store's locks.
 #ifndef RADISH_INDEX_STORAGE_LOG_STORE_H_
 #define RADISH_INDEX_STORAGE_LOG_STORE_H_
 
+#include <map>
 #include <memory>
 #include <string>
 #include <thread>
 
 #include "absl/base/thread_annotations.h"
+#include "absl/container/btree_map.h"
 #include "absl/strings/string_view.h"
 #include "index/storage/file_env.h"
 #include "index/storage/store.h"
-#include "index/storage/store_content.h"
 #include "index/sync.h"
 
 namespace radish::index {
@@ -56,6 +65,17 @@ struct LogStoreOptions {
   // Background compaction once the log exceeds this many bytes and the last
   // snapshot; 0 = only on explicit Compact().
   uint64_t compact_log_bytes = uint64_t{256} << 20;
+};
+
+// Where a LogStore item's bytes lie: the file with key `file` (LogKey or
+// SnapKey of a generation), `length` bytes at `offset`, whose CRC-32C is
+// `crc`. 24 bytes per id.
+struct LogItemLocation {
+  uint64_t file = 0;
+  uint64_t offset = 0;
+  uint32_t length = 0;
+  uint32_t crc = 0;
+  bool operator==(const LogItemLocation&) const = default;
 };
 
 class LogStore final : public DescriptorStore {
@@ -83,11 +103,33 @@ class LogStore final : public DescriptorStore {
   absl::Status LoadSnapshot(uint64_t gen);
   absl::Status ReplayLog(uint64_t gen, bool is_last);
   absl::Status StartLog(uint64_t gen) ABSL_EXCLUSIVE_LOCKS_REQUIRED(write_mu_);
-  absl::Status WriteSnapshot(
-      uint64_t gen, const StoreContent::RecordMap& records,
-      const std::optional<DescriptorIdentity>& identity,
-      const absl::btree_map<std::string, std::string, std::less<>>& meta,
-      uint64_t last_seq, uint64_t* bytes);
+  using Location = LogItemLocation;
+  using LocationMap = absl::btree_map<std::string, Location, std::less<>>;
+  using MetaMap = absl::btree_map<std::string, std::string, std::less<>>;
+  using FileMap = std::map<uint64_t, std::shared_ptr<const RandomAccessFile>>;
+  static uint64_t LogKey(uint64_t gen) { return 2 * gen; }
+  static uint64_t SnapKey(uint64_t gen) { return 2 * gen + 1; }
+
+  absl::Status Validate(const WriteBatch& batch) const
+      ABSL_SHARED_LOCKS_REQUIRED(mu_);
+  // Applies puts (by id and location), deletes and meta.
+  void Apply(std::vector<std::pair<std::string, Location>> puts,
+             const std::vector<std::string>& deletes,
+             std::vector<std::pair<std::string, std::string>> meta)
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  absl::Status OpenForReads(uint64_t key, const std::string& path)
+      ABSL_LOCKS_EXCLUDED(mu_);
+  // Reads and checks an item's bytes; ReadRecord also decodes them.
+  static absl::Status ReadItem(const FileMap& files, const Location& loc,
+                               std::string* bytes);
+  static absl::StatusOr<DescriptorRecord> ReadRecord(
+      const RandomAccessFile& file, const Location& loc,
+      const std::optional<DescriptorIdentity>& identity, std::string* buf);
+  absl::Status WriteSnapshot(uint64_t gen, const LocationMap& records,
+                             const FileMap& files,
+                             const std::optional<DescriptorIdentity>& identity,
+                             const MetaMap& meta, uint64_t last_seq,
+                             uint64_t* bytes, std::vector<Location>* placed);
   void DeleteGenerationsBelow(uint64_t gen);
   void BackgroundLoop();
   std::string LogPath(uint64_t gen) const;
@@ -109,7 +151,11 @@ class LogStore final : public DescriptorStore {
   absl::Status write_error_ ABSL_GUARDED_BY(write_mu_);
 
   mutable Mutex mu_;
-  StoreContent content_ ABSL_GUARDED_BY(mu_);
+  LocationMap records_ ABSL_GUARDED_BY(mu_);
+  std::optional<DescriptorIdentity> identity_ ABSL_GUARDED_BY(mu_);
+  MetaMap meta_ ABSL_GUARDED_BY(mu_);
+  // Open read handles of every file a location names.
+  FileMap files_ ABSL_GUARDED_BY(mu_);
   StoreStats stats_ ABSL_GUARDED_BY(mu_);
 
   Mutex bg_mu_;

@@ -30,6 +30,41 @@ class MemFileEnv::File final : public WritableFile {
   std::shared_ptr<MemFile> f_;
 };
 
+class MemFileEnv::ReadFileHandle final : public RandomAccessFile {
+ public:
+  ReadFileHandle(MemFileEnv* env, std::shared_ptr<MemFile> f)
+      : env_(env), f_(std::move(f)) {}
+  absl::Status Read(uint64_t offset, size_t n,
+                    std::string* out) const override {
+    return env_->ReadAt(f_.get(), offset, n, out);
+  }
+
+ private:
+  MemFileEnv* env_;
+  std::shared_ptr<MemFile> f_;  // keeps a deleted file's bytes readable
+};
+
+absl::Status MemFileEnv::ReadAt(const MemFile* f, uint64_t offset, size_t n,
+                                std::string* out) {
+  MutexLock l(&mu_);
+  if (offset > f->data.size() || f->data.size() - offset < n) {
+    return absl::DataLossError(absl::StrCat(n, " bytes at ", offset,
+                                            " run past the end of a ",
+                                            f->data.size(), "-byte file"));
+  }
+  out->assign(f->data, offset, n);
+  return absl::OkStatus();
+}
+
+absl::StatusOr<std::unique_ptr<RandomAccessFile>>
+MemFileEnv::NewRandomAccessFile(const std::string& path) {
+  MutexLock l(&mu_);
+  auto it = live_.find(path);
+  if (it == live_.end())
+    return absl::NotFoundError(absl::StrCat(path, ": no such file"));
+  return std::make_unique<ReadFileHandle>(this, it->second);
+}
+
 absl::Status MemFileEnv::AppendTo(MemFile* f, absl::string_view data) {
   MutexLock l(&mu_);
   if (failing_) return absl::InternalError("injected append failure");

@@ -34,6 +34,8 @@ class MemFileEnv final : public FileEnv {
   absl::StatusOr<std::unique_ptr<WritableFile>> NewWritableFile(
       const std::string& path) override;
   absl::StatusOr<std::string> ReadFile(const std::string& path) override;
+  absl::StatusOr<std::unique_ptr<RandomAccessFile>> NewRandomAccessFile(
+      const std::string& path) override;
   absl::Status RenameFile(const std::string& from,
                           const std::string& to) override;
   absl::Status DeleteFile(const std::string& path) override;
@@ -53,9 +55,13 @@ class MemFileEnv final : public FileEnv {
  private:
   class File;
   friend class File;
+  class ReadFileHandle;
+  friend class ReadFileHandle;
 
   absl::Status AppendTo(MemFile* f, absl::string_view data);
   absl::Status SyncFile(MemFile* f);
+  absl::Status ReadAt(const MemFile* f, uint64_t offset, size_t n,
+                      std::string* out);
 
   Mutex mu_;
   std::map<std::string, std::shared_ptr<MemFile>> live_ ABSL_GUARDED_BY(mu_);

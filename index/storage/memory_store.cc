@@ -55,6 +55,12 @@ class MemoryStore final : public DescriptorStore {
     s.kind = "memory";
     s.count = content_.records().size();
     s.last_sequence = seq_;
+    if (content_.identity()) {
+      s.cached_descriptor_bytes =
+          s.count *
+          (content_.identity()->g_size + content_.identity()->l_size) *
+          sizeof(float);
+    }
     return s;
   }
 

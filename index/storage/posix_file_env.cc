@@ -60,6 +60,38 @@ class PosixWritableFile final : public WritableFile {
   int fd_;
 };
 
+class PosixRandomAccessFile final : public RandomAccessFile {
+ public:
+  PosixRandomAccessFile(std::string path, int fd)
+      : path_(std::move(path)), fd_(fd) {}
+  ~PosixRandomAccessFile() override { ::close(fd_); }
+
+  absl::Status Read(uint64_t offset, size_t n,
+                    std::string* out) const override {
+    out->resize(n);
+    size_t done = 0;
+    while (done < n) {
+      ssize_t r = ::pread(fd_, out->data() + done, n - done,
+                          static_cast<off_t>(offset + done));
+      if (r < 0) {
+        if (errno == EINTR) continue;
+        return PosixError("pread", path_, errno);
+      }
+      if (r == 0) {
+        return absl::DataLossError(
+            absl::StrCat("pread ", path_, ": ", n, " bytes at ", offset,
+                         " run past the end of the file"));
+      }
+      done += static_cast<size_t>(r);
+    }
+    return absl::OkStatus();
+  }
+
+ private:
+  std::string path_;
+  int fd_;
+};
+
 class PosixFileEnv final : public FileEnv {
  public:
   absl::StatusOr<std::unique_ptr<WritableFile>> NewAppendableFile(
@@ -94,6 +126,13 @@ class PosixFileEnv final : public FileEnv {
     }
     ::close(fd);
     return out;
+  }
+
+  absl::StatusOr<std::unique_ptr<RandomAccessFile>> NewRandomAccessFile(
+      const std::string& path) override {
+    int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) return PosixError("open", path, errno);
+    return std::make_unique<PosixRandomAccessFile>(path, fd);
   }
 
   absl::Status RenameFile(const std::string& from,

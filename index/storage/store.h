@@ -60,6 +60,9 @@ struct StoreStats {
   uint64_t log_bytes = 0;       // bytes in the current log
   uint64_t snapshot_bytes = 0;  // bytes in the newest snapshot
   uint64_t compactions = 0;     // completed since open
+  // Bytes of descriptor floats the store itself holds in memory (the log
+  // store keeps only locations in its files: 0).
+  uint64_t cached_descriptor_bytes = 0;
   RecoveryReport recovery;
 };
 

@@ -1,9 +1,11 @@
 #include "index/storage/log_store.h"
 
+#include <atomic>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <random>
+#include <thread>
 
 #include "absl/strings/str_cat.h"
 #include "gtest/gtest.h"
@@ -245,6 +247,127 @@ TEST_F(LogStoreTest, CorruptSnapshotIsDataLoss) {
   }
   auto s = LogStore::Open(dir_, {.compact_log_bytes = 0});
   EXPECT_EQ(s.status().code(), absl::StatusCode::kDataLoss) << s.status();
+}
+
+// The log store keeps no floats in memory: Get, Scan and compaction read the
+// item bytes back from the files.
+TEST_F(LogStoreTest, HoldsNoDescriptorFloatsInMemory) {
+  DescriptorGenerator gen(11);
+  auto store = OpenOrDie();
+  ASSERT_TRUE(store->Put(gen.Records(0, 50)).ok());
+  EXPECT_EQ(store->Stats().count, 50u);
+  EXPECT_EQ(store->Stats().cached_descriptor_bytes, 0u);
+  ASSERT_TRUE(store->Compact().ok());
+  EXPECT_EQ(store->Stats().cached_descriptor_bytes, 0u);
+  // The memory store, by contrast, holds every float.
+  auto mem = NewMemoryStore();
+  ASSERT_TRUE(mem->Put(gen.Records(0, 50)).ok());
+  const DescriptorRecord r = gen.Record(0);
+  EXPECT_EQ(
+      mem->Stats().cached_descriptor_bytes,
+      50 * (r.descriptor.g.size() + r.descriptor.l.size()) * sizeof(float));
+}
+
+TEST_F(LogStoreTest, GetAfterReopenReadsFromTheFile) {
+  DescriptorGenerator gen(12);
+  Content want;
+  {
+    auto store = OpenOrDie();
+    auto batch = gen.Records(0, 20);
+    for (const auto& r : batch) want[r.id] = r;
+    ASSERT_TRUE(store->Put(batch).ok());
+  }
+  auto store = OpenOrDie();
+  for (const auto& [id, w] : want) {
+    auto got = store->Get(id);
+    ASSERT_TRUE(got.ok()) << got.status();
+    ExpectSame({{id, *got}}, {{id, w}});
+  }
+  // Damage the last item's floats on disk behind the open store: the next
+  // Get of it reads the file, and its checksum catches the change.
+  const std::string log = LogFile();
+  const uint64_t size = fs::file_size(log);
+  {
+    std::fstream f(log, std::ios::in | std::ios::out | std::ios::binary);
+    // The batch ends with the last item's metadata, a u32 delete count and
+    // a u32 meta count; step back into the item's L floats.
+    f.seekp(static_cast<std::streamoff>(size - 8 - 4 - 9 - 8));
+    f.put('\x55');
+    f.put('\x7f');
+  }
+  const std::string last = testing::IdOf(19);
+  EXPECT_EQ(store->Get(last).status().code(), absl::StatusCode::kDataLoss);
+  EXPECT_TRUE(store->Get(testing::IdOf(0)).ok());
+}
+
+TEST_F(LogStoreTest, GetAndScanDuringCompactionAndWrites) {
+  DescriptorGenerator gen(13);
+  auto store = OpenOrDie();
+  // Stable ids are never written again; readers check them exactly.
+  Content stable;
+  {
+    auto batch = gen.Records(0, 40);
+    for (const auto& r : batch) stable[r.id] = r;
+    ASSERT_TRUE(store->Put(batch).ok());
+  }
+  std::atomic<bool> stop{false};
+  std::atomic<int> failures{0};
+  std::atomic<uint64_t> reads{0};
+  std::vector<std::thread> readers;
+  for (int t = 0; t < 2; ++t) {
+    readers.emplace_back([&, t] {
+      std::mt19937 rng(t);
+      while (!stop.load()) {
+        const std::string id = testing::IdOf(rng() % 40);
+        auto got = store->Get(id);
+        const DescriptorRecord& w = stable.at(id);
+        if (!got.ok() || got->descriptor.g != w.descriptor.g ||
+            got->descriptor.l != w.descriptor.l ||
+            got->metadata != w.metadata) {
+          ++failures;
+        }
+        if (rng() % 16 == 0) {
+          size_t n = 0;
+          absl::Status s = store->Scan([&](const DescriptorRecord& r) {
+            auto it = stable.find(r.id);
+            if (it != stable.end() &&
+                r.descriptor.g != it->second.descriptor.g) {
+              ++failures;
+            }
+            ++n;
+            return absl::OkStatus();
+          });
+          if (!s.ok() || n < 40) ++failures;
+        }
+        ++reads;
+      }
+    });
+  }
+  Content want = stable;
+  for (int round = 0; round < 6; ++round) {
+    // New ids and overwrites of the previous round's ids, then a compaction
+    // that repoints and deletes the files the readers may be reading.
+    auto batch = gen.Records(100 + round * 10, 10);
+    if (round > 0) {
+      auto again = gen.Records(100 + (round - 1) * 10, 5);
+      batch.insert(batch.end(), again.begin(), again.end());
+    }
+    for (const auto& r : batch) want[r.id] = r;
+    ASSERT_TRUE(store->Put(batch).ok());
+    std::thread compactor([&] { EXPECT_TRUE(store->Compact().ok()); });
+    auto during = gen.Records(1000 + round, 1);
+    want[during[0].id] = during[0];
+    ASSERT_TRUE(store->Put(during).ok());
+    compactor.join();
+  }
+  while (reads.load() < 200) std::this_thread::yield();
+  stop = true;
+  for (auto& t : readers) t.join();
+  EXPECT_EQ(failures.load(), 0);
+  EXPECT_EQ(store->Stats().compactions, 6u);
+  ExpectSame(ContentOf(*store), want);
+  store.reset();
+  ExpectSame(ContentOf(*OpenOrDie()), want);
 }
 
 // A store over MemFileEnv, killed by a simulated power cut after random
