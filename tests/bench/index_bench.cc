@@ -32,7 +32,8 @@
 // loads them, computes the normalisers and builds the pre-filter once:
 // "build time" is that call. Resident memory is the growth of
 // /proc/self/statm's resident pages (after malloc_trim) around filling the
-// store (the store's copy: both stores keep records in RAM) and around
+// store (MemoryStore keeps records in RAM; LogStore keeps only their
+// locations and reads them back from its files) and around
 // Index::Create (the index's rows, ids, maps and pre-filter), each divided
 // by n; bytes_per_descriptor is the index alone, total_bytes_per_descriptor
 // adds the store.
