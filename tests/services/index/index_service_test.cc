@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -252,6 +253,54 @@ TEST_F(IndexServiceTest, LargeKStreamsInRankOrderOverSeveralMessages) {
     ids.insert(got[i].id());
   }
   EXPECT_EQ(ids.size(), 700u);
+}
+
+// A client that leaves in the middle of a long result stream ends its call
+// with CANCELLED (or, if the last message was already in flight, OK), and the
+// server keeps answering others.
+TEST_F(IndexServiceTest, CancellingASearchMidStreamLeavesTheServerServing) {
+  InsertRandom(700, 9);
+  for (int round = 0; round < 5; ++round) {
+    grpc::ClientContext ctx;
+    v1::SearchRequest request;
+    request.set_id("m1");
+    request.set_k(kMaxK);
+    auto reader = stub_->Search(&ctx, request);
+    v1::SearchResponse first;
+    ASSERT_TRUE(reader->Read(&first));
+    EXPECT_EQ(first.results_size(), 256);
+    ctx.TryCancel();
+    v1::SearchResponse rest;
+    int more = 0;
+    while (reader->Read(&rest)) ++more;
+    EXPECT_LE(more, 2);  // never more than the two messages left
+    const grpc::Status s = reader->Finish();
+    EXPECT_TRUE(s.error_code() == grpc::StatusCode::CANCELLED || s.ok())
+        << s.error_message();
+  }
+  // An expired deadline is refused before any work.
+  {
+    grpc::ClientContext ctx;
+    ctx.set_deadline(std::chrono::system_clock::now() -
+                     std::chrono::milliseconds(1));
+    v1::SearchRequest request;
+    request.set_id("m1");
+    request.set_k(10);
+    auto reader = stub_->Search(&ctx, request);
+    v1::SearchResponse r;
+    EXPECT_FALSE(reader->Read(&r));
+    EXPECT_EQ(reader->Finish().error_code(),
+              grpc::StatusCode::DEADLINE_EXCEEDED);
+  }
+  EXPECT_EQ(Count(), 700u);
+  v1::SearchRequest request;
+  request.set_id("m2");
+  request.set_k(10);
+  std::vector<v1::SearchResult> got;
+  int messages = 0;
+  ASSERT_TRUE(Search(request, &got, &messages).ok());
+  EXPECT_EQ(got.size(), 10u);
+  EXPECT_EQ(got[0].id(), "m2");
 }
 
 TEST_F(IndexServiceTest, GetReturnsTheExactRecord) {
@@ -546,7 +595,8 @@ TEST_F(IndexServiceTest, StatsDescribeTheIndex) {
   EXPECT_EQ(stats.params().views(), 13u);
   EXPECT_EQ(stats.params().align(), v1::ALIGNMENT_NONE);
   EXPECT_EQ(stats.data_dir(), dir_.string());
-  EXPECT_EQ(stats.prefilter(), "flann-hc:branching=32,trees=4,leaf=100,checks=1024");
+  EXPECT_EQ(stats.prefilter(),
+            "flann-hc:branching=32,trees=4,leaf=100,checks=1024");
   EXPECT_EQ(stats.max_k(), static_cast<uint32_t>(kMaxK));
   EXPECT_GT(stats.memory_bytes(), 50u * 540 * sizeof(float));
   EXPECT_GT(stats.log_bytes(), 50u * 540 * sizeof(float));
