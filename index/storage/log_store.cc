@@ -13,6 +13,7 @@
 #include "absl/strings/string_view.h"
 #include "index/storage/crc32c.h"
 #include "index/storage/log_format.h"
+#include "index/storage/store_content.h"
 
 namespace radish::index {
 namespace lf = log_format;
@@ -318,24 +319,9 @@ absl::Status LogStore::OpenForReads(uint64_t key, const std::string& path) {
 }
 
 absl::Status LogStore::Validate(const WriteBatch& batch) const {
-  if (absl::Status s = ValidateBatch(
-          batch.puts, identity_.has_value() ? &*identity_ : nullptr);
-      !s.ok()) {
-    return s;
-  }
-  absl::flat_hash_set<absl::string_view> seen;
-  for (const auto& r : batch.puts) seen.insert(r.id);
-  for (const auto& id : batch.deletes) {
-    if (!seen.insert(id).second) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("id '", id, "' appears more than once in one batch"));
-    }
-    if (records_.find(id) == records_.end()) {
-      return absl::NotFoundError(
-          absl::StrCat("cannot delete '", id, "': no such id"));
-    }
-  }
-  return absl::OkStatus();
+  return ValidateWriteBatch(batch, identity_, [this](absl::string_view id) {
+    return records_.find(id) != records_.end();
+  });
 }
 
 void LogStore::Apply(std::vector<std::pair<std::string, Location>> puts,

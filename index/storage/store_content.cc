@@ -6,9 +6,11 @@
 
 namespace radish::index {
 
-absl::Status StoreContent::Validate(const WriteBatch& batch) const {
+absl::Status ValidateWriteBatch(
+    const WriteBatch& batch, const std::optional<DescriptorIdentity>& identity,
+    absl::FunctionRef<bool(absl::string_view)> stored) {
   if (absl::Status s = ValidateBatch(
-          batch.puts, identity_.has_value() ? &*identity_ : nullptr);
+          batch.puts, identity.has_value() ? &*identity : nullptr);
       !s.ok()) {
     return s;
   }
@@ -19,12 +21,18 @@ absl::Status StoreContent::Validate(const WriteBatch& batch) const {
       return absl::InvalidArgumentError(
           absl::StrCat("id '", id, "' appears more than once in one batch"));
     }
-    if (records_.find(id) == records_.end()) {
+    if (!stored(id)) {
       return absl::NotFoundError(
           absl::StrCat("cannot delete '", id, "': no such id"));
     }
   }
   return absl::OkStatus();
+}
+
+absl::Status StoreContent::Validate(const WriteBatch& batch) const {
+  return ValidateWriteBatch(batch, identity_, [this](absl::string_view id) {
+    return records_.find(id) != records_.end();
+  });
 }
 
 void StoreContent::Apply(

@@ -9,12 +9,19 @@
 #include <string>
 
 #include "absl/container/btree_map.h"
+#include "absl/functional/function_ref.h"
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 #include "index/storage/store.h"
 
 namespace radish::index {
+
+// The store contract's checks on a batch (store.h): valid records of the
+// locked identity, no id twice, deletes only of ids `stored` says exist.
+absl::Status ValidateWriteBatch(
+    const WriteBatch& batch, const std::optional<DescriptorIdentity>& identity,
+    absl::FunctionRef<bool(absl::string_view)> stored);
 
 class StoreContent {
  public:
