@@ -13,6 +13,7 @@ add_library(radish_index STATIC
   storage/memory_store.cc
   storage/posix_file_env.cc
   storage/store_content.cc
+  search/context.cc
   search/exhaustive.cc
   search/factory.cc
   search/flann_prefilter.cc

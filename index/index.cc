@@ -6,6 +6,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/string_view.h"
 #include "index/backend/local_backend.h"
+#include "index/search/context.h"
 #include "index/search/pose_rank.h"
 #include "index/search/rank.h"
 #include "index/search/weighting.h"
@@ -110,8 +111,11 @@ absl::Status Index::Commit(WriteBatch batch, GlobalNormaliser next) {
     return s;
   }
   persisted_anchors_generation_ = next.anchors_generation();
-  MutexLock l(&norm_mu_);
-  norm_ = std::move(next);
+  {
+    MutexLock l(&norm_mu_);
+    norm_ = std::move(next);
+  }
+  generation_.fetch_add(1, std::memory_order_release);
   return absl::OkStatus();
 }
 
@@ -223,6 +227,18 @@ absl::Status Index::ValidateSearch(const SearchOptions& o) const {
     return absl::InvalidArgumentError(
         absl::StrCat("checks = ", o.checks, " must be >= 0 (0: the default)"));
   }
+  if (o.context_k < 0 || o.context_k > options_.max_context_k) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("context_k = ", o.context_k,
+                     " is out of range; it must be 0 (off)..",
+                     options_.max_context_k));
+  }
+  if (o.context_k > 0 && (o.component != Component::kHybrid ||
+                          o.normalisation != Normalisation::kGlobal)) {
+    return absl::InvalidArgumentError(
+        "contextual ranking (context_k > 0) needs the hybrid component and "
+        "global normalisation");
+  }
   return ValidateWeightLocal(o.weight_local);
 }
 
@@ -304,7 +320,7 @@ absl::StatusOr<std::vector<SearchResult>> Index::SearchById(
     std::vector<float> q(rows.row(*row), rows.row(*row) + dim);
     const float* pose = q.data();
     absl::StatusOr<std::vector<SearchResult>> r =
-        SearchPoses(view, absl::MakeConstSpan(&pose, 1), options);
+        SearchPoses(view, absl::MakeConstSpan(&pose, 1), options, *row);
     if (!r.ok()) return r.status();
     results = *std::move(r);
     return absl::OkStatus();
@@ -313,9 +329,43 @@ absl::StatusOr<std::vector<SearchResult>> Index::SearchById(
   return results;
 }
 
+absl::StatusOr<std::vector<ScoredRow>> Index::NearestRows(
+    const BackendView& view, size_t row, size_t count,
+    const Normalisers& m) const {
+  const RowSet& rows = view.rows();
+  const size_t g = view.identity()->g_size, l = view.identity()->l_size;
+  const float* q = rows.row(row);
+  SearchOptions defaults;
+  absl::StatusOr<std::optional<std::vector<size_t>>> proposed = view.Propose(
+      q, count * static_cast<size_t>(defaults.candidate_factor), 0);
+  if (!proposed.ok()) return proposed.status();
+  if (!proposed->has_value()) {
+    return ExhaustiveTopK(q, rows, g, l, Component::kHybrid, m, count);
+  }
+  return RerankTopK(q, rows, g, l, **std::move(proposed), Component::kHybrid,
+                    m, count);
+}
+
+absl::StatusOr<std::shared_ptr<const ContextRadii>> Index::ContextFor(
+    const BackendView& view, ContextKey key, const Normalisers& m) const {
+  const uint64_t generation = generation_.load(std::memory_order_acquire);
+  MutexLock l(&context_mu_);
+  if (context_ && context_->key == key && context_->generation == generation) {
+    return context_;
+  }
+  absl::StatusOr<ContextRadii> radii =
+      ComputeContextRadii(view.rows(), key, [&](size_t row, size_t count) {
+        return NearestRows(view, row, count, m);
+      });
+  if (!radii.ok()) return radii.status();
+  radii->generation = generation;
+  context_ = std::make_shared<const ContextRadii>(*std::move(radii));
+  return context_;
+}
+
 absl::StatusOr<std::vector<SearchResult>> Index::SearchPoses(
     const BackendView& view, absl::Span<const float* const> poses,
-    const SearchOptions& options) const {
+    const SearchOptions& options, std::optional<size_t> self_row) const {
   const size_t g = view.identity()->g_size, l = view.identity()->l_size;
   const size_t k = static_cast<size_t>(options.k);
   const RowSet& rows = view.rows();
@@ -355,6 +405,34 @@ absl::StatusOr<std::vector<SearchResult>> Index::SearchPoses(
                            (*proposed)->end());
       }
     }
+  }
+  if (options.context_k > 0) {
+    // Every candidate's distance first: the query's radius is the mean of
+    // its nearest ones, and the contextual order differs from the plain one.
+    if (candidates) {
+      std::sort(candidates->begin(), candidates->end());
+      candidates->erase(std::unique(candidates->begin(), candidates->end()),
+                        candidates->end());
+    }
+    const size_t all = candidates ? candidates->size() : rows.size();
+    std::vector<ScoredRow> scored =
+        PosesTopK(poses, rows, g, l, candidates ? &*candidates : nullptr,
+                  options.component, m, all);
+    const ContextKey key{static_cast<size_t>(options.context_k), w};
+    absl::StatusOr<std::shared_ptr<const ContextRadii>> radii =
+        ContextFor(view, key, m);
+    if (!radii.ok()) return radii.status();
+    const double query_radius =
+        NeighbourhoodRadius(scored, key.k, self_row);
+    ranked = ContextualTopK(
+        std::move(scored), rows, query_radius, **radii,
+        [&](size_t row) {
+          absl::StatusOr<std::vector<ScoredRow>> near =
+              NearestRows(view, row, key.k + 1, m);
+          return near.ok() ? NeighbourhoodRadius(*near, key.k, row) : 1.0;
+        },
+        k);
+    return PosesToResults(poses, rows, g, l, options.component, m, ranked);
   }
   if (one_pose) {
     const float* q = poses[0];

@@ -25,6 +25,7 @@
 #ifndef RADISH_INDEX_INDEX_H_
 #define RADISH_INDEX_INDEX_H_
 
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -38,6 +39,8 @@
 #include "index/backend/vector_backend.h"
 #include "index/descriptor_record.h"
 #include "index/distance/normaliser.h"
+#include "index/search/context.h"
+#include "index/search/rank.h"
 #include "index/search/search_options.h"
 #include "index/storage/log_store.h"
 #include "index/storage/store.h"
@@ -64,6 +67,7 @@ struct IndexOptions {
   // Request limits.
   int max_k = 10000;
   int max_candidate_factor = 1000;
+  int max_context_k = 1000;
   size_t max_batch = 100000;
   // For Open(dir): the log store's options.
   LogStoreOptions store;
@@ -134,9 +138,23 @@ class Index {
   absl::Status Load();
   absl::Status ValidateSearch(const SearchOptions& o) const;
   // Ranks against query rows [G | L], one per pose (at least one).
+  // `self_row`: the query is that stored row (SearchById), which its own
+  // neighbourhood radius leaves out.
   absl::StatusOr<std::vector<SearchResult>> SearchPoses(
       const BackendView& view, absl::Span<const float* const> poses,
-      const SearchOptions& options) const;
+      const SearchOptions& options,
+      std::optional<size_t> self_row = std::nullopt) const;
+  // The context radii of `view`'s rows for `key` under the weighted
+  // normalisers `m`: the cached ones when no write came since, else
+  // computed now from `view` (search/context.h).
+  absl::StatusOr<std::shared_ptr<const ContextRadii>> ContextFor(
+      const BackendView& view, ContextKey key, const Normalisers& m) const;
+  // The `count` rows nearest to `row` (itself included), sorted: proposed
+  // by the backend when it can, scanned otherwise.
+  absl::StatusOr<std::vector<ScoredRow>> NearestRows(const BackendView& view,
+                                                     size_t row, size_t count,
+                                                     const Normalisers& m)
+      const;
   // Writes `batch` with the normaliser state `next` (only what changed of
   // it) and makes `next` the current state.
   absl::Status Commit(WriteBatch batch, GlobalNormaliser next)
@@ -155,6 +173,14 @@ class Index {
   // from the backend's view, published with its rows.
   mutable Mutex norm_mu_;
   std::optional<GlobalNormaliser> norm_ ABSL_GUARDED_BY(norm_mu_);
+
+  // Bumped after every write; context radii computed before are stale.
+  std::atomic<uint64_t> generation_{0};
+  // One computation at a time; searches that find the radii stale wait for
+  // it rather than all computing them.
+  mutable Mutex context_mu_;
+  mutable std::shared_ptr<const ContextRadii> context_
+      ABSL_GUARDED_BY(context_mu_);
 };
 
 }  // namespace radish::index

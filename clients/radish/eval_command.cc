@@ -9,6 +9,7 @@
 // class file, unknown model, wrong matrix size, NaN, a model not stored) or
 // an output could not be written or radish-index failed; 2 the command line is
 // wrong.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -48,6 +49,9 @@ ABSL_FLAG(std::string, label, "",
           "(default: the matrix file's stem)");
 // Defined by render_command.cc; eval writes the results JSON there, plot the
 // SVG.
+// Defined by query_command.cc: eval ranks as a query does.
+ABSL_DECLARE_FLAG(double, weight_local);
+ABSL_DECLARE_FLAG(int, context_k);
 
 namespace radish::cli {
 namespace {
@@ -55,8 +59,8 @@ namespace {
 constexpr char kEvalUsage[] =
     "usage: radish eval --cla F.cla [--models LIST] [--from_matrix M.f32 | "
     "--matrix OUT.f32]\n"
-    "                   [--label NAME] [--json] [--out results.json] "
-    "[--plot pr.svg]\n"
+    "                   [--weight_local W] [--context_k K] [--label NAME]\n"
+    "                   [--json] [--out results.json] [--plot pr.svg]\n"
     "example:\n"
     "  radish eval --cla shapes-dev.cla --matrix radish.f32 --json   "
     "(the stored models)\n"
@@ -110,6 +114,9 @@ absl::StatusOr<eval::DistanceMatrix> MatrixFromIndex(
     request.set_exact(true);
     request.set_normalisation(v1::NORMALISATION_GLOBAL);
     request.set_component(v1::COMPONENT_HYBRID);
+    request.set_weight_local(absl::GetFlag(FLAGS_weight_local));
+    request.set_context_k(
+        static_cast<uint32_t>(std::max(0, absl::GetFlag(FLAGS_context_k))));
     std::vector<bool> seen(models.size(), false);
     absl::Status s = index.Search(request, [&](const v1::SearchResult& r) {
       auto it = column.find(r.id());

@@ -30,6 +30,10 @@ ABSL_FLAG(int, poses, 0,
 ABSL_FLAG(double, weight_local, 0,
           "query: the local share w of the hybrid distance, in (0, 1]; "
           "0 takes the index's default (0.5)");
+ABSL_FLAG(int, context_k, 0,
+          "query (and eval): contextual ranking: d / sqrt(r_query r_item), r "
+          "the mean distance to the k nearest stored items "
+          "(docs/retrieval.md); 0: off");
 
 namespace radish::cli {
 namespace {
@@ -39,7 +43,7 @@ constexpr char kQueryUsage[] =
     "[--normalisation global|per-query]\n"
     "                    [--component hybrid|global|local] "
     "[--poses 24|48]\n"
-    "                    [--weight_local W] [--json]";
+    "                    [--weight_local W] [--context_k K] [--json]";
 
 absl::Status FillOptions(v1::SearchRequest* request) {
   const int k = absl::GetFlag(FLAGS_k);
@@ -72,6 +76,11 @@ absl::Status FillOptions(v1::SearchRequest* request) {
         "--weight_local must be in (0, 1] (0: the index's default)");
   }
   request->set_weight_local(weight_local);
+  const int context_k = absl::GetFlag(FLAGS_context_k);
+  if (context_k < 0) {
+    return absl::InvalidArgumentError("--context_k must be >= 0 (0: off)");
+  }
+  request->set_context_k(static_cast<uint32_t>(context_k));
   return absl::OkStatus();
 }
 

@@ -34,6 +34,10 @@ struct SearchOptions {
   bool exact = false;
   // Pre-filter effort override (FLANN `checks`); 0 keeps the index's value.
   int checks = 0;
+  // Contextual ranking (search/context.h) over neighbourhoods of this many
+  // items; 0: off (SPEC's plain distance). Hybrid component and global
+  // normalisation only. 1..IndexOptions::max_context_k.
+  int context_k = 0;
 };
 
 // One ranked result: d ranks (the chosen component, normalised for hybrid);

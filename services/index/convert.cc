@@ -274,6 +274,7 @@ absl::StatusOr<index::SearchOptions> SearchOptionsFromProto(
   o.checks = static_cast<int>(std::min(request.checks(), kIntMax));
   // 0 is proto3's unset; the library names any other bad value.
   if (request.weight_local() != 0) o.weight_local = request.weight_local();
+  o.context_k = static_cast<int>(std::min(request.context_k(), kIntMax));
   return o;
 }
 

@@ -1,0 +1,280 @@
+// Contextual ranking (search/context.h, SearchOptions::context_k): checked
+// against a brute-force contextual dissimilarity computed here from the
+// index's own plain distances.
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <thread>
+
+#include "gtest/gtest.h"
+#include "index/index.h"
+#include "index/search/context.h"
+#include "index/storage/memory_store.h"
+#include "tests/index/test_descriptors.h"
+
+namespace radish::index {
+namespace {
+
+using testing::DescriptorGenerator;
+
+IndexOptions TestOptions(size_t prefilter_min_items = 100000) {
+  IndexOptions o;
+  o.background_rebuild = false;
+  o.prefilter_min_items = prefilter_min_items;
+  o.normaliser.exact_limit = 3000;
+  return o;
+}
+
+TEST(NeighbourhoodRadiusTest, MeanOfTheNearestOthers) {
+  const std::vector<ScoredRow> s = {{0, 7}, {1, 3}, {2, 4}, {4, 5}};
+  EXPECT_DOUBLE_EQ(NeighbourhoodRadius(s, 2, 7), 1.5);  // itself left out
+  EXPECT_DOUBLE_EQ(NeighbourhoodRadius(s, 2, std::nullopt), 0.5);
+  EXPECT_DOUBLE_EQ(NeighbourhoodRadius(s, 10, 7), 7.0 / 3);  // fewer than k
+  EXPECT_DOUBLE_EQ(NeighbourhoodRadius({{0, 7}}, 3, 7), 1);  // no neighbour
+  EXPECT_DOUBLE_EQ(NeighbourhoodRadius({{0, 1}, {0, 2}}, 2, std::nullopt),
+                   kMinContextRadius);  // copies
+}
+
+// Every item's plain distance to every item, from exact searches.
+std::vector<std::vector<double>> PlainMatrix(
+    const Index& index, const std::vector<DescriptorRecord>& items, double w) {
+  const size_t n = items.size();
+  std::vector<std::vector<double>> d(n, std::vector<double>(n));
+  for (size_t i = 0; i < n; ++i) {
+    SearchOptions o;
+    o.k = static_cast<int>(n);
+    o.exact = true;
+    o.weight_local = w;
+    auto r = index.SearchById(items[i].id, o);
+    EXPECT_TRUE(r.ok()) << r.status();
+    for (const SearchResult& x : *r) {
+      const size_t j = std::stoul(x.id.substr(1));
+      d[i][j] = x.d;
+    }
+  }
+  return d;
+}
+
+// The contextual ranking of query i, brute force.
+std::vector<std::pair<double, std::string>> Contextual(
+    const std::vector<std::vector<double>>& d,
+    const std::vector<DescriptorRecord>& items, size_t i, size_t k) {
+  const size_t n = d.size();
+  auto radius = [&](size_t x) {
+    std::vector<double> others;
+    for (size_t j = 0; j < n; ++j)
+      if (j != x) others.push_back(d[x][j]);
+    std::sort(others.begin(), others.end());
+    double sum = 0;
+    for (size_t j = 0; j < k; ++j) sum += others[j];
+    return std::max(sum / k, kMinContextRadius);
+  };
+  const double rq = radius(i);
+  std::vector<std::pair<double, std::string>> out;
+  for (size_t j = 0; j < n; ++j) {
+    out.emplace_back(d[i][j] / std::sqrt(rq * radius(j)), items[j].id);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+void ExpectContextualEqualsBruteForce(
+    const Index& index, const std::vector<DescriptorRecord>& items, size_t k,
+    double w) {
+  const auto d = PlainMatrix(index, items, w);
+  for (size_t i = 0; i < items.size(); i += 7) {
+    SCOPED_TRACE(items[i].id);
+    SearchOptions o;
+    o.k = 25;
+    o.exact = true;
+    o.weight_local = w;
+    o.context_k = static_cast<int>(k);
+    auto got = index.SearchById(items[i].id, o);
+    ASSERT_TRUE(got.ok()) << got.status();
+    const auto want = Contextual(d, items, i, k);
+    ASSERT_EQ(got->size(), 25u);
+    for (size_t r = 0; r < got->size(); ++r) {
+      EXPECT_EQ((*got)[r].id, want[r].second) << "rank " << r;
+      EXPECT_NEAR((*got)[r].d, want[r].first, 1e-9 * want[r].first);
+    }
+  }
+}
+
+TEST(ContextSearchTest, ExactEqualsBruteForce) {
+  DescriptorGenerator gen(5, /*clusters=*/6);
+  const std::vector<DescriptorRecord> items = gen.Records(0, 200);
+  auto index = Index::Create(NewMemoryStore(), TestOptions());
+  ASSERT_TRUE(index.ok());
+  ASSERT_TRUE((*index)->Upsert(items).ok());
+  for (double w : {0.5, 0.8}) {
+    for (size_t k : {1, 10}) {
+      SCOPED_TRACE(::testing::Message() << "w " << w << " k " << k);
+      ExpectContextualEqualsBruteForce(**index, items, k, w);
+    }
+  }
+}
+
+TEST(ContextSearchTest, RadiiFollowWrites) {
+  DescriptorGenerator gen(6, /*clusters=*/4);
+  std::vector<DescriptorRecord> items = gen.Records(0, 120);
+  auto index = Index::Create(NewMemoryStore(), TestOptions());
+  ASSERT_TRUE(index.ok());
+  ASSERT_TRUE((*index)->Upsert(items).ok());
+  ExpectContextualEqualsBruteForce(**index, items, 10, 0.8);
+  // New items change old items' neighbourhoods: cached radii must not stay.
+  std::vector<DescriptorRecord> more = gen.Records(120, 80);
+  ASSERT_TRUE((*index)->Upsert(more).ok());
+  items.insert(items.end(), more.begin(), more.end());
+  ExpectContextualEqualsBruteForce(**index, items, 10, 0.8);
+  // A delete too (ids stay dense: remove the last ones).
+  std::vector<std::string> gone;
+  for (size_t i = 180; i < 200; ++i) gone.push_back(items[i].id);
+  ASSERT_TRUE((*index)->Delete(gone).ok());
+  items.resize(180);
+  ExpectContextualEqualsBruteForce(**index, items, 10, 0.8);
+}
+
+TEST(ContextSearchTest, ChangesTheOrderAndKeepsTheQueryFirst) {
+  DescriptorGenerator gen(7, /*clusters=*/5, 0.2f);
+  const std::vector<DescriptorRecord> items = gen.Records(0, 150);
+  auto index = Index::Create(NewMemoryStore(), TestOptions());
+  ASSERT_TRUE(index.ok());
+  ASSERT_TRUE((*index)->Upsert(items).ok());
+  size_t differing = 0;
+  for (size_t i = 0; i < items.size(); i += 5) {
+    SearchOptions plain;
+    plain.k = 30;
+    plain.exact = true;
+    SearchOptions ctx = plain;
+    ctx.context_k = 10;
+    auto a = (*index)->SearchById(items[i].id, plain);
+    auto b = (*index)->SearchById(items[i].id, ctx);
+    ASSERT_TRUE(a.ok() && b.ok());
+    EXPECT_EQ((*b)[0].id, items[i].id);  // itself, at 0
+    EXPECT_EQ((*b)[0].d, 0);
+    for (size_t r = 0; r < 30; ++r) {
+      if ((*a)[r].id != (*b)[r].id) {
+        ++differing;
+        break;
+      }
+    }
+    // d_g, d_l stay the raw distances.
+    for (const SearchResult& x : *b) {
+      auto same =
+          std::find_if(a->begin(), a->end(),
+                       [&](const SearchResult& y) { return y.id == x.id; });
+      if (same != a->end()) {
+        EXPECT_EQ(same->d_g, x.d_g);
+        EXPECT_EQ(same->d_l, x.d_l);
+      }
+    }
+  }
+  EXPECT_GT(differing, 0u) << "contextual ranking never changed an order";
+}
+
+TEST(ContextSearchTest, IdenticalCopiesStayFinite) {
+  DescriptorGenerator gen(8);
+  std::vector<DescriptorRecord> items = gen.Records(0, 30);
+  for (size_t i = 1; i < 5; ++i) items[i].descriptor = items[0].descriptor;
+  auto index = Index::Create(NewMemoryStore(), TestOptions());
+  ASSERT_TRUE(index.ok());
+  ASSERT_TRUE((*index)->Upsert(items).ok());
+  SearchOptions o;
+  o.k = 30;
+  o.context_k = 3;
+  auto r = (*index)->SearchById(items[0].id, o);
+  ASSERT_TRUE(r.ok()) << r.status();
+  for (const SearchResult& x : *r) EXPECT_TRUE(std::isfinite(x.d)) << x.id;
+  auto q = (*index)->Search(items[7].descriptor, o);
+  ASSERT_TRUE(q.ok()) << q.status();
+  for (const SearchResult& x : *q) EXPECT_TRUE(std::isfinite(x.d)) << x.id;
+}
+
+TEST(ContextSearchTest, BadOptionsAreNamed) {
+  DescriptorGenerator gen(9);
+  auto index = Index::Create(NewMemoryStore(), TestOptions());
+  ASSERT_TRUE(index.ok());
+  ASSERT_TRUE((*index)->Upsert(gen.Records(0, 20)).ok());
+  SearchOptions o;
+  o.context_k = -1;
+  auto r = (*index)->SearchById("m0000001", o);
+  EXPECT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(r.status().message().find("context_k = -1"), std::string::npos);
+  o.context_k = 1001;
+  EXPECT_EQ((*index)->SearchById("m0000001", o).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  o.context_k = 5;
+  o.component = Component::kLocal;
+  r = (*index)->SearchById("m0000001", o);
+  EXPECT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(r.status().message().find("hybrid"), std::string::npos);
+  o.component = Component::kHybrid;
+  o.normalisation = Normalisation::kPerQuery;
+  EXPECT_EQ((*index)->SearchById("m0000001", o).status().code(),
+            absl::StatusCode::kInvalidArgument);
+}
+
+TEST(ContextSearchTest, WithThePrefilterFindsTheExactTopResults) {
+  DescriptorGenerator gen(10, /*clusters=*/20);
+  const std::vector<DescriptorRecord> items = gen.Records(0, 3000);
+  auto index = Index::Create(NewMemoryStore(), TestOptions(1000));
+  ASSERT_TRUE(index.ok());
+  ASSERT_TRUE((*index)->Upsert(items).ok());
+  (*index)->WaitForPrefilterForTesting();
+  ASSERT_GT((*index)->Stats().prefilter_items, 0u);
+  size_t hits = 0, total = 0;
+  for (size_t i = 0; i < items.size(); i += 150) {
+    SearchOptions o;
+    o.k = 10;
+    o.context_k = 10;
+    o.weight_local = 0.8;
+    auto approx = (*index)->SearchById(items[i].id, o);
+    o.exact = true;
+    auto exact = (*index)->SearchById(items[i].id, o);
+    ASSERT_TRUE(approx.ok() && exact.ok());
+    for (const SearchResult& e : *exact) {
+      ++total;
+      for (const SearchResult& a : *approx) hits += a.id == e.id;
+    }
+  }
+  EXPECT_GE(static_cast<double>(hits) / total, 0.9);
+}
+
+TEST(ContextSearchTest, SearchesDuringWritesStayConsistent) {
+  DescriptorGenerator gen(12, /*clusters=*/5);
+  auto index = Index::Create(NewMemoryStore(), TestOptions());
+  ASSERT_TRUE(index.ok());
+  ASSERT_TRUE((*index)->Upsert(gen.Records(0, 100)).ok());
+  std::atomic<bool> stop{false};
+  std::atomic<int> failures{0};
+  std::vector<std::thread> readers;
+  for (int t = 0; t < 3; ++t) {
+    readers.emplace_back([&, t] {
+      DescriptorGenerator qgen(100 + t, 5);
+      while (!stop.load()) {
+        SearchOptions o;
+        o.k = 20;
+        o.context_k = 8;
+        auto r = (*index)->Search(qgen.Next(), o);
+        if (!r.ok() || r->size() != 20) {
+          ++failures;
+          continue;
+        }
+        for (size_t i = 1; i < r->size(); ++i) {
+          if ((*r)[i].d < (*r)[i - 1].d || !std::isfinite((*r)[i].d)) {
+            ++failures;
+          }
+        }
+      }
+    });
+  }
+  for (size_t b = 0; b < 20; ++b) {
+    ASSERT_TRUE((*index)->Upsert(gen.Records(100 + b * 10, 10)).ok());
+  }
+  stop = true;
+  for (std::thread& t : readers) t.join();
+  EXPECT_EQ(failures.load(), 0);
+}
+
+}  // namespace
+}  // namespace radish::index
