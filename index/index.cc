@@ -228,10 +228,9 @@ absl::Status Index::ValidateSearch(const SearchOptions& o) const {
         absl::StrCat("checks = ", o.checks, " must be >= 0 (0: the default)"));
   }
   if (o.context_k < 0 || o.context_k > options_.max_context_k) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("context_k = ", o.context_k,
-                     " is out of range; it must be 0 (off)..",
-                     options_.max_context_k));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "context_k = ", o.context_k, " is out of range; it must be 0 (off)..",
+        options_.max_context_k));
   }
   if (o.context_k > 0 && (o.component != Component::kHybrid ||
                           o.normalisation != Normalisation::kGlobal)) {
@@ -342,8 +341,8 @@ absl::StatusOr<std::vector<ScoredRow>> Index::NearestRows(
   if (!proposed->has_value()) {
     return ExhaustiveTopK(q, rows, g, l, Component::kHybrid, m, count);
   }
-  return RerankTopK(q, rows, g, l, **std::move(proposed), Component::kHybrid,
-                    m, count);
+  return RerankTopK(q, rows, g, l, **std::move(proposed), Component::kHybrid, m,
+                    count);
 }
 
 absl::StatusOr<std::shared_ptr<const ContextRadii>> Index::ContextFor(
@@ -422,8 +421,7 @@ absl::StatusOr<std::vector<SearchResult>> Index::SearchPoses(
     absl::StatusOr<std::shared_ptr<const ContextRadii>> radii =
         ContextFor(view, key, m);
     if (!radii.ok()) return radii.status();
-    const double query_radius =
-        NeighbourhoodRadius(scored, key.k, self_row);
+    const double query_radius = NeighbourhoodRadius(scored, key.k, self_row);
     ranked = ContextualTopK(
         std::move(scored), rows, query_radius, **radii,
         [&](size_t row) {

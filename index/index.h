@@ -151,10 +151,9 @@ class Index {
       const BackendView& view, ContextKey key, const Normalisers& m) const;
   // The `count` rows nearest to `row` (itself included), sorted: proposed
   // by the backend when it can, scanned otherwise.
-  absl::StatusOr<std::vector<ScoredRow>> NearestRows(const BackendView& view,
-                                                     size_t row, size_t count,
-                                                     const Normalisers& m)
-      const;
+  absl::StatusOr<std::vector<ScoredRow>> NearestRows(
+      const BackendView& view, size_t row, size_t count,
+      const Normalisers& m) const;
   // Writes `batch` with the normaliser state `next` (only what changed of
   // it) and makes `next` the current state.
   absl::Status Commit(WriteBatch batch, GlobalNormaliser next)
