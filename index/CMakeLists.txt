@@ -14,6 +14,7 @@ add_library(radish_index STATIC
   storage/posix_file_env.cc
   storage/store_content.cc
   search/context.cc
+  search/context_cache.cc
   search/exhaustive.cc
   search/factory.cc
   search/flann_prefilter.cc

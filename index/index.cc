@@ -39,7 +39,49 @@ LocalBackendOptions LocalOptionsOf(const IndexOptions& o) {
 
 Index::Index(std::unique_ptr<VectorBackend> backend,
              const IndexOptions& options)
-    : options_(options), backend_(std::move(backend)) {}
+    : options_(options),
+      backend_(std::move(backend)),
+      context_(std::make_unique<ContextCache>(
+          options.context_sync_max_items, options.background_rebuild,
+          [this](ContextKey key, const std::atomic<bool>& stop) {
+            return ComputeContextInChunks(key, stop);
+          })) {}
+
+absl::StatusOr<ContextRadii> Index::ComputeContextInChunks(
+    ContextKey key, const std::atomic<bool>& stop) const {
+  constexpr size_t kChunk = 256;
+  ContextRadii out;
+  out.key = key;
+  out.generation = generation_.load(std::memory_order_acquire);
+  std::vector<std::string> ids;
+  absl::Status s = backend_->Read([&](const BackendView& view) {
+    ids.reserve(view.rows().size());
+    for (size_t r = 0; r < view.rows().size(); ++r) {
+      ids.emplace_back(view.rows().id(r));
+    }
+    return absl::OkStatus();
+  });
+  if (!s.ok()) return s;
+  out.by_id.reserve(ids.size());
+  for (size_t first = 0; first < ids.size(); first += kChunk) {
+    if (stop.load()) return absl::CancelledError("the index is closing");
+    s = backend_->Read([&](const BackendView& view) {
+      const Normalisers m =
+          WeightedNormalisers(view.normalisers(), key.weight_local);
+      for (size_t i = first; i < std::min(ids.size(), first + kChunk); ++i) {
+        std::optional<size_t> row = view.FindId(ids[i]);
+        if (!row) continue;  // deleted since
+        absl::StatusOr<std::vector<ScoredRow>> near =
+            NearestRows(view, *row, key.k + 1, m);
+        if (!near.ok()) return near.status();
+        out.by_id[ids[i]] = NeighbourhoodRadius(*near, key.k, *row);
+      }
+      return absl::OkStatus();
+    });
+    if (!s.ok()) return s;
+  }
+  return out;
+}
 
 // The backend's destructor stops its own background work.
 Index::~Index() = default;
@@ -347,19 +389,13 @@ absl::StatusOr<std::vector<ScoredRow>> Index::NearestRows(
 
 absl::StatusOr<std::shared_ptr<const ContextRadii>> Index::ContextFor(
     const BackendView& view, ContextKey key, const Normalisers& m) const {
-  const uint64_t generation = generation_.load(std::memory_order_acquire);
-  MutexLock l(&context_mu_);
-  if (context_ && context_->key == key && context_->generation == generation) {
-    return context_;
-  }
-  absl::StatusOr<ContextRadii> radii =
-      ComputeContextRadii(view.rows(), key, [&](size_t row, size_t count) {
-        return NearestRows(view, row, count, m);
-      });
-  if (!radii.ok()) return radii.status();
-  radii->generation = generation;
-  context_ = std::make_shared<const ContextRadii>(*std::move(radii));
-  return context_;
+  return context_->Get(key, generation_.load(std::memory_order_acquire),
+                       view.rows().size(), [&]() {
+                         return ComputeContextRadii(
+                             view.rows(), key, [&](size_t row, size_t count) {
+                               return NearestRows(view, row, count, m);
+                             });
+                       });
 }
 
 absl::StatusOr<std::vector<SearchResult>> Index::SearchPoses(
@@ -449,6 +485,8 @@ absl::StatusOr<std::vector<SearchResult>> Index::SearchPoses(
 
 void Index::WaitForPrefilterForTesting() { backend_->WaitForIdleForTesting(); }
 
+void Index::WaitForContextForTesting() { context_->WaitForIdleForTesting(); }
+
 IndexStats Index::Stats() const {
   IndexStats s;
   const BackendStats b = backend_->Stats();
@@ -459,6 +497,7 @@ IndexStats Index::Stats() const {
   s.prefilter_builds = b.prefilter_builds;
   s.last_build_seconds = b.last_build_seconds;
   s.memory_bytes = b.memory_bytes;
+  s.context_radii = context_->size();
   backend_
       ->Read([&](const BackendView& view) {
         s.count = view.rows().size();

@@ -40,6 +40,7 @@
 #include "index/descriptor_record.h"
 #include "index/distance/normaliser.h"
 #include "index/search/context.h"
+#include "index/search/context_cache.h"
 #include "index/search/rank.h"
 #include "index/search/search_options.h"
 #include "index/storage/log_store.h"
@@ -68,6 +69,11 @@ struct IndexOptions {
   int max_k = 10000;
   int max_candidate_factor = 1000;
   int max_context_k = 1000;
+  // Contextual ranking: sets up to this many items recompute stale radii
+  // inside the search that finds them stale (300 items: ~50 ms; 2000: ~2 s
+  // exactly); larger sets refresh them in the background (with
+  // background_rebuild) and rank with the previous ones meanwhile.
+  size_t context_sync_max_items = 2000;
   size_t max_batch = 100000;
   // For Open(dir): the log store's options.
   LogStoreOptions store;
@@ -86,6 +92,7 @@ struct IndexStats {
   uint64_t prefilter_builds = 0;
   double last_build_seconds = 0;
   uint64_t memory_bytes = 0;  // rows, ids, maps and pre-filter, estimated
+  uint64_t context_radii = 0;  // items with a cached context radius
   StoreStats store;
 };
 
@@ -132,9 +139,17 @@ class Index {
 
   // Blocks until no pre-filter rebuild is queued or running.
   void WaitForPrefilterForTesting();
+  // Blocks until no background refresh of the context radii is queued or
+  // running.
+  void WaitForContextForTesting();
 
  private:
   Index(std::unique_ptr<VectorBackend> backend, const IndexOptions& options);
+  // The background refresh of context radii: every stored item's radius,
+  // reading the backend a chunk of items at a time so writers are not held
+  // up for the whole pass.
+  absl::StatusOr<ContextRadii> ComputeContextInChunks(
+      ContextKey key, const std::atomic<bool>& stop) const;
   absl::Status Load();
   absl::Status ValidateSearch(const SearchOptions& o) const;
   // Ranks against query rows [G | L], one per pose (at least one).
@@ -145,8 +160,7 @@ class Index {
       const SearchOptions& options,
       std::optional<size_t> self_row = std::nullopt) const;
   // The context radii of `view`'s rows for `key` under the weighted
-  // normalisers `m`: the cached ones when no write came since, else
-  // computed now from `view` (search/context.h).
+  // normalisers `m` (search/context_cache.h).
   absl::StatusOr<std::shared_ptr<const ContextRadii>> ContextFor(
       const BackendView& view, ContextKey key, const Normalisers& m) const;
   // The `count` rows nearest to `row` (itself included), sorted: proposed
@@ -175,11 +189,8 @@ class Index {
 
   // Bumped after every write; context radii computed before are stale.
   std::atomic<uint64_t> generation_{0};
-  // One computation at a time; searches that find the radii stale wait for
-  // it rather than all computing them.
-  mutable Mutex context_mu_;
-  mutable std::shared_ptr<const ContextRadii> context_
-      ABSL_GUARDED_BY(context_mu_);
+  // Declared after backend_: destroyed (its thread joined) first.
+  std::unique_ptr<ContextCache> context_;
 };
 
 }  // namespace radish::index

@@ -121,6 +121,7 @@ TEST(ContextSearchTest, RadiiFollowWrites) {
   ASSERT_TRUE(index.ok());
   ASSERT_TRUE((*index)->Upsert(items).ok());
   ExpectContextualEqualsBruteForce(**index, items, 10, 0.8);
+  EXPECT_EQ((*index)->Stats().context_radii, 120u);
   // New items change old items' neighbourhoods: cached radii must not stay.
   std::vector<DescriptorRecord> more = gen.Records(120, 80);
   ASSERT_TRUE((*index)->Upsert(more).ok());
@@ -238,6 +239,48 @@ TEST(ContextSearchTest, WithThePrefilterFindsTheExactTopResults) {
     }
   }
   EXPECT_GE(static_cast<double>(hits) / total, 0.9);
+}
+
+TEST(ContextSearchTest, LargeSetsRefreshInTheBackground) {
+  DescriptorGenerator gen(13, /*clusters=*/4);
+  std::vector<DescriptorRecord> items = gen.Records(0, 150);
+  IndexOptions options = TestOptions();
+  options.background_rebuild = true;
+  options.context_sync_max_items = 50;  // 150 items refresh in the background
+  auto index = Index::Create(NewMemoryStore(), options);
+  ASSERT_TRUE(index.ok());
+  ASSERT_TRUE((*index)->Upsert(items).ok());
+  // No radii yet: each candidate's is computed on the fly, so the first
+  // searches are already exact; then the refreshed radii give the same.
+  ExpectContextualEqualsBruteForce(**index, items, 10, 0.8);
+  (*index)->WaitForContextForTesting();
+  EXPECT_EQ((*index)->Stats().context_radii, 150u);
+  ExpectContextualEqualsBruteForce(**index, items, 10, 0.8);
+  std::vector<DescriptorRecord> more = gen.Records(150, 50);
+  ASSERT_TRUE((*index)->Upsert(more).ok());
+  items.insert(items.end(), more.begin(), more.end());
+  SearchOptions o;
+  o.context_k = 10;
+  ASSERT_TRUE((*index)->SearchById(items[0].id, o).ok());  // finds them stale
+  (*index)->WaitForContextForTesting();
+  EXPECT_EQ((*index)->Stats().context_radii, 200u);
+  ExpectContextualEqualsBruteForce(**index, items, 10, 0.8);
+}
+
+TEST(ContextSearchTest, ClosingDuringARefreshIsClean) {
+  DescriptorGenerator gen(14, /*clusters=*/4);
+  IndexOptions options = TestOptions();
+  options.background_rebuild = true;
+  options.context_sync_max_items = 10;
+  auto index = Index::Create(NewMemoryStore(), options);
+  ASSERT_TRUE(index.ok());
+  ASSERT_TRUE((*index)->Upsert(gen.Records(0, 2000)).ok());
+  SearchOptions o;
+  o.k = 5;
+  o.context_k = 20;
+  o.candidate_factor = 1;
+  ASSERT_TRUE((*index)->SearchById("m0000001", o).ok());
+  index->reset();  // the refresh is still running: it must stop and join
 }
 
 TEST(ContextSearchTest, SearchesDuringWritesStayConsistent) {
