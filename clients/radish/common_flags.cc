@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cstdlib>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -9,6 +10,7 @@
 #include "absl/flags/flag.h"
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
+#include "clients/radish/profile.h"
 #include "services/common/bearer_tokens.h"
 #include "services/common/server_security.h"
 
@@ -23,6 +25,24 @@ ABSL_FLAG(std::string, out, "",
           "where results go: render: a folder for the PNG files; eval: a "
           "results JSON file; plot: the SVG file");
 ABSL_FLAG(int, width, 0, "rendered view width W (default: the server's, 256)");
+ABSL_FLAG(int, grid, 0,
+          "local centres per axis N, so N^3 centres give each vertex its gray "
+          "(default: the --profile's: 2 for radish; the server's, 3, for "
+          "paper)");
+ABSL_FLAG(std::optional<double>, offset, std::nullopt,
+          "gray offset o in [0, 1): grays span [o, 1] instead of [0, 1] "
+          "(default: the --profile's: 0.25 for radish; the server's, 0, for "
+          "paper)");
+ABSL_FLAG(std::vector<std::string>, frames, {},
+          "comma list of 2 or 3 distinct alignments (none, pca, cpca) whose "
+          "descriptors are concatenated, e.g. none,cpca; the first is the "
+          "alignment, so --align may be left out. One rendering per frame. "
+          "Default: the --profile's (radish: none,cpca; paper: the server's "
+          "single frame); --align alone asks for that single frame");
+ABSL_FLAG(std::string, values, "",
+          "descriptor values: raw (SPEC's) or sqrt (every value replaced by "
+          "its square root, so L1 distances compare square roots); default: "
+          "the --profile's (sqrt for radish, raw for paper)");
 ABSL_FLAG(std::string, tls_ca, "",
           "CA certificate of the services, PEM; enables TLS (default: "
           "plaintext)");
@@ -94,22 +114,68 @@ absl::Status LoadChannelSecurityFlags() {
   return absl::OkStatus();
 }
 
+namespace {
+
+// "none", "pca" or "cpca" as the proto enum; false for anything else.
+bool AlignmentFromName(const std::string& name, v1::Alignment* out) {
+  if (name == "none") {
+    *out = v1::ALIGNMENT_NONE;
+  } else if (name == "pca") {
+    *out = v1::ALIGNMENT_PCA;
+  } else if (name == "cpca") {
+    *out = v1::ALIGNMENT_CPCA;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
 absl::StatusOr<v1::DescriptorParams> ParamsFromFlags() {
+  absl::StatusOr<Profile> profile = ProfileFromFlags();
+  if (!profile.ok()) return profile.status();
   v1::DescriptorParams p;
   const std::string align = absl::GetFlag(FLAGS_align);
-  if (align == "none") {
-    p.set_align(v1::ALIGNMENT_NONE);
-  } else if (align == "pca") {
-    p.set_align(v1::ALIGNMENT_PCA);
-  } else if (align == "cpca") {
-    p.set_align(v1::ALIGNMENT_CPCA);
-  } else if (!align.empty()) {
-    return absl::InvalidArgumentError("--align must be none, pca or cpca");
+  if (!align.empty()) {
+    v1::Alignment a;
+    if (!AlignmentFromName(align, &a)) {
+      return absl::InvalidArgumentError("--align must be none, pca or cpca");
+    }
+    p.set_align(a);
+  }
+  // The server checks the list (count, duplicates, --align agreeing).
+  for (const std::string& frame : absl::GetFlag(FLAGS_frames)) {
+    v1::Alignment a;
+    if (!AlignmentFromName(frame, &a)) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "--frames: '", frame, "' is not an alignment (none, pca or cpca)"));
+    }
+    p.add_frames(a);
+  }
+  // --align alone asks for that single frame, whatever the profile's.
+  if (align.empty() && absl::GetFlag(FLAGS_frames).empty()) {
+    for (v1::Alignment a : profile->frames) p.add_frames(a);
   }
   if (absl::GetFlag(FLAGS_width) < 0) {
     return absl::InvalidArgumentError("--width must be positive");
   }
   p.set_image_size(absl::GetFlag(FLAGS_width));
+  if (absl::GetFlag(FLAGS_grid) < 0) {
+    return absl::InvalidArgumentError("--grid must be positive");
+  }
+  p.set_grid(absl::GetFlag(FLAGS_grid) != 0 ? absl::GetFlag(FLAGS_grid)
+                                            : profile->grid);
+  p.set_gray_offset(absl::GetFlag(FLAGS_offset).value_or(profile->gray_offset));
+  const std::string values = absl::GetFlag(FLAGS_values);
+  if (values == "sqrt" || (values.empty() && profile->sqrt_values)) {
+    p.set_values(v1::VALUES_SQRT);
+  } else if (values == "raw") {
+    p.set_values(v1::VALUES_RAW);
+  } else if (!values.empty()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--values must be raw or sqrt, not '", values, "'"));
+  }
   return p;
 }
 

@@ -19,8 +19,9 @@ ABSL_DECLARE_FLAG(std::string, out);
 
 namespace radish::cli {
 
-// Descriptor parameters from --align and --width; unset ones stay 0 so the
-// server's defaults apply.
+// Descriptor parameters from --profile (profile.h) and, overriding it,
+// --align, --frames, --width, --grid, --offset and --values; what
+// neither sets stays 0 / empty so the server's defaults apply.
 absl::StatusOr<v1::DescriptorParams> ParamsFromFlags();
 
 // Clients with the address flags and what LoadChannelSecurityFlags() read.

@@ -9,7 +9,6 @@
 // class file, unknown model, wrong matrix size, NaN, a model not stored) or
 // an output could not be written or radish-index failed; 2 the command line is
 // wrong.
-#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -28,6 +27,7 @@
 #include "clients/radish/eval/metrics.h"
 #include "clients/radish/eval/pr_plot.h"
 #include "clients/radish/eval/results_json.h"
+#include "clients/radish/profile.h"
 
 ABSL_FLAG(std::string, cla, "",
           "eval: the PSB class file, e.g. --cla shapes-dev.cla (SPEC §4)");
@@ -49,9 +49,6 @@ ABSL_FLAG(std::string, label, "",
           "(default: the matrix file's stem)");
 // Defined by render_command.cc; eval writes the results JSON there, plot the
 // SVG.
-// Defined by query_command.cc: eval ranks as a query does.
-ABSL_DECLARE_FLAG(double, weight_local);
-ABSL_DECLARE_FLAG(int, context_k);
 
 namespace radish::cli {
 namespace {
@@ -114,9 +111,7 @@ absl::StatusOr<eval::DistanceMatrix> MatrixFromIndex(
     request.set_exact(true);
     request.set_normalisation(v1::NORMALISATION_GLOBAL);
     request.set_component(v1::COMPONENT_HYBRID);
-    request.set_weight_local(absl::GetFlag(FLAGS_weight_local));
-    request.set_context_k(
-        static_cast<uint32_t>(std::max(0, absl::GetFlag(FLAGS_context_k))));
+    if (absl::Status r = SetRankingFromFlags(&request); !r.ok()) return r;
     std::vector<bool> seen(models.size(), false);
     absl::Status s = index.Search(request, [&](const v1::SearchResult& r) {
       auto it = column.find(r.id());

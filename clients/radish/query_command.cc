@@ -13,6 +13,7 @@
 #include "clients/radish/command.h"
 #include "clients/radish/common_flags.h"
 #include "clients/radish/eval/results_json.h"
+#include "clients/radish/profile.h"
 
 ABSL_FLAG(std::string, id, "", "query: search with this stored model");
 ABSL_FLAG(int, k, 10, "query: results wanted (1..the index's max_k)");
@@ -27,13 +28,6 @@ ABSL_FLAG(int, poses, 0,
           "rotations) or 48 (with mirror images); an item's distance is the "
           "minimum over them (docs/retrieval.md). 0 or 1: the mesh as it is. "
           "Not with --id");
-ABSL_FLAG(double, weight_local, 0,
-          "query: the local share w of the hybrid distance, in (0, 1]; "
-          "0 takes the index's default (0.5)");
-ABSL_FLAG(int, context_k, 0,
-          "query (and eval): contextual ranking: d / sqrt(r_query r_item), r "
-          "the mean distance to the k nearest stored items "
-          "(docs/retrieval.md); 0: off");
 
 namespace radish::cli {
 namespace {
@@ -43,7 +37,8 @@ constexpr char kQueryUsage[] =
     "[--normalisation global|per-query]\n"
     "                    [--component hybrid|global|local] "
     "[--poses 24|48]\n"
-    "                    [--weight_local W] [--context_k K] [--json]";
+    "                    [--profile radish|paper] [--weight_local W] "
+    "[--context_k K] [--json]";
 
 absl::Status FillOptions(v1::SearchRequest* request) {
   const int k = absl::GetFlag(FLAGS_k);
@@ -70,18 +65,7 @@ absl::Status FillOptions(v1::SearchRequest* request) {
     return absl::InvalidArgumentError(
         "--component must be hybrid, global or local");
   }
-  const double weight_local = absl::GetFlag(FLAGS_weight_local);
-  if (!(weight_local >= 0 && weight_local <= 1)) {  // NaN fails too
-    return absl::InvalidArgumentError(
-        "--weight_local must be in (0, 1] (0: the index's default)");
-  }
-  request->set_weight_local(weight_local);
-  const int context_k = absl::GetFlag(FLAGS_context_k);
-  if (context_k < 0) {
-    return absl::InvalidArgumentError("--context_k must be >= 0 (0: off)");
-  }
-  request->set_context_k(static_cast<uint32_t>(context_k));
-  return absl::OkStatus();
+  return SetRankingFromFlags(request);
 }
 
 // The --poses value as DescribeRequest.poses.
@@ -123,6 +107,14 @@ int RunQuery(const Args& args) {
     absl::StatusOr<v1::DescriptorParams> params = ParamsFromFlags();
     if (!params.ok())
       return Fail("query", std::string(params.status().message()), 2);
+    if (*poses > 1 && params->frames_size() > 1) {
+      return Fail("query",
+                  "--poses needs single-frame descriptors, and the profile "
+                  "describes with frames none,cpca (which tolerate the poses "
+                  "that --poses tries); for --poses, ingest and query with "
+                  "--align none (or --profile paper)",
+                  2);
+    }
     absl::StatusOr<v1::DescribeResponse> d =
         MakeExtractorClient().DescribeFilePoses(args[0], *params, *poses);
     if (!d.ok()) {
@@ -136,12 +128,16 @@ int RunQuery(const Args& args) {
   }
 
   const bool json = absl::GetFlag(FLAGS_json);
-  if (!json) {
-    std::printf("%5s  %-24s %12s %12s %12s\n", "rank", "id", "distance",
-                "d_global", "d_local");
-  }
+  // The header comes with the first result, so a refused search prints
+  // only its error.
+  bool header = json;
   IndexClient index = MakeIndexClient();
   absl::Status s = index.Search(request, [&](const v1::SearchResult& r) {
+    if (!header) {
+      std::printf("%5s  %-24s %12s %12s %12s\n", "rank", "id", "distance",
+                  "d_global", "d_local");
+      header = true;
+    }
     if (json) {
       std::printf(
           "{\"rank\": %u, \"id\": %s, \"distance\": %.9g, \"d_global\": %.9g, "

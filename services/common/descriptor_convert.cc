@@ -1,6 +1,7 @@
 #include "services/common/descriptor_convert.h"
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/string_view.h"
 
 namespace radish {
 namespace {
@@ -17,6 +18,22 @@ v1::Alignment AlignmentToProto(Alignment a) {
   return v1::ALIGNMENT_UNSPECIFIED;
 }
 
+// `field` names the value in the error; UNSPECIFIED is the caller's case.
+absl::StatusOr<Alignment> AlignmentFromProto(int a, absl::string_view field) {
+  switch (a) {
+    case v1::ALIGNMENT_NONE:
+      return Alignment::kNone;
+    case v1::ALIGNMENT_PCA:
+      return Alignment::kPca;
+    case v1::ALIGNMENT_CPCA:
+      return Alignment::kCpca;
+    default:
+      return absl::InvalidArgumentError(absl::StrCat(
+          field, " is ", a,
+          "; it must be ALIGNMENT_NONE, ALIGNMENT_PCA or ALIGNMENT_CPCA"));
+  }
+}
+
 }  // namespace
 
 absl::StatusOr<DescriptorParams> ParamsFromProto(
@@ -28,22 +45,37 @@ absl::StatusOr<DescriptorParams> ParamsFromProto(
   if (proto.image_size() != 0)
     p.image_size = static_cast<int>(proto.image_size());
   if (proto.views() != 0) p.views = static_cast<int>(proto.views());
-  switch (proto.align()) {
-    case v1::ALIGNMENT_UNSPECIFIED:
+  if (proto.align() != v1::ALIGNMENT_UNSPECIFIED) {
+    absl::StatusOr<Alignment> a = AlignmentFromProto(proto.align(), "align");
+    if (!a.ok()) return a.status();
+    p.align = *a;
+    // An alignment without frames asks for that single frame, whatever
+    // frames the defaults have.
+    p.frames.clear();
+  }
+  if (proto.frames_size() > 0) {
+    p.frames.clear();
+    for (int i = 0; i < proto.frames_size(); ++i) {
+      absl::StatusOr<Alignment> a =
+          AlignmentFromProto(proto.frames(i), absl::StrCat("frames[", i, "]"));
+      if (!a.ok()) return a.status();
+      p.frames.push_back(*a);
+    }
+    if (proto.align() == v1::ALIGNMENT_UNSPECIFIED) p.align = p.frames.front();
+  }
+  switch (proto.values()) {
+    case v1::VALUES_UNSPECIFIED:
       break;
-    case v1::ALIGNMENT_NONE:
-      p.align = Alignment::kNone;
+    case v1::VALUES_RAW:
+      p.sqrt_values = false;
       break;
-    case v1::ALIGNMENT_PCA:
-      p.align = Alignment::kPca;
-      break;
-    case v1::ALIGNMENT_CPCA:
-      p.align = Alignment::kCpca;
+    case v1::VALUES_SQRT:
+      p.sqrt_values = true;
       break;
     default:
-      return absl::InvalidArgumentError(absl::StrCat(
-          "align is ", proto.align(),
-          "; it must be ALIGNMENT_NONE, ALIGNMENT_PCA or ALIGNMENT_CPCA"));
+      return absl::InvalidArgumentError(
+          absl::StrCat("values is ", proto.values(),
+                       "; it must be VALUES_RAW or VALUES_SQRT"));
   }
   if (absl::Status s = ValidateParams(p); !s.ok()) return s;
   return p;
@@ -56,6 +88,11 @@ void ParamsToProto(const DescriptorParams& p, v1::DescriptorParams* proto) {
   proto->set_image_size(p.image_size);
   proto->set_align(AlignmentToProto(p.align));
   proto->set_views(p.views);
+  proto->clear_frames();
+  if (p.frame_count() > 1) {
+    for (Alignment a : p.frames) proto->add_frames(AlignmentToProto(a));
+  }
+  proto->set_values(p.sqrt_values ? v1::VALUES_SQRT : v1::VALUES_RAW);
 }
 
 void DescriptorToProto(const Descriptor& d, v1::Descriptor* proto) {

@@ -8,8 +8,9 @@
 
 namespace radish {
 
-// Fields left at 0 / UNSPECIFIED take `defaults`; the result is validated
-// (InvalidArgumentError naming the field).
+// Fields left at 0 / UNSPECIFIED / empty take `defaults`; the result is
+// validated (InvalidArgumentError naming the field). frames without align
+// take align from frames[0]; align without frames is that single frame.
 absl::StatusOr<DescriptorParams> ParamsFromProto(
     const v1::DescriptorParams& proto, const DescriptorParams& defaults = {});
 void ParamsToProto(const DescriptorParams& params, v1::DescriptorParams* proto);

@@ -6,9 +6,7 @@
 #include <utility>
 #include <vector>
 
-#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
-#include "absl/strings/str_split.h"
 #include "services/common/descriptor_convert.h"
 
 namespace radish {
@@ -152,38 +150,7 @@ absl::Status RecordToGetResponse(const index::DescriptorRecord& record,
 }
 
 absl::StatusOr<DescriptorParams> ParamsFromKey(absl::string_view key) {
-  DescriptorParams p;
-  auto bad = [&](absl::string_view why) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("parameter key '", key, "' does not parse: ", why));
-  };
-  int seen = 0;
-  for (absl::string_view field : absl::StrSplit(key, ',')) {
-    std::pair<absl::string_view, absl::string_view> kv =
-        absl::StrSplit(field, absl::MaxSplits('=', 1));
-    const auto& [name, value] = kv;
-    bool ok = false;
-    if (name == "bin") {
-      ok = absl::SimpleAtod(value, &p.bin_degrees);
-    } else if (name == "grid") {
-      ok = absl::SimpleAtoi(value, &p.grid);
-    } else if (name == "offset") {
-      ok = absl::SimpleAtod(value, &p.gray_offset);
-    } else if (name == "width") {
-      ok = absl::SimpleAtoi(value, &p.image_size);
-    } else if (name == "align") {
-      ok = ParseAlignment(std::string_view(value.data(), value.size()),
-                          &p.align);
-    } else if (name == "views") {
-      ok = absl::SimpleAtoi(value, &p.views);
-    } else {
-      return bad(absl::StrCat("unknown field '", name, "'"));
-    }
-    if (!ok) return bad(absl::StrCat("bad value for '", name, "'"));
-    ++seen;
-  }
-  if (seen != 6) return bad("it needs bin, grid, offset, width, align, views");
-  return p;
+  return ParseParamsKey(key);
 }
 
 std::string EncodeItemExtras(

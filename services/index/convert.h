@@ -36,8 +36,10 @@ absl::Status RecordToGetResponse(const index::DescriptorRecord& record,
                                  v1::GetResponse* response);
 
 // The inverse of ParamsKey ("bin=30,grid=3,offset=0,width=256,align=none,
-// views=13"). ParamsKey prints doubles with %g, so bin and offset come back
-// to 6 significant digits. InvalidArgument for anything else.
+// views=13"): the descriptor library's ParseParamsKey, which also reads the
+// frames ("align=none+cpca") and "values=sqrt". ParamsKey prints doubles with
+// %g, so bin and offset come back to 6 significant digits. InvalidArgument
+// for anything else.
 absl::StatusOr<DescriptorParams> ParamsFromKey(absl::string_view key);
 
 // The record's metadata bytes (docs/storage_format.md, "Item extras"):

@@ -77,6 +77,81 @@ TEST_F(CliExtractorTest, DescribePrintsOneJsonObjectPerMesh) {
           "{\"id\": \"box\", \"version\": \"radish-rd/1\", \"triangles\": 12"));
 }
 
+// The values in the JSON array `"name": [...]` of the first line of out.
+int JsonArrayLength(const std::string& out, const std::string& name) {
+  const size_t start = out.find("\"" + name + "\": [");
+  if (start == std::string::npos) return -1;
+  const size_t end = out.find(']', start);
+  int commas = 0;
+  for (size_t i = start; i < end; ++i) commas += out[i] == ',';
+  return commas + 1;
+}
+
+TEST_F(CliExtractorTest, DescribeFramesAndSqrtValuesFlags) {
+  const std::string mesh =
+      WriteFile("framed.obj", testing::WriteObj(testing::AsymmetricBlob(1)));
+  std::string out;
+  ASSERT_EQ(
+      testing::RunCommand({RADISH_CLI_BIN, "describe", "--extractor=" + *addr_,
+                           "--json", "--frames=none,cpca", "--values=sqrt",
+                           "--grid=2", "--offset=0.25", "--width=64", mesh},
+                          &out),
+      0)
+      << out;
+  EXPECT_EQ(JsonArrayLength(out, "global"), 144) << out;
+  EXPECT_EQ(JsonArrayLength(out, "local"), 936);
+  // The default profile (radish) describes in two frames; --align alone
+  // asks for one; --profile paper is the server's SPEC record.
+  ASSERT_EQ(testing::RunCommand({RADISH_CLI_BIN, "describe",
+                                 "--extractor=" + *addr_, "--json", mesh},
+                                &out),
+            0)
+      << out;
+  EXPECT_EQ(JsonArrayLength(out, "global"), 144);
+  for (const char* single : {"--align=none", "--profile=paper"}) {
+    ASSERT_EQ(
+        testing::RunCommand({RADISH_CLI_BIN, "describe",
+                             "--extractor=" + *addr_, "--json", single, mesh},
+                            &out),
+        0)
+        << out;
+    EXPECT_EQ(JsonArrayLength(out, "global"), 72) << single;
+    EXPECT_EQ(JsonArrayLength(out, "local"), 468) << single;
+  }
+  EXPECT_EQ(
+      testing::RunCommand({RADISH_CLI_BIN, "describe", "--extractor=" + *addr_,
+                           "--values=cubed", mesh},
+                          &out),
+      2);
+  EXPECT_THAT(out, HasSubstr("--values must be raw or sqrt"));
+  EXPECT_EQ(
+      testing::RunCommand({RADISH_CLI_BIN, "describe", "--extractor=" + *addr_,
+                           "--profile=fast", mesh},
+                          &out),
+      2);
+  EXPECT_THAT(out, HasSubstr("--profile must be radish"));
+
+  // A name the CLI does not know fails before any call; a list the server
+  // refuses fails with the server's reason.
+  EXPECT_EQ(
+      testing::RunCommand({RADISH_CLI_BIN, "describe", "--extractor=" + *addr_,
+                           "--frames=none,sideways", mesh},
+                          &out),
+      2);
+  EXPECT_THAT(out, HasSubstr("--frames: 'sideways'"));
+  EXPECT_EQ(
+      testing::RunCommand({RADISH_CLI_BIN, "describe", "--extractor=" + *addr_,
+                           "--frames=cpca,cpca", mesh},
+                          &out),
+      1);
+  EXPECT_THAT(out, HasSubstr("twice"));
+  std::string help;
+  testing::RunCommand({RADISH_CLI_BIN, "--help"}, &help);
+  for (const char* flag :
+       {"--frames", "--values", "--grid", "--offset", "--profile"})
+    EXPECT_THAT(help, HasSubstr(flag));
+}
+
 TEST_F(CliExtractorTest, ABadFileIsReportedAndTheRestGoesOn) {
   const std::string bad = WriteFile("bad.off", "OFF\n3 1 0\n0 0 0\n");
   const std::string good =

@@ -264,10 +264,13 @@ TEST_F(StackE2eTest, AQueryRanksItsOwnMeshFirstAtDistanceZero) {
   EXPECT_THAT(table, HasSubstr(self));
 }
 
-// A stored mesh queried by a copy under a cube rotation: the descriptor is
-// not rotation invariant, so the plain query does not see it at distance 0;
-// --poses 48 tries the inverse rotation among the rest and does.
-TEST_F(StackE2eTest, PosesFindARotatedCopyAtDistanceZero) {
+// A stored mesh queried by a copy under a cube rotation. The default profile
+// describes in the frames none and cpca, and the cpca half does not see the
+// rotation, so the copy comes first; --poses needs single-frame descriptors
+// and says so. Under --profile paper (its own index) the descriptor is not
+// rotation invariant: the plain query does not see the copy at distance 0,
+// and --poses 48 tries the inverse rotation among the rest and does.
+TEST_F(StackE2eTest, RotatedCopiesUnderTheDefaultProfileAndWithPoses) {
   RADISH_REQUIRE_SHARED_DATA(dir);
   ASSERT_EQ(first_ingest_rc_, 0) << first_ingest_out_;
   const Mesh mesh = testing::AsymmetricBlob(3);
@@ -292,6 +295,30 @@ TEST_F(StackE2eTest, PosesFindARotatedCopyAtDistanceZero) {
     return r;
   };
   ASSERT_EQ(Cli({"query", query, "-k", "5", "--json"}, &out), 0) << out;
+  std::vector<std::string> tolerant = results(out);
+  ASSERT_EQ(tolerant.size(), 5u) << out;
+  EXPECT_EQ(Field(tolerant[0], "id"), "e2e_blob") << out;
+  EXPECT_EQ(Cli({"query", query, "--poses", "48"}, &out), 2) << out;
+  EXPECT_THAT(out, HasSubstr("--align none"));
+  ASSERT_EQ(Cli({"delete", "e2e_blob"}, &out), 0) << out;
+  EXPECT_EQ(StoredCount(), kModels);
+
+  // The paper profile, on an index of its own.
+  const std::string paper_addr =
+      "127.0.0.1:" + std::to_string(testing::FreeLoopbackPort());
+  testing::Subprocess paper_index(
+      {RADISH_INDEX_BIN, "--listen=" + paper_addr,
+       "--data=" + root_ + "/paper-data", "--metrics_listen="},
+      root_ + "/paper-index.log");
+  ASSERT_TRUE(WaitServing(paper_addr)) << "radish-index (paper)";
+  auto paper = [&](std::vector<std::string> args, std::string* text) {
+    args.push_back("--index=" + paper_addr);  // the last one counts
+    args.push_back("--profile=paper");
+    return Cli(std::move(args), text);
+  };
+  ASSERT_EQ(paper({"ingest", "--json", root_ + "/meshes"}, &out), 0) << out;
+  ASSERT_EQ(paper({"ingest", "--json", stored}, &out), 0) << out;
+  ASSERT_EQ(paper({"query", query, "-k", "5", "--json"}, &out), 0) << out;
   std::vector<std::string> plain = results(out);
   ASSERT_EQ(plain.size(), 5u) << out;
   for (const std::string& r : plain) {
@@ -299,11 +326,10 @@ TEST_F(StackE2eTest, PosesFindARotatedCopyAtDistanceZero) {
       EXPECT_GT(Number(r, "distance"), 0.1) << out;
     }
   }
-
   for (const char* w : {"0", "0.8"}) {
-    ASSERT_EQ(Cli({"query", query, "-k", "5", "--json", "--poses", "48",
-                   "--weight_local", w},
-                  &out),
+    ASSERT_EQ(paper({"query", query, "-k", "5", "--json", "--poses", "48",
+                     "--weight_local", w},
+                    &out),
               0)
         << out;
     std::vector<std::string> posed = results(out);
@@ -316,8 +342,8 @@ TEST_F(StackE2eTest, PosesFindARotatedCopyAtDistanceZero) {
         << w << out;
     EXPECT_NEAR(Number(posed[0], "d_global"), 0, 1e-9) << w << out;
   }
-  ASSERT_EQ(Cli({"delete", "e2e_blob"}, &out), 0) << out;
-  EXPECT_EQ(StoredCount(), kModels);
+  paper_index.Signal(SIGTERM);
+  paper_index.Wait(std::chrono::seconds(10));
 }
 
 // NN and FT (and ST) recomputed with plain loops from the written matrix.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <span>
 #include <utility>
 
@@ -21,6 +22,17 @@ using Clock = std::chrono::steady_clock;
 double MsSince(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start)
       .count();
+}
+
+// SPEC's values replaced by sqrt(max(v, 0)): L1 over the result is the L1 of
+// square roots, which weighs small differences more.
+void TakeSquareRoots(std::vector<float>& values) {
+  for (float& v : values) v = std::sqrt(std::max(v, 0.0f));
+}
+
+void TakeSquareRoots(Descriptor& d) {
+  TakeSquareRoots(d.global);
+  TakeSquareRoots(d.local);
 }
 
 // posed.vertices = pose * mesh.vertices; posed already has mesh's triangles.
@@ -48,8 +60,8 @@ const ZernikeMoments& Describer::ZernikeFor(int width) {
   return *z;
 }
 
-absl::Status Describer::Prepare(Mesh& mesh, const DescriptorParams& params,
-                                MeshFacts* facts, StageTimes* times) {
+absl::Status Describer::Normalise(Mesh& mesh, const DescriptorParams& params,
+                                  MeshFacts* facts, StageTimes* times) {
   if (absl::Status s = ValidateParams(params); !s.ok()) return s;
   // Callers may build meshes in memory: the same checks as after a read, with
   // no size limits beyond the defaults.
@@ -70,12 +82,21 @@ absl::Status Describer::Prepare(Mesh& mesh, const DescriptorParams& params,
   // ValidateMesh refused a zero radius, so the scale is finite.
   TranslateAndScale(ball.center, 1.0 / ball.radius, mesh);
   if (times) times->normalise_ms = MsSince(start);
+  return absl::OkStatus();
+}
 
-  start = Clock::now();
-  if (params.align != Alignment::kNone) {
-    Rotate(ComputeAlignment(mesh, params.align), mesh);
+void Describer::Align(Mesh& mesh, Alignment align, StageTimes* times) {
+  const Clock::time_point start = Clock::now();
+  if (align != Alignment::kNone) Rotate(ComputeAlignment(mesh, align), mesh);
+  if (times) times->align_ms += MsSince(start);
+}
+
+absl::Status Describer::Prepare(Mesh& mesh, const DescriptorParams& params,
+                                MeshFacts* facts, StageTimes* times) {
+  if (absl::Status s = Normalise(mesh, params, facts, times); !s.ok()) {
+    return s;
   }
-  if (times) times->align_ms = MsSince(start);
+  Align(mesh, params.align, times);
   return absl::OkStatus();
 }
 
@@ -122,12 +143,33 @@ absl::StatusOr<Descriptor> Describer::Describe(Mesh mesh,
   if (times) *times = StageTimes{};
   Descriptor d;
   d.params = params;
-  if (absl::Status s = Prepare(mesh, params, &d.facts, times); !s.ok()) {
+  if (absl::Status s = Normalise(mesh, params, &d.facts, times); !s.ok()) {
     return s;
   }
-  if (absl::Status s = DescribePrepared(mesh, params, d, times); !s.ok()) {
-    return s;
+  const std::vector<Alignment> frames = params.FrameAlignments();
+  if (frames.size() == 1) {
+    Align(mesh, frames.front(), times);
+    if (absl::Status s = DescribePrepared(mesh, params, d, times); !s.ok()) {
+      return s;
+    }
+  } else {
+    d.global.reserve(params.global_size());
+    d.local.reserve(params.local_size());
+    Descriptor frame;
+    for (size_t f = 0; f < frames.size(); ++f) {
+      // Each frame aligns the normalised mesh afresh; the last one may use
+      // it up.
+      Mesh aligned = f + 1 < frames.size() ? mesh : std::move(mesh);
+      Align(aligned, frames[f], times);
+      if (absl::Status s = DescribePrepared(aligned, params, frame, times);
+          !s.ok()) {
+        return s;
+      }
+      d.global.insert(d.global.end(), frame.global.begin(), frame.global.end());
+      d.local.insert(d.local.end(), frame.local.begin(), frame.local.end());
+    }
   }
+  if (params.sqrt_values) TakeSquareRoots(d);
   return d;
 }
 
@@ -137,6 +179,11 @@ absl::StatusOr<std::vector<Descriptor>> Describer::DescribePoses(
   if (!IsValidPoseGroupSize(group_size)) {
     return absl::InvalidArgumentError(
         absl::StrCat("pose group size must be 1, 24 or 48, got ", group_size));
+  }
+  if (params.frame_count() > 1) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("poses need a single frame; the parameters ask for ",
+                     params.frame_count()));
   }
   if (times) *times = StageTimes{};
   Descriptor canonical;
@@ -158,6 +205,9 @@ absl::StatusOr<std::vector<Descriptor>> Describer::DescribePoses(
           !s.ok()) {
         return s;
       }
+    }
+    if (params.sqrt_values) {
+      for (Descriptor& d : out) TakeSquareRoots(d);
     }
     return out;
   }
@@ -187,6 +237,9 @@ absl::StatusOr<std::vector<Descriptor>> Describer::DescribePoses(
       std::copy(from, from + kZernikeCount, local.begin() + i * kZernikeCount);
     }
     if (times) times->zernike_ms += MsSince(start);
+  }
+  if (params.sqrt_values) {
+    for (Descriptor& d : out) TakeSquareRoots(d);
   }
   return out;
 }

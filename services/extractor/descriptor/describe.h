@@ -44,6 +44,9 @@ class Describer {
       RendererKind kind = RendererKind::kAuto);
 
   // Validates params and mesh first (InvalidArgumentError, nothing computed).
+  // With several frames the mesh is read and normalised once, then aligned,
+  // and G and L computed, once per frame: the result is the concatenation of
+  // Describe() with align = each frame, bit for bit (before sqrt_values).
   absl::StatusOr<Descriptor> Describe(Mesh mesh, const DescriptorParams& params,
                                       StageTimes* times = nullptr);
 
@@ -54,14 +57,16 @@ class Describer {
   // permutes their Zernike rows (poses.h), which matches kRendered up to pixel
   // sampling (bounds: describe_poses_test.cc). G is computed per pose the
   // same way by both. times sums each stage over the poses.
-  // InvalidArgumentError for a group size other than 1, 24 or 48, or as
-  // Describe().
+  // sqrt_values applies to every pose. InvalidArgumentError for a group size
+  // other than 1, 24 or 48, for params with several frames ("poses need a
+  // single frame"), or as Describe().
   absl::StatusOr<std::vector<Descriptor>> DescribePoses(
       Mesh mesh, const DescriptorParams& params, int group_size,
       PoseMethod method = PoseMethod::kPermutedViews,
       StageTimes* times = nullptr);
 
-  // The same normalisation and alignment as Describe(), then the 13 views.
+  // The same normalisation and alignment as Describe(), then the 13 views;
+  // with several frames, the views of the first (params.align).
   absl::StatusOr<RenderedViews> RenderViews(Mesh mesh,
                                             const DescriptorParams& params);
 
@@ -69,7 +74,12 @@ class Describer {
 
  private:
   explicit Describer(std::unique_ptr<Renderer> renderer);
-  // Normalises and aligns in place; fills facts.
+  // Validates, then normalises in place; fills facts.
+  absl::Status Normalise(Mesh& mesh, const DescriptorParams& params,
+                         MeshFacts* facts, StageTimes* times);
+  // Rotates a normalised mesh into `align`'s frame; adds to the stage times.
+  void Align(Mesh& mesh, Alignment align, StageTimes* times);
+  // Normalise, then Align to params.align.
   absl::Status Prepare(Mesh& mesh, const DescriptorParams& params,
                        MeshFacts* facts, StageTimes* times);
   // G and L of a prepared mesh into d; adds to the stage times.

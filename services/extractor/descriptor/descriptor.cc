@@ -1,24 +1,68 @@
 #include "services/extractor/descriptor/descriptor.h"
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
 
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "absl/strings/str_split.h"
+#include "absl/strings/string_view.h"
 #include "services/extractor/descriptor/moments/zernike.h"
 
 namespace radish {
 
-int DescriptorParams::global_size() const {
+namespace {
+
+bool IsKnownAlignment(Alignment a) {
+  return a == Alignment::kNone || a == Alignment::kPca || a == Alignment::kCpca;
+}
+
+// "none+cpca"; an unknown value prints as its number.
+std::string FramesName(const std::vector<Alignment>& frames) {
+  return absl::StrJoin(frames, "+", [](std::string* out, Alignment a) {
+    if (IsKnownAlignment(a)) {
+      absl::StrAppend(out, std::string(AlignmentName(a)));
+    } else {
+      absl::StrAppend(out, static_cast<int>(a));
+    }
+  });
+}
+
+}  // namespace
+
+std::vector<Alignment> DescriptorParams::FrameAlignments() const {
+  if (frames.empty()) return {align};
+  return frames;
+}
+
+int DescriptorParams::frame_count() const {
+  return frames.empty() ? 1 : static_cast<int>(frames.size());
+}
+
+int DescriptorParams::frame_global_size() const {
   const int rows = static_cast<int>(std::lround(180.0 / bin_degrees));
   return rows * 2 * rows;
 }
 
-int DescriptorParams::local_size() const { return views * kZernikeCount; }
+int DescriptorParams::frame_local_size() const { return views * kZernikeCount; }
+
+int DescriptorParams::global_size() const {
+  return frame_count() * frame_global_size();
+}
+
+int DescriptorParams::local_size() const {
+  return frame_count() * frame_local_size();
+}
 
 bool operator==(const DescriptorParams& a, const DescriptorParams& b) {
   return a.bin_degrees == b.bin_degrees && a.grid == b.grid &&
          a.gray_offset == b.gray_offset && a.image_size == b.image_size &&
-         a.align == b.align && a.views == b.views;
+         a.align == b.align && a.views == b.views &&
+         a.FrameAlignments() == b.FrameAlignments() &&
+         a.sqrt_values == b.sqrt_values;
 }
 
 absl::Status ValidateParams(const DescriptorParams& p) {
@@ -49,13 +93,101 @@ absl::Status ValidateParams(const DescriptorParams& p) {
     return absl::InvalidArgumentError(absl::StrCat(
         "views is ", p.views, "; only the standard 13-view set is defined"));
   }
+  if (!IsKnownAlignment(p.align)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("align is ", static_cast<int>(p.align),
+                     "; it must be none, pca or cpca"));
+  }
+  if (p.frames.empty()) return absl::OkStatus();
+  const std::string frames = FramesName(p.frames);
+  if (p.frames.size() > static_cast<size_t>(kMaxFrames)) {
+    return absl::InvalidArgumentError(absl::StrCat("frames is ", frames,
+                                                   "; it may name at most ",
+                                                   kMaxFrames, " alignments"));
+  }
+  for (size_t i = 0; i < p.frames.size(); ++i) {
+    if (!IsKnownAlignment(p.frames[i])) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("frames is ", frames, "; frame ", i + 1,
+                       " is not an alignment (none, pca or cpca)"));
+    }
+    if (std::find(p.frames.begin(), p.frames.begin() + i, p.frames[i]) !=
+        p.frames.begin() + i) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "frames is ", frames, "; ", std::string(AlignmentName(p.frames[i])),
+          " appears twice (each frame must be distinct)"));
+    }
+  }
+  if (p.frames.front() != p.align) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("frames is ", frames, " but align is ",
+                     std::string(AlignmentName(p.align)),
+                     "; the first frame must be the alignment"));
+  }
   return absl::OkStatus();
 }
 
 std::string ParamsKey(const DescriptorParams& p) {
-  return absl::StrFormat("bin=%g,grid=%d,offset=%g,width=%d,align=%s,views=%d",
-                         p.bin_degrees, p.grid, p.gray_offset, p.image_size,
-                         AlignmentName(p.align), p.views);
+  return absl::StrFormat(
+      "bin=%g,grid=%d,offset=%g,width=%d,align=%s,%sviews=%d", p.bin_degrees,
+      p.grid, p.gray_offset, p.image_size, FramesName(p.FrameAlignments()),
+      p.sqrt_values ? "values=sqrt," : "", p.views);
+}
+
+absl::StatusOr<DescriptorParams> ParseParamsKey(absl::string_view key) {
+  DescriptorParams p;
+  auto bad = [&](absl::string_view why) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("parameter key '", key, "' does not parse: ", why));
+  };
+  // The six fields SPEC's key always has, then the optional values field.
+  int required = 0;
+  bool seen_values = false;
+  for (absl::string_view field : absl::StrSplit(key, ',')) {
+    std::pair<absl::string_view, absl::string_view> kv =
+        absl::StrSplit(field, absl::MaxSplits('=', 1));
+    const auto& [name, value] = kv;
+    bool ok = false;
+    if (name == "bin") {
+      ok = absl::SimpleAtod(value, &p.bin_degrees);
+    } else if (name == "grid") {
+      ok = absl::SimpleAtoi(value, &p.grid);
+    } else if (name == "offset") {
+      ok = absl::SimpleAtod(value, &p.gray_offset);
+    } else if (name == "width") {
+      ok = absl::SimpleAtoi(value, &p.image_size);
+    } else if (name == "align") {
+      std::vector<Alignment> frames;
+      ok = true;
+      for (absl::string_view frame : absl::StrSplit(value, '+')) {
+        Alignment a = Alignment::kNone;
+        ok = ok &&
+             ParseAlignment(std::string_view(frame.data(), frame.size()), &a);
+        frames.push_back(a);
+      }
+      if (ok) {
+        p.align = frames.front();
+        // A single frame stays implicit, as ParamsKey's input had it.
+        if (frames.size() > 1) p.frames = std::move(frames);
+      }
+    } else if (name == "views") {
+      ok = absl::SimpleAtoi(value, &p.views);
+    } else if (name == "values") {
+      if (seen_values) return bad("'values' appears twice");
+      if (value != "sqrt") return bad("bad value for 'values'");
+      p.sqrt_values = true;
+      seen_values = true;
+      continue;
+    } else {
+      return bad(absl::StrCat("unknown field '", name, "'"));
+    }
+    if (!ok) return bad(absl::StrCat("bad value for '", name, "'"));
+    ++required;
+  }
+  if (required != 6) {
+    return bad("it needs bin, grid, offset, width, align, views");
+  }
+  return p;
 }
 
 }  // namespace radish

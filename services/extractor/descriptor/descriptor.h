@@ -9,12 +9,17 @@
 #include <vector>
 
 #include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
 #include "services/extractor/descriptor/geometry/min_enclosing_ball.h"
 #include "services/extractor/descriptor/geometry/pose_align.h"
 
 namespace radish {
 
 inline constexpr char kDescriptorVersion[] = "radish-rd/1";
+
+// Most frames one descriptor may concatenate (there are three alignments).
+inline constexpr int kMaxFrames = 3;
 
 struct DescriptorParams {
   double bin_degrees = 30;             // SPEC §1.4: must divide 180
@@ -23,19 +28,42 @@ struct DescriptorParams {
   int image_size = 256;                // SPEC §1.6: W
   Alignment align = Alignment::kNone;  // SPEC §1.3 (paper-exact default)
   int views = 13;                      // SPEC §1.6: the fixed 13-view set
+  // Frames (docs/descriptor.md): the alignments whose descriptors are
+  // concatenated, G = [G_a1 | G_a2 ...] and L = [L_a1 | L_a2 ...]. Empty:
+  // the single frame `align`, as SPEC defines. Otherwise 1 to kMaxFrames
+  // distinct alignments with frames[0] == align.
+  std::vector<Alignment> frames;
+  // Every value of G and L replaced by sqrt(max(v, 0)) at the end, so L1
+  // over the result is the L1 of square roots. Not in SPEC; off by default.
+  bool sqrt_values = false;
 
-  int global_size() const;  // (180/bin) * (360/bin): 72 by default
-  int local_size() const;   // views * 36: 468
+  // `frames`, or {align} when it is empty.
+  std::vector<Alignment> FrameAlignments() const;
+  int frame_count() const;  // FrameAlignments().size()
+  // Per frame: (180/bin) * (360/bin) = 72 and views * 36 = 468 by default;
+  // the totals scale by frame_count().
+  int frame_global_size() const;
+  int frame_local_size() const;
+  int global_size() const;
+  int local_size() const;
 };
 
+// Frames compare by FrameAlignments(): {} and {align} are the same.
 bool operator==(const DescriptorParams& a, const DescriptorParams& b);
 
 // InvalidArgumentError naming the bad field and the allowed range.
 absl::Status ValidateParams(const DescriptorParams& params);
 
 // "bin=30,grid=3,offset=0,width=256,align=none,views=13": the identity two
-// descriptors must share to be compared.
+// descriptors must share to be compared. Several frames join their names
+// with '+' ("align=none+cpca") and sqrt values add "values=sqrt" before
+// views; single-frame raw keys are exactly those of SPEC's descriptor.
 std::string ParamsKey(const DescriptorParams& params);
+
+// The inverse of ParamsKey. ParamsKey prints doubles with %g, so bin and
+// offset come back to 6 significant digits. InvalidArgumentError for any
+// other text; the values themselves are not validated.
+absl::StatusOr<DescriptorParams> ParseParamsKey(absl::string_view key);
 
 // Facts about the mesh as read, before normalisation.
 struct MeshFacts {

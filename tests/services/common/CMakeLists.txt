@@ -1,5 +1,9 @@
 # services/common: what every service shares.
 
+# Descriptor messages <-> the library's types.
+radish_add_test(descriptor_convert_test SOURCES descriptor_convert_test.cc
+  LIBS radish_descriptor_convert)
+
 # Security and limits.
 radish_add_test(bearer_tokens_test SOURCES bearer_tokens_test.cc
   LIBS radish_service_common)

@@ -6,11 +6,13 @@
 #include <grpcpp/health_check_service_interface.h>
 
 #include <chrono>
+#include <cmath>
 #include <map>
 #include <memory>
 #include <set>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
@@ -184,6 +186,96 @@ TEST_F(ExtractorServiceTest, PosesGiveTheCubeGroupWithTheRecordFirst) {
     }
     EXPECT_EQ(distinct.size(), group);
   }
+}
+
+// The record asked for by frames and values is the two single-frame records
+// of the service itself, concatenated and rooted, bit for bit.
+TEST_F(ExtractorServiceTest, DescribeGivesTwoFramesWithSqrtValues) {
+  const v1::MeshData mesh = Obj(testing::AsymmetricBlob(2));
+  auto single = [&](v1::Alignment align, v1::DescribeResponse* out) {
+    grpc::ClientContext ctx;
+    v1::DescribeRequest request;
+    *request.mutable_mesh() = mesh;
+    request.mutable_params()->set_align(align);
+    return stub_->Describe(&ctx, request, out);
+  };
+  v1::DescribeResponse none, cpca, both;
+  ASSERT_TRUE(single(v1::ALIGNMENT_NONE, &none).ok());
+  ASSERT_TRUE(single(v1::ALIGNMENT_CPCA, &cpca).ok());
+  grpc::ClientContext ctx;
+  v1::DescribeRequest request;
+  *request.mutable_mesh() = mesh;
+  request.mutable_params()->add_frames(v1::ALIGNMENT_NONE);
+  request.mutable_params()->add_frames(v1::ALIGNMENT_CPCA);
+  request.mutable_params()->set_values(v1::VALUES_SQRT);
+  grpc::Status status = stub_->Describe(&ctx, request, &both);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+
+  const v1::Descriptor& d = both.record();
+  ASSERT_EQ(d.global_size(), 144);
+  ASSERT_EQ(d.local_size(), 936);
+  for (int i = 0; i < 72; ++i) {
+    EXPECT_EQ(d.global(i), std::sqrt(none.record().global(i))) << i;
+    EXPECT_EQ(d.global(72 + i), std::sqrt(cpca.record().global(i))) << i;
+  }
+  for (int i = 0; i < 468; ++i) {
+    EXPECT_EQ(d.local(i), std::sqrt(none.record().local(i))) << i;
+    EXPECT_EQ(d.local(468 + i), std::sqrt(cpca.record().local(i))) << i;
+  }
+  EXPECT_EQ(d.params().align(), v1::ALIGNMENT_NONE);
+  EXPECT_THAT(d.params().frames(),
+              ::testing::ElementsAre(v1::ALIGNMENT_NONE, v1::ALIGNMENT_CPCA));
+  EXPECT_EQ(d.params().values(), v1::VALUES_SQRT);
+  EXPECT_EQ(none.record().params().frames_size(), 0);
+  EXPECT_EQ(none.record().params().values(), v1::VALUES_RAW);
+  EXPECT_EQ(d.facts().triangles(), none.record().facts().triangles());
+}
+
+TEST_F(ExtractorServiceTest, BadFramesAndValuesAreInvalidArgument) {
+  struct Case {
+    const char* name;
+    std::vector<v1::Alignment> frames;
+    v1::Alignment align;
+    v1::Values values;
+    uint32_t poses;
+    const char* reason;
+  };
+  const auto kNone = v1::ALIGNMENT_NONE, kCpca = v1::ALIGNMENT_CPCA;
+  const Case cases[] = {
+      {"duplicate", {kNone, kNone}, {}, {}, 0, "twice"},
+      {"unknown",
+       {kNone, static_cast<v1::Alignment>(9)},
+       {},
+       {},
+       0,
+       "frames[1] is 9"},
+      {"four",
+       {kNone, kCpca, v1::ALIGNMENT_PCA, kNone},
+       {},
+       {},
+       0,
+       "at most 3"},
+      {"align disagrees", {kCpca, kNone}, kNone, {}, 0, "first frame"},
+      {"values", {}, {}, static_cast<v1::Values>(5), 0, "values is 5"},
+      {"poses", {kNone, kCpca}, {}, {}, 24, "single frame"},
+  };
+  for (const Case& c : cases) {
+    grpc::ClientContext ctx;
+    v1::DescribeRequest request;
+    *request.mutable_mesh() = Obj(testing::Box({1, 2, 3}));
+    for (v1::Alignment a : c.frames) request.mutable_params()->add_frames(a);
+    request.mutable_params()->set_align(c.align);
+    request.mutable_params()->set_values(c.values);
+    request.set_poses(c.poses);
+    v1::DescribeResponse response;
+    grpc::Status status = stub_->Describe(&ctx, request, &response);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT)
+        << c.name;
+    EXPECT_THAT(status.error_message(), HasSubstr(c.reason)) << c.name;
+  }
+  v1::DescribeResponse response;
+  grpc::Status status = Describe(Obj(testing::Box({1, 2, 3})), &response);
+  EXPECT_TRUE(status.ok()) << status.error_message();
 }
 
 TEST_F(ExtractorServiceTest, BadPoseCountIsInvalidArgumentAndServiceServes) {

@@ -5,6 +5,7 @@
 #include "absl/strings/str_cat.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "services/common/descriptor_convert.h"
 
 namespace radish {
 namespace {
@@ -23,6 +24,25 @@ TEST(ParamsFromKey, InvertsParamsKey) {
   EXPECT_TRUE(*back == p);
   EXPECT_TRUE(*ParamsFromKey(ParamsKey(DescriptorParams{})) ==
               DescriptorParams{});
+}
+
+TEST(ParamsFromKey, InvertsFramesAndSqrtValues) {
+  const std::string key =
+      "bin=30,grid=2,offset=0.25,width=256,align=none+cpca,values=sqrt,"
+      "views=13";
+  absl::StatusOr<DescriptorParams> p = ParamsFromKey(key);
+  ASSERT_TRUE(p.ok()) << p.status();
+  EXPECT_EQ(p->frame_count(), 2);
+  EXPECT_EQ(p->align, Alignment::kNone);
+  EXPECT_TRUE(p->sqrt_values);
+  EXPECT_EQ(p->global_size(), 144);
+  EXPECT_EQ(ParamsKey(*p), key);
+  // Stats and Get show the parameters of such an index in full.
+  v1::DescriptorParams proto;
+  ParamsToProto(*p, &proto);
+  EXPECT_EQ(proto.frames_size(), 2);
+  EXPECT_EQ(proto.frames(1), v1::ALIGNMENT_CPCA);
+  EXPECT_EQ(proto.values(), v1::VALUES_SQRT);
 }
 
 TEST(ParamsFromKey, RejectsMalformedKeys) {

@@ -3,6 +3,7 @@ add_subdirectory(geometry)
 add_subdirectory(render)
 add_subdirectory(moments)
 add_subdirectory(baselines)
+radish_add_test(descriptor_test SOURCES descriptor_test.cc LIBS radish_descriptor)
 radish_add_test(describe_test SOURCES describe_test.cc LIBS radish_descriptor)
 radish_add_test(describe_egl_test SOURCES describe_egl_test.cc LIBS radish_descriptor
                 NO_LEAK_CHECK)

@@ -299,5 +299,52 @@ TEST(DescribePoses, BadInputIsInvalidArgument) {
   }
 }
 
+// Measured (docs/descriptor.md): poses add nothing on top of two frames, so
+// DescribePoses refuses them rather than define 48 x frames descriptors.
+TEST(DescribePoses, SeveralFramesAreRefused) {
+  auto describer = MakeDescriber();
+  DescriptorParams p;
+  p.frames = {Alignment::kNone, Alignment::kCpca};
+  for (PoseMethod method :
+       {PoseMethod::kRendered, PoseMethod::kPermutedViews}) {
+    auto poses =
+        describer->DescribePoses(testing::AsymmetricBlob(1), p, 24, method);
+    EXPECT_EQ(poses.status().code(), absl::StatusCode::kInvalidArgument);
+    EXPECT_THAT(poses.status().message(), HasSubstr("single frame"));
+  }
+  // One frame equal to align is the plain descriptor and is allowed.
+  p.frames = {Alignment::kNone};
+  EXPECT_TRUE(describer->DescribePoses(testing::AsymmetricBlob(1), p, 24).ok());
+}
+
+TEST(DescribePoses, SqrtValuesApplyToEveryPose) {
+  auto describer = MakeDescriber();
+  const Mesh mesh = testing::AsymmetricBlob(1);
+  DescriptorParams raw = TolerantParams(Alignment::kCpca);
+  DescriptorParams rooted = raw;
+  rooted.sqrt_values = true;
+  for (PoseMethod method :
+       {PoseMethod::kRendered, PoseMethod::kPermutedViews}) {
+    auto r = describer->DescribePoses(mesh, raw, 24, method);
+    auto s = describer->DescribePoses(mesh, rooted, 24, method);
+    ASSERT_TRUE(r.ok() && s.ok());
+    ASSERT_EQ(r->size(), s->size());
+    for (size_t k = 0; k < r->size(); ++k) {
+      const Descriptor &a = (*r)[k], &b = (*s)[k];
+      ASSERT_EQ(a.global.size(), b.global.size());
+      ASSERT_EQ(a.local.size(), b.local.size());
+      for (size_t i = 0; i < a.global.size(); ++i)
+        ASSERT_EQ(b.global[i], std::sqrt(std::max(a.global[i], 0.0f))) << k;
+      for (size_t i = 0; i < a.local.size(); ++i)
+        ASSERT_EQ(b.local[i], std::sqrt(std::max(a.local[i], 0.0f))) << k;
+    }
+    // Pose 0 is still Describe() bit for bit.
+    auto d = describer->Describe(mesh, rooted);
+    ASSERT_TRUE(d.ok());
+    EXPECT_EQ((*s)[0].local, d->local);
+    EXPECT_EQ((*s)[0].global, d->global);
+  }
+}
+
 }  // namespace
 }  // namespace radish

@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <map>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
@@ -164,6 +166,108 @@ TEST(Describe, RejectsDegenerateMeshesBuiltInMemory) {
             absl::StatusCode::kInvalidArgument);
   Mesh empty;
   EXPECT_EQ(describer->Describe(empty, {}).status().code(),
+            absl::StatusCode::kInvalidArgument);
+}
+
+// Concatenation of the single-frame descriptors of `frames`, in order.
+std::pair<std::vector<float>, std::vector<float>> ConcatenatedFrames(
+    Describer& describer, const Mesh& mesh, DescriptorParams params,
+    const std::vector<Alignment>& frames) {
+  std::vector<float> g, l;
+  params.frames = {};
+  for (Alignment a : frames) {
+    params.align = a;
+    auto d = describer.Describe(mesh, params);
+    EXPECT_TRUE(d.ok()) << d.status();
+    if (!d.ok()) return {};
+    g.insert(g.end(), d->global.begin(), d->global.end());
+    l.insert(l.end(), d->local.begin(), d->local.end());
+  }
+  return {g, l};
+}
+
+TEST(Describe, FramesConcatenateTheSingleFrameDescriptorsExactly) {
+  auto describer = MakeDescriber();
+  const Mesh mesh = testing::AsymmetricBlob(2);
+  DescriptorParams params;
+  params.frames = {Alignment::kNone, Alignment::kCpca};
+  auto d = describer->Describe(mesh, params);
+  ASSERT_TRUE(d.ok()) << d.status();
+  ASSERT_EQ(d->global.size(), 144u);
+  ASSERT_EQ(d->local.size(), 936u);
+  const auto [g, l] =
+      ConcatenatedFrames(*describer, mesh, params, params.frames);
+  EXPECT_EQ(d->global, g);  // bit for bit
+  EXPECT_EQ(d->local, l);
+  EXPECT_TRUE(d->params == params);
+  auto none = describer->Describe(mesh, {});
+  ASSERT_TRUE(none.ok());
+  EXPECT_EQ(d->facts.triangles, none->facts.triangles);
+  EXPECT_EQ(d->facts.total_area, none->facts.total_area);
+  // The blob is asymmetric, so the cpca half differs from the none half: a
+  // frame described twice would not pass.
+  EXPECT_NE(std::vector<float>(d->local.begin(), d->local.begin() + 468),
+            std::vector<float>(d->local.begin() + 468, d->local.end()));
+}
+
+TEST(Describe, ThreeFramesKeepTheirOrderAndOtherParams) {
+  auto describer = MakeDescriber();
+  const Mesh mesh = testing::AsymmetricBlob(1);
+  DescriptorParams params;
+  params.grid = 2;
+  params.gray_offset = 0.25;
+  params.image_size = 64;
+  params.align = Alignment::kCpca;
+  params.frames = {Alignment::kCpca, Alignment::kNone, Alignment::kPca};
+  auto d = describer->Describe(mesh, params);
+  ASSERT_TRUE(d.ok()) << d.status();
+  ASSERT_EQ(d->global.size(), 216u);
+  ASSERT_EQ(d->local.size(), 1404u);
+  const auto [g, l] =
+      ConcatenatedFrames(*describer, mesh, params, params.frames);
+  EXPECT_EQ(d->global, g);
+  EXPECT_EQ(d->local, l);
+}
+
+TEST(Describe, SqrtValuesAreTheSquareRootsOfTheRawValues) {
+  auto describer = MakeDescriber();
+  const Mesh mesh = testing::AsymmetricBlob(2);
+  for (bool two_frames : {false, true}) {
+    DescriptorParams raw;
+    if (two_frames) raw.frames = {Alignment::kNone, Alignment::kCpca};
+    DescriptorParams rooted = raw;
+    rooted.sqrt_values = true;
+    auto r = describer->Describe(mesh, raw);
+    auto s = describer->Describe(mesh, rooted);
+    ASSERT_TRUE(r.ok() && s.ok());
+    ASSERT_EQ(s->global.size(), r->global.size());
+    ASSERT_EQ(s->local.size(), r->local.size());
+    int changed = 0;
+    for (size_t i = 0; i < r->global.size(); ++i) {
+      EXPECT_EQ(s->global[i], std::sqrt(std::max(r->global[i], 0.0f))) << i;
+      changed += s->global[i] != r->global[i];
+    }
+    for (size_t i = 0; i < r->local.size(); ++i) {
+      EXPECT_EQ(s->local[i], std::sqrt(std::max(r->local[i], 0.0f))) << i;
+      changed += s->local[i] != r->local[i];
+    }
+    // Values other than 0 and 1 move, so sqrt was not skipped.
+    EXPECT_GT(changed, 100) << two_frames;
+  }
+}
+
+TEST(Describe, RejectsBadFramesWithoutComputing) {
+  auto describer = MakeDescriber();
+  const Mesh mesh = testing::Box({1, 1, 1});
+  DescriptorParams p;
+  p.frames = {Alignment::kNone, Alignment::kNone};
+  auto d = describer->Describe(mesh, p);
+  EXPECT_EQ(d.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(d.status().message(), HasSubstr("frames"));
+  p.frames = {Alignment::kPca, Alignment::kNone};  // align is none
+  EXPECT_THAT(describer->Describe(mesh, p).status().message(),
+              HasSubstr("first frame"));
+  EXPECT_EQ(describer->RenderViews(mesh, p).status().code(),
             absl::StatusCode::kInvalidArgument);
 }
 

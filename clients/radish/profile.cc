@@ -1,0 +1,67 @@
+#include "clients/radish/profile.h"
+
+#include <optional>
+#include <string>
+
+#include "absl/flags/flag.h"
+#include "absl/strings/str_cat.h"
+
+ABSL_FLAG(std::string, profile, "radish",
+          "the configuration to describe and search with: radish (the "
+          "measured default: frames none,cpca, sqrt values, grid 2, offset "
+          "0.25, weight_local 0.8, context_k 20) or paper (SPEC's "
+          "paper-exact descriptor and distance). Flags given override it; "
+          "ingest and query an index with one profile (docs/retrieval.md)");
+
+ABSL_FLAG(double, weight_local, 0,
+          "query, eval: the local share w of the hybrid distance, in (0, 1]; "
+          "0: the profile's (0.8 for radish, 0.5 for paper)");
+ABSL_FLAG(std::optional<int>, context_k, std::nullopt,
+          "query, eval: contextual ranking, d / sqrt(r_query r_item) with r "
+          "the mean distance to the k nearest stored items; 0: off "
+          "(default: the profile's, 20 for radish, off for paper)");
+
+namespace radish::cli {
+
+absl::StatusOr<Profile> ProfileNamed(absl::string_view name) {
+  Profile p;
+  p.name = std::string(name);
+  if (name == "radish") {
+    p.frames = {v1::ALIGNMENT_NONE, v1::ALIGNMENT_CPCA};
+    p.sqrt_values = true;
+    p.grid = 2;
+    p.gray_offset = 0.25;
+    p.weight_local = 0.8;
+    p.context_k = 20;
+    return p;
+  }
+  if (name == "paper") return p;
+  return absl::InvalidArgumentError(absl::StrCat(
+      "--profile must be radish (the default) or paper, not '", name, "'"));
+}
+
+absl::StatusOr<Profile> ProfileFromFlags() {
+  return ProfileNamed(absl::GetFlag(FLAGS_profile));
+}
+
+absl::Status SetRankingFromFlags(v1::SearchRequest* request) {
+  absl::StatusOr<Profile> profile = ProfileFromFlags();
+  if (!profile.ok()) return profile.status();
+  const double w = absl::GetFlag(FLAGS_weight_local) != 0
+                       ? absl::GetFlag(FLAGS_weight_local)
+                       : profile->weight_local;
+  if (!(w >= 0 && w <= 1)) {  // NaN fails too
+    return absl::InvalidArgumentError(
+        "--weight_local must be in (0, 1] (0: the index's default, 0.5)");
+  }
+  const int context_k = absl::GetFlag(FLAGS_context_k)
+                            .value_or(static_cast<int>(profile->context_k));
+  if (context_k < 0) {
+    return absl::InvalidArgumentError("--context_k must be >= 0 (0: off)");
+  }
+  request->set_weight_local(w);
+  request->set_context_k(static_cast<uint32_t>(context_k));
+  return absl::OkStatus();
+}
+
+}  // namespace radish::cli

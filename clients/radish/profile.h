@@ -1,0 +1,49 @@
+// The configurations `--profile` names (docs/retrieval.md "Defaults"):
+//   radish  the measured default: frames none+cpca, square-rooted values,
+//           local grid N = 2, gray offset o = 0.25; search with local weight
+//           w = 0.8 and contextual ranking over k = 20 neighbours.
+//   paper   the paper-exact configuration of SPEC §1: the servers' own
+//           defaults (align none, N = 3, o = 0, raw values), w = 0.5, no
+//           contextual ranking.
+// A flag given on the command line (--grid, --frames, --values,
+// --weight_local, ...) overrides its profile's value.
+#ifndef RADISH_CLIENTS_RADISH_PROFILE_H_
+#define RADISH_CLIENTS_RADISH_PROFILE_H_
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
+#include "radish/v1/descriptor.pb.h"
+#include "radish/v1/index.pb.h"
+
+namespace radish::cli {
+
+struct Profile {
+  std::string name;
+  // Descriptor parameters; 0 / empty leave the server's default.
+  std::vector<v1::Alignment> frames;
+  bool sqrt_values = false;
+  uint32_t grid = 0;
+  double gray_offset = 0;
+  // Search; 0 weight leaves the index's default (0.5).
+  double weight_local = 0;
+  uint32_t context_k = 0;
+};
+
+// The profile called `name`; InvalidArgument naming the known ones.
+absl::StatusOr<Profile> ProfileNamed(absl::string_view name);
+
+// The profile of --profile.
+absl::StatusOr<Profile> ProfileFromFlags();
+
+// Sets SearchRequest.weight_local and context_k from --weight_local and
+// --context_k where given, else from the profile.
+absl::Status SetRankingFromFlags(v1::SearchRequest* request);
+
+}  // namespace radish::cli
+
+#endif  // RADISH_CLIENTS_RADISH_PROFILE_H_
