@@ -78,8 +78,8 @@
 #include "index/storage/log_store.h"
 #include "index/storage/memory_store.h"
 #include "services/extractor/descriptor/describe.h"
-#include "tests/bench/bench_util.h"
 #include "services/extractor/descriptor/mesh/reader.h"
+#include "tests/bench/bench_util.h"
 
 #if RADISH_BENCH_HAVE_FAISS
 #include <omp.h>
@@ -107,6 +107,11 @@ ABSL_FLAG(int, faiss_ef_construction, 40, "FAISS HNSW efConstruction");
 ABSL_FLAG(std::string, faiss_ef_search, "16,32,64,128,256",
           "FAISS HNSW efSearch values to measure");
 ABSL_FLAG(bool, faiss, true, "run the FAISS comparison (when built with it)");
+ABSL_FLAG(int, context_k, 0,
+          "also time contextual ranking over this many neighbours: the "
+          "radii of every item (computed by the first contextual search) "
+          "and contextual searches; 0: skip");
+ABSL_FLAG(double, weight_local, 0.5, "local weight w of every search");
 
 namespace radish {
 namespace {
@@ -426,6 +431,7 @@ int Run() {
     so.candidate_factor = absl::GetFlag(FLAGS_candidate_factor);
   }
   so.checks = absl::GetFlag(FLAGS_checks);
+  so.weight_local = absl::GetFlag(FLAGS_weight_local);
 
   // Fill the store.
   const std::string store_kind = absl::GetFlag(FLAGS_store);
@@ -520,6 +526,33 @@ int Run() {
                    so.checks > 0 ? absl::StrCat(" checks=", so.checks) : "");
   std::printf("%-44s %8.4f %8.3f %8.3f %9.1f\n", pf_name.c_str(), pf.recall,
               pf.p50_ms, pf.p99_ms, pf.qps);
+  // Contextual ranking: the first search computes every item's radius
+  // (background_rebuild is off, so inside the call); the overlap with the
+  // plain top k is shown where the others show recall.
+  std::string context_json = "null";
+  if (const int context_k = absl::GetFlag(FLAGS_context_k); context_k > 0) {
+    index::SearchOptions cs = so;
+    cs.context_k = context_k;
+    const auto t_radii = Clock::now();
+    if (auto first = idx->Search(queries.front(), cs); !first.ok()) {
+      std::fprintf(stderr, "index_bench: %s\n",
+                   first.status().ToString().c_str());
+      return 1;
+    }
+    const double radii_s = Seconds(t_radii);
+    const Figures cf = Measure(
+        queries, &truth, threads, 1.0,
+        [&](const index::Descriptor& q) { return Ids(idx->Search(q, cs)); });
+    std::printf("%-44s %8.4f %8.3f %8.3f %9.1f\n",
+                absl::StrCat(pf_name, " context_k=", context_k).c_str(),
+                cf.recall, cf.p50_ms, cf.p99_ms, cf.qps);
+    std::printf("context radii of %lld items: %.2f s (one search each)\n",
+                static_cast<long long>(n), radii_s);
+    context_json = absl::StrFormat(
+        "{\"context_k\": %d, \"radii_s\": %.3f, \"overlap_at_k\": %.4f, "
+        "\"p50_ms\": %.4f, \"p99_ms\": %.4f, \"qps\": %.1f}",
+        context_k, radii_s, cf.recall, cf.p50_ms, cf.p99_ms, cf.qps);
+  }
   // Further effort settings on the same structure: one run gives a curve.
   std::vector<std::string> sweep_json;
   for (absl::string_view pair :
@@ -657,7 +690,7 @@ int Run() {
         "\"total_bytes_per_descriptor\": %.1f, \"raw_bytes_per_descriptor\": "
         "%.0f, \"faiss_recall_at_k\": %s, \"faiss_p50_ms\": %s, "
         "\"faiss_p99_ms\": %s, \"faiss_qps\": %s, \"faiss\": %s, "
-        "\"sweep\": [%s], \"faiss_rows\": [%s], "
+        "\"sweep\": [%s], \"faiss_rows\": [%s], \"context\": %s, "
         "\"machine\": {\"cpu\": \"%s\", \"cores\": %u}}\n",
         static_cast<long long>(n), k, nq, threads, stats.prefilter,
         so.candidate_factor, so.checks, store_kind, pf.recall, pf.p50_ms,
@@ -677,7 +710,7 @@ int Run() {
                             "\"p50_ms\": %.4f, \"qps\": %.1f}",
                             r.ef, r.f.recall, r.f.p50_ms, r.f.qps);
                       }),
-        CpuModel(), std::thread::hardware_concurrency());
+        context_json, CpuModel(), std::thread::hardware_concurrency());
   } else if (!faiss_ran) {
     std::printf("(FAISS comparison not run)\n");
   }
