@@ -37,6 +37,7 @@
 #include "clients/radish/command.h"
 #include "clients/radish/common_flags.h"
 #include "clients/radish/eval/results_json.h"
+#include "clients/radish/profile.h"
 
 ABSL_FLAG(bool, force, false,
           "ingest: describe and store every file again, replacing stored ids");
@@ -368,6 +369,7 @@ int RunIngest(const Args& paths) {
       request.mutable_mesh()->set_filename(
           fs::path(items[i].path).filename().string());
       *request.mutable_params() = *params;
+      request.set_descriptor_kind(extractor.descriptor_kind());
       report.SetStage(i, Stage::kDescribing);
       {
         std::lock_guard<std::mutex> l(mu);
@@ -419,6 +421,7 @@ int RunIngest(const Args& paths) {
   });
 
   v1::InsertResponse ack;
+  std::string hint;  // printed once, however many items it explains
   while (insert->Read(&ack)) {
     auto it = index_of_id.find(ack.id());
     if (it == index_of_id.end()) continue;
@@ -429,6 +432,7 @@ int RunIngest(const Args& paths) {
       report.SkippedLate(it->second, "already stored");
     } else {
       report.FailedAt(it->second, ack.error().message());
+      if (hint.empty()) hint = IdentityMismatchHint(ack.error().message());
     }
   }
   // Finish only once nothing else uses the stream.
@@ -463,6 +467,8 @@ int RunIngest(const Args& paths) {
     }
   }
   report.Summary(not_sent, interrupted);
+  if (!hint.empty())
+    std::fprintf(stderr, "radish ingest: %s\n", hint.c_str() + 1);
   if (report.failed() > 0) return 1;
   return interrupted ? 130 : 0;
 }

@@ -4,7 +4,9 @@
 #include <string>
 
 #include "absl/flags/flag.h"
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "clients/radish/descriptor_flag.h"
 
 ABSL_FLAG(std::string, profile, "radish",
           "the configuration to describe and search with: radish (the "
@@ -47,6 +49,24 @@ absl::StatusOr<Profile> ProfileFromFlags() {
 absl::Status SetRankingFromFlags(v1::SearchRequest* request) {
   absl::StatusOr<Profile> profile = ProfileFromFlags();
   if (!profile.ok()) return profile.status();
+  absl::StatusOr<DescriptorChoice> descriptor = DescriptorFromFlags();
+  if (!descriptor.ok()) return descriptor.status();
+  if (descriptor->one_component() || request->component() == v1::COMPONENT_GLOBAL ||
+      request->component() == v1::COMPONENT_LOCAL) {
+    // Only the hybrid ranking has a local share (and a context): a baseline
+    // or one component keeps the profile's context_k (hybrid ranking only)
+    // and never its weight.
+    if (absl::GetFlag(FLAGS_weight_local) != 0) {
+      return absl::InvalidArgumentError(
+          "--weight_local weighs the hybrid's two components; a baseline "
+          "descriptor or a single component has one");
+    }
+    profile->weight_local = 0;
+    if (request->component() == v1::COMPONENT_GLOBAL ||
+        request->component() == v1::COMPONENT_LOCAL) {
+      profile->context_k = 0;
+    }
+  }
   const double w = absl::GetFlag(FLAGS_weight_local) != 0
                        ? absl::GetFlag(FLAGS_weight_local)
                        : profile->weight_local;
@@ -62,6 +82,16 @@ absl::Status SetRankingFromFlags(v1::SearchRequest* request) {
   request->set_weight_local(w);
   request->set_context_k(static_cast<uint32_t>(context_k));
   return absl::OkStatus();
+}
+
+std::string IdentityMismatchHint(absl::string_view message) {
+  if (!absl::StrContains(message, "different versions or parameters")) {
+    return "";
+  }
+  return "\nhint: this index was filled with other descriptor parameters. "
+         "Use the --profile (and flags) it was ingested with (indexes made "
+         "before the profiles existed hold --profile paper descriptors), or "
+         "ingest into a fresh --data directory";
 }
 
 }  // namespace radish::cli

@@ -41,8 +41,17 @@ absl::StatusOr<Profile> ProfileNamed(absl::string_view name);
 absl::StatusOr<Profile> ProfileFromFlags();
 
 // Sets SearchRequest.weight_local and context_k from --weight_local and
-// --context_k where given, else from the profile.
+// --context_k where given, else from the profile. With a baseline
+// --descriptor, or a request for the global or local component, no weight is
+// set (InvalidArgument for --weight_local); a component also drops the
+// profile's context_k (contextual ranking is the hybrid ranking's). Call
+// after setting request->component().
 absl::Status SetRankingFromFlags(v1::SearchRequest* request);
+
+// For a refusal that names two descriptor identities (the index holds
+// descriptors made with other parameters): what to do about it; empty for
+// any other message.
+std::string IdentityMismatchHint(absl::string_view message);
 
 }  // namespace radish::cli
 

@@ -150,7 +150,11 @@ int RunQuery(const Args& args) {
     }
     std::fflush(stdout);
   });
-  if (!s.ok()) return Fail("query", std::string(s.message()), 1);
+  if (!s.ok()) {
+    return Fail("query",
+                absl::StrCat(s.message(), IdentityMismatchHint(s.message())),
+                1);
+  }
   return 0;
 }
 
