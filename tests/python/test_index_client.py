@@ -163,6 +163,28 @@ class IndexClientTest(unittest.TestCase):
         self.assertEqual([r.rank for r in top], [1, 2])
         self.assertEqual(top[0].id, "cube")
 
+    def test_the_radish_profile_end_to_end(self):
+        params, knobs = radish_client.profile("radish")
+        outcome = radish_client.ingest(self.extractor, self.index, self.paths,
+                                       params=params)
+        self.assertEqual({p: e for p, e in outcome.items() if e is not None}, {})
+        stats = self.index.stats()
+        self.assertIn("align=none+cpca", stats.params_key)
+        self.assertIn("values=sqrt", stats.params_key)
+        stored = self.index.get("brick").record
+        self.assertEqual((len(getattr(stored, "global")), len(stored.local)), (144, 936))
+        query = self.extractor.describe(os.path.join(self.tmp, "brick.obj"), params=params)
+        self.assert_ranked(list(self.index.search(record=query, k=10, **knobs)), "brick")
+        self.assert_ranked(list(self.index.search(id="cube", k=10, **knobs)), "cube")
+        # The servers' defaults (paper) are another identity: refused, named.
+        with self.assertRaises(grpc.RpcError) as caught:
+            list(self.index.search(record=self.extractor.describe(
+                os.path.join(self.tmp, "cube.obj")), k=3))
+        self.assertEqual(caught.exception.code(), grpc.StatusCode.FAILED_PRECONDITION)
+        self.assertEqual(radish_client.profile("paper")[1], {})
+        with self.assertRaises(ValueError):
+            radish_client.profile("fast")
+
     def test_bad_item_is_an_item_error_and_stores_nothing(self):
         self.ingest_all()
         record = self.index.get("cube").record

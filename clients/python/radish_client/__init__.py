@@ -37,8 +37,10 @@ def _generated_dir():
     for p in _PROTOS:
         with open(os.path.join(root, p), "rb") as f:
             digest.update(f.read())
-    out = os.environ.get("RADISH_PY_GEN_DIR") or os.path.join(
-        tempfile.gettempdir(), "radish-py-" + digest.hexdigest()[:16])
+    # A folder per proto content, so stubs made from older protos are never
+    # reused (RADISH_PY_GEN_DIR only moves where the folders go).
+    out = os.path.join(os.environ.get("RADISH_PY_GEN_DIR") or tempfile.gettempdir(),
+                       "radish-py-" + digest.hexdigest()[:16])
     if not os.path.exists(os.path.join(out, "radish", "v1", "extractor_pb2_grpc.py")):
         os.makedirs(out, exist_ok=True)
         import grpc_tools
@@ -172,11 +174,13 @@ class Extractor(_Client):
             params=params or descriptor_pb2.DescriptorParams())
         return self._stub.Describe(request, timeout=self._timeout).record
 
-    def describe_many(self, paths):
+    def describe_many(self, paths, params=None):
         """Yields (tag, descriptor or None, error or None) over one stream."""
         def requests():
             for p in paths:
-                yield extractor_pb2.DescribeStreamRequest(tag=p, mesh=self._mesh(p))
+                yield extractor_pb2.DescribeStreamRequest(
+                    tag=p, mesh=self._mesh(p),
+                    params=params or descriptor_pb2.DescriptorParams())
         for r in self._stub.DescribeStream(requests(), timeout=self._timeout * len(paths)):
             if r.HasField("error"):
                 yield r.tag, None, r.error
@@ -227,7 +231,8 @@ class Index(_Client):
 
         Give exactly one of record (a Descriptor) or id (a stored model);
         knobs are further SearchRequest fields (normalisation, component,
-        candidate_factor, checks).
+        candidate_factor, checks, weight_local, context_k; profile()
+        gives the CLI's).
         """
         if (record is None) == (id is None):
             raise ValueError("search takes exactly one of record or id")
@@ -244,10 +249,37 @@ def _stem(path):
     return os.path.splitext(os.path.basename(path))[0]
 
 
-def ingest(extractor, index, paths, id_of=_stem, upsert=False):
+def profile(name="radish"):
+    """(DescriptorParams, search knobs) of the CLI's --profile NAME.
+
+    radish: the measured default of `radish` (docs/retrieval.md): frames
+    none+cpca, square-rooted values, grid 2, gray offset 0.25; searches with
+    weight_local 0.8 and context_k 20. paper: SPEC's paper-exact record (the
+    servers' defaults) and distance. Pass the params to describe / ingest
+    and the knobs to Index.search, and use one profile per index:
+
+        params, knobs = profile("radish")
+        ingest(ex, ix, paths, params=params)
+        ix.search(record=ex.describe("q.obj", params=params), k=5, **knobs)
+
+    Without them the client asks for the servers' defaults (paper).
+    """
+    if name == "radish":
+        params = descriptor_pb2.DescriptorParams(
+            frames=[descriptor_pb2.ALIGNMENT_NONE, descriptor_pb2.ALIGNMENT_CPCA],
+            values=descriptor_pb2.VALUES_SQRT, grid=2, gray_offset=0.25)
+        return params, {"weight_local": 0.8, "context_k": 20}
+    if name == "paper":
+        return descriptor_pb2.DescriptorParams(), {}
+    raise ValueError("profile must be radish or paper, not %r" % (name,))
+
+
+def ingest(extractor, index, paths, id_of=_stem, upsert=False, params=None):
     """Describes paths over one DescribeStream and inserts them over one Insert.
 
-    Ids are id_of(path) (the file name without its extension by default).
+    Ids are id_of(path) (the file name without its extension by default);
+    params (a DescriptorParams, e.g. profile("radish")[0]) go to the
+    extractor, None asking for its defaults.
     Returns {path: ItemError or None}: the extractor's error for a mesh it
     could not describe, else the index's answer for its id.
     """
@@ -255,7 +287,7 @@ def ingest(extractor, index, paths, id_of=_stem, upsert=False):
     ids = {p: id_of(p) for p in paths}
     outcome = {}
     items = []
-    for path, record, error in extractor.describe_many(paths):
+    for path, record, error in extractor.describe_many(paths, params=params):
         if error is not None:
             outcome[path] = error
         else:
