@@ -37,10 +37,11 @@ absl::Status ValidateDescriptor(const Descriptor& d, absl::string_view what) {
     return absl::InvalidArgumentError(
         absl::StrCat(what, ": the descriptor version is empty"));
   }
-  if (d.g.empty() || d.l.empty()) {
+  // L may be empty (a one-component record, e.g. a baseline descriptor).
+  if (d.g.empty()) {
     return absl::InvalidArgumentError(
-        absl::StrCat(what, ": G has ", d.g.size(), " values and L has ",
-                     d.l.size(), "; both must be non-empty"));
+        absl::StrCat(what, ": G has no values (L has ", d.l.size(),
+                     "); G must be non-empty"));
   }
   if (absl::Status s = CheckFinite(d.g, what, "G"); !s.ok()) return s;
   return CheckFinite(d.l, what, "L");

@@ -48,8 +48,10 @@ struct DescriptorRecord {
   std::string metadata;
 };
 
-// Checks a descriptor on its own: non-empty version, non-empty G and L, every
-// value finite. `what` names it in messages ("item 'chair_3'", "query").
+// Checks a descriptor on its own: non-empty version, non-empty G, every
+// value finite. L may be empty: a one-component record (a baseline
+// descriptor), whose hybrid distance is d_g / M_g (metric.h). `what` names it
+// in messages ("item 'chair_3'", "query").
 absl::Status ValidateDescriptor(const Descriptor& d, absl::string_view what);
 
 // Checks that `d` matches the locked identity; FailedPrecondition naming both.

@@ -405,7 +405,15 @@ absl::StatusOr<std::vector<SearchResult>> Index::SearchPoses(
   const size_t k = static_cast<size_t>(options.k);
   const RowSet& rows = view.rows();
   const bool one_pose = poses.size() == 1;
-  const double w = options.weight_local;
+  if (l == 0 && options.component == Component::kLocal) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "the index holds one-component descriptors (",
+        view.identity()->ToString(),
+        "): there is no local component; use the hybrid or global one"));
+  }
+  // A one-component record has no local share to weigh: its hybrid distance
+  // is d_g / M_g whatever weight_local says.
+  const double w = l == 0 ? 0.5 : options.weight_local;
   std::vector<ScoredRow> ranked;
   if (options.normalisation == Normalisation::kPerQuery) {
     Normalisers used;

@@ -10,6 +10,7 @@
 #include "absl/flags/flag.h"
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
+#include "clients/radish/descriptor_flag.h"
 #include "clients/radish/profile.h"
 #include "services/common/bearer_tokens.h"
 #include "services/common/server_security.h"
@@ -135,6 +136,8 @@ bool AlignmentFromName(const std::string& name, v1::Alignment* out) {
 absl::StatusOr<v1::DescriptorParams> ParamsFromFlags() {
   absl::StatusOr<Profile> profile = ProfileFromFlags();
   if (!profile.ok()) return profile.status();
+  absl::StatusOr<DescriptorChoice> descriptor = DescriptorFromFlags();
+  if (!descriptor.ok()) return descriptor.status();
   v1::DescriptorParams p;
   const std::string align = absl::GetFlag(FLAGS_align);
   if (!align.empty()) {
@@ -143,6 +146,21 @@ absl::StatusOr<v1::DescriptorParams> ParamsFromFlags() {
       return absl::InvalidArgumentError("--align must be none, pca or cpca");
     }
     p.set_align(a);
+  }
+  if (descriptor->one_component()) {
+    // A baseline reads --align alone; the profile's hybrid parameters do not
+    // apply, and one given on the command line is a mistake worth naming.
+    const bool hybrid_flag =
+        !absl::GetFlag(FLAGS_frames).empty() || absl::GetFlag(FLAGS_width) ||
+        absl::GetFlag(FLAGS_grid) || absl::GetFlag(FLAGS_offset).has_value() ||
+        !absl::GetFlag(FLAGS_values).empty();
+    if (hybrid_flag) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "--frames, --width, --grid, --offset and --values are parameters "
+          "of the hybrid descriptor; --descriptor ",
+          descriptor->kind, " takes only --align"));
+    }
+    return p;
   }
   // The server checks the list (count, duplicates, --align agreeing).
   for (const std::string& frame : absl::GetFlag(FLAGS_frames)) {
@@ -180,9 +198,13 @@ absl::StatusOr<v1::DescriptorParams> ParamsFromFlags() {
 }
 
 ExtractorClient MakeExtractorClient() {
-  return ExtractorClient(absl::GetFlag(FLAGS_extractor),
+  ExtractorClient client(absl::GetFlag(FLAGS_extractor),
                          std::chrono::seconds(absl::GetFlag(FLAGS_deadline_s)),
                          Security());
+  // ParamsFromFlags() has refused a bad --descriptor before any describe.
+  absl::StatusOr<DescriptorChoice> descriptor = DescriptorFromFlags();
+  if (descriptor.ok()) client.set_descriptor_kind(descriptor->kind);
+  return client;
 }
 
 IndexClient MakeIndexClient() {

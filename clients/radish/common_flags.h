@@ -21,10 +21,13 @@ namespace radish::cli {
 
 // Descriptor parameters from --profile (profile.h) and, overriding it,
 // --align, --frames, --width, --grid, --offset and --values; what
-// neither sets stays 0 / empty so the server's defaults apply.
+// neither sets stays 0 / empty so the server's defaults apply. With a
+// baseline --descriptor (descriptor_flag.h): --align alone, and
+// InvalidArgument when one of the others is given.
 absl::StatusOr<v1::DescriptorParams> ParamsFromFlags();
 
-// Clients with the address flags and what LoadChannelSecurityFlags() read.
+// Clients with the address flags and what LoadChannelSecurityFlags() read;
+// the extractor client asks for the --descriptor kind.
 ExtractorClient MakeExtractorClient();
 IndexClient MakeIndexClient();
 

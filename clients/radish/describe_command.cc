@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "absl/flags/flag.h"
+#include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "clients/radish/command.h"
 #include "clients/radish/common_flags.h"
@@ -36,12 +37,15 @@ int RunDescribe(const Args& paths) {
           d->facts().vertices(), absl::StrJoin(d->global(), ", ").c_str(),
           absl::StrJoin(d->local(), ", ").c_str());
     } else {
-      std::printf(
-          "%-24s %s  %8lu triangles  G[0..2] %.4f %.4f %.4f  "
-          "L[0..2] %.4f %.4f %.4f\n",
-          id.c_str(), d->version().c_str(), d->facts().triangles(),
-          d->global(0), d->global(1), d->global(2), d->local(0), d->local(1),
-          d->local(2));
+      // A baseline's record has G only (L empty).
+      std::string local = "";
+      if (d->local_size() >= 3) {
+        local = absl::StrFormat("  L[0..2] %.4f %.4f %.4f", d->local(0),
+                                d->local(1), d->local(2));
+      }
+      std::printf("%-24s %s  %8lu triangles  G[0..2] %.4f %.4f %.4f%s\n",
+                  id.c_str(), d->version().c_str(), d->facts().triangles(),
+                  d->global(0), d->global(1), d->global(2), local.c_str());
     }
   }
   return failed > 0 ? 1 : 0;

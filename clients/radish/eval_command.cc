@@ -3,7 +3,9 @@
 // this file reads the inputs, calls Evaluate() and prints. The matrix comes
 // from --from_matrix, or else from radish-index: one exact Search by id per
 // model of the class file (k = every stored model), so the index computes
-// every distance with its global normalisers.
+// every distance with its global normalisers. --descriptor picks the
+// component (global, local) of a hybrid index, or names the baseline the
+// index must hold (docs/baselines.md).
 //
 // Exit status: 0 done; 1 an input could not be read or is invalid (malformed
 // class file, unknown model, wrong matrix size, NaN, a model not stored) or
@@ -22,6 +24,7 @@
 #include "absl/strings/str_format.h"
 #include "clients/radish/command.h"
 #include "clients/radish/common_flags.h"
+#include "clients/radish/descriptor_flag.h"
 #include "clients/radish/eval/cla.h"
 #include "clients/radish/eval/distance_matrix.h"
 #include "clients/radish/eval/metrics.h"
@@ -56,6 +59,8 @@ namespace {
 constexpr char kEvalUsage[] =
     "usage: radish eval --cla F.cla [--models LIST] [--from_matrix M.f32 | "
     "--matrix OUT.f32]\n"
+    "                   [--descriptor hybrid|global|local|d2|shell|sector|"
+    "spider]\n"
     "                   [--weight_local W] [--context_k K] [--label NAME]\n"
     "                   [--json] [--out results.json] [--plot pr.svg]\n"
     "example:\n"
@@ -91,10 +96,16 @@ void PrintTable(const eval::Results& r) {
 // one exact Search by id per model with k = every stored model, so the index
 // does all the maths (global normalisers included).
 absl::StatusOr<eval::DistanceMatrix> MatrixFromIndex(
-    const std::vector<std::string>& models) {
+    const std::vector<std::string>& models,
+    const DescriptorChoice& descriptor) {
   IndexClient index = MakeIndexClient();
   absl::StatusOr<v1::StatsResponse> stats = index.Stats();
   if (!stats.ok()) return stats.status();
+  if (absl::Status s = CheckIndexHolds(descriptor, *stats); !s.ok()) {
+    return absl::Status(
+        s.code(),
+        absl::StrCat("radish-index at ", index.address(), ": ", s.message()));
+  }
   if (stats->count() > stats->max_k()) {
     return absl::FailedPreconditionError(absl::StrCat(
         "radish-index at ", index.address(), " holds ", stats->count(),
@@ -110,7 +121,8 @@ absl::StatusOr<eval::DistanceMatrix> MatrixFromIndex(
     request.set_k(static_cast<uint32_t>(stats->count()));
     request.set_exact(true);
     request.set_normalisation(v1::NORMALISATION_GLOBAL);
-    request.set_component(v1::COMPONENT_HYBRID);
+    // A baseline's hybrid distance is d_g / M_g: its one component.
+    request.set_component(descriptor.component);
     if (absl::Status r = SetRankingFromFlags(&request); !r.ok()) return r;
     std::vector<bool> seen(models.size(), false);
     absl::Status s = index.Search(request, [&](const v1::SearchResult& r) {
@@ -198,9 +210,13 @@ int RunEval(const Args& args) {
     }
   }
 
+  absl::StatusOr<DescriptorChoice> descriptor = DescriptorFromFlags();
+  if (!descriptor.ok()) {
+    return Fail("eval", std::string(descriptor.status().message()), 2);
+  }
   absl::StatusOr<eval::DistanceMatrix> matrix =
       matrix_in.empty()
-          ? MatrixFromIndex(models)
+          ? MatrixFromIndex(models, *descriptor)
           : eval::ReadDistanceMatrixFile(matrix_in, models.size());
   if (!matrix.ok())
     return Fail("eval", std::string(matrix.status().message()), 1);
@@ -219,7 +235,7 @@ int RunEval(const Args& args) {
   std::string label = absl::GetFlag(FLAGS_label);
   if (label.empty()) {
     label = matrix_in.empty()
-                ? "radish"
+                ? (descriptor->name == "hybrid" ? "radish" : descriptor->name)
                 : std::filesystem::path(matrix_in).stem().string();
   }
   eval::Results results = eval::ResultsFrom(*ev, label);

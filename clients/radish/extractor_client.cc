@@ -62,7 +62,10 @@ absl::StatusOr<v1::Descriptor> ExtractorClient::DescribeFile(
     const std::string& path, const v1::DescriptorParams& params) {
   absl::StatusOr<v1::DescribeResponse> r =
       CallWithFile<v1::DescribeRequest, v1::DescribeResponse>(
-          path, params, &v1::Extractor::Stub::Describe);
+          path, params, &v1::Extractor::Stub::Describe,
+          [this](v1::DescribeRequest* request) {
+            request->set_descriptor_kind(descriptor_kind_);
+          });
   if (!r.ok()) return r.status();
   return r->record();
 }
@@ -72,7 +75,10 @@ absl::StatusOr<v1::DescribeResponse> ExtractorClient::DescribeFilePoses(
     uint32_t poses) {
   return CallWithFile<v1::DescribeRequest, v1::DescribeResponse>(
       path, params, &v1::Extractor::Stub::Describe,
-      [poses](v1::DescribeRequest* request) { request->set_poses(poses); });
+      [this, poses](v1::DescribeRequest* request) {
+        request->set_poses(poses);
+        request->set_descriptor_kind(descriptor_kind_);
+      });
 }
 
 absl::StatusOr<v1::RenderViewsResponse> ExtractorClient::RenderFile(

@@ -8,6 +8,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <utility>
 
 #include "absl/status/statusor.h"
 #include "clients/radish/rpc_channel.h"
@@ -19,6 +20,13 @@ class ExtractorClient {
  public:
   ExtractorClient(std::string address, std::chrono::milliseconds deadline,
                   const ChannelSecurity& security = {});
+
+  // The descriptor kind every Describe call asks for (DescribeRequest.
+  // descriptor_kind; empty: the hybrid). Stream requests are the caller's.
+  void set_descriptor_kind(std::string kind) {
+    descriptor_kind_ = std::move(kind);
+  }
+  const std::string& descriptor_kind() const { return descriptor_kind_; }
 
   // Reads the file and sends it; the server's error (or a connection error
   // naming the address) otherwise.
@@ -67,6 +75,7 @@ class ExtractorClient {
       const std::function<void(Request*)>& fill = nullptr);
 
   std::string address_;
+  std::string descriptor_kind_;
   std::chrono::milliseconds deadline_;
   std::unique_ptr<v1::Extractor::Stub> stub_;
 };

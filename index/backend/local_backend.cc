@@ -7,8 +7,9 @@ namespace radish::index {
 namespace {
 
 // Per-component weights of the scaled L1 space (candidate_source.h).
+// An empty component (L of a one-component record) weighs nothing.
 float WeightOf(double m, size_t size) {
-  return static_cast<float>(InverseOrZero(m) / size);
+  return size == 0 ? 0.0f : static_cast<float>(InverseOrZero(m) / size);
 }
 
 void AppendRow(const Descriptor& d, std::vector<float>* rows) {

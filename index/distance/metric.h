@@ -24,6 +24,13 @@ std::optional<Component> ParseComponent(absl::string_view s);
 // Sum of |a_i - b_i| over n floats (float lanes, float result).
 float L1Sum(const float* a, const float* b, size_t n);
 
+// Mean |a_i - b_i| over n floats; 0 for n = 0, so a one-component record
+// (L empty, e.g. a baseline descriptor) has d_l = 0 and its hybrid distance
+// is d_g / M_g alone.
+inline double MeanL1(const float* a, const float* b, size_t n) {
+  return n == 0 ? 0.0 : L1Sum(a, b, n) / static_cast<double>(n);
+}
+
 // The pair of SPEC distances between two descriptors laid out as one row
 // [G | L] of g_size + l_size floats.
 struct ComponentDistances {
@@ -33,8 +40,7 @@ struct ComponentDistances {
 
 inline ComponentDistances RowDistances(const float* a, const float* b,
                                        size_t g_size, size_t l_size) {
-  return {L1Sum(a, b, g_size) / static_cast<double>(g_size),
-          L1Sum(a + g_size, b + g_size, l_size) / static_cast<double>(l_size)};
+  return {MeanL1(a, b, g_size), MeanL1(a + g_size, b + g_size, l_size)};
 }
 
 // The normalisers M_g, M_l. A zero normaliser (all stored G identical) makes
@@ -71,11 +77,10 @@ void ScoreRows(const float* q, const float* rows, size_t n_rows, size_t stride,
     const float* row = rows + r * stride;
     ComponentDistances d;
     if constexpr (C != Component::kLocal) {
-      d.d_g = L1Sum(q, row, g_size) / static_cast<double>(g_size);
+      d.d_g = MeanL1(q, row, g_size);
     }
     if constexpr (C != Component::kGlobal) {
-      d.d_l =
-          L1Sum(q + g_size, row + g_size, l_size) / static_cast<double>(l_size);
+      d.d_l = MeanL1(q + g_size, row + g_size, l_size);
     }
     out[r] = Score(C, d, m);
   }

@@ -51,8 +51,7 @@ double GlobalNormaliser::BuildChain(const RowSet& rows, size_t offset,
     double best = -1;
     size_t arg = cur;
     for (size_t j = 0; j < n; ++j) {
-      const double d =
-          L1Sum(a, rows.row(j) + offset, len) / static_cast<double>(len);
+      const double d = MeanL1(a, rows.row(j) + offset, len);
       if (d > best || (d == best && rows.id(j) < rows.id(arg))) {
         best = d;
         arg = j;
@@ -111,13 +110,11 @@ void GlobalNormaliser::Add(const RowSet& existing, const RowSet& added) {
     const float* x = added.row(i);
     if (approximate_) {
       for (const Anchor& a : anchors_g_) {
-        m_g_ = std::max(m_g_, L1Sum(a.row.data(), x, g_size_) /
-                                  static_cast<double>(g_size_));
+        m_g_ = std::max(m_g_, MeanL1(a.row.data(), x, g_size_));
       }
       for (const Anchor& a : anchors_l_) {
-        m_l_ =
-            std::max(m_l_, L1Sum(a.row.data() + g_size_, x + g_size_, l_size_) /
-                               static_cast<double>(l_size_));
+        m_l_ = std::max(m_l_,
+                        MeanL1(a.row.data() + g_size_, x + g_size_, l_size_));
       }
       continue;
     }

@@ -27,7 +27,9 @@ struct SearchOptions {
   // 0.5 equal, bit for bit, to the unweighted d_g / M_g + d_l / M_l
   // (search/weighting.h). Only the hybrid component reads it; the
   // pre-filter still proposes in the unweighted space, so far from 0.5 a
-  // small candidate_factor loses recall (exact = true does not).
+  // small candidate_factor loses recall (exact = true does not). An index of
+  // one-component records (L empty) ignores it: d = d_g / M_g, and the local
+  // component is InvalidArgument there.
   double weight_local = 0.5;
   Normalisation normalisation = Normalisation::kGlobal;
   // Scan every item exactly, whatever the pre-filter.

@@ -97,7 +97,14 @@ void ParamsToProto(const DescriptorParams& p, v1::DescriptorParams* proto) {
 
 void DescriptorToProto(const Descriptor& d, v1::Descriptor* proto) {
   proto->set_version(d.version);
-  ParamsToProto(d.params, proto->mutable_params());
+  if (d.params_key.empty()) {
+    ParamsToProto(d.params, proto->mutable_params());
+  } else {
+    // Another kind: its key is its identity; of the params only align means
+    // anything to it.
+    proto->set_params_key(d.params_key);
+    proto->mutable_params()->set_align(AlignmentToProto(d.params.align));
+  }
   proto->mutable_global()->Assign(d.global.begin(), d.global.end());
   proto->mutable_local()->Assign(d.local.begin(), d.local.end());
   v1::MeshFacts* f = proto->mutable_facts();
@@ -114,11 +121,29 @@ void DescriptorToProto(const Descriptor& d, v1::Descriptor* proto) {
 absl::StatusOr<Descriptor> DescriptorFromProto(const v1::Descriptor& proto) {
   Descriptor d;
   d.version = proto.version();
-  absl::StatusOr<DescriptorParams> params = ParamsFromProto(proto.params());
-  if (!params.ok()) return params.status();
-  d.params = *params;
-  if (proto.global_size() != d.params.global_size() ||
-      proto.local_size() != d.params.local_size()) {
+  if (!proto.params_key().empty()) {
+    if (d.version == kDescriptorVersion) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("a ", kDescriptorVersion,
+                       " descriptor has no params_key (its identity is its "
+                       "params); params_key is for other descriptor kinds"));
+    }
+    // Another kind: its sizes are its own, checked against the index's
+    // locked identity.
+    d.params_key = proto.params_key();
+    if (proto.params().align() != v1::ALIGNMENT_UNSPECIFIED) {
+      absl::StatusOr<Alignment> a =
+          AlignmentFromProto(proto.params().align(), "params.align");
+      if (!a.ok()) return a.status();
+      d.params.align = *a;
+    }
+  } else {
+    absl::StatusOr<DescriptorParams> params = ParamsFromProto(proto.params());
+    if (!params.ok()) return params.status();
+    d.params = *params;
+  }
+  if (d.params_key.empty() && (proto.global_size() != d.params.global_size() ||
+                               proto.local_size() != d.params.local_size())) {
     return absl::InvalidArgumentError(
         absl::StrCat("descriptor has ", proto.global_size(), " global and ",
                      proto.local_size(), " local values; its parameters need ",

@@ -15,8 +15,12 @@ absl::StatusOr<DescriptorParams> ParamsFromProto(
     const v1::DescriptorParams& proto, const DescriptorParams& defaults = {});
 void ParamsToProto(const DescriptorParams& params, v1::DescriptorParams* proto);
 
+// A record with a params_key (a kind other than the hybrid) travels as
+// params_key with params.align alone.
 void DescriptorToProto(const Descriptor& d, v1::Descriptor* proto);
 // InvalidArgumentError when the vector lengths do not match the parameters.
+// With params_key set (another kind) the vectors are taken as they are and
+// only params.align is read; params_key on a radish-rd record is refused.
 absl::StatusOr<Descriptor> DescriptorFromProto(const v1::Descriptor& proto);
 
 }  // namespace radish

@@ -7,6 +7,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "services/common/descriptor_convert.h"
+#include "services/extractor/descriptor/descriptor_kind.h"
 #include "services/extractor/descriptor/poses.h"
 #include "services/extractor/descriptor/render/png_encode.h"
 #include "services/extractor/descriptor/render/views.h"
@@ -50,30 +51,55 @@ absl::StatusOr<Mesh> ReadObserved(const v1::MeshData& data,
   return mesh;
 }
 
+// The defaults with the request's alignment alone: what a kind that reads
+// at most `align` gets, whatever else the request (or a client profile)
+// set for the hybrid.
+absl::StatusOr<DescriptorParams> AlignmentOnlyParams(
+    const v1::DescriptorParams& proto, const DescriptorParams& defaults) {
+  v1::DescriptorParams align_only;
+  align_only.set_align(proto.align());
+  DescriptorParams base;
+  base.align = defaults.align;
+  return ParamsFromProto(align_only, base);
+}
+
 }  // namespace
 
 absl::Status DescribeInto(
     Describer& describer, const v1::MeshData& mesh_data,
     const v1::DescriptorParams& params_proto, uint32_t poses,
-    const DescriptorParams& defaults, const MeshLimits& limits,
-    v1::Descriptor* out,
+    std::string_view descriptor, const DescriptorParams& defaults,
+    const MeshLimits& limits, v1::Descriptor* out,
     google::protobuf::RepeatedPtrField<v1::Descriptor>* poses_out,
     ExtractorMetrics* metrics) {
   if (poses != 0 && poses != 1 && poses != 24 && poses != 48) {
     return absl::InvalidArgumentError(
         absl::StrCat("poses must be 0, 1, 24 or 48, not ", poses));
   }
+  absl::StatusOr<const DescriptorKind*> kind = DescriptorKindNamed(descriptor);
+  if (!kind.ok()) return kind.status();
+  if (poses > 1 && !(*kind)->supports_poses()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("the ", std::string((*kind)->name()),
+                     " descriptor has no pose variants; poses must be 0 or 1, "
+                     "not ",
+                     poses));
+  }
   absl::StatusOr<DescriptorParams> params =
-      ParamsFromProto(params_proto, defaults);
+      (*kind)->reads() == "all" ? ParamsFromProto(params_proto, defaults)
+                                : AlignmentOnlyParams(params_proto, defaults);
   if (!params.ok()) return params.status();
   absl::StatusOr<Mesh> mesh = ReadObserved(mesh_data, limits, metrics);
   if (!mesh.ok()) return mesh.status();
   StageTimes times;
   if (poses <= 1) {
     absl::StatusOr<Descriptor> d =
-        describer.Describe(*std::move(mesh), *params, &times);
+        (*kind)->Describe(describer, *std::move(mesh), *params, &times);
     if (!d.ok()) return d.status();
-    if (metrics != nullptr) metrics->ObserveStages(times);
+    // The stage histograms are the hybrid pipeline's.
+    if (metrics != nullptr && (*kind)->has_local()) {
+      metrics->ObserveStages(times);
+    }
     DescriptorToProto(*d, out);
     return absl::OkStatus();
   }

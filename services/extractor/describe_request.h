@@ -7,6 +7,7 @@
 #include <grpcpp/grpcpp.h>
 
 #include <cstdint>
+#include <string_view>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
@@ -30,11 +31,16 @@ absl::StatusOr<Mesh> ReadRequestMesh(const v1::MeshData& data,
 // fills `poses_out` with one record per cube-group pose (DescribePoses, one
 // pipeline run), element 0 equal to `out`. Any other value is
 // InvalidArgumentError before the mesh is read.
+//
+// `descriptor` is DescribeRequest.descriptor_kind (descriptor_kind.h;
+// empty: the hybrid). An unknown name, or poses > 1 with a kind without
+// poses, is InvalidArgumentError before the mesh is read. A kind other than
+// the hybrid reads only params.align (unset: defaults.align).
 absl::Status DescribeInto(
     Describer& describer, const v1::MeshData& mesh,
     const v1::DescriptorParams& params, uint32_t poses,
-    const DescriptorParams& defaults, const MeshLimits& limits,
-    v1::Descriptor* out,
+    std::string_view descriptor, const DescriptorParams& defaults,
+    const MeshLimits& limits, v1::Descriptor* out,
     google::protobuf::RepeatedPtrField<v1::Descriptor>* poses_out,
     ExtractorMetrics* metrics = nullptr);
 

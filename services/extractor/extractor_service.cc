@@ -126,7 +126,8 @@ class DescribeStreamReactor final
     absl::Status s = CheckCallAlive(context_);
     if (s.ok()) {
       s = DescribeInto(describer, request.mesh(), request.params(),
-                       request.poses(), options_.defaults, options_.mesh_limits,
+                       request.poses(), request.descriptor_kind(),
+                       options_.defaults, options_.mesh_limits,
                        response.mutable_record(), response.mutable_poses(),
                        options_.metrics);
     }
@@ -218,8 +219,9 @@ grpc::ServerUnaryReactor* ExtractorService::Describe(
   return RunUnary(
       context, pool_, options_.gate, [this, request, response](Describer& d) {
         return DescribeInto(d, request->mesh(), request->params(),
-                            request->poses(), options_.defaults,
-                            options_.mesh_limits, response->mutable_record(),
+                            request->poses(), request->descriptor_kind(),
+                            options_.defaults, options_.mesh_limits,
+                            response->mutable_record(),
                             response->mutable_poses(), options_.metrics);
       });
 }

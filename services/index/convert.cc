@@ -102,7 +102,8 @@ absl::StatusOr<index::Descriptor> IndexDescriptorFromProto(
   }
   index::Descriptor out;
   out.version = std::move(d->version);
-  out.params = ParamsKey(d->params);
+  out.params =
+      d->params_key.empty() ? ParamsKey(d->params) : std::move(d->params_key);
   out.g = std::move(d->global);
   out.l = std::move(d->local);
   return out;
@@ -129,13 +130,18 @@ absl::Status RecordToGetResponse(const index::DescriptorRecord& record,
   response->set_id(record.id);
   v1::Descriptor* d = response->mutable_record();
   d->set_version(record.descriptor.version);
-  absl::StatusOr<DescriptorParams> params =
-      ParamsFromKey(record.descriptor.params);
-  if (!params.ok()) {
-    return absl::DataLossError(
-        absl::StrCat("item '", record.id, "': ", params.status().message()));
+  if (record.descriptor.version == kDescriptorVersion) {
+    absl::StatusOr<DescriptorParams> params =
+        ParamsFromKey(record.descriptor.params);
+    if (!params.ok()) {
+      return absl::DataLossError(
+          absl::StrCat("item '", record.id, "': ", params.status().message()));
+    }
+    ParamsToProto(*params, d->mutable_params());
+  } else {
+    // Another descriptor kind: its key goes back as it came.
+    d->set_params_key(record.descriptor.params);
   }
-  ParamsToProto(*params, d->mutable_params());
   d->mutable_global()->Assign(record.descriptor.g.begin(),
                               record.descriptor.g.end());
   d->mutable_local()->Assign(record.descriptor.l.begin(),

@@ -19,9 +19,10 @@
 
 namespace radish {
 
-// A descriptor message as the library sees it: version, ParamsKey(params), G
-// and L. InvalidArgument (prefixed with `what`) for bad parameters or vector
-// lengths that do not match them; finiteness is the library's check.
+// A descriptor message as the library sees it: version, ParamsKey(params)
+// (or params_key, for a kind other than the hybrid), G and L (L empty for
+// those kinds). InvalidArgument (prefixed with `what`) for bad parameters or
+// vector lengths that do not match them; finiteness is the library's check.
 absl::StatusOr<index::Descriptor> IndexDescriptorFromProto(
     const v1::Descriptor& proto, absl::string_view what);
 
@@ -30,7 +31,8 @@ absl::StatusOr<index::DescriptorRecord> RecordFromInsert(
     const v1::InsertRequest& request, absl::string_view what);
 
 // A stored record as a Get response: exact floats, the parameters parsed
-// back from the key, the facts and metadata decoded from its bytes.
+// back from the key (another kind's key as params_key), the facts and
+// metadata decoded from its bytes.
 // DataLoss when the stored bytes do not decode.
 absl::Status RecordToGetResponse(const index::DescriptorRecord& record,
                                  v1::GetResponse* response);

@@ -27,7 +27,7 @@ endif()
 
 # The whole stack: both services and the CLI over 40 meshes of shapes-dev.
 radish_add_test(stack_e2e_test SOURCES stack_e2e_test.cc
-  LIBS radish_testing_grpc radish_eval)
+  LIBS radish_testing_grpc radish_eval radish_baselines)
 target_compile_definitions(stack_e2e_test PRIVATE
   RADISH_EXTRACTOR_BIN="$<TARGET_FILE:radish-extractor>"
   RADISH_INDEX_BIN="$<TARGET_FILE:radish-index>"

@@ -26,6 +26,8 @@
 #include "clients/radish/eval/results_json.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "services/extractor/descriptor/baselines/baseline.h"
+#include "services/extractor/descriptor/mesh/reader.h"
 #include "tests/testing/grpc_health.h"
 #include "tests/testing/mesh_factory.h"
 #include "tests/testing/mesh_writers.h"
@@ -414,6 +416,152 @@ TEST_F(StackE2eTest, EvalMetricsMatchARecomputationFromTheMatrixFile) {
   EXPECT_NEAR(got.metrics.st, st / kModels, 1e-9);
   // Shape retrieval beats chance (1/39 per slot) on real classes.
   EXPECT_GT(got.metrics.nn, 0.3);
+}
+
+// A baseline through the real binaries: the 40 meshes ingested with
+// --descriptor d2 into an index of its own, evaluated with --descriptor d2.
+// The matrix must be the in-process recomputation (DescribeBaseline on the
+// same files, mean L1 over G divided by its largest pairwise value) and the
+// metrics those of that matrix.
+TEST_F(StackE2eTest,
+       BaselineD2ThroughTheServicesMatchesAnInProcessRecomputation) {
+  RADISH_REQUIRE_SHARED_DATA(dir);
+  ASSERT_EQ(first_ingest_rc_, 0) << first_ingest_out_;
+  const std::string d2_addr =
+      "127.0.0.1:" + std::to_string(testing::FreeLoopbackPort());
+  testing::Subprocess d2_index(
+      {RADISH_INDEX_BIN, "--listen=" + d2_addr, "--data=" + root_ + "/d2-data",
+       "--metrics_listen="},
+      root_ + "/d2-index.log");
+  ASSERT_TRUE(WaitServing(d2_addr)) << "radish-index (d2)";
+  auto d2 = [&](std::vector<std::string> args, std::string* text) {
+    args.push_back("--index=" + d2_addr);  // the last one counts
+    return Cli(std::move(args), text);
+  };
+  std::string out;
+  // The default profile's hybrid parameters do not apply to a baseline.
+  ASSERT_EQ(
+      d2({"ingest", "--json", "--descriptor", "d2", root_ + "/meshes"}, &out),
+      0)
+      << out;
+  EXPECT_EQ(
+      d2({"ingest", "--descriptor", "d2", "--grid", "2", root_ + "/meshes"},
+         &out),
+      2)
+      << out;
+  EXPECT_THAT(out, HasSubstr("takes only --align"));
+  ASSERT_EQ(d2({"stats", "--json"}, &out), 0) << out;
+  EXPECT_THAT(out, HasSubstr("radish-d2/1"));
+
+  // Another descriptor on this index is refused, naming what it holds.
+  for (const char* other : {"hybrid", "local", "shell"}) {
+    EXPECT_EQ(d2({"eval", "--cla", root_ + "/dev40.cla", "--descriptor", other},
+                 &out),
+              1)
+        << other << out;
+    EXPECT_THAT(out, HasSubstr("radish-d2/1")) << other;
+    EXPECT_THAT(out, HasSubstr("--descriptor d2")) << other;
+  }
+  EXPECT_EQ(d2({"query", "--id", models_[0], "--component", "local"}, &out), 1)
+      << out;
+  EXPECT_THAT(out, HasSubstr("no local component"));
+
+  const std::string matrix_path = root_ + "/d2.f32";
+  ASSERT_EQ(d2({"eval", "--cla", root_ + "/dev40.cla", "--descriptor", "d2",
+                "--context_k", "0", "--matrix", matrix_path, "--json"},
+               &out),
+            0)
+      << out;
+  absl::StatusOr<std::vector<eval::Results>> parsed =
+      eval::ParseResultsJson(Lines(out).back());
+  ASSERT_TRUE(parsed.ok()) << parsed.status() << "\n" << out;
+  const eval::Results& got = (*parsed)[0];
+  EXPECT_EQ(got.label, "d2");
+  EXPECT_EQ(got.queries, kModels);
+
+  // The features in process, from the same files.
+  std::map<std::string, fs::path> file_of;
+  for (const auto& e : fs::directory_iterator(root_ + "/meshes")) {
+    file_of[e.path().stem().string()] = e.path();
+  }
+  std::vector<std::vector<float>> features;
+  for (const std::string& id : models_) {
+    ReadOptions options;
+    options.filename = file_of[id].filename().string();
+    absl::StatusOr<Mesh> mesh =
+        ReadMesh(testing::ReadFileOrDie(file_of[id].string()), options);
+    ASSERT_TRUE(mesh.ok()) << id << ": " << mesh.status();
+    absl::StatusOr<std::vector<float>> f = DescribeBaseline("d2", *mesh);
+    ASSERT_TRUE(f.ok()) << id << ": " << f.status();
+    features.push_back(*std::move(f));
+  }
+  auto mean_l1 = [&](int i, int j) {
+    double s = 0;
+    for (size_t v = 0; v < features[i].size(); ++v) {
+      s += std::fabs(double{features[i][v]} - features[j][v]);
+    }
+    return s / features[i].size();
+  };
+  double m_g = 0;
+  for (int i = 0; i < kModels; ++i) {
+    for (int j = i + 1; j < kModels; ++j) m_g = std::max(m_g, mean_l1(i, j));
+  }
+  ASSERT_GT(m_g, 0);
+
+  std::ifstream in(matrix_path, std::ios::binary);
+  std::vector<char> bytes((std::istreambuf_iterator<char>(in)),
+                          std::istreambuf_iterator<char>());
+  ASSERT_EQ(bytes.size(), size_t{kModels} * kModels * 4);
+  std::vector<float> d(kModels * kModels);
+  std::memcpy(d.data(), bytes.data(), bytes.size());  // little-endian host
+  std::vector<float> want(kModels * kModels);
+  for (int i = 0; i < kModels; ++i) {
+    for (int j = 0; j < kModels; ++j) {
+      want[i * kModels + j] = static_cast<float>(mean_l1(i, j) / m_g);
+      EXPECT_NEAR(d[i * kModels + j], want[i * kModels + j], 2e-5)
+          << models_[i] << " " << models_[j];
+    }
+  }
+  // d2's own distance integrates |ΔPDF| between the 64 vertices; the index's
+  // mean L1 times range (4) is its trapezoid bound, exact where ΔPDF keeps
+  // its sign, so the two agree closely and never cross.
+  for (int i = 0; i < kModels; i += 7) {
+    for (int j = i + 1; j < kModels; j += 5) {
+      absl::StatusOr<double> own =
+          BaselineDistance("d2", features[i], features[j]);
+      ASSERT_TRUE(own.ok());
+      EXPECT_LE(*own, 4 * mean_l1(i, j) * (1 + 1e-6)) << i << "," << j;
+      EXPECT_GE(*own, 0.8 * 4 * mean_l1(i, j)) << i << "," << j;
+    }
+  }
+  // NN and FT of the recomputed matrix (models are in class order).
+  double nn = 0, ft = 0;
+  for (int q = 0; q < kModels; ++q) {
+    std::vector<int> others;
+    for (int j = 0; j < kModels; ++j) {
+      if (j != q) others.push_back(j);
+    }
+    std::stable_sort(others.begin(), others.end(), [&](int a, int b) {
+      return want[q * kModels + a] < want[q * kModels + b];
+    });
+    auto hit = [&](int j) { return j / kPerClass == q / kPerClass; };
+    nn += hit(others[0]);
+    int hits = 0;
+    for (int r = 0; r < kPerClass - 1; ++r) hits += hit(others[r]);
+    ft += hits / double(kPerClass - 1);
+  }
+  EXPECT_NEAR(got.metrics.nn, nn / kModels, 1e-9);
+  EXPECT_NEAR(got.metrics.ft, ft / kModels, 1e-9);
+  EXPECT_GT(got.metrics.nn, 0.2);  // better than chance (1/39)
+
+  // The default profile's contextual ranking applies to the baseline too.
+  ASSERT_EQ(d2({"eval", "--cla", root_ + "/dev40.cla", "--descriptor", "d2",
+                "--json"},
+               &out),
+            0)
+      << out;
+  d2_index.Signal(SIGTERM);
+  d2_index.Wait(std::chrono::seconds(10));
 }
 
 TEST_F(StackE2eTest, StatsCountsTheModelsAndDeleteRemovesOne) {

@@ -7,6 +7,7 @@ radish_add_test(radish_index_prefilter_recall_test SOURCES search/prefilter_reca
 radish_add_test(radish_index_test SOURCES index_test.cc LIBS radish_index)
 radish_add_test(radish_index_pose_search_test SOURCES pose_search_test.cc LIBS radish_index)
 radish_add_test(radish_index_context_search_test SOURCES context_search_test.cc LIBS radish_index)
+radish_add_test(radish_index_one_component_test SOURCES one_component_test.cc LIBS radish_index)
 radish_add_test(radish_index_concurrency_test SOURCES index_concurrency_test.cc LIBS radish_index)
 radish_add_test(radish_index_row_table_test SOURCES search/row_table_test.cc LIBS radish_index)
 radish_add_test(radish_index_flann_prefilter_test SOURCES search/flann_prefilter_test.cc LIBS radish_index)

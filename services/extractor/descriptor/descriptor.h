@@ -73,9 +73,16 @@ struct MeshFacts {
   Ball bounding_ball;      // minimum enclosing ball, in the file's units
 };
 
+// The hybrid's record, and the record of every other descriptor kind
+// (descriptor_kind.h) with the same fields: a kind other than the hybrid
+// sets its own version and params_key, puts its feature in `global` and
+// leaves `local` empty (one component); its `params` are then unused.
 struct Descriptor {
   std::string version = kDescriptorVersion;
   DescriptorParams params;
+  // Empty for the hybrid, whose key is ParamsKey(params); otherwise the
+  // kind's parameter identity, e.g. "shells=6,sectors=20,...,align=cpca".
+  std::string params_key;
   std::vector<float> global;  // G, params.global_size() values
   std::vector<float> local;   // L, params.local_size() values
   MeshFacts facts;

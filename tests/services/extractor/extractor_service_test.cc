@@ -17,7 +17,9 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "services/common/descriptor_convert.h"
+#include "services/extractor/descriptor/baselines/baseline.h"
 #include "services/extractor/descriptor/describe.h"
+#include "services/extractor/descriptor/mesh/reader.h"
 #include "tests/testing/grpc_health.h"
 #include "tests/testing/mesh_factory.h"
 #include "tests/testing/mesh_writers.h"
@@ -299,6 +301,103 @@ TEST_F(ExtractorServiceTest, BadPoseCountIsInvalidArgumentAndServiceServes) {
   ASSERT_TRUE(status.ok()) << status.error_message();
   EXPECT_EQ(response.poses_size(), 0);
   EXPECT_EQ(response.record().local_size(), 468);
+}
+
+// A baseline through the service: its version, its size, its key, G only,
+// and the feature of DescribeBaseline on the same OBJ bytes, bit for bit.
+TEST_F(ExtractorServiceTest, BaselineDescriptorsComeThroughTheRegistry) {
+  const v1::MeshData data = Obj(testing::AsymmetricBlob(2));
+  absl::StatusOr<Mesh> read = ReadMesh(data.data(), {.filename = "mesh.obj"});
+  ASSERT_TRUE(read.ok()) << read.status();
+  struct Case {
+    const char* kind;
+    v1::Alignment align;
+    const char* version;
+    int size;
+    bool keyed_align;
+  };
+  for (const Case& c :
+       {Case{"d2", v1::ALIGNMENT_UNSPECIFIED, "radish-d2/1", 64, false},
+        Case{"shell", v1::ALIGNMENT_CPCA, "radish-shell/1", 120, false},
+        Case{"spider", v1::ALIGNMENT_CPCA, "radish-spider/1", 120, true}}) {
+    grpc::ClientContext ctx;
+    v1::DescribeRequest request;
+    *request.mutable_mesh() = data;
+    request.set_descriptor_kind(c.kind);
+    request.mutable_params()->set_align(c.align);
+    // The hybrid's parameters are ignored, as a client profile sends them.
+    request.mutable_params()->set_grid(2);
+    request.mutable_params()->add_frames(v1::ALIGNMENT_NONE);
+    request.mutable_params()->add_frames(v1::ALIGNMENT_CPCA);
+    v1::DescribeResponse response;
+    grpc::Status status = stub_->Describe(&ctx, request, &response);
+    ASSERT_TRUE(status.ok()) << c.kind << ": " << status.error_message();
+    const v1::Descriptor& d = response.record();
+    EXPECT_EQ(d.version(), c.version);
+    ASSERT_EQ(d.global_size(), c.size) << c.kind;
+    EXPECT_EQ(d.local_size(), 0) << c.kind;
+    EXPECT_EQ(d.params_key().find("align=cpca") != std::string::npos,
+              c.keyed_align)
+        << d.params_key();
+    EXPECT_EQ(d.facts().triangles(), read->triangles.size());
+    BaselineOptions options;
+    options.align = c.keyed_align ? Alignment::kCpca : Alignment::kNone;
+    absl::StatusOr<std::vector<float>> want =
+        DescribeBaseline(c.kind, *read, options);
+    ASSERT_TRUE(want.ok()) << want.status();
+    EXPECT_EQ(std::vector<float>(d.global().begin(), d.global().end()), *want)
+        << c.kind;
+  }
+}
+
+TEST_F(ExtractorServiceTest, UnknownKindsAndBaselinePosesAreInvalidArgument) {
+  auto call = [&](const std::string& kind, uint32_t poses) {
+    grpc::ClientContext ctx;
+    v1::DescribeRequest request;
+    *request.mutable_mesh() = Obj(testing::AsymmetricBlob(1));
+    request.set_descriptor_kind(kind);
+    request.set_poses(poses);
+    v1::DescribeResponse response;
+    return stub_->Describe(&ctx, request, &response);
+  };
+  grpc::Status status = call("lightfield", 0);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(status.error_message(), HasSubstr("\"lightfield\""));
+  EXPECT_THAT(status.error_message(),
+              HasSubstr("hybrid, d2, shell, sector, spider"));
+  status = call("sector", 24);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(status.error_message(), HasSubstr("sector"));
+  EXPECT_THAT(status.error_message(), HasSubstr("no pose variants"));
+  // The hybrid, by name or by default, still has them; the service serves.
+  EXPECT_TRUE(call("hybrid", 24).ok());
+  EXPECT_TRUE(call("", 0).ok());
+
+  // On a stream, a bad kind is that item's error and the rest go on.
+  grpc::ClientContext ctx;
+  auto stream = stub_->DescribeStream(&ctx);
+  for (const char* kind : {"d2", "nope", "shell"}) {
+    v1::DescribeStreamRequest request;
+    request.set_tag(kind);
+    *request.mutable_mesh() = Obj(testing::AsymmetricBlob(1));
+    request.set_descriptor_kind(kind);
+    ASSERT_TRUE(stream->Write(request));
+  }
+  stream->WritesDone();
+  v1::DescribeStreamResponse response;
+  std::map<std::string, std::string> got;
+  while (stream->Read(&response)) {
+    got[response.tag()] =
+        response.has_error()
+            ? "error " + std::to_string(response.error().code())
+            : response.record().version();
+  }
+  EXPECT_TRUE(stream->Finish().ok());
+  const std::map<std::string, std::string> want = {
+      {"d2", "radish-d2/1"},
+      {"nope", "error " + std::to_string(grpc::StatusCode::INVALID_ARGUMENT)},
+      {"shell", "radish-shell/1"}};
+  EXPECT_EQ(got, want);
 }
 
 TEST_F(ExtractorServiceTest, StreamItemsCarryTheirPoses) {

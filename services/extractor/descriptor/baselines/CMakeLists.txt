@@ -3,6 +3,10 @@
 add_library(radish_baselines STATIC
   baseline.cc
   d2.cc
+  d2_baseline.cc
+  sector_baseline.cc
+  shell_baseline.cc
+  spider_baseline.cc
   shape_histograms.cc
   surface_sampler.cc)
 target_link_libraries(radish_baselines

@@ -1,6 +1,6 @@
 // The baseline descriptors the paper compares the hybrid descriptor with,
-// behind one small interface so that benchmarks (and later the services and
-// the index) can name them by string:
+// behind one small interface so that benchmarks, the services and the index
+// (through descriptor_kind.h) name them by string:
 //
 //   name     size  feature                               distance
 //   d2        64   D2 shape distribution (d2.h)          L1 between PDFs
@@ -16,26 +16,34 @@
 // alignment. Every feature is a deterministic function of the mesh (fixed
 // seed, kBaselineSeed).
 //
-// Thread-safe: the table is constant; the distance matrices are built once,
-// on first use, under the static-initialisation guarantee.
+// Each baseline is one file (d2_baseline.cc, ...; adding one:
+// baseline_entry.h). Thread-safe: the table is constant; the distance
+// matrices are built once, on first use, under the static-initialisation
+// guarantee.
 #ifndef RADISH_DESCRIPTOR_BASELINES_BASELINE_H_
 #define RADISH_DESCRIPTOR_BASELINES_BASELINE_H_
 
 #include <span>
+#include <string>
 #include <string_view>
 #include <vector>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "services/extractor/descriptor/descriptor.h"
 #include "services/extractor/descriptor/geometry/pose_align.h"
 #include "services/extractor/descriptor/mesh/mesh.h"
 
 namespace radish {
 
 struct BaselineSpec {
-  std::string_view name;     // "d2", "shell", "sector", "spider"
-  std::string_view version;  // changes whenever the feature would
-  int size = 0;              // floats in the feature
+  std::string_view name;  // "d2", "shell", "sector", "spider"
+  // The record's version, "radish-d2/1": changes whenever the feature would.
+  std::string_view version;
+  // The parameters the feature was computed with, "pairs=2^20,bins=1024,...":
+  // the start of the record's parameter key (BaselineParamsKey).
+  std::string_view params;
+  int size = 0;  // floats in the feature
   bool pose_dependent = false;
 };
 
@@ -48,15 +56,22 @@ struct BaselineOptions {
   Alignment align = Alignment::kNone;
 };
 
+// The identity two stored features must share: spec.params, and for a
+// pose-dependent baseline ",align=<name>" ("...,qf-sigma=10,align=cpca").
+std::string BaselineParamsKey(const BaselineSpec& spec, Alignment align);
+
 // Validates and normalises `mesh` in place: SPEC §1.1's checks, the unit
 // ball, the alignment. InvalidArgumentError for everything ValidateMesh
-// refuses and for a mesh whose surface has zero area.
-absl::Status NormaliseForBaseline(Mesh& mesh, Alignment align);
+// refuses and for a mesh whose surface has zero area. `facts`, when given,
+// receives the mesh as read (as Describe() reports it for the hybrid).
+absl::Status NormaliseForBaseline(Mesh& mesh, Alignment align,
+                                  MeshFacts* facts = nullptr);
 
 // The feature of the named baseline. InvalidArgumentError for an unknown name
 // and for everything NormaliseForBaseline refuses.
 absl::StatusOr<std::vector<float>> DescribeBaseline(
-    std::string_view name, Mesh mesh, const BaselineOptions& options = {});
+    std::string_view name, Mesh mesh, const BaselineOptions& options = {},
+    MeshFacts* facts = nullptr);
 
 // The baseline's distance between two of its features (see the table).
 // InvalidArgumentError for an unknown name or a feature of the wrong size.

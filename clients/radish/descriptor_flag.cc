@@ -1,0 +1,83 @@
+#include "clients/radish/descriptor_flag.h"
+
+#include "absl/flags/flag.h"
+#include "absl/strings/ascii.h"
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
+
+ABSL_FLAG(std::string, descriptor, "hybrid",
+          "ingest, query, describe, eval: the descriptor. hybrid (SPEC's "
+          "global + local, the default); eval also takes global or local (the "
+          "hybrid index ranked by one component); or a baseline of the paper: "
+          "d2, shell, sector, spider, ingested into an index of its own "
+          "(docs/baselines.md). A baseline takes only --align (sector, "
+          "spider) of the descriptor flags and ignores the --profile's "
+          "descriptor parameters and weight_local; its context_k applies");
+
+namespace radish::cli {
+namespace {
+
+constexpr char kHybridVersionPrefix[] = "radish-rd/";
+
+// "radish-d2/1" -> "d2"; "" when the version has no such form.
+std::string KindOfVersion(const std::string& version) {
+  if (!absl::StartsWith(version, "radish-")) return "";
+  const size_t slash = version.find('/');
+  if (slash == std::string::npos) return "";
+  const std::string kind = version.substr(7, slash - 7);
+  return kind == "rd" ? "hybrid" : kind;
+}
+
+}  // namespace
+
+absl::StatusOr<DescriptorChoice> DescriptorFromFlags() {
+  DescriptorChoice c;
+  c.name = absl::GetFlag(FLAGS_descriptor);
+  if (c.name.empty()) {
+    return absl::InvalidArgumentError(
+        "--descriptor is empty; give hybrid, global, local or a baseline "
+        "(d2, shell, sector, spider)");
+  }
+  for (char ch : c.name) {
+    if (!absl::ascii_isalnum(static_cast<unsigned char>(ch)) && ch != '_' &&
+        ch != '-') {
+      return absl::InvalidArgumentError(
+          absl::StrCat("--descriptor '", c.name, "' is not a descriptor name"));
+    }
+  }
+  if (c.name == "global") {
+    c.component = v1::COMPONENT_GLOBAL;
+  } else if (c.name == "local") {
+    c.component = v1::COMPONENT_LOCAL;
+  } else if (c.name != "hybrid") {
+    c.kind = c.name;
+  }
+  return c;
+}
+
+absl::Status CheckIndexHolds(const DescriptorChoice& choice,
+                             const v1::StatsResponse& stats) {
+  if (stats.count() == 0) return absl::OkStatus();
+  const std::string& version = stats.descriptor_version();
+  const bool fits = choice.one_component()
+                        ? version.rfind("radish-" + choice.kind + "/", 0) == 0
+                        : absl::StartsWith(version, kHybridVersionPrefix);
+  if (fits) return absl::OkStatus();
+  const std::string held = KindOfVersion(version);
+  std::string hint;
+  if (!held.empty()) {
+    hint = absl::StrCat("; use --descriptor ", held,
+                        held == "hybrid" ? " (or global, local)" : "",
+                        " for it, or point --index at an index ingested with "
+                        "--descriptor ",
+                        choice.kind);
+  }
+  return absl::FailedPreconditionError(absl::StrCat(
+      "--descriptor ", choice.name, " needs an index of ",
+      choice.one_component() ? "radish-" + choice.kind + "/..."
+                             : std::string(kHybridVersionPrefix) + "...",
+      " descriptors, but the index holds ", stats.count(), " of ", version,
+      " [", stats.params_key(), "]", hint));
+}
+
+}  // namespace radish::cli

@@ -1,0 +1,50 @@
+// One baseline as the table in baseline.cc holds it: its spec, its feature and
+// its distance. Each baseline defines its entry in a file of its own
+// (d2_baseline.cc, shell_baseline.cc, ...); baseline.cc lists them.
+//
+// Adding a baseline: a file defining `const BaselineEntry& XBaseline()`, its
+// declaration below and one line in baseline.cc's kEntries. The services and
+// the index then offer it by name (descriptor_kind.h wraps every baseline).
+#ifndef RADISH_DESCRIPTOR_BASELINES_BASELINE_ENTRY_H_
+#define RADISH_DESCRIPTOR_BASELINES_BASELINE_ENTRY_H_
+
+#include <span>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "services/extractor/descriptor/baselines/baseline.h"
+#include "services/extractor/descriptor/baselines/shape_histograms.h"
+#include "services/extractor/descriptor/mesh/mesh.h"
+
+namespace radish {
+
+struct BaselineEntry {
+  using DescribeFn = absl::StatusOr<std::vector<float>> (*)(const Mesh&);
+  using DistanceFn = double (*)(std::span<const float>, std::span<const float>);
+
+  BaselineSpec spec;
+  DescribeFn describe;  // on a mesh NormaliseForBaseline has prepared
+  DistanceFn distance;  // on two features of spec.size values
+};
+
+const BaselineEntry& D2Baseline();      // d2_baseline.cc
+const BaselineEntry& ShellBaseline();   // shell_baseline.cc
+const BaselineEntry& SectorBaseline();  // sector_baseline.cc
+const BaselineEntry& SpiderBaseline();  // spider_baseline.cc
+
+// The shape-histogram baselines differ only by their layout.
+template <const HistogramLayout& kLayout>
+absl::StatusOr<std::vector<float>> DescribeHistogram(const Mesh& m) {
+  return ShapeHistogram(m, kLayout);
+}
+template <const HistogramLayout& kLayout>
+double HistogramDistance(std::span<const float> a, std::span<const float> b) {
+  // Built once (size² doubles) under the static-initialisation guarantee.
+  static const QuadraticFormDistance* const kDistance =
+      new QuadraticFormDistance(kLayout);
+  return (*kDistance)(a, b);
+}
+
+}  // namespace radish
+
+#endif  // RADISH_DESCRIPTOR_BASELINES_BASELINE_ENTRY_H_
