@@ -34,7 +34,7 @@ int RunStats(const Args& args) {
             "\"prefilter\": %s, \"prefilter_items\": %u, "
             "\"pending_items\": %u, \"max_k\": %u, \"memory_bytes\": %u, "
             "\"log_bytes\": %u, \"snapshot_bytes\": %u, \"data_dir\": %s, "
-            "\"recovery\": %s, \"address\": %s}",
+            "\"recovery\": %s, \"context_radii\": %u, \"address\": %s}",
             st->count(), eval::JsonQuote(st->descriptor_version()),
             eval::JsonQuote(st->params_key()), st->max_global(),
             st->max_local(), b(st->normalisers_approximate()),
@@ -42,7 +42,7 @@ int RunStats(const Args& args) {
             st->prefilter_items(), st->pending_items(), st->max_k(),
             st->memory_bytes(), st->log_bytes(), st->snapshot_bytes(),
             eval::JsonQuote(st->data_dir()), eval::JsonQuote(st->recovery()),
-            eval::JsonQuote(index.address()))
+            st->context_radii(), eval::JsonQuote(index.address()))
             .c_str());
     return 0;
   }
@@ -60,6 +60,8 @@ int RunStats(const Args& args) {
               st->prefilter().c_str(),
               static_cast<unsigned long>(st->prefilter_items()),
               static_cast<unsigned long>(st->pending_items()));
+  std::printf("  context      %lu radii cached\n",
+              static_cast<unsigned long>(st->context_radii()));
   std::printf("  max k        %u\n", st->max_k());
   std::printf("  memory       %.1f MiB\n", st->memory_bytes() / 1048576.0);
   std::printf("  data         %s (log %.1f MiB, snapshot %.1f MiB)\n",

@@ -279,6 +279,7 @@ void StatsToProto(const index::IndexStats& stats, const std::string& data_dir,
   proto->set_prefilter(stats.prefilter);
   proto->set_prefilter_items(stats.prefilter_items);
   proto->set_pending_items(stats.pending_items);
+  proto->set_context_radii(stats.context_radii);
   proto->set_memory_bytes(stats.memory_bytes);
   proto->set_data_dir(data_dir);
   proto->set_log_bytes(stats.store.log_bytes);

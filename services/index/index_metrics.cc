@@ -45,6 +45,9 @@ std::vector<prometheus::MetricFamily> IndexMetricFamilies(
                           "descriptors written since the pre-filter was built, "
                           "scanned exactly",
                           static_cast<double>(s.pending_items)));
+  f.push_back(GaugeFamily("radish_index_context_radii",
+                          "descriptors with a cached contextual-ranking radius",
+                          static_cast<double>(s.context_radii)));
   f.push_back(CounterFamily("radish_index_prefilter_builds_total",
                             "pre-filter builds since the index opened",
                             static_cast<double>(s.prefilter_builds)));

@@ -38,6 +38,7 @@ TEST(IndexMetrics, PublishesEveryFigureOfStats) {
   s.prefilter_items = 1000;
   s.pending_items = 234;
   s.prefilter_builds = 3;
+  s.context_radii = 777;
   s.last_build_seconds = 0.75;
   s.store.log_bytes = 4096;
   s.store.last_sequence = 17;
@@ -60,6 +61,7 @@ TEST(IndexMetrics, PublishesEveryFigureOfStats) {
       {"radish_index_prefilter_items", 1000},
       {"radish_index_prefilter_pending_items", 234},
       {"radish_index_prefilter_builds_total", 3},
+      {"radish_index_context_radii", 777},
       {"radish_index_prefilter_last_build_seconds", 0.75},
       {"radish_index_wal_bytes", 4096},
       {"radish_index_wal_last_sequence", 17},

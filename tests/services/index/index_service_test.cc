@@ -711,6 +711,47 @@ TEST_F(IndexServiceTest, MultiPoseSearchTakesTheMinimumOverPoses) {
   }
 }
 
+TEST_F(IndexServiceTest,
+       ContextualSearchRanksByTheContextAndStatsCountTheRadii) {
+  InsertRandom(40, 31);
+  auto stats = [&] {
+    grpc::ClientContext ctx;
+    v1::StatsResponse st;
+    EXPECT_TRUE(stub_->Stats(&ctx, {}, &st).ok());
+    return st;
+  };
+  EXPECT_EQ(stats().context_radii(), 0u);
+  v1::SearchRequest r;
+  r.set_id("m5");
+  r.set_k(40);
+  r.set_exact(true);
+  std::vector<v1::SearchResult> plain, contextual;
+  ASSERT_TRUE(Search(r, &plain).ok());
+  r.set_context_k(5);
+  ASSERT_TRUE(Search(r, &contextual).ok());
+  EXPECT_EQ(stats().context_radii(), 40u);
+  ASSERT_EQ(contextual.size(), 40u);
+  EXPECT_EQ(contextual[0].id(), "m5");
+  EXPECT_EQ(contextual[0].distance(), 0.0);
+  // Same items, raw d_g and d_l unchanged, distances no longer the plain d.
+  std::map<std::string, v1::SearchResult> by_id;
+  for (const auto& x : plain) by_id[x.id()] = x;
+  bool rescaled = false;
+  for (size_t i = 1; i < contextual.size(); ++i) {
+    const auto& x = contextual[i];
+    ASSERT_TRUE(by_id.count(x.id())) << x.id();
+    EXPECT_EQ(x.d_global(), by_id[x.id()].d_global());
+    EXPECT_EQ(x.d_local(), by_id[x.id()].d_local());
+    EXPECT_GE(x.distance(), contextual[i - 1].distance());
+    rescaled |= x.distance() != by_id[x.id()].distance();
+  }
+  EXPECT_TRUE(rescaled);
+  r.set_component(v1::COMPONENT_LOCAL);
+  grpc::Status s = Search(r, &contextual);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(s.error_message(), HasSubstr("context_k"));
+}
+
 TEST_F(IndexServiceTest, BadPoseSearchesGetPreciseStatuses) {
   InsertRandom(20, 22);
   std::mt19937 rng(23);
