@@ -48,7 +48,8 @@ std::string Usage() {
       "--json\n"
       "  radish query --id m42 --exact --component local --normalisation "
       "per-query\n"
-      "  radish query chair.obj --poses 48 --weight_local 0.8  # any pose\n"
+      "  radish ingest meshes/ --profile paper  # SPEC's paper-exact descriptor\n"
+      "  radish query chair.obj --profile paper --poses 48  # 48 cube poses\n"
       "  radish eval --cla shapes-dev.cla --matrix radish.f32 --json\n"
       "  radish eval --cla shapes-dev.cla --models models.txt \\\n"
       "      --from_matrix lf.f32 --out lf.json --plot pr.svg\n"
@@ -63,6 +64,11 @@ std::string Usage() {
       "\nServices: --extractor ADDR [127.0.0.1:50051], --index ADDR "
       "[127.0.0.1:50052];\n"
       "start them with `radish-extractor` and `radish-index --data DIR`.\n"
+      "Profile: --profile radish [default] describes in the frames none and "
+      "cpca with\nsquare-rooted values and ranks with w_local 0.8 and "
+      "context_k 20 (the measured\nbest, docs/retrieval.md); --profile paper "
+      "is SPEC's paper-exact descriptor.\nIngest and query one index with one "
+      "profile.\n"
       "radish --help lists every flag.\n");
   return s;
 }
