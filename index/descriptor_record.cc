@@ -29,7 +29,12 @@ absl::Status CheckFinite(absl::Span<const float> v, absl::string_view what,
 }  // namespace
 
 std::string DescriptorIdentity::ToString() const {
-  return absl::StrCat(version, " [", params, "] G=", g_size, " L=", l_size);
+  std::string out =
+      absl::StrCat(version, " [", params, "] G=", g_size, " L=", l_size);
+  if (metric != DistanceMetric::kMeanL1) {
+    absl::StrAppend(&out, " metric=", DistanceMetricName(metric));
+  }
+  return out;
 }
 
 absl::Status ValidateDescriptor(const Descriptor& d, absl::string_view what) {
@@ -55,6 +60,14 @@ absl::Status CheckIdentity(const DescriptorIdentity& locked,
         "] but the index holds ", locked.version, " [", locked.params,
         "]; descriptors of different versions or parameters are never "
         "compared"));
+  }
+  if (d.metric != locked.metric) {
+    return absl::FailedPreconditionError(absl::StrCat(
+        what, " has descriptor ", d.version, " [", d.params, "] compared by ",
+        DistanceMetricName(d.metric), " but the index holds ", locked.version,
+        " [", locked.params, "] compared by ",
+        DistanceMetricName(locked.metric),
+        "; descriptors of different metrics are never compared"));
   }
   if (d.g.size() != locked.g_size || d.l.size() != locked.l_size) {
     return absl::InvalidArgumentError(absl::StrCat(

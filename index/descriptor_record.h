@@ -11,20 +11,25 @@
 #include "absl/status/status.h"
 #include "absl/strings/string_view.h"
 #include "absl/types/span.h"
+#include "index/distance/metric.h"
 
 namespace radish::index {
 
 // The identity an index is locked to (STYLE L6): descriptors with another
-// version, parameter key or vector sizes are never compared.
+// version, parameter key, metric or vector sizes are never compared.
 struct DescriptorIdentity {
   std::string version;  // e.g. "radish-rd/1"
   std::string
       params;  // e.g. "bin=30,grid=3,offset=0,width=256,align=none,views=13"
   size_t g_size = 0;  // 72 for 30-degree bins
   size_t l_size = 0;  // 468 for 13 views x 36 moments
+  // How records compare (metric.h); kL2 for the shape histograms' Cholesky
+  // transformed vectors (docs/baselines.md).
+  DistanceMetric metric = DistanceMetric::kMeanL1;
 
   bool operator==(const DescriptorIdentity&) const = default;
-  // "radish-rd/1 [bin=30,...] G=72 L=468", for error messages and stats.
+  // "radish-rd/1 [bin=30,...] G=72 L=468", for error messages and stats;
+  // " metric=l2" follows for a metric other than mean L1.
   std::string ToString() const;
 };
 
@@ -34,9 +39,10 @@ struct Descriptor {
   std::string params;
   std::vector<float> g;
   std::vector<float> l;
+  DistanceMetric metric = DistanceMetric::kMeanL1;
 
   DescriptorIdentity identity() const {
-    return {version, params, g.size(), l.size()};
+    return {version, params, g.size(), l.size(), metric};
   }
 };
 

@@ -116,7 +116,7 @@ absl::Status Index::Load() {
   absl::Status s = backend_->Read([&](const BackendView& view) {
     if (!view.identity()) return absl::OkStatus();
     norm.emplace(options_.normaliser, view.identity()->g_size,
-                 view.identity()->l_size);
+                 view.identity()->l_size, view.identity()->metric);
     std::optional<std::string> maxima = backend_->GetMeta(kMaximaKey);
     if (!maxima) {
       norm->Recompute(view.rows());
@@ -186,7 +186,10 @@ absl::Status Index::Upsert(std::vector<DescriptorRecord> batch) {
     for (const DescriptorRecord& rec : batch) {
       added.Add(rec.id, RowOf(rec.descriptor).data());
     }
-    if (!next) next.emplace(options_.normaliser, ident.g_size, ident.l_size);
+    if (!next) {
+      next.emplace(options_.normaliser, ident.g_size, ident.l_size,
+                   ident.metric);
+    }
     for (const DescriptorRecord& rec : batch) {
       if (view.FindId(rec.id)) {
         next->NoteRemoval();
@@ -375,16 +378,17 @@ absl::StatusOr<std::vector<ScoredRow>> Index::NearestRows(
     const Normalisers& m) const {
   const RowSet& rows = view.rows();
   const size_t g = view.identity()->g_size, l = view.identity()->l_size;
+  const DistanceMetric metric = view.identity()->metric;
   const float* q = rows.row(row);
   SearchOptions defaults;
   absl::StatusOr<std::optional<std::vector<size_t>>> proposed = view.Propose(
       q, count * static_cast<size_t>(defaults.candidate_factor), 0);
   if (!proposed.ok()) return proposed.status();
   if (!proposed->has_value()) {
-    return ExhaustiveTopK(q, rows, g, l, Component::kHybrid, m, count);
+    return ExhaustiveTopK(q, rows, g, l, Component::kHybrid, m, count, metric);
   }
   return RerankTopK(q, rows, g, l, **std::move(proposed), Component::kHybrid, m,
-                    count);
+                    count, metric);
 }
 
 absl::StatusOr<std::shared_ptr<const ContextRadii>> Index::ContextFor(
@@ -402,6 +406,7 @@ absl::StatusOr<std::vector<SearchResult>> Index::SearchPoses(
     const BackendView& view, absl::Span<const float* const> poses,
     const SearchOptions& options, std::optional<size_t> self_row) const {
   const size_t g = view.identity()->g_size, l = view.identity()->l_size;
+  const DistanceMetric metric = view.identity()->metric;
   const size_t k = static_cast<size_t>(options.k);
   const RowSet& rows = view.rows();
   const bool one_pose = poses.size() == 1;
@@ -419,13 +424,13 @@ absl::StatusOr<std::vector<SearchResult>> Index::SearchPoses(
     Normalisers used;
     if (one_pose && w == 0.5) {
       ranked = ExhaustivePerQueryTopK(poses[0], rows, g, l, options.component,
-                                      k, &used);
-      return ToResults(poses[0], rows, g, l, ranked);
+                                      k, &used, metric);
+      return ToResults(poses[0], rows, g, l, ranked, metric);
     }
-    ranked =
-        PosesPerQueryTopK(poses, rows, g, l, options.component, w, k, &used);
+    ranked = PosesPerQueryTopK(poses, rows, g, l, options.component, w, k,
+                               &used, metric);
     return PosesToResults(poses, rows, g, l, options.component,
-                          WeightedNormalisers(used, w), ranked);
+                          WeightedNormalisers(used, w), ranked, metric);
   }
   const Normalisers m = WeightedNormalisers(view.normalisers(), w);
   // The union of every pose's proposal; one pose without a proposal means
@@ -460,7 +465,7 @@ absl::StatusOr<std::vector<SearchResult>> Index::SearchPoses(
     const size_t all = candidates ? candidates->size() : rows.size();
     std::vector<ScoredRow> scored =
         PosesTopK(poses, rows, g, l, candidates ? &*candidates : nullptr,
-                  options.component, m, all);
+                  options.component, m, all, metric);
     const ContextKey key{static_cast<size_t>(options.context_k), w};
     absl::StatusOr<std::shared_ptr<const ContextRadii>> radii =
         ContextFor(view, key, m);
@@ -474,21 +479,23 @@ absl::StatusOr<std::vector<SearchResult>> Index::SearchPoses(
           return near.ok() ? NeighbourhoodRadius(*near, key.k, row) : 1.0;
         },
         k);
-    return PosesToResults(poses, rows, g, l, options.component, m, ranked);
+    return PosesToResults(poses, rows, g, l, options.component, m, ranked,
+                          metric);
   }
   if (one_pose) {
     const float* q = poses[0];
     if (!candidates) {
-      ranked = ExhaustiveTopK(q, rows, g, l, options.component, m, k);
+      ranked = ExhaustiveTopK(q, rows, g, l, options.component, m, k, metric);
     } else {
       ranked = RerankTopK(q, rows, g, l, *std::move(candidates),
-                          options.component, m, k);
+                          options.component, m, k, metric);
     }
-    return ToResults(q, rows, g, l, ranked);
+    return ToResults(q, rows, g, l, ranked, metric);
   }
   ranked = PosesTopK(poses, rows, g, l, candidates ? &*candidates : nullptr,
-                     options.component, m, k);
-  return PosesToResults(poses, rows, g, l, options.component, m, ranked);
+                     options.component, m, k, metric);
+  return PosesToResults(poses, rows, g, l, options.component, m, ranked,
+                        metric);
 }
 
 void Index::WaitForPrefilterForTesting() { backend_->WaitForIdleForTesting(); }

@@ -185,7 +185,10 @@ absl::Status LocalBackend::Read(
 }
 
 bool LocalBackend::RebuildWanted() const {
+  // The pre-filter's space is L1 (flann_prefilter.h); an L2 index is never
+  // pre-filtered, so Propose() gives no proposal and searches scan exactly.
   if (spec_.kind == PrefilterSpec::Kind::kExact || !identity_ || !scale_ ||
+      identity_->metric != DistanceMetric::kMeanL1 ||
       table_.size() < options_.prefilter_min_items) {
     return false;
   }

@@ -6,6 +6,10 @@
 
 namespace radish::index {
 
+absl::string_view DistanceMetricName(DistanceMetric m) {
+  return m == DistanceMetric::kL2 ? "l2" : "mean-l1";
+}
+
 absl::string_view ComponentName(Component c) {
   switch (c) {
     case Component::kHybrid:
@@ -34,20 +38,47 @@ float L1Sum(const float* a, const float* b, size_t n) {
   return s;
 }
 
-void ScoreRowsDispatch(Component c, const float* q, const float* rows,
-                       size_t n_rows, size_t stride, size_t g_size,
-                       size_t l_size, const Normalisers& m, double* out) {
+double L2Norm(const float* a, const float* b, size_t n) {
+  double s = 0;
+#pragma omp simd reduction(+ : s)
+  for (size_t i = 0; i < n; ++i) {
+    const double d = static_cast<double>(a[i]) - static_cast<double>(b[i]);
+    s += d * d;
+  }
+  return std::sqrt(s);
+}
+
+namespace {
+
+template <DistanceMetric M>
+void ScoreRowsFor(Component c, const float* q, const float* rows, size_t n_rows,
+                  size_t stride, size_t g_size, size_t l_size,
+                  const Normalisers& m, double* out) {
   switch (c) {
     case Component::kHybrid:
-      return ScoreRows<Component::kHybrid>(q, rows, n_rows, stride, g_size,
-                                           l_size, m, out);
+      return ScoreRows<Component::kHybrid, M>(q, rows, n_rows, stride, g_size,
+                                              l_size, m, out);
     case Component::kGlobal:
-      return ScoreRows<Component::kGlobal>(q, rows, n_rows, stride, g_size,
-                                           l_size, m, out);
+      return ScoreRows<Component::kGlobal, M>(q, rows, n_rows, stride, g_size,
+                                              l_size, m, out);
     case Component::kLocal:
-      return ScoreRows<Component::kLocal>(q, rows, n_rows, stride, g_size,
-                                          l_size, m, out);
+      return ScoreRows<Component::kLocal, M>(q, rows, n_rows, stride, g_size,
+                                             l_size, m, out);
   }
+}
+
+}  // namespace
+
+void ScoreRowsDispatch(Component c, const float* q, const float* rows,
+                       size_t n_rows, size_t stride, size_t g_size,
+                       size_t l_size, const Normalisers& m, double* out,
+                       DistanceMetric metric) {
+  if (metric == DistanceMetric::kL2) {
+    return ScoreRowsFor<DistanceMetric::kL2>(c, q, rows, n_rows, stride, g_size,
+                                             l_size, m, out);
+  }
+  return ScoreRowsFor<DistanceMetric::kMeanL1>(c, q, rows, n_rows, stride,
+                                               g_size, l_size, m, out);
 }
 
 }  // namespace radish::index

@@ -2,9 +2,15 @@
 // L's entries of |ΔL|, hybrid d = d_g / M_g + d_l / M_l. The one place these
 // formulas live; index, eval and tests share it.
 //
+// A record may instead carry the metric L2 (docs/baselines.md): d_c is then
+// the Euclidean norm ‖Δ‖₂ of the component's difference (not a mean), which
+// is how the shape histograms' quadratic form is compared after its Cholesky
+// factor. The metric belongs to the index's identity, so one index never
+// mixes the two.
+//
 // Kernels are plain loops over contiguous floats, compiled with -fopenmp-simd
-// so the reductions vectorise; the component is a template parameter
-// (ScoreRows<C>) so the inner loop never branches on it.
+// so the reductions vectorise; the component and the metric are template
+// parameters (ScoreRows<C, M>) so the inner loop never branches on them.
 #ifndef RADISH_INDEX_DISTANCE_METRIC_H_
 #define RADISH_INDEX_DISTANCE_METRIC_H_
 
@@ -15,6 +21,12 @@
 #include "absl/strings/string_view.h"
 
 namespace radish::index {
+
+// How a component's two vectors compare. kMeanL1 is SPEC's (and the default
+// of every function taking a metric); kL2 is ‖a − b‖₂.
+enum class DistanceMetric { kMeanL1, kL2 };
+// "mean-l1", "l2".
+absl::string_view DistanceMetricName(DistanceMetric m);
 
 // Which distance ranks results (SPEC §1.7 "components").
 enum class Component { kHybrid, kGlobal, kLocal };
@@ -31,6 +43,21 @@ inline double MeanL1(const float* a, const float* b, size_t n) {
   return n == 0 ? 0.0 : L1Sum(a, b, n) / static_cast<double>(n);
 }
 
+// ‖a − b‖₂ over n floats, the squares summed in double (a float sum would
+// lose the 1e-6 agreement with the quadratic form it stands for); 0 for
+// n = 0.
+double L2Norm(const float* a, const float* b, size_t n);
+
+// One component's distance under metric M, chosen at compile time.
+template <DistanceMetric M>
+inline double ComponentDistance(const float* a, const float* b, size_t n) {
+  if constexpr (M == DistanceMetric::kL2) {
+    return L2Norm(a, b, n);
+  } else {
+    return MeanL1(a, b, n);
+  }
+}
+
 // The pair of SPEC distances between two descriptors laid out as one row
 // [G | L] of g_size + l_size floats.
 struct ComponentDistances {
@@ -38,8 +65,12 @@ struct ComponentDistances {
   double d_l = 0;
 };
 
-inline ComponentDistances RowDistances(const float* a, const float* b,
-                                       size_t g_size, size_t l_size) {
+inline ComponentDistances RowDistances(
+    const float* a, const float* b, size_t g_size, size_t l_size,
+    DistanceMetric metric = DistanceMetric::kMeanL1) {
+  if (metric == DistanceMetric::kL2) {
+    return {L2Norm(a, b, g_size), L2Norm(a + g_size, b + g_size, l_size)};
+  }
   return {MeanL1(a, b, g_size), MeanL1(a + g_size, b + g_size, l_size)};
 }
 
@@ -68,8 +99,9 @@ inline double Score(Component c, const ComponentDistances& d,
 
 // Scores `n_rows` rows (row r at rows + r * stride, layout [G | L]) against
 // query q, writing out[r] = Score(C, ...), bit-identical to scoring each row
-// with RowDistances + Score. Only the parts the component needs are read.
-template <Component C>
+// with RowDistances(..., M) + Score. Only the parts the component needs are
+// read.
+template <Component C, DistanceMetric M = DistanceMetric::kMeanL1>
 void ScoreRows(const float* q, const float* rows, size_t n_rows, size_t stride,
                size_t g_size, size_t l_size, const Normalisers& m,
                double* out) {
@@ -77,19 +109,20 @@ void ScoreRows(const float* q, const float* rows, size_t n_rows, size_t stride,
     const float* row = rows + r * stride;
     ComponentDistances d;
     if constexpr (C != Component::kLocal) {
-      d.d_g = MeanL1(q, row, g_size);
+      d.d_g = ComponentDistance<M>(q, row, g_size);
     }
     if constexpr (C != Component::kGlobal) {
-      d.d_l = MeanL1(q + g_size, row + g_size, l_size);
+      d.d_l = ComponentDistance<M>(q + g_size, row + g_size, l_size);
     }
     out[r] = Score(C, d, m);
   }
 }
 
-// Dispatches once on the component.
+// Dispatches once on the component and the metric.
 void ScoreRowsDispatch(Component c, const float* q, const float* rows,
                        size_t n_rows, size_t stride, size_t g_size,
-                       size_t l_size, const Normalisers& m, double* out);
+                       size_t l_size, const Normalisers& m, double* out,
+                       DistanceMetric metric = DistanceMetric::kMeanL1);
 
 }  // namespace radish::index
 

@@ -27,8 +27,18 @@ bool Take(absl::string_view* in, T* v) {
 }  // namespace
 
 GlobalNormaliser::GlobalNormaliser(const GlobalNormaliserOptions& options,
-                                   size_t g_size, size_t l_size)
-    : options_(options), g_size_(g_size), l_size_(l_size) {}
+                                   size_t g_size, size_t l_size,
+                                   DistanceMetric metric)
+    : options_(options), g_size_(g_size), l_size_(l_size), metric_(metric) {}
+
+namespace {
+
+double DistanceUnder(DistanceMetric metric, const float* a, const float* b,
+                     size_t n) {
+  return metric == DistanceMetric::kL2 ? L2Norm(a, b, n) : MeanL1(a, b, n);
+}
+
+}  // namespace
 
 double GlobalNormaliser::BuildChain(const RowSet& rows, size_t offset,
                                     size_t len,
@@ -51,7 +61,7 @@ double GlobalNormaliser::BuildChain(const RowSet& rows, size_t offset,
     double best = -1;
     size_t arg = cur;
     for (size_t j = 0; j < n; ++j) {
-      const double d = MeanL1(a, rows.row(j) + offset, len);
+      const double d = DistanceUnder(metric_, a, rows.row(j) + offset, len);
       if (d > best || (d == best && rows.id(j) < rows.id(arg))) {
         best = d;
         arg = j;
@@ -77,7 +87,7 @@ void GlobalNormaliser::Recompute(const RowSet& rows) {
     for (size_t i = 0; i < n; ++i) {
       for (size_t j = i + 1; j < n; ++j) {
         ComponentDistances d =
-            RowDistances(rows.row(i), rows.row(j), g_size_, l_size_);
+            RowDistances(rows.row(i), rows.row(j), g_size_, l_size_, metric_);
         m_g_ = std::max(m_g_, d.d_g);
         m_l_ = std::max(m_l_, d.d_l);
       }
@@ -110,16 +120,16 @@ void GlobalNormaliser::Add(const RowSet& existing, const RowSet& added) {
     const float* x = added.row(i);
     if (approximate_) {
       for (const Anchor& a : anchors_g_) {
-        m_g_ = std::max(m_g_, MeanL1(a.row.data(), x, g_size_));
+        m_g_ = std::max(m_g_, DistanceUnder(metric_, a.row.data(), x, g_size_));
       }
       for (const Anchor& a : anchors_l_) {
-        m_l_ = std::max(m_l_,
-                        MeanL1(a.row.data() + g_size_, x + g_size_, l_size_));
+        m_l_ = std::max(m_l_, DistanceUnder(metric_, a.row.data() + g_size_,
+                                            x + g_size_, l_size_));
       }
       continue;
     }
     auto against = [&](const float* y) {
-      ComponentDistances d = RowDistances(x, y, g_size_, l_size_);
+      ComponentDistances d = RowDistances(x, y, g_size_, l_size_, metric_);
       m_g_ = std::max(m_g_, d.d_g);
       m_l_ = std::max(m_l_, d.d_l);
     };
@@ -203,12 +213,12 @@ absl::Status GlobalNormaliser::Decode(absl::string_view maxima,
 }
 
 PerQueryResult PerQueryScan(const float* q, const RowSet& rows, size_t g_size,
-                            size_t l_size) {
+                            size_t l_size, DistanceMetric metric) {
   PerQueryResult r;
   r.distances.resize(rows.size());
   r.normalisers = {0, 0};
   for (size_t i = 0; i < rows.size(); ++i) {
-    r.distances[i] = RowDistances(q, rows.row(i), g_size, l_size);
+    r.distances[i] = RowDistances(q, rows.row(i), g_size, l_size, metric);
     r.normalisers.m_g = std::max(r.normalisers.m_g, r.distances[i].d_g);
     r.normalisers.m_l = std::max(r.normalisers.m_l, r.distances[i].d_l);
   }

@@ -52,8 +52,10 @@ struct GlobalNormaliserOptions {
 
 class GlobalNormaliser {
  public:
+  // `metric` is the index identity's: M_c is the largest d_c under it.
   GlobalNormaliser(const GlobalNormaliserOptions& options, size_t g_size,
-                   size_t l_size);
+                   size_t l_size,
+                   DistanceMetric metric = DistanceMetric::kMeanL1);
 
   // From scratch over `rows`; clears stale().
   void Recompute(const RowSet& rows);
@@ -86,6 +88,7 @@ class GlobalNormaliser {
 
   GlobalNormaliserOptions options_;
   size_t g_size_, l_size_;
+  DistanceMetric metric_;
   bool approximate_ = false;
   bool stale_ = false;
   double m_g_ = 0, m_l_ = 0;
@@ -102,7 +105,8 @@ struct PerQueryResult {
   Normalisers normalisers;
 };
 PerQueryResult PerQueryScan(const float* q, const RowSet& rows, size_t g_size,
-                            size_t l_size);
+                            size_t l_size,
+                            DistanceMetric metric = DistanceMetric::kMeanL1);
 
 }  // namespace radish::index
 

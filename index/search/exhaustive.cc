@@ -37,17 +37,33 @@ std::vector<ScoredRow> TopK::Take() {
 
 namespace {
 
-template <Component C>
+template <Component C, DistanceMetric M>
 std::vector<ScoredRow> Scan(const float* q, const RowSet& rows, size_t g_size,
                             size_t l_size, const Normalisers& m, size_t k) {
   TopK top(k, rows);
   const size_t dim = g_size + l_size;
   double score;
   for (size_t i = 0; i < rows.size(); ++i) {
-    ScoreRows<C>(q, rows.row(i), 1, dim, g_size, l_size, m, &score);
+    ScoreRows<C, M>(q, rows.row(i), 1, dim, g_size, l_size, m, &score);
     top.Push(score, i);
   }
   return top.Take();
+}
+
+template <DistanceMetric M>
+std::vector<ScoredRow> ScanFor(const float* q, const RowSet& rows,
+                               size_t g_size, size_t l_size,
+                               Component component, const Normalisers& m,
+                               size_t k) {
+  switch (component) {
+    case Component::kGlobal:
+      return Scan<Component::kGlobal, M>(q, rows, g_size, l_size, m, k);
+    case Component::kLocal:
+      return Scan<Component::kLocal, M>(q, rows, g_size, l_size, m, k);
+    case Component::kHybrid:
+      break;
+  }
+  return Scan<Component::kHybrid, M>(q, rows, g_size, l_size, m, k);
 }
 
 }  // namespace
@@ -55,24 +71,19 @@ std::vector<ScoredRow> Scan(const float* q, const RowSet& rows, size_t g_size,
 std::vector<ScoredRow> ExhaustiveTopK(const float* q, const RowSet& rows,
                                       size_t g_size, size_t l_size,
                                       Component component, const Normalisers& m,
-                                      size_t k) {
-  switch (component) {
-    case Component::kGlobal:
-      return Scan<Component::kGlobal>(q, rows, g_size, l_size, m, k);
-    case Component::kLocal:
-      return Scan<Component::kLocal>(q, rows, g_size, l_size, m, k);
-    case Component::kHybrid:
-      break;
+                                      size_t k, DistanceMetric metric) {
+  if (metric == DistanceMetric::kL2) {
+    return ScanFor<DistanceMetric::kL2>(q, rows, g_size, l_size, component, m,
+                                        k);
   }
-  return Scan<Component::kHybrid>(q, rows, g_size, l_size, m, k);
+  return ScanFor<DistanceMetric::kMeanL1>(q, rows, g_size, l_size, component, m,
+                                          k);
 }
 
-std::vector<ScoredRow> ExhaustivePerQueryTopK(const float* q,
-                                              const RowSet& rows, size_t g_size,
-                                              size_t l_size,
-                                              Component component, size_t k,
-                                              Normalisers* used) {
-  PerQueryResult pq = PerQueryScan(q, rows, g_size, l_size);
+std::vector<ScoredRow> ExhaustivePerQueryTopK(
+    const float* q, const RowSet& rows, size_t g_size, size_t l_size,
+    Component component, size_t k, Normalisers* used, DistanceMetric metric) {
+  PerQueryResult pq = PerQueryScan(q, rows, g_size, l_size, metric);
   *used = pq.normalisers;
   TopK top(k, rows);
   for (size_t i = 0; i < rows.size(); ++i) {
@@ -83,11 +94,13 @@ std::vector<ScoredRow> ExhaustivePerQueryTopK(const float* q,
 
 std::vector<SearchResult> ToResults(const float* q, const RowSet& rows,
                                     size_t g_size, size_t l_size,
-                                    absl::Span<const ScoredRow> ranked) {
+                                    absl::Span<const ScoredRow> ranked,
+                                    DistanceMetric metric) {
   std::vector<SearchResult> out;
   out.reserve(ranked.size());
   for (const ScoredRow& s : ranked) {
-    ComponentDistances d = RowDistances(q, rows.row(s.row), g_size, l_size);
+    ComponentDistances d =
+        RowDistances(q, rows.row(s.row), g_size, l_size, metric);
     out.push_back({std::string(rows.id(s.row)), s.score, d.d_g, d.d_l});
   }
   return out;

@@ -1,7 +1,8 @@
 // Exact ranking: the exhaustive scan (exhaustive.cc) and re-ranking of
 // pre-filter candidates (rerank.cc). Both score with metric.h's ScoreRows /
 // Score, so for the same rows they agree bit for bit, and both order by
-// ascending score, ties by id (SPEC §1.7).
+// ascending score, ties by id (SPEC §1.7). `metric` is the index identity's
+// (mean L1 unless the records say L2).
 #ifndef RADISH_INDEX_SEARCH_RANK_H_
 #define RADISH_INDEX_SEARCH_RANK_H_
 
@@ -21,30 +22,29 @@ struct ScoredRow {
 };
 
 // The k best rows of `rows` by Score(component, ., m), sorted.
-std::vector<ScoredRow> ExhaustiveTopK(const float* q, const RowSet& rows,
-                                      size_t g_size, size_t l_size,
-                                      Component component, const Normalisers& m,
-                                      size_t k);
+std::vector<ScoredRow> ExhaustiveTopK(
+    const float* q, const RowSet& rows, size_t g_size, size_t l_size,
+    Component component, const Normalisers& m, size_t k,
+    DistanceMetric metric = DistanceMetric::kMeanL1);
 
 // The same under per-query normalisation (SPEC §1.7): one pass gives each
 // row's d_g, d_l and their maxima, a second ranks.
-std::vector<ScoredRow> ExhaustivePerQueryTopK(const float* q,
-                                              const RowSet& rows, size_t g_size,
-                                              size_t l_size,
-                                              Component component, size_t k,
-                                              Normalisers* used);
+std::vector<ScoredRow> ExhaustivePerQueryTopK(
+    const float* q, const RowSet& rows, size_t g_size, size_t l_size,
+    Component component, size_t k, Normalisers* used,
+    DistanceMetric metric = DistanceMetric::kMeanL1);
 
 // The k best among `candidates` (row numbers, duplicates allowed).
-std::vector<ScoredRow> RerankTopK(const float* q, const RowSet& rows,
-                                  size_t g_size, size_t l_size,
-                                  std::vector<size_t> candidates,
-                                  Component component, const Normalisers& m,
-                                  size_t k);
+std::vector<ScoredRow> RerankTopK(
+    const float* q, const RowSet& rows, size_t g_size, size_t l_size,
+    std::vector<size_t> candidates, Component component, const Normalisers& m,
+    size_t k, DistanceMetric metric = DistanceMetric::kMeanL1);
 
 // Results with ids and both raw distances.
-std::vector<SearchResult> ToResults(const float* q, const RowSet& rows,
-                                    size_t g_size, size_t l_size,
-                                    absl::Span<const ScoredRow> ranked);
+std::vector<SearchResult> ToResults(
+    const float* q, const RowSet& rows, size_t g_size, size_t l_size,
+    absl::Span<const ScoredRow> ranked,
+    DistanceMetric metric = DistanceMetric::kMeanL1);
 
 // Keeps the k best (score, id) seen so far.
 class TopK {

@@ -9,7 +9,7 @@ std::vector<ScoredRow> RerankTopK(const float* q, const RowSet& rows,
                                   size_t g_size, size_t l_size,
                                   std::vector<size_t> candidates,
                                   Component component, const Normalisers& m,
-                                  size_t k) {
+                                  size_t k, DistanceMetric metric) {
   std::sort(candidates.begin(), candidates.end());
   candidates.erase(std::unique(candidates.begin(), candidates.end()),
                    candidates.end());
@@ -18,7 +18,7 @@ std::vector<ScoredRow> RerankTopK(const float* q, const RowSet& rows,
   for (size_t r : candidates) {
     double score;
     ScoreRowsDispatch(component, q, rows.row(r), 1, dim, g_size, l_size, m,
-                      &score);
+                      &score, metric);
     top.Push(score, r);
   }
   return top.Take();

@@ -58,12 +58,14 @@ void PutFloats(std::string* out, const std::vector<float>& v) {
 }
 void PutIdentity(std::string* out,
                  const std::optional<DescriptorIdentity>& id) {
-  PutU8(out, id.has_value() ? 1 : 0);
+  const bool mean_l1 = !id || id->metric == DistanceMetric::kMeanL1;
+  PutU8(out, !id ? 0 : mean_l1 ? 1 : 2);
   if (!id) return;
   PutString(out, id->version);
   PutString(out, id->params);
   PutU32(out, static_cast<uint32_t>(id->g_size));
   PutU32(out, static_cast<uint32_t>(id->l_size));
+  if (!mean_l1) PutU8(out, 1);  // the only other metric, L2
 }
 void PutItem(std::string* out, const DescriptorRecord& r) {
   PutString(out, r.id);
@@ -152,7 +154,7 @@ bool Decoder::Floats(std::vector<float>* v) {
 }
 bool Decoder::Identity(std::optional<DescriptorIdentity>* id) {
   uint8_t has;
-  if (!U8(&has) || has > 1) return false;
+  if (!U8(&has) || has > 2) return false;
   if (has == 0) {
     id->reset();
     return true;
@@ -164,6 +166,11 @@ bool Decoder::Identity(std::optional<DescriptorIdentity>* id) {
   }
   d.g_size = g;
   d.l_size = l;
+  if (has == 2) {
+    uint8_t metric;
+    if (!U8(&metric) || metric != 1) return false;
+    d.metric = DistanceMetric::kL2;
+  }
   *id = std::move(d);
   return true;
 }

@@ -7,7 +7,12 @@
 //   string  := n:u32 bytes[n]
 //   floats  := n:u32 float32[n]
 //   item    := id:string  G:floats  L:floats  metadata:string
-//   identity:= has:u8 [version:string params:string g_size:u32 l_size:u32]
+//   identity:= has:u8 [version:string params:string g_size:u32 l_size:u32
+//               [metric:u8 when has = 2]]
+//              has: 0 none, 1 an identity compared by mean L1 (the only kind
+//              before metrics existed, so older files read unchanged), 2 one
+//              followed by its metric (1 = L2); mean-L1 identities are
+//              still written with has = 1.
 //
 // Record types and payloads:
 //   kBatch (1)      seq:u64 identity n:u32 item[n] m:u32 deleted_id:string[m]

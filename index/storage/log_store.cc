@@ -373,6 +373,7 @@ absl::StatusOr<DescriptorRecord> LogStore::ReadRecord(
   if (identity) {
     r->descriptor.version = identity->version;
     r->descriptor.params = identity->params;
+    r->descriptor.metric = identity->metric;
   }
   return r;
 }

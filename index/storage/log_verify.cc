@@ -86,6 +86,7 @@ class Verifier {
     for (DescriptorRecord& r : wb.puts) {
       r.descriptor.version = identity_->version;
       r.descriptor.params = identity_->params;
+      r.descriptor.metric = identity_->metric;
     }
     absl::Status s = ValidateWriteBatch(
         wb, identity_,

@@ -61,6 +61,7 @@ DescriptorRecord StoreContent::Materialise(
   if (identity_) {
     r.descriptor.version = identity_->version;
     r.descriptor.params = identity_->params;
+    r.descriptor.metric = identity_->metric;
   }
   return r;
 }

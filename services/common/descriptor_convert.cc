@@ -107,6 +107,8 @@ void DescriptorToProto(const Descriptor& d, v1::Descriptor* proto) {
   }
   proto->mutable_global()->Assign(d.global.begin(), d.global.end());
   proto->mutable_local()->Assign(d.local.begin(), d.local.end());
+  // Mean L1 stays unset, as every record was before metrics existed.
+  if (d.metric == DescriptorMetric::kL2) proto->set_metric(v1::METRIC_L2);
   v1::MeshFacts* f = proto->mutable_facts();
   f->set_vertices(d.facts.vertices);
   f->set_triangles(d.facts.triangles);
@@ -148,6 +150,25 @@ absl::StatusOr<Descriptor> DescriptorFromProto(const v1::Descriptor& proto) {
         absl::StrCat("descriptor has ", proto.global_size(), " global and ",
                      proto.local_size(), " local values; its parameters need ",
                      d.params.global_size(), " and ", d.params.local_size()));
+  }
+  switch (proto.metric()) {
+    case v1::METRIC_UNSPECIFIED:
+    case v1::METRIC_MEAN_L1:
+      d.metric = DescriptorMetric::kMeanL1;
+      break;
+    case v1::METRIC_L2:
+      if (d.params_key.empty()) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("a ", kDescriptorVersion,
+                         " descriptor is compared by mean L1 (SPEC 1.7); "
+                         "metric METRIC_L2 is for other descriptor kinds"));
+      }
+      d.metric = DescriptorMetric::kL2;
+      break;
+    default:
+      return absl::InvalidArgumentError(
+          absl::StrCat("metric is ", static_cast<int>(proto.metric()),
+                       "; it must be METRIC_MEAN_L1 or METRIC_L2"));
   }
   d.global.assign(proto.global().begin(), proto.global().end());
   d.local.assign(proto.local().begin(), proto.local().end());

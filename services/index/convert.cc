@@ -106,6 +106,9 @@ absl::StatusOr<index::Descriptor> IndexDescriptorFromProto(
       d->params_key.empty() ? ParamsKey(d->params) : std::move(d->params_key);
   out.g = std::move(d->global);
   out.l = std::move(d->local);
+  out.metric = d->metric == DescriptorMetric::kL2
+                   ? index::DistanceMetric::kL2
+                   : index::DistanceMetric::kMeanL1;
   return out;
 }
 
@@ -146,6 +149,9 @@ absl::Status RecordToGetResponse(const index::DescriptorRecord& record,
                               record.descriptor.g.end());
   d->mutable_local()->Assign(record.descriptor.l.begin(),
                              record.descriptor.l.end());
+  if (record.descriptor.metric == index::DistanceMetric::kL2) {
+    d->set_metric(v1::METRIC_L2);
+  }
   if (absl::Status s = DecodeItemExtras(record.metadata, d->mutable_facts(),
                                         response->mutable_metadata());
       !s.ok()) {

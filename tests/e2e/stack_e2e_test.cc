@@ -564,6 +564,113 @@ TEST_F(StackE2eTest,
   d2_index.Wait(std::chrono::seconds(10));
 }
 
+// The quadratic-form twin: spider (cpca) records store z = Lᵀx with metric
+// L2, so the eval matrix must be the paper's quadratic form divided by its
+// largest pairwise value, from DescribeBaseline on the same files.
+TEST_F(StackE2eTest,
+       BaselineSpiderThroughTheServicesIsTheQuadraticFormDistance) {
+  RADISH_REQUIRE_SHARED_DATA(dir);
+  ASSERT_EQ(first_ingest_rc_, 0) << first_ingest_out_;
+  const std::string addr =
+      "127.0.0.1:" + std::to_string(testing::FreeLoopbackPort());
+  testing::Subprocess index(
+      {RADISH_INDEX_BIN, "--listen=" + addr, "--data=" + root_ + "/spider-data",
+       "--metrics_listen="},
+      root_ + "/spider-index.log");
+  ASSERT_TRUE(WaitServing(addr)) << "radish-index (spider)";
+  auto spider = [&](std::vector<std::string> args, std::string* text) {
+    args.push_back("--index=" + addr);
+    return Cli(std::move(args), text);
+  };
+  std::string out;
+  ASSERT_EQ(spider({"ingest", "--descriptor", "spider", "--align", "cpca",
+                    root_ + "/meshes"},
+                   &out),
+            0)
+      << out;
+  ASSERT_EQ(spider({"stats", "--json"}, &out), 0) << out;
+  EXPECT_THAT(out, HasSubstr("radish-spider/2"));
+  std::map<std::string, fs::path> file_of;
+  for (const auto& e : fs::directory_iterator(root_ + "/meshes")) {
+    file_of[e.path().stem().string()] = e.path();
+  }
+  // A query of the same kind under another alignment is another identity.
+  EXPECT_NE(spider({"query", "--descriptor", "spider", "--align", "none",
+                    file_of[models_[0]].string()},
+                   &out),
+            0)
+      << out;
+  EXPECT_THAT(out, HasSubstr("align=cpca")) << out;
+  ASSERT_EQ(spider({"query", "--descriptor", "spider", "--align", "cpca",
+                    file_of[models_[0]].string()},
+                   &out),
+            0)
+      << out;
+  EXPECT_THAT(out, HasSubstr(models_[0])) << out;
+  const std::string matrix_path = root_ + "/spider.f32";
+  ASSERT_EQ(
+      spider({"eval", "--cla", root_ + "/dev40.cla", "--descriptor", "spider",
+              "--context_k", "0", "--matrix", matrix_path, "--json"},
+             &out),
+      0)
+      << out;
+  absl::StatusOr<std::vector<eval::Results>> parsed =
+      eval::ParseResultsJson(Lines(out).back());
+  ASSERT_TRUE(parsed.ok()) << parsed.status() << "\n" << out;
+  const eval::Results& got = (*parsed)[0];
+  EXPECT_EQ(got.queries, kModels);
+
+  std::vector<std::vector<float>> features;
+  for (const std::string& id : models_) {
+    ReadOptions options;
+    options.filename = file_of[id].filename().string();
+    absl::StatusOr<Mesh> mesh =
+        ReadMesh(testing::ReadFileOrDie(file_of[id].string()), options);
+    ASSERT_TRUE(mesh.ok()) << id << ": " << mesh.status();
+    absl::StatusOr<std::vector<float>> f =
+        DescribeBaseline("spider", *mesh, {.align = Alignment::kCpca});
+    ASSERT_TRUE(f.ok()) << id << ": " << f.status();
+    features.push_back(*std::move(f));
+  }
+  std::vector<double> qf(kModels * kModels, 0);
+  double m = 0;
+  for (int i = 0; i < kModels; ++i) {
+    for (int j = 0; j < kModels; ++j) {
+      absl::StatusOr<double> d =
+          BaselineDistance("spider", features[i], features[j]);
+      ASSERT_TRUE(d.ok()) << d.status();
+      qf[i * kModels + j] = *d;
+      m = std::max(m, *d);
+    }
+  }
+  ASSERT_GT(m, 0);
+  std::ifstream in(matrix_path, std::ios::binary);
+  std::vector<char> bytes((std::istreambuf_iterator<char>(in)),
+                          std::istreambuf_iterator<char>());
+  ASSERT_EQ(bytes.size(), size_t{kModels} * kModels * 4);
+  std::vector<float> d(kModels * kModels);
+  std::memcpy(d.data(), bytes.data(), bytes.size());  // little-endian host
+  for (int i = 0; i < kModels; ++i) {
+    for (int j = 0; j < kModels; ++j) {
+      EXPECT_NEAR(d[i * kModels + j], qf[i * kModels + j] / m, 1e-4)
+          << models_[i] << " " << models_[j];
+    }
+  }
+  // NN of the quadratic-form matrix (models are in class order).
+  double nn = 0;
+  for (int q = 0; q < kModels; ++q) {
+    int best = q == 0 ? 1 : 0;
+    for (int j = 0; j < kModels; ++j) {
+      if (j != q && qf[q * kModels + j] < qf[q * kModels + best]) best = j;
+    }
+    nn += best / kPerClass == q / kPerClass;
+  }
+  EXPECT_NEAR(got.metrics.nn, nn / kModels, 1.5 / kModels)
+      << "at most one near-tie may flip";
+  index.Signal(SIGTERM);
+  index.Wait(std::chrono::seconds(10));
+}
+
 TEST_F(StackE2eTest, StatsCountsTheModelsAndDeleteRemovesOne) {
   RADISH_REQUIRE_SHARED_DATA(dir);
   ASSERT_EQ(first_ingest_rc_, 0) << first_ingest_out_;

@@ -73,6 +73,12 @@ struct MeshFacts {
   Ball bounding_ball;      // minimum enclosing ball, in the file's units
 };
 
+// How the index compares two records' vectors (docs/baselines.md): SPEC's
+// mean L1, or the Euclidean norm of the difference (the shape histograms,
+// whose stored vectors are Cholesky-transformed so that it equals their
+// quadratic form distance).
+enum class DescriptorMetric { kMeanL1, kL2 };
+
 // The hybrid's record, and the record of every other descriptor kind
 // (descriptor_kind.h) with the same fields: a kind other than the hybrid
 // sets its own version and params_key, puts its feature in `global` and
@@ -85,6 +91,7 @@ struct Descriptor {
   std::string params_key;
   std::vector<float> global;  // G, params.global_size() values
   std::vector<float> local;   // L, params.local_size() values
+  DescriptorMetric metric = DescriptorMetric::kMeanL1;
   MeshFacts facts;
 };
 

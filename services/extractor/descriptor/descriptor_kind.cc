@@ -13,8 +13,10 @@ const DescriptorKind& HybridDescriptorKind();  // hybrid_kind.cc
 
 namespace {
 
-// Any baseline (baselines/baseline.h) as a one-component kind: G is the
-// baseline's feature, exactly DescribeBaseline's.
+// Any baseline (baselines/baseline.h) as a one-component kind: G is
+// BaselineRecordVector of DescribeBaseline's feature (the feature itself for
+// D2, z = Lᵀx for the shape histograms) and the record's metric is the
+// spec's, so the index ranks by the baseline's own distance.
 class BaselineKind final : public DescriptorKind {
  public:
   explicit BaselineKind(const BaselineSpec& spec) : spec_(spec) {}
@@ -42,7 +44,11 @@ class BaselineKind final : public DescriptorKind {
     // Only the alignment means anything to a baseline.
     d.params.align = spec_.pose_dependent ? params.align : Alignment::kNone;
     d.params_key = BaselineParamsKey(spec_, d.params.align);
-    d.global = *std::move(feature);
+    absl::StatusOr<std::vector<float>> stored =
+        BaselineRecordVector(spec_.name, *feature);
+    if (!stored.ok()) return stored.status();
+    d.global = *std::move(stored);
+    d.metric = spec_.metric;
     // The whole feature is the "global" stage: the one stage a baseline has.
     if (times != nullptr) {
       times->global_ms += std::chrono::duration<double, std::milli>(

@@ -140,5 +140,46 @@ TEST(DescriptorProto, LengthsMustMatchEveryFrame) {
               AllOf(HasSubstr("72 global"), HasSubstr("need 144")));
 }
 
+// The metric travels with a keyed record: L2 both ways, mean L1 unset; L2 on
+// the hybrid and unknown values are refused.
+TEST(DescriptorProto, MetricRoundTripsAndBadOnesAreRefused) {
+  Descriptor d;
+  d.version = "radish-spider/2";
+  d.params_key = "shells=6,sectors=20,samples=2^20,qf-sigma=10,align=cpca";
+  d.global = {0.5f, -0.25f};
+  d.metric = DescriptorMetric::kL2;
+  v1::Descriptor proto;
+  DescriptorToProto(d, &proto);
+  EXPECT_EQ(proto.metric(), v1::METRIC_L2);
+  absl::StatusOr<Descriptor> back = DescriptorFromProto(proto);
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(back->metric, DescriptorMetric::kL2);
+  EXPECT_EQ(back->global, d.global);
+
+  d.metric = DescriptorMetric::kMeanL1;
+  proto.Clear();
+  DescriptorToProto(d, &proto);
+  EXPECT_EQ(proto.metric(), v1::METRIC_UNSPECIFIED);
+  proto.set_metric(v1::METRIC_MEAN_L1);
+  back = DescriptorFromProto(proto);
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(back->metric, DescriptorMetric::kMeanL1);
+
+  proto.set_metric(static_cast<v1::Metric>(9));
+  back = DescriptorFromProto(proto);
+  EXPECT_EQ(back.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(back.status().message(), HasSubstr("metric is 9"));
+
+  v1::Descriptor hybrid;
+  DescriptorToProto(Descriptor{}, &hybrid);
+  hybrid.mutable_global()->Resize(72, 0.0f);
+  hybrid.mutable_local()->Resize(468, 0.0f);
+  ASSERT_TRUE(DescriptorFromProto(hybrid).ok());
+  hybrid.set_metric(v1::METRIC_L2);
+  back = DescriptorFromProto(hybrid);
+  EXPECT_EQ(back.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(back.status().message(), HasSubstr("METRIC_L2"));
+}
+
 }  // namespace
 }  // namespace radish

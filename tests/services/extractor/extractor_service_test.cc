@@ -304,7 +304,8 @@ TEST_F(ExtractorServiceTest, BadPoseCountIsInvalidArgumentAndServiceServes) {
 }
 
 // A baseline through the service: its version, its size, its key, G only,
-// and the feature of DescribeBaseline on the same OBJ bytes, bit for bit.
+// its metric, and BaselineRecordVector of DescribeBaseline's feature on the
+// same OBJ bytes (d2: the feature; shell, spider: z = Lᵀx), bit for bit.
 TEST_F(ExtractorServiceTest, BaselineDescriptorsComeThroughTheRegistry) {
   const v1::MeshData data = Obj(testing::AsymmetricBlob(2));
   absl::StatusOr<Mesh> read = ReadMesh(data.data(), {.filename = "mesh.obj"});
@@ -315,11 +316,16 @@ TEST_F(ExtractorServiceTest, BaselineDescriptorsComeThroughTheRegistry) {
     const char* version;
     int size;
     bool keyed_align;
+    v1::Metric metric;
   };
-  for (const Case& c :
-       {Case{"d2", v1::ALIGNMENT_UNSPECIFIED, "radish-d2/1", 64, false},
-        Case{"shell", v1::ALIGNMENT_CPCA, "radish-shell/1", 120, false},
-        Case{"spider", v1::ALIGNMENT_CPCA, "radish-spider/1", 120, true}}) {
+  for (const Case& c : {Case{"d2", v1::ALIGNMENT_UNSPECIFIED, "radish-d2/1", 64,
+                             false, v1::METRIC_UNSPECIFIED},
+                        Case{"shell", v1::ALIGNMENT_CPCA, "radish-shell/2", 120,
+                             false, v1::METRIC_L2},
+                        Case{"sector", v1::ALIGNMENT_NONE, "radish-sector/2",
+                             120, false, v1::METRIC_L2},
+                        Case{"spider", v1::ALIGNMENT_CPCA, "radish-spider/2",
+                             120, true, v1::METRIC_L2}}) {
     grpc::ClientContext ctx;
     v1::DescribeRequest request;
     *request.mutable_mesh() = data;
@@ -334,6 +340,7 @@ TEST_F(ExtractorServiceTest, BaselineDescriptorsComeThroughTheRegistry) {
     ASSERT_TRUE(status.ok()) << c.kind << ": " << status.error_message();
     const v1::Descriptor& d = response.record();
     EXPECT_EQ(d.version(), c.version);
+    EXPECT_EQ(d.metric(), c.metric) << c.kind;
     ASSERT_EQ(d.global_size(), c.size) << c.kind;
     EXPECT_EQ(d.local_size(), 0) << c.kind;
     EXPECT_EQ(d.params_key().find("align=cpca") != std::string::npos,
@@ -345,7 +352,10 @@ TEST_F(ExtractorServiceTest, BaselineDescriptorsComeThroughTheRegistry) {
     absl::StatusOr<std::vector<float>> want =
         DescribeBaseline(c.kind, *read, options);
     ASSERT_TRUE(want.ok()) << want.status();
-    EXPECT_EQ(std::vector<float>(d.global().begin(), d.global().end()), *want)
+    absl::StatusOr<std::vector<float>> stored =
+        BaselineRecordVector(c.kind, *want);
+    ASSERT_TRUE(stored.ok()) << stored.status();
+    EXPECT_EQ(std::vector<float>(d.global().begin(), d.global().end()), *stored)
         << c.kind;
   }
 }
@@ -396,7 +406,7 @@ TEST_F(ExtractorServiceTest, UnknownKindsAndBaselinePosesAreInvalidArgument) {
   const std::map<std::string, std::string> want = {
       {"d2", "radish-d2/1"},
       {"nope", "error " + std::to_string(grpc::StatusCode::INVALID_ARGUMENT)},
-      {"shell", "radish-shell/1"}};
+      {"shell", "radish-shell/2"}};
   EXPECT_EQ(got, want);
 }
 

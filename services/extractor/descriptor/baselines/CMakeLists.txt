@@ -10,4 +10,5 @@ add_library(radish_baselines STATIC
   shape_histograms.cc
   surface_sampler.cc)
 target_link_libraries(radish_baselines
-  PUBLIC radish_descriptor absl::status absl::statusor absl::strings)
+  PUBLIC radish_descriptor absl::status absl::statusor absl::strings
+  PRIVATE Eigen3::Eigen)

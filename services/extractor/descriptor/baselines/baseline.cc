@@ -110,6 +110,21 @@ absl::StatusOr<std::vector<float>> DescribeBaseline(
   return e->describe(mesh);
 }
 
+absl::StatusOr<std::vector<float>> BaselineRecordVector(
+    std::string_view name, std::span<const float> feature) {
+  const BaselineEntry* e = FindEntry(name);
+  if (!e) return UnknownBaseline(name);
+  if (feature.size() != static_cast<size_t>(e->spec.size)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(std::string(name), " features have ", e->spec.size,
+                     " values; got ", feature.size()));
+  }
+  if (e->embed == nullptr) {
+    return std::vector<float>(feature.begin(), feature.end());
+  }
+  return e->embed(feature);
+}
+
 absl::StatusOr<double> BaselineDistance(std::string_view name,
                                         std::span<const float> a,
                                         std::span<const float> b) {

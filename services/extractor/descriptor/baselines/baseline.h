@@ -45,6 +45,11 @@ struct BaselineSpec {
   std::string_view params;
   int size = 0;  // floats in the feature
   bool pose_dependent = false;
+  // How the index compares two stored vectors (BaselineRecordVector) so that
+  // it ranks by the baseline's distance: mean L1 over D2's feature (its
+  // trapezoid bound, docs/baselines.md), L2 over the shape histograms'
+  // z = Lᵀx (exactly the quadratic form).
+  DescriptorMetric metric = DescriptorMetric::kMeanL1;
 };
 
 // Every baseline, in the order above.
@@ -72,6 +77,13 @@ absl::Status NormaliseForBaseline(Mesh& mesh, Alignment align,
 absl::StatusOr<std::vector<float>> DescribeBaseline(
     std::string_view name, Mesh mesh, const BaselineOptions& options = {},
     MeshFacts* facts = nullptr);
+
+// The vector the baseline's record stores for `feature` (G of a
+// descriptor_kind.h record): D2's feature as it is, a shape histogram's
+// z = Lᵀx (shape_histograms.h). InvalidArgumentError for an unknown name or
+// a feature of the wrong size.
+absl::StatusOr<std::vector<float>> BaselineRecordVector(
+    std::string_view name, std::span<const float> feature);
 
 // The baseline's distance between two of its features (see the table).
 // InvalidArgumentError for an unknown name or a feature of the wrong size.

@@ -21,10 +21,14 @@ namespace radish {
 struct BaselineEntry {
   using DescribeFn = absl::StatusOr<std::vector<float>> (*)(const Mesh&);
   using DistanceFn = double (*)(std::span<const float>, std::span<const float>);
+  using EmbedFn = std::vector<float> (*)(std::span<const float>);
 
   BaselineSpec spec;
   DescribeFn describe;  // on a mesh NormaliseForBaseline has prepared
   DistanceFn distance;  // on two features of spec.size values
+  // The vector a record stores (BaselineRecordVector); nullptr: the feature
+  // itself. Must make spec.metric over it equal `distance`.
+  EmbedFn embed;
 };
 
 const BaselineEntry& D2Baseline();      // d2_baseline.cc
@@ -38,11 +42,22 @@ absl::StatusOr<std::vector<float>> DescribeHistogram(const Mesh& m) {
   return ShapeHistogram(m, kLayout);
 }
 template <const HistogramLayout& kLayout>
-double HistogramDistance(std::span<const float> a, std::span<const float> b) {
-  // Built once (size² doubles) under the static-initialisation guarantee.
+const QuadraticFormDistance& HistogramQuadraticForm() {
+  // Built once (A and its factor, 2 size² doubles) under the
+  // static-initialisation guarantee.
   static const QuadraticFormDistance* const kDistance =
       new QuadraticFormDistance(kLayout);
-  return (*kDistance)(a, b);
+  return *kDistance;
+}
+template <const HistogramLayout& kLayout>
+double HistogramDistance(std::span<const float> a, std::span<const float> b) {
+  return HistogramQuadraticForm<kLayout>()(a, b);
+}
+// z = Lᵀx as floats: the index's L2 over z is the quadratic form.
+template <const HistogramLayout& kLayout>
+std::vector<float> HistogramEmbedding(std::span<const float> x) {
+  const std::vector<double> z = HistogramQuadraticForm<kLayout>().Embed(x);
+  return std::vector<float>(z.begin(), z.end());
 }
 
 }  // namespace radish

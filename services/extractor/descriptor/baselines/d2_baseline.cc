@@ -19,9 +19,11 @@ double DistanceD2(std::span<const float> a, std::span<const float> b) {
 const BaselineEntry& D2Baseline() {
   static const BaselineEntry kEntry = {
       {"d2", "radish-d2/1",
-       "pairs=2^20,bins=1024,vertices=64,scale=mean,range=4", 64, false},
+       "pairs=2^20,bins=1024,vertices=64,scale=mean,range=4", 64, false,
+       DescriptorMetric::kMeanL1},
       &DescribeD2,
-      &DistanceD2};
+      &DistanceD2,
+      nullptr};
   return kEntry;
 }
 

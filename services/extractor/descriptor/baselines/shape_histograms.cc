@@ -1,5 +1,7 @@
 #include "services/extractor/descriptor/baselines/shape_histograms.h"
 
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -105,6 +107,33 @@ QuadraticFormDistance::QuadraticFormDistance(HistogramLayout layout,
           d_max > 0 ? std::exp(-sigma * Norm(c[i] - c[j]) / d_max) : 1.0;
     }
   }
+  // The factor F with FᵀF = A, once per layout (the header's Embed).
+  const Eigen::Map<const Eigen::MatrixXd> a(a_.data(), n_, n_);  // symmetric
+  Eigen::MatrixXd f;
+  Eigen::LLT<Eigen::MatrixXd> llt(a);
+  if (llt.info() == Eigen::Success) {
+    f = llt.matrixU();  // Lᵀ: A = LLᵀ = (Lᵀ)ᵀLᵀ
+  } else {
+    cholesky_ = false;
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(a);
+    const Eigen::VectorXd root = eig.eigenvalues().cwiseMax(0.0).cwiseSqrt();
+    f = root.asDiagonal() * eig.eigenvectors().transpose();
+  }
+  factor_.resize(a_.size());
+  for (int i = 0; i < n_; ++i)
+    for (int j = 0; j < n_; ++j) factor_[i * n_ + j] = f(i, j);
+}
+
+std::vector<double> QuadraticFormDistance::Embed(
+    std::span<const float> x) const {
+  std::vector<double> z(static_cast<size_t>(n_), 0.0);
+  for (int i = 0; i < n_; ++i) {
+    const double* row = &factor_[static_cast<size_t>(i) * n_];
+    double s = 0;
+    for (int j = 0; j < n_; ++j) s += row[j] * x[j];
+    z[i] = s;
+  }
+  return z;
 }
 
 double QuadraticFormDistance::operator()(std::span<const float> a,

@@ -29,6 +29,12 @@
 // is positive definite and d a metric. σ = 10 by default (A between adjacent
 // shells ≈ 0.92, 1/e at a tenth of d_max).
 //
+// Embedding (QuadraticFormDistance::Embed): z = Lᵀx with A = LLᵀ (Cholesky,
+// computed once per layout), so ‖z_x − z_y‖₂ = d(x, y) and an index can rank
+// by plain Euclidean distance. Should A fail to factor (only positive
+// semi-definite in floating point), the factor is diag(√max(λ, 0)) Vᵀ from
+// A = V diag(λ) Vᵀ instead; any such factor gives the same distances.
+//
 // Thread-safe: pure functions; a QuadraticFormDistance is immutable.
 #ifndef RADISH_DESCRIPTOR_BASELINES_SHAPE_HISTOGRAMS_H_
 #define RADISH_DESCRIPTOR_BASELINES_SHAPE_HISTOGRAMS_H_
@@ -80,9 +86,17 @@ class QuadraticFormDistance {
 
   double weight(int i, int j) const { return a_[i * n_ + j]; }
 
+  // z = Fx with FᵀF = A (file comment): ‖Embed(a) − Embed(b)‖₂ equals
+  // operator()(a, b) up to rounding. x must have layout.size() values.
+  std::vector<double> Embed(std::span<const float> x) const;
+  // Whether F is the Cholesky factor Lᵀ (else the eigen-decomposition's).
+  bool cholesky() const { return cholesky_; }
+
  private:
   int n_;
-  std::vector<double> a_;  // row-major n × n
+  std::vector<double> a_;       // row-major n × n
+  std::vector<double> factor_;  // F, row-major n × n
+  bool cholesky_ = true;
 };
 
 }  // namespace radish

@@ -32,7 +32,7 @@ TEST(DescriptorKinds, EveryKindIsFoundByItsNameOnce) {
   EXPECT_TRUE(FindDescriptorKind("hybrid")->has_local());
   EXPECT_TRUE(FindDescriptorKind("hybrid")->supports_poses());
   EXPECT_EQ(FindDescriptorKind("d2")->version(), "radish-d2/1");
-  EXPECT_EQ(FindDescriptorKind("spider")->version(), "radish-spider/1");
+  EXPECT_EQ(FindDescriptorKind("spider")->version(), "radish-spider/2");
   EXPECT_FALSE(FindDescriptorKind("shell")->has_local());
   EXPECT_FALSE(FindDescriptorKind("shell")->supports_poses());
   EXPECT_EQ(FindDescriptorKind("sector")->reads(), "align");
@@ -70,7 +70,14 @@ TEST(DescriptorKinds, BaselineKindsEqualDescribeBaselineBitForBit) {
       absl::StatusOr<std::vector<float>> want =
           DescribeBaseline(spec.name, blob, options);
       ASSERT_TRUE(want.ok()) << want.status();
-      EXPECT_EQ(d->global, *want) << spec.name;  // bit for bit
+      // The stored vector: D2's feature, a histogram's z = Lᵀx; bit for bit.
+      absl::StatusOr<std::vector<float>> stored =
+          BaselineRecordVector(spec.name, *want);
+      ASSERT_TRUE(stored.ok()) << stored.status();
+      EXPECT_EQ(d->global, *stored) << spec.name;
+      EXPECT_EQ(d->metric, spec.metric) << spec.name;
+      EXPECT_EQ(d->metric == DescriptorMetric::kL2, spec.name != "d2")
+          << spec.name;
       EXPECT_TRUE(d->local.empty()) << spec.name;
       EXPECT_EQ(d->version, spec.version);
       const Alignment used = spec.pose_dependent ? align : Alignment::kNone;
