@@ -354,6 +354,52 @@ TEST_F(StackE2eTest, RotatedCopiesUnderTheDefaultProfileAndWithPoses) {
 }
 
 // NN and FT (and ST) recomputed with plain loops from the written matrix.
+// Real data, end to end: on the 40 dev meshes the default profile ranks
+// better than the paper-exact configuration (DCG 0.725 against 0.672 and
+// NN 0.775 against 0.650 when written; docs/retrieval.md has the full set).
+TEST_F(StackE2eTest, TheDefaultProfileRanksBetterThanThePaperExactOne) {
+  RADISH_REQUIRE_SHARED_DATA(dir);
+  ASSERT_EQ(first_ingest_rc_, 0) << first_ingest_out_;
+  auto metrics = [](const std::string& out) {
+    const std::vector<std::string> lines = Lines(out);
+    absl::StatusOr<std::vector<eval::Results>> parsed =
+        lines.empty() ? absl::InvalidArgumentError("no output")
+                      : eval::ParseResultsJson(lines.back());
+    EXPECT_TRUE(parsed.ok() && parsed->size() == 1) << out;
+    return parsed.ok() && !parsed->empty() ? (*parsed)[0].metrics
+                                           : eval::Scores{};
+  };
+  std::string out;
+  ASSERT_EQ(Cli({"eval", "--cla", root_ + "/dev40.cla", "--json"}, &out), 0)
+      << out;
+  const eval::Scores tuned = metrics(out);
+
+  const std::string paper_addr =
+      "127.0.0.1:" + std::to_string(testing::FreeLoopbackPort());
+  testing::Subprocess paper_index(
+      {RADISH_INDEX_BIN, "--listen=" + paper_addr,
+       "--data=" + root_ + "/paper-eval-data", "--metrics_listen="},
+      root_ + "/paper-eval-index.log");
+  ASSERT_TRUE(WaitServing(paper_addr)) << "radish-index (paper)";
+  ASSERT_EQ(Cli({"ingest", "--json", root_ + "/meshes", "--index=" + paper_addr,
+                 "--profile=paper"},
+                &out),
+            0)
+      << out;
+  ASSERT_EQ(Cli({"eval", "--cla", root_ + "/dev40.cla", "--json",
+                 "--index=" + paper_addr, "--profile=paper"},
+                &out),
+            0)
+      << out;
+  const eval::Scores paper = metrics(out);
+  EXPECT_GT(tuned.dcg, paper.dcg + 0.02)
+      << "default DCG " << tuned.dcg << ", paper " << paper.dcg;
+  EXPECT_GE(tuned.nn, paper.nn);
+  EXPECT_GT(tuned.ft, paper.ft);
+  paper_index.Signal(SIGTERM);
+  paper_index.Wait(std::chrono::seconds(10));
+}
+
 TEST_F(StackE2eTest, EvalMetricsMatchARecomputationFromTheMatrixFile) {
   RADISH_REQUIRE_SHARED_DATA(dir);
   ASSERT_EQ(first_ingest_rc_, 0) << first_ingest_out_;
