@@ -13,21 +13,9 @@ set -euo pipefail
 BUILD=${1:-build}
 DEV=${2:-../shared/data/shapes-dev}
 R="$BUILD/clients/radish/radish"
-WORK=$(mktemp -d /tmp/radish-ablate.XXXXXX)
-PIDS=()
-cleanup() {
-  for pid in "${PIDS[@]}"; do kill "$pid" 2>/dev/null || true; done
-  rm -rf "$WORK"
-}
-trap cleanup EXIT
-
-port() { /usr/bin/python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])'; }
-wait_listening() { for _ in $(seq 1 100); do grep -q "listening on" "$1" && return 0; sleep 0.1; done; echo "not listening: $1" >&2; exit 1; }
-
-EX=$(port)
-"$BUILD/services/extractor/radish-extractor" --listen "127.0.0.1:$EX" --metrics_listen "" >"$WORK/extractor.log" 2>&1 &
-PIDS+=($!)
-wait_listening "$WORK/extractor.log"
+# shellcheck source=tests/bench/services_common.sh
+source "$(dirname "$0")/services_common.sh"
+start_extractor
 i=0
 while IFS= read -r flags; do
   i=$((i + 1))

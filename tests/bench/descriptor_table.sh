@@ -12,22 +12,10 @@ BUILD=${1:-build}
 DEV=${2:-../shared/data/shapes-dev}
 SVG=${3:-docs/figures/pr-descriptors.svg}
 R="$BUILD/clients/radish/radish"
-WORK=$(mktemp -d /tmp/radish-table.XXXXXX)
-PIDS=()
-cleanup() {
-  for pid in "${PIDS[@]}"; do kill "$pid" 2>/dev/null || true; done
-  rm -rf "$WORK"
-}
-trap cleanup EXIT
-
-port() { /usr/bin/python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])'; }
-wait_listening() { for _ in $(seq 1 100); do grep -q "listening on" "$1" && return 0; sleep 0.1; done; echo "not listening: $1" >&2; exit 1; }
+# shellcheck source=tests/bench/services_common.sh
+source "$(dirname "$0")/services_common.sh"
 line() { /usr/bin/python3 -c 'import json, sys; m = json.load(open(sys.argv[1])); print("%-26s" % m["label"], " ".join("%s %.3f" % (c, m[c]) for c in ["NN", "FT", "ST", "E", "DCG", "AP"]))' "$1"; }
-
-EX=$(port)
-"$BUILD/services/extractor/radish-extractor" --listen "127.0.0.1:$EX" --metrics_listen "" >"$WORK/extractor.log" 2>&1 &
-PIDS+=($!)
-wait_listening "$WORK/extractor.log"
+start_extractor
 JSONS=()
 i=0
 # run INGEST_FLAGS "LABEL|EVAL_FLAGS"...: one index, ingested once, evaluated per spec.
