@@ -148,7 +148,8 @@ bool Decoder::Floats(std::vector<float>* v) {
   uint32_t n;
   if (!U32(&n) || in_.size() / sizeof(float) < n) return false;
   v->resize(n);
-  std::memcpy(v->data(), in_.data(), n * sizeof(float));
+  // An empty vector's data() may be null, which memcpy must not see.
+  if (n > 0) std::memcpy(v->data(), in_.data(), n * sizeof(float));
   in_.remove_prefix(n * sizeof(float));
   return true;
 }
