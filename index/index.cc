@@ -71,10 +71,9 @@ absl::StatusOr<ContextRadii> Index::ComputeContextInChunks(
       for (size_t i = first; i < std::min(ids.size(), first + kChunk); ++i) {
         std::optional<size_t> row = view.FindId(ids[i]);
         if (!row) continue;  // deleted since
-        absl::StatusOr<std::vector<ScoredRow>> near =
-            NearestRows(view, *row, key.k + 1, m);
-        if (!near.ok()) return near.status();
-        out.by_id[ids[i]] = NeighbourhoodRadius(*near, key.k, *row);
+        absl::StatusOr<double> radius = RadiusOf(view, *row, key.k, m);
+        if (!radius.ok()) return radius.status();
+        out.by_id[ids[i]] = *radius;
       }
       return absl::OkStatus();
     });
@@ -373,22 +372,23 @@ absl::StatusOr<std::vector<SearchResult>> Index::SearchById(
   return results;
 }
 
-absl::StatusOr<std::vector<ScoredRow>> Index::NearestRows(
-    const BackendView& view, size_t row, size_t count,
-    const Normalisers& m) const {
+absl::StatusOr<double> Index::RadiusOf(const BackendView& view, size_t row,
+                                       size_t k, const Normalisers& m) const {
   const RowSet& rows = view.rows();
   const size_t g = view.identity()->g_size, l = view.identity()->l_size;
   const DistanceMetric metric = view.identity()->metric;
   const float* q = rows.row(row);
+  const size_t count = k + 1;  // the row itself is among its nearest
   SearchOptions defaults;
   absl::StatusOr<std::optional<std::vector<size_t>>> proposed = view.Propose(
       q, count * static_cast<size_t>(defaults.candidate_factor), 0);
   if (!proposed.ok()) return proposed.status();
-  if (!proposed->has_value()) {
-    return ExhaustiveTopK(q, rows, g, l, Component::kHybrid, m, count, metric);
-  }
-  return RerankTopK(q, rows, g, l, **std::move(proposed), Component::kHybrid, m,
-                    count, metric);
+  const std::vector<ScoredRow> near =
+      proposed->has_value()
+          ? RerankTopK(q, rows, g, l, **std::move(proposed), Component::kHybrid,
+                       m, count, metric)
+          : ExhaustiveTopK(q, rows, g, l, Component::kHybrid, m, count, metric);
+  return NeighbourhoodRadius(near, k, row);
 }
 
 absl::StatusOr<std::shared_ptr<const ContextRadii>> Index::ContextFor(
@@ -396,8 +396,8 @@ absl::StatusOr<std::shared_ptr<const ContextRadii>> Index::ContextFor(
   return context_->Get(key, generation_.load(std::memory_order_acquire),
                        view.rows().size(), [&]() {
                          return ComputeContextRadii(
-                             view.rows(), key, [&](size_t row, size_t count) {
-                               return NearestRows(view, row, count, m);
+                             view.rows(), key, [&](size_t row) {
+                               return RadiusOf(view, row, key.k, m);
                              });
                        });
 }
@@ -455,13 +455,9 @@ absl::StatusOr<std::vector<SearchResult>> Index::SearchPoses(
     }
   }
   if (options.context_k > 0) {
-    // Every candidate's distance first: the query's radius is the mean of
-    // its nearest ones, and the contextual order differs from the plain one.
-    if (candidates) {
-      std::sort(candidates->begin(), candidates->end());
-      candidates->erase(std::unique(candidates->begin(), candidates->end()),
-                        candidates->end());
-    }
+    // Every candidate's distance first (PosesTopK drops duplicates): the
+    // query's radius is the mean of its nearest ones, and the contextual
+    // order differs from the plain one.
     const size_t all = candidates ? candidates->size() : rows.size();
     std::vector<ScoredRow> scored =
         PosesTopK(poses, rows, g, l, candidates ? &*candidates : nullptr,
@@ -474,9 +470,8 @@ absl::StatusOr<std::vector<SearchResult>> Index::SearchPoses(
     ranked = ContextualTopK(
         std::move(scored), rows, query_radius, **radii,
         [&](size_t row) {
-          absl::StatusOr<std::vector<ScoredRow>> near =
-              NearestRows(view, row, key.k + 1, m);
-          return near.ok() ? NeighbourhoodRadius(*near, key.k, row) : 1.0;
+          // 1 (no rescaling) if the backend cannot propose for it now.
+          return RadiusOf(view, row, key.k, m).value_or(1.0);
         },
         k);
     return PosesToResults(poses, rows, g, l, options.component, m, ranked,

@@ -91,7 +91,7 @@ struct IndexStats {
   uint64_t pending_items = 0;    // written since it was built, scanned exactly
   uint64_t prefilter_builds = 0;
   double last_build_seconds = 0;
-  uint64_t memory_bytes = 0;  // rows, ids, maps and pre-filter, estimated
+  uint64_t memory_bytes = 0;   // rows, ids, maps and pre-filter, estimated
   uint64_t context_radii = 0;  // items with a cached context radius
   StoreStats store;
 };
@@ -163,11 +163,11 @@ class Index {
   // normalisers `m` (search/context_cache.h).
   absl::StatusOr<std::shared_ptr<const ContextRadii>> ContextFor(
       const BackendView& view, ContextKey key, const Normalisers& m) const;
-  // The `count` rows nearest to `row` (itself included), sorted: proposed
-  // by the backend when it can, scanned otherwise.
-  absl::StatusOr<std::vector<ScoredRow>> NearestRows(
-      const BackendView& view, size_t row, size_t count,
-      const Normalisers& m) const;
+  // Stored row `row`'s context radius over its k nearest other rows under
+  // the weighted normalisers `m` (search/context.h); the neighbours are
+  // proposed by the backend when it can, scanned otherwise.
+  absl::StatusOr<double> RadiusOf(const BackendView& view, size_t row, size_t k,
+                                  const Normalisers& m) const;
   // Writes `batch` with the normaliser state `next` (only what changed of
   // it) and makes `next` the current state.
   absl::Status Commit(WriteBatch batch, GlobalNormaliser next)

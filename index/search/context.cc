@@ -21,16 +21,14 @@ double NeighbourhoodRadius(absl::Span<const ScoredRow> ascending, size_t k,
 
 absl::StatusOr<ContextRadii> ComputeContextRadii(
     const RowSet& rows, ContextKey key,
-    absl::FunctionRef<absl::StatusOr<std::vector<ScoredRow>>(size_t, size_t)>
-        nearest) {
+    absl::FunctionRef<absl::StatusOr<double>(size_t)> radius_of) {
   ContextRadii out;
   out.key = key;
   out.by_id.reserve(rows.size());
   for (size_t r = 0; r < rows.size(); ++r) {
-    // k + 1: the row itself is among its nearest.
-    absl::StatusOr<std::vector<ScoredRow>> near = nearest(r, key.k + 1);
-    if (!near.ok()) return near.status();
-    out.by_id[rows.id(r)] = NeighbourhoodRadius(*near, key.k, r);
+    absl::StatusOr<double> radius = radius_of(r);
+    if (!radius.ok()) return radius.status();
+    out.by_id[rows.id(r)] = *radius;
   }
   return out;
 }

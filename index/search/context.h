@@ -51,12 +51,10 @@ struct ContextRadii {
 double NeighbourhoodRadius(absl::Span<const ScoredRow> ascending, size_t k,
                            std::optional<size_t> skip);
 
-// The radius of every row of `rows`: `nearest(row, count)` returns at least
-// the `count` rows nearest to row `row` (itself included), sorted.
+// The radius of every row of `rows`, by id: `radius_of(row)`.
 absl::StatusOr<ContextRadii> ComputeContextRadii(
     const RowSet& rows, ContextKey key,
-    absl::FunctionRef<absl::StatusOr<std::vector<ScoredRow>>(size_t, size_t)>
-        nearest);
+    absl::FunctionRef<absl::StatusOr<double>(size_t)> radius_of);
 
 // Re-ranks `scored` (every candidate with its distance, any order) by
 // d / sqrt(r_query r_x) and keeps the best k, ties by id. Rows whose id has
