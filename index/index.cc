@@ -25,6 +25,26 @@ std::vector<float> RowOf(const Descriptor& d) {
   return row;
 }
 
+using Permutations = std::vector<std::vector<uint32_t>>;
+
+// Every pose of every row of `poses` under `perms` (pose-major), into
+// `storage`; `out` points at them.
+void ExpandPoses(absl::Span<const float* const> poses,
+                 const Permutations& perms,
+                 std::vector<std::vector<float>>& storage,
+                 std::vector<const float*>& out) {
+  storage.clear();
+  out.clear();
+  storage.reserve(poses.size() * perms.size());
+  for (const float* q : poses) {
+    for (const std::vector<uint32_t>& perm : perms) {
+      std::vector<float>& row = storage.emplace_back(perm.size());
+      for (size_t i = 0; i < perm.size(); ++i) row[i] = q[perm[i]];
+    }
+  }
+  for (const std::vector<float>& row : storage) out.push_back(row.data());
+}
+
 LocalBackendOptions LocalOptionsOf(const IndexOptions& o) {
   LocalBackendOptions l;
   l.prefilter = o.prefilter;
@@ -380,8 +400,36 @@ absl::StatusOr<double> Index::RadiusOf(const BackendView& view, size_t row,
   const float* q = rows.row(row);
   const size_t count = k + 1;  // the row itself is among its nearest
   SearchOptions defaults;
-  absl::StatusOr<std::optional<std::vector<size_t>>> proposed = view.Propose(
-      q, count * static_cast<size_t>(defaults.candidate_factor), 0);
+  const size_t proposals =
+      count * static_cast<size_t>(defaults.candidate_factor);
+  const std::shared_ptr<const Permutations> perms = PosesOf(*view.identity());
+  if (perms) {
+    std::vector<std::vector<float>> storage;
+    std::vector<const float*> posed;
+    ExpandPoses(absl::MakeConstSpan(&q, 1), *perms, storage, posed);
+    std::optional<std::vector<size_t>> candidates;
+    for (const float* p : posed) {
+      absl::StatusOr<std::optional<std::vector<size_t>>> proposed =
+          view.Propose(p, proposals, 0);
+      if (!proposed.ok()) return proposed.status();
+      if (!proposed->has_value()) {
+        candidates.reset();
+        break;
+      }
+      if (!candidates) {
+        candidates = **std::move(proposed);
+      } else {
+        candidates->insert(candidates->end(), (*proposed)->begin(),
+                           (*proposed)->end());
+      }
+    }
+    const std::vector<ScoredRow> near =
+        PosesTopK(posed, rows, g, l, candidates ? &*candidates : nullptr,
+                  Component::kHybrid, m, count, metric);
+    return NeighbourhoodRadius(near, k, row);
+  }
+  absl::StatusOr<std::optional<std::vector<size_t>>> proposed =
+      view.Propose(q, proposals, 0);
   if (!proposed.ok()) return proposed.status();
   const std::vector<ScoredRow> near =
       proposed->has_value()
@@ -389,6 +437,27 @@ absl::StatusOr<double> Index::RadiusOf(const BackendView& view, size_t row,
                        m, count, metric)
           : ExhaustiveTopK(q, rows, g, l, Component::kHybrid, m, count, metric);
   return NeighbourhoodRadius(near, k, row);
+}
+
+std::shared_ptr<const Permutations> Index::PosesOf(
+    const DescriptorIdentity& identity) const {
+  if (!options_.pose_permutations) return nullptr;
+  MutexLock lock(&poses_mu_);
+  if (poses_identity_ != identity) {
+    Permutations perms = options_.pose_permutations(identity);
+    const size_t dim = identity.g_size + identity.l_size;
+    const bool usable =
+        perms.size() > 1 &&
+        std::all_of(perms.begin(), perms.end(), [&](const auto& p) {
+          return p.size() == dim &&
+                 std::all_of(p.begin(), p.end(),
+                             [&](uint32_t i) { return i < dim; });
+        });
+    poses_ = usable ? std::make_shared<const Permutations>(std::move(perms))
+                    : nullptr;
+    poses_identity_ = identity;
+  }
+  return poses_;
 }
 
 absl::StatusOr<std::shared_ptr<const ContextRadii>> Index::ContextFor(
@@ -405,6 +474,13 @@ absl::StatusOr<std::shared_ptr<const ContextRadii>> Index::ContextFor(
 absl::StatusOr<std::vector<SearchResult>> Index::SearchPoses(
     const BackendView& view, absl::Span<const float* const> poses,
     const SearchOptions& options, std::optional<size_t> self_row) const {
+  // Records with a pose group: every query pose in each of the group's.
+  std::vector<std::vector<float>> posed_storage;
+  std::vector<const float*> posed;
+  if (std::shared_ptr<const Permutations> perms = PosesOf(*view.identity())) {
+    ExpandPoses(poses, *perms, posed_storage, posed);
+    poses = posed;
+  }
   const size_t g = view.identity()->g_size, l = view.identity()->l_size;
   const DistanceMetric metric = view.identity()->metric;
   const size_t k = static_cast<size_t>(options.k);
@@ -438,7 +514,7 @@ absl::StatusOr<std::vector<SearchResult>> Index::SearchPoses(
   std::optional<std::vector<size_t>> candidates;
   if (!options.exact && options.component == Component::kHybrid) {
     const size_t count = k * static_cast<size_t>(options.candidate_factor);
-    for (const float* q : poses) {
+    for (const float* q : poses.first(1)) {
       absl::StatusOr<std::optional<std::vector<size_t>>> proposed =
           view.Propose(q, count, options.checks);
       if (!proposed.ok()) return proposed.status();

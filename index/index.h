@@ -27,6 +27,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -75,6 +76,16 @@ struct IndexOptions {
   // background_rebuild) and rank with the previous ones meanwhile.
   size_t context_sync_max_items = 2000;
   size_t max_batch = 100000;
+  // Poses (docs/retrieval.md "Pose group"): for a record identity, the
+  // permutations of its row [G | L], identity first, under which two records
+  // compare by the minimum of their distances; none (empty, or unset) for
+  // records compared as they are. Every search, by descriptor or by id, and
+  // every context radius then takes that minimum, and the pre-filter
+  // proposes with every pose. The index service supplies them from the
+  // descriptor library (RecordPosePermutations); a permutation of another
+  // length than the row is ignored.
+  std::function<std::vector<std::vector<uint32_t>>(const DescriptorIdentity&)>
+      pose_permutations;
   // For Open(dir): the log store's options.
   LogStoreOptions store;
 };
@@ -168,6 +179,10 @@ class Index {
   // proposed by the backend when it can, scanned otherwise.
   absl::StatusOr<double> RadiusOf(const BackendView& view, size_t row, size_t k,
                                   const Normalisers& m) const;
+  // The poses of `identity`'s rows (IndexOptions::pose_permutations), cached;
+  // null when its records compare as they are.
+  std::shared_ptr<const std::vector<std::vector<uint32_t>>> PosesOf(
+      const DescriptorIdentity& identity) const;
   // Writes `batch` with the normaliser state `next` (only what changed of
   // it) and makes `next` the current state.
   absl::Status Commit(WriteBatch batch, GlobalNormaliser next)
@@ -186,6 +201,12 @@ class Index {
   // from the backend's view, published with its rows.
   mutable Mutex norm_mu_;
   std::optional<GlobalNormaliser> norm_ ABSL_GUARDED_BY(norm_mu_);
+
+  mutable Mutex poses_mu_;
+  mutable std::optional<DescriptorIdentity> poses_identity_
+      ABSL_GUARDED_BY(poses_mu_);
+  mutable std::shared_ptr<const std::vector<std::vector<uint32_t>>> poses_
+      ABSL_GUARDED_BY(poses_mu_);
 
   // Bumped after every write; context radii computed before are stale.
   std::atomic<uint64_t> generation_{0};

@@ -185,6 +185,15 @@ absl::StatusOr<v1::DescriptorParams> ParamsFromFlags() {
   p.set_grid(absl::GetFlag(FLAGS_grid) != 0 ? absl::GetFlag(FLAGS_grid)
                                             : profile->grid);
   p.set_gray_offset(absl::GetFlag(FLAGS_offset).value_or(profile->gray_offset));
+  // The profile's record layout; no flag of its own (docs/retrieval.md).
+  p.set_views(profile->views);
+  p.set_cube_cells(profile->cube_cells);
+  p.set_harmonic_shells(profile->harmonic_shells);
+  p.set_harmonic_bands(profile->harmonic_bands);
+  p.set_harmonic_scale(profile->harmonic_scale);
+  // Poses permute one frame's record; several frames leave them out.
+  p.set_pose_group(
+      p.frames_size() > 1 && profile->pose_group > 1 ? 1 : profile->pose_group);
   const std::string values = absl::GetFlag(FLAGS_values);
   if (values == "sqrt" || (values.empty() && profile->sqrt_values)) {
     p.set_values(v1::VALUES_SQRT);

@@ -8,16 +8,18 @@
 #include "absl/strings/str_cat.h"
 #include "clients/radish/descriptor_flag.h"
 
-ABSL_FLAG(std::string, profile, "radish",
-          "the configuration to describe and search with: radish (the "
-          "measured default: frames none,cpca, sqrt values, grid 2, offset "
-          "0.25, weight_local 0.8, context_k 20) or paper (SPEC's "
-          "paper-exact descriptor and distance). Flags given override it; "
-          "ingest and query an index with one profile (docs/retrieval.md)");
+ABSL_FLAG(
+    std::string, profile, "radish",
+    "the configuration to describe and search with: radish (the "
+    "measured default: align cpca, 26 views, cube-map G and harmonic "
+    "shell energies, the minimum over the 48 cube poses, sqrt values, "
+    "grid 2, offset 0.25, weight_local 0.6, context_k 20) or paper (SPEC's "
+    "paper-exact descriptor and distance). Flags given override it; "
+    "ingest and query an index with one profile (docs/retrieval.md)");
 
 ABSL_FLAG(double, weight_local, 0,
           "query, eval: the local share w of the hybrid distance, in (0, 1]; "
-          "0: the profile's (0.8 for radish, 0.5 for paper)");
+          "0: the profile's (0.6 for radish, 0.5 for paper)");
 ABSL_FLAG(std::optional<int>, context_k, std::nullopt,
           "query, eval: contextual ranking, d / sqrt(r_query r_item) with r "
           "the mean distance to the k nearest stored items; 0: off "
@@ -29,11 +31,17 @@ absl::StatusOr<Profile> ProfileNamed(absl::string_view name) {
   Profile p;
   p.name = std::string(name);
   if (name == "radish") {
-    p.frames = {v1::ALIGNMENT_NONE, v1::ALIGNMENT_CPCA};
+    p.frames = {v1::ALIGNMENT_CPCA};
     p.sqrt_values = true;
     p.grid = 2;
     p.gray_offset = 0.25;
-    p.weight_local = 0.8;
+    p.views = 26;
+    p.cube_cells = 3;
+    p.harmonic_shells = 16;
+    p.harmonic_bands = 16;
+    p.harmonic_scale = 4;
+    p.pose_group = 48;
+    p.weight_local = 0.6;
     p.context_k = 20;
     return p;
   }
@@ -51,7 +59,8 @@ absl::Status SetRankingFromFlags(v1::SearchRequest* request) {
   if (!profile.ok()) return profile.status();
   absl::StatusOr<DescriptorChoice> descriptor = DescriptorFromFlags();
   if (!descriptor.ok()) return descriptor.status();
-  if (descriptor->one_component() || request->component() == v1::COMPONENT_GLOBAL ||
+  if (descriptor->one_component() ||
+      request->component() == v1::COMPONENT_GLOBAL ||
       request->component() == v1::COMPONENT_LOCAL) {
     // Only the hybrid ranking has a local share (and a context): a baseline
     // or one component keeps the profile's context_k (hybrid ranking only)

@@ -1,7 +1,10 @@
 // The configurations `--profile` names (docs/retrieval.md "Defaults"):
-//   radish  the measured default: frames none+cpca, square-rooted values,
-//           local grid N = 2, gray offset o = 0.25; search with local weight
-//           w = 0.8 and contextual ranking over k = 20 neighbours.
+//   radish  the measured default (docs/retrieval.md): align cpca, 26 views,
+//           a cube-map G with 3 x 3 cells a face plus rotation-invariant
+//           harmonic shell energies (16 x 16, scale 4), square-rooted values,
+//           local grid N = 2, gray offset o = 0.25, compared by the minimum
+//           over the 48 cube poses; search with local weight w = 0.6 and
+//           contextual ranking over k = 20 neighbours.
 //   paper   the paper-exact configuration of SPEC §1: the servers' own
 //           defaults (align none, N = 3, o = 0, raw values), w = 0.5, no
 //           contextual ranking.
@@ -29,6 +32,12 @@ struct Profile {
   bool sqrt_values = false;
   uint32_t grid = 0;
   double gray_offset = 0;
+  uint32_t views = 0;
+  uint32_t cube_cells = 0;
+  uint32_t harmonic_shells = 0;
+  uint32_t harmonic_bands = 0;
+  double harmonic_scale = 0;
+  uint32_t pose_group = 0;
   // Search; 0 weight leaves the index's default (0.5).
   double weight_local = 0;
   uint32_t context_k = 0;

@@ -107,12 +107,18 @@ int RunQuery(const Args& args) {
     absl::StatusOr<v1::DescriptorParams> params = ParamsFromFlags();
     if (!params.ok())
       return Fail("query", std::string(params.status().message()), 2);
+    if (*poses > 1 && params->pose_group() > 1) {
+      return Fail("query",
+                  "--poses is not needed: the profile's records are compared "
+                  "over the 48 cube poses by the index itself (pose group); "
+                  "--poses is for SPEC's 13-view records (--profile paper)",
+                  2);
+    }
     if (*poses > 1 && params->frames_size() > 1) {
       return Fail("query",
-                  "--poses needs single-frame descriptors, and the profile "
-                  "describes with frames none,cpca (which tolerate the poses "
-                  "that --poses tries); for --poses, ingest and query with "
-                  "--align none (or --profile paper)",
+                  "--poses needs single-frame descriptors, and these "
+                  "parameters describe in several frames; for --poses, ingest "
+                  "and query with --profile paper",
                   2);
     }
     absl::StatusOr<v1::DescribeResponse> d =

@@ -1,5 +1,7 @@
 #include "services/common/descriptor_convert.h"
 
+#include <algorithm>
+
 #include "absl/strings/str_cat.h"
 #include "absl/strings/string_view.h"
 
@@ -63,6 +65,23 @@ absl::StatusOr<DescriptorParams> ParamsFromProto(
     }
     if (proto.align() == v1::ALIGNMENT_UNSPECIFIED) p.align = p.frames.front();
   }
+  if (proto.cube_cells() != 0) {
+    p.cube_cells =
+        static_cast<int>(std::min<uint32_t>(proto.cube_cells(), 1u << 20));
+  }
+  if (proto.harmonic_shells() != 0) {
+    p.harmonic_shells =
+        static_cast<int>(std::min<uint32_t>(proto.harmonic_shells(), 1u << 20));
+  }
+  if (proto.harmonic_bands() != 0) {
+    p.harmonic_bands =
+        static_cast<int>(std::min<uint32_t>(proto.harmonic_bands(), 1u << 20));
+  }
+  if (proto.harmonic_scale() != 0) p.harmonic_scale = proto.harmonic_scale();
+  if (proto.pose_group() != 0) {
+    p.pose_group =
+        static_cast<int>(std::min<uint32_t>(proto.pose_group(), 1u << 20));
+  }
   switch (proto.values()) {
     case v1::VALUES_UNSPECIFIED:
       break;
@@ -93,6 +112,13 @@ void ParamsToProto(const DescriptorParams& p, v1::DescriptorParams* proto) {
     for (Alignment a : p.frames) proto->add_frames(AlignmentToProto(a));
   }
   proto->set_values(p.sqrt_values ? v1::VALUES_SQRT : v1::VALUES_RAW);
+  proto->set_cube_cells(p.cube_cells);
+  proto->set_harmonic_shells(p.harmonic_shells);
+  if (p.harmonic_shells > 0) {
+    proto->set_harmonic_bands(p.harmonic_bands);
+    proto->set_harmonic_scale(p.harmonic_scale);
+  }
+  proto->set_pose_group(p.pose_group);
 }
 
 void DescriptorToProto(const Descriptor& d, v1::Descriptor* proto) {

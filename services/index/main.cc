@@ -8,13 +8,14 @@
 #include "index/index.h"
 #include "index/storage/log_verify.h"
 #include "services/common/call_gate.h"
-#include "services/common/server_flags.h"
 #include "services/common/log_level.h"
 #include "services/common/metrics.h"
 #include "services/common/observability.h"
+#include "services/common/server_flags.h"
 #include "services/common/server_main.h"
 #include "services/index/index_metrics.h"
 #include "services/index/index_service.h"
+#include "services/index/record_poses.h"
 #include "spdlog/spdlog.h"
 
 ABSL_FLAG(std::string, listen, "127.0.0.1:50052",
@@ -71,6 +72,7 @@ int main(int argc, char** argv) {
                         common->max_concurrent_calls);
   radish::index::IndexOptions options;
   options.prefilter = absl::GetFlag(FLAGS_prefilter);
+  options.pose_permutations = radish::RecordPoses;
   options.max_k = max_k;
   options.store.compact_log_bytes = absl::GetFlag(FLAGS_compact_log_bytes);
   const std::string data = absl::GetFlag(FLAGS_data);

@@ -60,3 +60,8 @@ target_link_libraries(load_gen PRIVATE radish_proto radish_descriptor_convert
 target_compile_definitions(load_gen PRIVATE
   RADISH_INDEX_BIN="$<TARGET_FILE:radish-index>")
 add_dependencies(load_gen radish-index)
+
+# feature_dump: descriptor blocks as float32 matrices for fusion experiments
+# (docs/retrieval.md).
+add_executable(feature_dump feature_dump.cc)
+target_link_libraries(feature_dump PRIVATE radish_descriptor absl::flags_parse absl::strings)

@@ -98,26 +98,35 @@ TEST_F(CliExtractorTest, DescribeFramesAndSqrtValuesFlags) {
                           &out),
       0)
       << out;
-  EXPECT_EQ(JsonArrayLength(out, "global"), 144) << out;
-  EXPECT_EQ(JsonArrayLength(out, "local"), 936);
-  // The default profile (radish) describes in two frames; --align alone
-  // asks for one; --profile paper is the server's SPEC record.
+  // Two frames of the default profile's layout (cube-map G 54, 26 views),
+  // the harmonic energies (256) once; several frames drop its pose group.
+  EXPECT_EQ(JsonArrayLength(out, "global"), 2 * 54 + 256) << out;
+  EXPECT_EQ(JsonArrayLength(out, "local"), 2 * 26 * 36);
+  // The default profile (radish) describes in the cpca frame: cube-map G
+  // and harmonics, 26 views; --align alone changes the frame only;
+  // --profile paper is the server's SPEC record.
   ASSERT_EQ(testing::RunCommand({RADISH_CLI_BIN, "describe",
                                  "--extractor=" + *addr_, "--json", mesh},
                                 &out),
             0)
       << out;
-  EXPECT_EQ(JsonArrayLength(out, "global"), 144);
-  for (const char* single : {"--align=none", "--profile=paper"}) {
-    ASSERT_EQ(
-        testing::RunCommand({RADISH_CLI_BIN, "describe",
-                             "--extractor=" + *addr_, "--json", single, mesh},
-                            &out),
-        0)
-        << out;
-    EXPECT_EQ(JsonArrayLength(out, "global"), 72) << single;
-    EXPECT_EQ(JsonArrayLength(out, "local"), 468) << single;
-  }
+  EXPECT_EQ(JsonArrayLength(out, "global"), 54 + 256);
+  EXPECT_EQ(JsonArrayLength(out, "local"), 26 * 36);
+  ASSERT_EQ(
+      testing::RunCommand({RADISH_CLI_BIN, "describe", "--extractor=" + *addr_,
+                           "--json", "--align=none", mesh},
+                          &out),
+      0)
+      << out;
+  EXPECT_EQ(JsonArrayLength(out, "global"), 54 + 256);
+  ASSERT_EQ(
+      testing::RunCommand({RADISH_CLI_BIN, "describe", "--extractor=" + *addr_,
+                           "--json", "--profile=paper", mesh},
+                          &out),
+      0)
+      << out;
+  EXPECT_EQ(JsonArrayLength(out, "global"), 72);
+  EXPECT_EQ(JsonArrayLength(out, "local"), 468);
   EXPECT_EQ(
       testing::RunCommand({RADISH_CLI_BIN, "describe", "--extractor=" + *addr_,
                            "--values=cubed", mesh},

@@ -267,11 +267,11 @@ TEST_F(StackE2eTest, AQueryRanksItsOwnMeshFirstAtDistanceZero) {
 }
 
 // A stored mesh queried by a copy under a cube rotation. The default profile
-// describes in the frames none and cpca, and the cpca half does not see the
-// rotation, so the copy comes first; --poses needs single-frame descriptors
-// and says so. Under --profile paper (its own index) the descriptor is not
-// rotation invariant: the plain query does not see the copy at distance 0,
-// and --poses 48 tries the inverse rotation among the rest and does.
+// describes in the cpca frame and the index compares over the 48 cube poses,
+// so the copy comes first; --poses is not needed there and says so. Under
+// --profile paper (its own index) the descriptor is not rotation invariant: the
+// plain query does not see the copy at distance 0, and --poses 48 tries the
+// inverse rotation among the rest and does.
 TEST_F(StackE2eTest, RotatedCopiesUnderTheDefaultProfileAndWithPoses) {
   RADISH_REQUIRE_SHARED_DATA(dir);
   ASSERT_EQ(first_ingest_rc_, 0) << first_ingest_out_;
@@ -301,7 +301,7 @@ TEST_F(StackE2eTest, RotatedCopiesUnderTheDefaultProfileAndWithPoses) {
   ASSERT_EQ(tolerant.size(), 5u) << out;
   EXPECT_EQ(Field(tolerant[0], "id"), "e2e_blob") << out;
   EXPECT_EQ(Cli({"query", query, "--poses", "48"}, &out), 2) << out;
-  EXPECT_THAT(out, HasSubstr("--align none"));
+  EXPECT_THAT(out, HasSubstr("--profile paper"));
   ASSERT_EQ(Cli({"delete", "e2e_blob"}, &out), 0) << out;
   EXPECT_EQ(StoredCount(), kModels);
 

@@ -169,10 +169,11 @@ class IndexClientTest(unittest.TestCase):
                                        params=params)
         self.assertEqual({p: e for p, e in outcome.items() if e is not None}, {})
         stats = self.index.stats()
-        self.assertIn("align=none+cpca", stats.params_key)
+        self.assertIn("align=cpca", stats.params_key)
+        self.assertIn("poses=48", stats.params_key)
         self.assertIn("values=sqrt", stats.params_key)
         stored = self.index.get("brick").record
-        self.assertEqual((len(getattr(stored, "global")), len(stored.local)), (144, 936))
+        self.assertEqual((len(getattr(stored, "global")), len(stored.local)), (310, 936))
         query = self.extractor.describe(os.path.join(self.tmp, "brick.obj"), params=params)
         self.assert_ranked(list(self.index.search(record=query, k=10, **knobs)), "brick")
         self.assert_ranked(list(self.index.search(id="cube", k=10, **knobs)), "cube")

@@ -252,9 +252,11 @@ def _stem(path):
 def profile(name="radish"):
     """(DescriptorParams, search knobs) of the CLI's --profile NAME.
 
-    radish: the measured default of `radish` (docs/retrieval.md): frames
-    none+cpca, square-rooted values, grid 2, gray offset 0.25; searches with
-    weight_local 0.8 and context_k 20. paper: SPEC's paper-exact record (the
+    radish: the measured default of `radish` (docs/retrieval.md): align cpca,
+    26 views, a cube-map G (3 x 3 cells a face) with harmonic shell energies
+    (16 x 16, scale 4), compared by the minimum over the 48 cube poses,
+    square-rooted values, grid 2, gray offset 0.25; searches with
+    weight_local 0.6 and context_k 20. paper: SPEC's paper-exact record (the
     servers' defaults) and distance. Pass the params to describe / ingest
     and the knobs to Index.search, and use one profile per index:
 
@@ -266,9 +268,11 @@ def profile(name="radish"):
     """
     if name == "radish":
         params = descriptor_pb2.DescriptorParams(
-            frames=[descriptor_pb2.ALIGNMENT_NONE, descriptor_pb2.ALIGNMENT_CPCA],
-            values=descriptor_pb2.VALUES_SQRT, grid=2, gray_offset=0.25)
-        return params, {"weight_local": 0.8, "context_k": 20}
+            align=descriptor_pb2.ALIGNMENT_CPCA,
+            values=descriptor_pb2.VALUES_SQRT, grid=2, gray_offset=0.25,
+            views=26, cube_cells=3, harmonic_shells=16, harmonic_bands=16,
+            harmonic_scale=4, pose_group=48)
+        return params, {"weight_local": 0.6, "context_k": 20}
     if name == "paper":
         return descriptor_pb2.DescriptorParams(), {}
     raise ValueError("profile must be radish or paper, not %r" % (name,))

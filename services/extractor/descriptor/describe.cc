@@ -7,6 +7,8 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
+#include "services/extractor/descriptor/geometry/cube_radial_histogram.h"
+#include "services/extractor/descriptor/geometry/harmonic_shells.h"
 #include "services/extractor/descriptor/geometry/local_centres.h"
 #include "services/extractor/descriptor/geometry/min_enclosing_ball.h"
 #include "services/extractor/descriptor/geometry/pose_align.h"
@@ -18,6 +20,10 @@ namespace radish {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+// Surface samples of the harmonic shell energies: 4,096 keep their noise
+// below the differences between models (docs/retrieval.md) at ~2 ms.
+constexpr int kHarmonicSamples = 4096;
 
 double MsSince(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start)
@@ -132,8 +138,14 @@ absl::Status Describer::DescribePrepared(const Mesh& mesh,
                                          const DescriptorParams& params,
                                          Descriptor& d, StageTimes* times) {
   const Clock::time_point start = Clock::now();
-  d.global = GlobalRadialHistogram(mesh, params.bin_degrees);
+  d.global = params.cube_cells > 0
+                 ? CubeRadialHistogram(mesh, params.cube_cells)
+                 : GlobalRadialHistogram(mesh, params.bin_degrees);
   if (times) times->global_ms += MsSince(start);
+  if (params.views == kPosedViewCount) {
+    return ViewMoments(mesh, params, StandardAndOppositeViews(), d.local,
+                       times);
+  }
   return ViewMoments(mesh, params, StandardViews(), d.local, times);
 }
 
@@ -145,6 +157,16 @@ absl::StatusOr<Descriptor> Describer::Describe(Mesh mesh,
   d.params = params;
   if (absl::Status s = Normalise(mesh, params, &d.facts, times); !s.ok()) {
     return s;
+  }
+  // Rotation-invariant: computed once, before any frame's alignment.
+  std::vector<float> harmonics;
+  if (params.harmonic_shells > 0) {
+    const Clock::time_point start = Clock::now();
+    harmonics = HarmonicShellEnergies(
+        mesh,
+        {params.harmonic_shells, params.harmonic_bands, kHarmonicSamples});
+    for (float& v : harmonics) v *= static_cast<float>(params.harmonic_scale);
+    if (times) times->global_ms += MsSince(start);
   }
   const std::vector<Alignment> frames = params.FrameAlignments();
   if (frames.size() == 1) {
@@ -170,6 +192,7 @@ absl::StatusOr<Descriptor> Describer::Describe(Mesh mesh,
     }
   }
   if (params.sqrt_values) TakeSquareRoots(d);
+  d.global.insert(d.global.end(), harmonics.begin(), harmonics.end());
   return d;
 }
 
@@ -184,6 +207,13 @@ absl::StatusOr<std::vector<Descriptor>> Describer::DescribePoses(
     return absl::InvalidArgumentError(
         absl::StrCat("poses need a single frame; the parameters ask for ",
                      params.frame_count()));
+  }
+  if (params.views != kViewCount || params.cube_cells > 0 ||
+      params.harmonic_shells > 0 || params.pose_group > 1) {
+    return absl::InvalidArgumentError(
+        "poses are described for SPEC's 13-view record only; a record of "
+        "26 views and a cube-map G is posed by permuting it "
+        "(RecordPosePermutations)");
   }
   if (times) *times = StageTimes{};
   Descriptor canonical;

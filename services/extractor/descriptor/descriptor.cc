@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <set>
 #include <utility>
 
 #include "absl/strings/numbers.h"
@@ -10,6 +11,7 @@
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 #include "absl/strings/string_view.h"
+#include "services/extractor/descriptor/geometry/cube_radial_histogram.h"
 #include "services/extractor/descriptor/moments/zernike.h"
 
 namespace radish {
@@ -43,14 +45,19 @@ int DescriptorParams::frame_count() const {
 }
 
 int DescriptorParams::frame_global_size() const {
+  if (cube_cells > 0) return 6 * cube_cells * cube_cells;
   const int rows = static_cast<int>(std::lround(180.0 / bin_degrees));
   return rows * 2 * rows;
 }
 
 int DescriptorParams::frame_local_size() const { return views * kZernikeCount; }
 
+int DescriptorParams::harmonic_size() const {
+  return harmonic_shells * harmonic_bands;
+}
+
 int DescriptorParams::global_size() const {
-  return frame_count() * frame_global_size();
+  return frame_count() * frame_global_size() + harmonic_size();
 }
 
 int DescriptorParams::local_size() const {
@@ -62,7 +69,11 @@ bool operator==(const DescriptorParams& a, const DescriptorParams& b) {
          a.gray_offset == b.gray_offset && a.image_size == b.image_size &&
          a.align == b.align && a.views == b.views &&
          a.FrameAlignments() == b.FrameAlignments() &&
-         a.sqrt_values == b.sqrt_values;
+         a.sqrt_values == b.sqrt_values && a.cube_cells == b.cube_cells &&
+         a.harmonic_shells == b.harmonic_shells &&
+         (a.harmonic_shells == 0 || (a.harmonic_bands == b.harmonic_bands &&
+                                     a.harmonic_scale == b.harmonic_scale)) &&
+         a.pose_group == b.pose_group;
 }
 
 absl::Status ValidateParams(const DescriptorParams& p) {
@@ -89,9 +100,40 @@ absl::Status ValidateParams(const DescriptorParams& p) {
     return absl::InvalidArgumentError(absl::StrCat(
         "image_size is ", p.image_size, "; it must be in [16, 2048]"));
   }
-  if (p.views != 13) {
+  if (p.views != 13 && p.views != 26) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("views is ", p.views,
+                     "; it must be 13 (the standard views) or 26 (with their "
+                     "opposites)"));
+  }
+  if (p.cube_cells < 0 || p.cube_cells > kMaxCubeCells) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("cube_cells is ", p.cube_cells, "; it must be 0 (SPEC's ",
+                     "bins) or 1..", kMaxCubeCells));
+  }
+  if (p.harmonic_shells < 0 || p.harmonic_shells > 64) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("harmonic_shells is ", p.harmonic_shells,
+                     "; it must be 0 (none) or 1..64"));
+  }
+  if (p.harmonic_shells > 0 &&
+      (p.harmonic_bands < 1 || p.harmonic_bands > 32 ||
+       !(p.harmonic_scale > 0 && p.harmonic_scale < 1e6))) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "harmonic_bands is %d and harmonic_scale %g; they must be in 1..32 "
+        "and (0, 1e6)",
+        p.harmonic_bands, p.harmonic_scale));
+  }
+  if (p.pose_group != 1 && p.pose_group != 24 && p.pose_group != 48) {
     return absl::InvalidArgumentError(absl::StrCat(
-        "views is ", p.views, "; only the standard 13-view set is defined"));
+        "pose_group is ", p.pose_group, "; it must be 1, 24 or 48"));
+  }
+  if (p.pose_group > 1 &&
+      (p.views != 26 || p.cube_cells == 0 || p.frame_count() != 1)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("pose_group ", p.pose_group,
+                     " needs views 26, a cube-map G (cube_cells > 0) and one "
+                     "frame, so that every pose permutes the values"));
   }
   if (!IsKnownAlignment(p.align)) {
     return absl::InvalidArgumentError(
@@ -128,10 +170,20 @@ absl::Status ValidateParams(const DescriptorParams& p) {
 }
 
 std::string ParamsKey(const DescriptorParams& p) {
+  // Fields beyond SPEC's appear only when set, so older keys are unchanged.
+  std::string extra;
+  if (p.sqrt_values) extra += "values=sqrt,";
+  if (p.cube_cells > 0) absl::StrAppend(&extra, "cube=", p.cube_cells, ",");
+  if (p.harmonic_shells > 0) {
+    absl::StrAppend(&extra,
+                    absl::StrFormat("harmonics=%dx%dx%g,", p.harmonic_shells,
+                                    p.harmonic_bands, p.harmonic_scale));
+  }
+  if (p.pose_group > 1) absl::StrAppend(&extra, "poses=", p.pose_group, ",");
   return absl::StrFormat(
       "bin=%g,grid=%d,offset=%g,width=%d,align=%s,%sviews=%d", p.bin_degrees,
       p.grid, p.gray_offset, p.image_size, FramesName(p.FrameAlignments()),
-      p.sqrt_values ? "values=sqrt," : "", p.views);
+      extra, p.views);
 }
 
 absl::StatusOr<DescriptorParams> ParseParamsKey(absl::string_view key) {
@@ -140,13 +192,17 @@ absl::StatusOr<DescriptorParams> ParseParamsKey(absl::string_view key) {
     return absl::InvalidArgumentError(
         absl::StrCat("parameter key '", key, "' does not parse: ", why));
   };
-  // The six fields SPEC's key always has, then the optional values field.
+  // The six fields SPEC's key always has, then the optional ones; each at
+  // most once, so that a repeated field cannot stand in for a missing one.
   int required = 0;
-  bool seen_values = false;
+  std::set<std::string> seen;
   for (absl::string_view field : absl::StrSplit(key, ',')) {
     std::pair<absl::string_view, absl::string_view> kv =
         absl::StrSplit(field, absl::MaxSplits('=', 1));
     const auto& [name, value] = kv;
+    if (!seen.insert(std::string(name)).second) {
+      return bad(absl::StrCat("'", name, "' appears twice"));
+    }
     bool ok = false;
     if (name == "bin") {
       ok = absl::SimpleAtod(value, &p.bin_degrees);
@@ -173,10 +229,22 @@ absl::StatusOr<DescriptorParams> ParseParamsKey(absl::string_view key) {
     } else if (name == "views") {
       ok = absl::SimpleAtoi(value, &p.views);
     } else if (name == "values") {
-      if (seen_values) return bad("'values' appears twice");
       if (value != "sqrt") return bad("bad value for 'values'");
       p.sqrt_values = true;
-      seen_values = true;
+      continue;
+    } else if (name == "cube" || name == "poses" || name == "harmonics") {
+      if (name == "cube") {
+        ok = absl::SimpleAtoi(value, &p.cube_cells);
+      } else if (name == "poses") {
+        ok = absl::SimpleAtoi(value, &p.pose_group);
+      } else {
+        std::vector<absl::string_view> parts = absl::StrSplit(value, 'x');
+        ok = parts.size() == 3 &&
+             absl::SimpleAtoi(parts[0], &p.harmonic_shells) &&
+             absl::SimpleAtoi(parts[1], &p.harmonic_bands) &&
+             absl::SimpleAtod(parts[2], &p.harmonic_scale);
+      }
+      if (!ok) return bad(absl::StrCat("bad value for '", name, "'"));
       continue;
     } else {
       return bad(absl::StrCat("unknown field '", name, "'"));

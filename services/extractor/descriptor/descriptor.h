@@ -27,7 +27,9 @@ struct DescriptorParams {
   double gray_offset = 0;              // SPEC §1.5: o in [0, 1)
   int image_size = 256;                // SPEC §1.6: W
   Alignment align = Alignment::kNone;  // SPEC §1.3 (paper-exact default)
-  int views = 13;                      // SPEC §1.6: the fixed 13-view set
+  // SPEC §1.6's 13 views, or 26: those and their opposites
+  // (StandardAndOppositeViews), which every cube pose permutes (poses.h).
+  int views = 13;
   // Frames (docs/descriptor.md): the alignments whose descriptors are
   // concatenated, G = [G_a1 | G_a2 ...] and L = [L_a1 | L_a2 ...]. Empty:
   // the single frame `align`, as SPEC defines. Otherwise 1 to kMaxFrames
@@ -36,6 +38,21 @@ struct DescriptorParams {
   // Every value of G and L replaced by sqrt(max(v, 0)) at the end, so L1
   // over the result is the L1 of square roots. Not in SPEC; off by default.
   bool sqrt_values = false;
+  // G over a cube map of cube_cells x cube_cells cells a face
+  // (geometry/cube_radial_histogram.h) instead of SPEC's (phi, theta) bins;
+  // 0: SPEC's bins.
+  int cube_cells = 0;
+  // Rotation-invariant spherical-harmonic shell energies
+  // (geometry/harmonic_shells.h), harmonic_shells x harmonic_bands values
+  // times harmonic_scale, appended to G after every frame (and after
+  // sqrt_values, which they do not take); 0 shells: none.
+  int harmonic_shells = 0;
+  int harmonic_bands = 16;
+  double harmonic_scale = 1;
+  // 1, or 24 / 48: two records compare by the minimum over the cube group's
+  // poses of one of them (RecordPosePermutations, poses.h). Needs 26 views,
+  // a cube-map G and one frame, so that every pose permutes the values.
+  int pose_group = 1;
 
   // `frames`, or {align} when it is empty.
   std::vector<Alignment> FrameAlignments() const;
@@ -44,7 +61,8 @@ struct DescriptorParams {
   // the totals scale by frame_count().
   int frame_global_size() const;
   int frame_local_size() const;
-  int global_size() const;
+  int harmonic_size() const;  // harmonic_shells * harmonic_bands
+  int global_size() const;    // frames * frame_global_size + harmonic_size
   int local_size() const;
 };
 

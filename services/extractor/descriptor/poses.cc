@@ -3,6 +3,8 @@
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
+#include "services/extractor/descriptor/geometry/cube_radial_histogram.h"
+#include "services/extractor/descriptor/moments/zernike.h"
 
 namespace radish {
 namespace {
@@ -94,6 +96,34 @@ absl::StatusOr<PosedViewMap> MapViews(const Mat3& pose) {
 const std::vector<PosedViewMap>& CubeGroupViewMaps() {
   static const std::vector<PosedViewMap> maps = MakeCubeGroupViewMaps();
   return maps;
+}
+
+std::vector<RecordPermutation> RecordPosePermutations(
+    const DescriptorParams& params) {
+  if (params.pose_group <= 1 || !ValidateParams(params).ok()) return {};
+  const std::vector<Mat3> group = CubeGroup(params.pose_group);
+  const std::vector<PosedViewMap>& maps = CubeGroupViewMaps();
+  const size_t cells = params.frame_global_size();
+  const size_t global = params.global_size();
+  std::vector<RecordPermutation> out;
+  out.reserve(group.size());
+  for (size_t r = 0; r < group.size(); ++r) {
+    RecordPermutation p(global + params.local_size());
+    const std::vector<int> g = CubeCellPermutation(group[r], params.cube_cells);
+    for (size_t c = 0; c < cells; ++c) p[c] = g[c];
+    for (size_t h = cells; h < global; ++h) p[h] = h;
+    for (int i = 0; i < kPosedViewCount; ++i) {
+      // View 13 + i looks along -d_i, so it maps to the opposite of i's.
+      const int base = maps[r][i % kViewCount];
+      const int from =
+          i < kViewCount ? base : (base + kViewCount) % kPosedViewCount;
+      for (int m = 0; m < kZernikeCount; ++m) {
+        p[global + i * kZernikeCount + m] = global + from * kZernikeCount + m;
+      }
+    }
+    out.push_back(std::move(p));
+  }
+  return out;
 }
 
 }  // namespace radish

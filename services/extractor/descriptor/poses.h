@@ -14,9 +14,11 @@
 #define RADISH_DESCRIPTOR_POSES_H_
 
 #include <array>
+#include <cstdint>
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "services/extractor/descriptor/descriptor.h"
 #include "services/extractor/descriptor/geometry/vec3.h"
 #include "services/extractor/descriptor/render/views.h"
 
@@ -53,6 +55,20 @@ absl::StatusOr<PosedViewMap> MapViews(const Mat3& pose);
 
 // MapViews of every element of CubeGroup(48), in its order; computed once.
 const std::vector<PosedViewMap>& CubeGroupViewMaps();
+
+// A pose of a whole record, as a permutation of its values: the record of
+// R * mesh is posed[i] = record[permutation[i]], G's values first, then L's.
+using RecordPermutation = std::vector<uint32_t>;
+
+// One permutation per element of CubeGroup(params.pose_group), identity
+// first, for records that can be posed without their mesh (26 views, a
+// cube-map G, one frame; descriptor.h): the cube-map cells move by
+// CubeCellPermutation, view i's Zernike row by the 26-view map (i's
+// opposite follows i), and the rotation-invariant harmonic values stay.
+// Exact up to pixel sampling, as kPermutedViews. Empty for params whose
+// pose_group is 1 or that fail ValidateParams.
+std::vector<RecordPermutation> RecordPosePermutations(
+    const DescriptorParams& params);
 
 }  // namespace radish
 

@@ -1,0 +1,159 @@
+#include "services/extractor/descriptor/geometry/harmonic_shells.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace radish {
+namespace {
+
+// The R2 sequence's steps (Roberts 2018): well spread points in the unit
+// square for any count, which the stratified in-triangle positions need.
+constexpr double kR2StepU = 0.7548776662466927;
+constexpr double kR2StepV = 0.5698402909980532;
+
+double Fraction(double x) { return x - std::floor(x); }
+
+// Index of m within band l in the packed (l, m >= 0) layout.
+int PackedIndex(int l, int m) { return l * (l + 1) / 2 + m; }
+
+}  // namespace
+
+bool IsValidHarmonicShellParams(const HarmonicShellParams& params) {
+  return params.shells >= 1 && params.shells <= 64 && params.bands >= 1 &&
+         params.bands <= 64 && params.samples >= 16 &&
+         params.samples <= (1 << 20);
+}
+
+std::vector<Vec3> AreaSamples(const Mesh& mesh, int samples) {
+  std::vector<double> areas(mesh.triangles.size());
+  double total = 0;
+  for (size_t k = 0; k < areas.size(); ++k) {
+    areas[k] = TriangleArea(mesh, mesh.triangles[k]);
+    total += areas[k];
+  }
+  std::vector<Vec3> out;
+  if (!(total > 0)) return out;
+  out.reserve(samples);
+  const double per_area = samples / total;
+  double cumulative = 0;
+  long placed = 0;
+  for (size_t k = 0; k < areas.size(); ++k) {
+    cumulative += areas[k] * per_area;
+    const long upto = std::min<long>(
+        samples, static_cast<long>(std::floor(cumulative + 0.5)));
+    const long n = upto - placed;
+    if (n <= 0) continue;
+    placed = upto;
+    const Triangle& t = mesh.triangles[k];
+    const Vec3& a = mesh.vertices[t[0]];
+    const Vec3 ab = mesh.vertices[t[1]] - a;
+    const Vec3 ac = mesh.vertices[t[2]] - a;
+    for (long i = 0; i < n; ++i) {
+      // i = 0 is the centroid; later points spread over the triangle.
+      double u = Fraction(1.0 / 3 + i * kR2StepU);
+      double v = Fraction(1.0 / 3 + i * kR2StepV);
+      if (u + v > 1) {
+        u = 1 - u;
+        v = 1 - v;
+      }
+      out.push_back(a + u * ab + v * ac);
+    }
+  }
+  return out;
+}
+
+void AddHarmonics(const Vec3& direction, double weight, int bands,
+                  double* out) {
+  const double x = direction.z;  // cos(polar angle), polar axis +z
+  const double rho = std::hypot(direction.x, direction.y);  // sin(polar)
+  const double cos_phi = rho > 0 ? direction.x / rho : 1;
+  const double sin_phi = rho > 0 ? direction.y / rho : 0;
+  // Fully normalised associated Legendre functions by the standard stable
+  // recurrences, one order m at a time; e^{-i m phi} by rotation.
+  double pmm = std::sqrt(1 / (4 * std::numbers::pi));
+  double cos_m = 1, sin_m = 0;  // cos(m phi), sin(m phi)
+  for (int m = 0; m < bands; ++m) {
+    if (m > 0) {
+      pmm *= -std::sqrt((2.0 * m + 1) / (2.0 * m)) * rho;
+      const double c = cos_m * cos_phi - sin_m * sin_phi;
+      sin_m = sin_m * cos_phi + cos_m * sin_phi;
+      cos_m = c;
+    }
+    double p_prev = 0, p = pmm;
+    for (int l = m; l < bands; ++l) {
+      if (l == m + 1) {
+        p_prev = p;
+        p = std::sqrt(2.0 * m + 3) * x * pmm;
+      } else if (l > m + 1) {
+        const double ll = static_cast<double>(l) * l;
+        const double mm = static_cast<double>(m) * m;
+        const double a = std::sqrt((4 * ll - 1) / (ll - mm));
+        const double lm1 = static_cast<double>(l - 1) * (l - 1);
+        const double b = std::sqrt((lm1 - mm) / (4 * lm1 - 1));
+        const double next = a * (x * p - b * p_prev);
+        p_prev = p;
+        p = next;
+      }
+      double* c = out + 2 * PackedIndex(l, m);
+      c[0] += weight * p * cos_m;
+      c[1] -= weight * p * sin_m;
+    }
+  }
+}
+
+std::vector<float> HarmonicShellEnergies(const Mesh& mesh,
+                                         const HarmonicShellParams& params) {
+  if (!IsValidHarmonicShellParams(params)) return {};
+  const std::vector<Vec3> samples = AreaSamples(mesh, params.samples);
+  if (samples.empty()) return {};
+  Vec3 centre;
+  for (const Vec3& p : samples) centre += p;
+  centre = (1.0 / samples.size()) * centre;
+  double sum_sq = 0;
+  for (const Vec3& p : samples) sum_sq += SquaredNorm(p - centre);
+  const double rms = std::sqrt(sum_sq / samples.size());
+
+  const int shells = params.shells;
+  const int bands = params.bands;
+  const int per_shell = bands * (bands + 1);  // packed (re, im) pairs
+  std::vector<double> coeffs(static_cast<size_t>(shells) * per_shell, 0.0);
+  const double weight = 1.0 / samples.size();
+  const double shell_width = 2 * rms / shells;
+  for (const Vec3& p : samples) {
+    const Vec3 d = p - centre;
+    const double r = Norm(d);
+    if (!(r > 0) || !(shell_width > 0)) {
+      // The centre itself has no direction: only band 0 sees it.
+      coeffs[0] += weight / std::sqrt(4 * std::numbers::pi);
+      continue;
+    }
+    const Vec3 u = (1.0 / r) * d;
+    // Shell s is centred at (s + 1/2) * width; split between the two nearest.
+    const double t = std::clamp(r / shell_width - 0.5, 0.0, shells - 1.0);
+    const int s0 = std::min(static_cast<int>(t), shells - 1);
+    const double f = t - s0;
+    AddHarmonics(u, weight * (1 - f), bands, &coeffs[s0 * per_shell]);
+    if (f > 0 && s0 + 1 < shells) {
+      AddHarmonics(u, weight * f, bands, &coeffs[(s0 + 1) * per_shell]);
+    }
+  }
+
+  std::vector<float> energies(static_cast<size_t>(shells) * bands);
+  for (int s = 0; s < shells; ++s) {
+    const double* c = &coeffs[s * per_shell];
+    for (int l = 0; l < bands; ++l) {
+      // A real function's coefficients satisfy c_{l,-m} = ±conj(c_lm): the
+      // band's energy counts m > 0 twice.
+      double e = 0;
+      for (int m = 0; m <= l; ++m) {
+        const double* z = c + 2 * PackedIndex(l, m);
+        e += (m == 0 ? 1 : 2) * (z[0] * z[0] + z[1] * z[1]);
+      }
+      energies[s * bands + l] = static_cast<float>(std::sqrt(e));
+    }
+  }
+  return energies;
+}
+
+}  // namespace radish
