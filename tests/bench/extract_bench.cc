@@ -34,7 +34,11 @@ ABSL_FLAG(std::string, meshes, "", "folder of mesh files (required)");
 ABSL_FLAG(int, limit, 0, "describe at most this many meshes (0: all)");
 ABSL_FLAG(int, jobs, 1, "meshes described in parallel, one thread each");
 ABSL_FLAG(std::string, renderer, "auto", "auto, egl or cpu");
-ABSL_FLAG(std::string, align, "none", "none, pca or cpca");
+ABSL_FLAG(std::string, profile, "radish",
+          "radish (the CLI's default record: cpca, cube-map G + harmonic "
+          "shells, 26 views, sqrt, grid 2, offset 0.25) or paper (SPEC's)");
+ABSL_FLAG(std::string, align, "",
+          "none, pca or cpca (default: the profile's, cpca / none)");
 ABSL_FLAG(int, width, 256, "rendered view width W");
 ABSL_FLAG(int, poses, 0,
           "describe every mesh in this many poses: 1, 24 or 48 (0: Describe)");
@@ -82,8 +86,26 @@ int Run() {
     return 2;
   }
   DescriptorParams params;
+  const std::string profile = absl::GetFlag(FLAGS_profile);
+  if (profile == "radish") {
+    // clients/radish/profile.cc's record, as the extractor receives it.
+    params.align = Alignment::kCpca;
+    params.sqrt_values = true;
+    params.grid = 2;
+    params.gray_offset = 0.25;
+    params.views = 26;
+    params.cube_cells = 3;
+    params.harmonic_shells = 16;
+    params.harmonic_bands = 16;
+    params.harmonic_scale = 4;
+    params.pose_group = 48;
+  } else if (profile != "paper") {
+    std::fprintf(stderr, "extract_bench: --profile must be radish or paper\n");
+    return 2;
+  }
   params.image_size = absl::GetFlag(FLAGS_width);
-  if (!ParseAlignment(absl::GetFlag(FLAGS_align), &params.align)) {
+  if (!absl::GetFlag(FLAGS_align).empty() &&
+      !ParseAlignment(absl::GetFlag(FLAGS_align), &params.align)) {
     std::fprintf(stderr, "extract_bench: --align must be none, pca or cpca\n");
     return 2;
   }

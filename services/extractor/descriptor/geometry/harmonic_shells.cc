@@ -63,8 +63,35 @@ std::vector<Vec3> AreaSamples(const Mesh& mesh, int samples) {
   return out;
 }
 
-void AddHarmonics(const Vec3& direction, double weight, int bands,
-                  double* out) {
+namespace {
+
+// The recurrences' constants for l, m < bands, computed once per call of
+// HarmonicShellEnergies rather than once per sample.
+struct LegendreTable {
+  explicit LegendreTable(int bands) : bands(bands) {
+    diagonal.resize(bands);
+    first.resize(bands);
+    a.resize(static_cast<size_t>(bands) * bands);
+    b.resize(a.size());
+    for (int m = 0; m < bands; ++m) {
+      diagonal[m] = m > 0 ? -std::sqrt((2.0 * m + 1) / (2.0 * m)) : 1;
+      first[m] = std::sqrt(2.0 * m + 3);
+      for (int l = m + 2; l < bands; ++l) {
+        const double ll = static_cast<double>(l) * l;
+        const double mm = static_cast<double>(m) * m;
+        const double lm1 = static_cast<double>(l - 1) * (l - 1);
+        a[m * bands + l] = std::sqrt((4 * ll - 1) / (ll - mm));
+        b[m * bands + l] = std::sqrt((lm1 - mm) / (4 * lm1 - 1));
+      }
+    }
+  }
+  int bands;
+  std::vector<double> diagonal, first, a, b;
+};
+
+void AddHarmonicsWith(const LegendreTable& t, const Vec3& direction,
+                      double weight, double* out) {
+  const int bands = t.bands;
   const double x = direction.z;  // cos(polar angle), polar axis +z
   const double rho = std::hypot(direction.x, direction.y);  // sin(polar)
   const double cos_phi = rho > 0 ? direction.x / rho : 1;
@@ -75,31 +102,35 @@ void AddHarmonics(const Vec3& direction, double weight, int bands,
   double cos_m = 1, sin_m = 0;  // cos(m phi), sin(m phi)
   for (int m = 0; m < bands; ++m) {
     if (m > 0) {
-      pmm *= -std::sqrt((2.0 * m + 1) / (2.0 * m)) * rho;
+      pmm *= t.diagonal[m] * rho;
       const double c = cos_m * cos_phi - sin_m * sin_phi;
       sin_m = sin_m * cos_phi + cos_m * sin_phi;
       cos_m = c;
     }
+    const double wc = weight * cos_m, ws = weight * sin_m;
     double p_prev = 0, p = pmm;
     for (int l = m; l < bands; ++l) {
       if (l == m + 1) {
         p_prev = p;
-        p = std::sqrt(2.0 * m + 3) * x * pmm;
+        p = t.first[m] * x * pmm;
       } else if (l > m + 1) {
-        const double ll = static_cast<double>(l) * l;
-        const double mm = static_cast<double>(m) * m;
-        const double a = std::sqrt((4 * ll - 1) / (ll - mm));
-        const double lm1 = static_cast<double>(l - 1) * (l - 1);
-        const double b = std::sqrt((lm1 - mm) / (4 * lm1 - 1));
-        const double next = a * (x * p - b * p_prev);
+        const double next =
+            t.a[m * bands + l] * (x * p - t.b[m * bands + l] * p_prev);
         p_prev = p;
         p = next;
       }
       double* c = out + 2 * PackedIndex(l, m);
-      c[0] += weight * p * cos_m;
-      c[1] -= weight * p * sin_m;
+      c[0] += wc * p;
+      c[1] -= ws * p;
     }
   }
+}
+
+}  // namespace
+
+void AddHarmonics(const Vec3& direction, double weight, int bands,
+                  double* out) {
+  AddHarmonicsWith(LegendreTable(bands), direction, weight, out);
 }
 
 std::vector<float> HarmonicShellEnergies(const Mesh& mesh,
@@ -120,6 +151,7 @@ std::vector<float> HarmonicShellEnergies(const Mesh& mesh,
   std::vector<double> coeffs(static_cast<size_t>(shells) * per_shell, 0.0);
   const double weight = 1.0 / samples.size();
   const double shell_width = 2 * rms / shells;
+  const LegendreTable table(bands);
   for (const Vec3& p : samples) {
     const Vec3 d = p - centre;
     const double r = Norm(d);
@@ -133,9 +165,9 @@ std::vector<float> HarmonicShellEnergies(const Mesh& mesh,
     const double t = std::clamp(r / shell_width - 0.5, 0.0, shells - 1.0);
     const int s0 = std::min(static_cast<int>(t), shells - 1);
     const double f = t - s0;
-    AddHarmonics(u, weight * (1 - f), bands, &coeffs[s0 * per_shell]);
+    AddHarmonicsWith(table, u, weight * (1 - f), &coeffs[s0 * per_shell]);
     if (f > 0 && s0 + 1 < shells) {
-      AddHarmonics(u, weight * f, bands, &coeffs[(s0 + 1) * per_shell]);
+      AddHarmonicsWith(table, u, weight * f, &coeffs[(s0 + 1) * per_shell]);
     }
   }
 
