@@ -82,8 +82,9 @@ struct IndexOptions {
   // records compared as they are. Every search, by descriptor or by id, and
   // every context radius then takes that minimum, and the pre-filter
   // proposes with every pose. The index service supplies them from the
-  // descriptor library (RecordPosePermutations); a permutation of another
-  // length than the row is ignored.
+  // descriptor library (RecordPosePermutations). A list with fewer than two
+  // permutations, or with one of another length than the row or an index
+  // out of it, is ignored whole.
   std::function<std::vector<std::vector<uint32_t>>(const DescriptorIdentity&)>
       pose_permutations;
   // For Open(dir): the log store's options.

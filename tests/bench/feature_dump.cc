@@ -62,6 +62,7 @@ int Run() {
   rec.cube_cells = absl::GetFlag(FLAGS_cube);
   rec.harmonic_shells = absl::GetFlag(FLAGS_shells);
   rec.harmonic_bands = absl::GetFlag(FLAGS_bands);
+  rec.harmonic_scale = 4;  // the default profile's
   rec.pose_group = 48;
   if (absl::GetFlag(FLAGS_record)) {
     const std::vector<RecordPermutation> perms = RecordPosePermutations(rec);

@@ -6,6 +6,7 @@ radish_add_test(radish_index_factory_test SOURCES search/factory_test.cc LIBS ra
 radish_add_test(radish_index_prefilter_recall_test SOURCES search/prefilter_recall_test.cc LIBS radish_index)
 radish_add_test(radish_index_test SOURCES index_test.cc LIBS radish_index)
 radish_add_test(radish_index_pose_search_test SOURCES pose_search_test.cc LIBS radish_index)
+radish_add_test(radish_index_pose_group_test SOURCES pose_group_test.cc LIBS radish_index)
 radish_add_test(radish_index_context_search_test SOURCES context_search_test.cc LIBS radish_index)
 radish_add_test(radish_index_one_component_test SOURCES one_component_test.cc LIBS radish_index)
 radish_add_test(radish_index_l2_metric_test SOURCES l2_metric_test.cc LIBS radish_index)
