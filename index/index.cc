@@ -514,7 +514,7 @@ absl::StatusOr<std::vector<SearchResult>> Index::SearchPoses(
   std::optional<std::vector<size_t>> candidates;
   if (!options.exact && options.component == Component::kHybrid) {
     const size_t count = k * static_cast<size_t>(options.candidate_factor);
-    for (const float* q : poses.first(1)) {
+    for (const float* q : poses) {
       absl::StatusOr<std::optional<std::vector<size_t>>> proposed =
           view.Propose(q, count, options.checks);
       if (!proposed.ok()) return proposed.status();
