@@ -25,6 +25,8 @@ PACKAGES=(
   openssl
   # benchmarks only: FAISS HNSW as the peer of tests/bench/index_bench
   libfaiss-dev libblas-dev liblapack-dev libgomp1
+  # benchmarks only: the rotated evaluation set (make_rotated.py) and loso_defaults.py
+  python3-numpy
   # Python client and its tests
   python3 python3-grpcio python3-grpc-tools
   # tests/deploy: YAML manifests, `systemd-analyze verify` on the units
