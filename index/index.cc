@@ -27,22 +27,44 @@ std::vector<float> RowOf(const Descriptor& d) {
 
 using Permutations = std::vector<std::vector<uint32_t>>;
 
-// Every pose of every row of `poses` under `perms` (pose-major), into
-// `storage`; `out` points at them.
+// Every pose of every row of `poses` under `perms` (pose-major), into one
+// buffer, `storage`; `out` points at the rows.
 void ExpandPoses(absl::Span<const float* const> poses,
-                 const Permutations& perms,
-                 std::vector<std::vector<float>>& storage,
+                 const Permutations& perms, std::vector<float>& storage,
                  std::vector<const float*>& out) {
-  storage.clear();
+  const size_t dim = perms.front().size();
+  storage.resize(poses.size() * perms.size() * dim);
   out.clear();
-  storage.reserve(poses.size() * perms.size());
+  float* row = storage.data();
   for (const float* q : poses) {
     for (const std::vector<uint32_t>& perm : perms) {
-      std::vector<float>& row = storage.emplace_back(perm.size());
-      for (size_t i = 0; i < perm.size(); ++i) row[i] = q[perm[i]];
+      for (size_t i = 0; i < dim; ++i) row[i] = q[perm[i]];
+      out.push_back(row);
+      row += dim;
     }
   }
-  for (const std::vector<float>& row : storage) out.push_back(row.data());
+}
+
+// The union of every pose's proposal of `count` items (duplicates kept);
+// nullopt when the backend has no candidate source, so everything is
+// scanned.
+absl::StatusOr<std::optional<std::vector<size_t>>> ProposeForPoses(
+    const BackendView& view, absl::Span<const float* const> poses, size_t count,
+    int checks) {
+  std::optional<std::vector<size_t>> candidates;
+  for (const float* q : poses) {
+    absl::StatusOr<std::optional<std::vector<size_t>>> proposed =
+        view.Propose(q, count, checks);
+    if (!proposed.ok()) return proposed.status();
+    if (!proposed->has_value()) return std::nullopt;
+    if (!candidates) {
+      candidates = **std::move(proposed);
+    } else {
+      candidates->insert(candidates->end(), (*proposed)->begin(),
+                         (*proposed)->end());
+    }
+  }
+  return candidates;
 }
 
 LocalBackendOptions LocalOptionsOf(const IndexOptions& o) {
@@ -396,52 +418,35 @@ absl::StatusOr<double> Index::RadiusOf(const BackendView& view, size_t row,
                                        size_t k, const Normalisers& m) const {
   const RowSet& rows = view.rows();
   const size_t g = view.identity()->g_size, l = view.identity()->l_size;
-  const DistanceMetric metric = view.identity()->metric;
   const float* q = rows.row(row);
-  const size_t count = k + 1;  // the row itself is among its nearest
-  SearchOptions defaults;
-  const size_t proposals =
-      count * static_cast<size_t>(defaults.candidate_factor);
-  const std::shared_ptr<const Permutations> perms = PosesOf(*view.identity());
-  if (perms) {
-    std::vector<std::vector<float>> storage;
-    std::vector<const float*> posed;
+  // The row alone, or in each pose of its identity's group; with one pose
+  // PosesTopK ranks exactly as rank.h.
+  std::vector<float> storage;
+  std::vector<const float*> posed = {q};
+  if (std::shared_ptr<const Permutations> perms = PosesOf(*view.identity())) {
     ExpandPoses(absl::MakeConstSpan(&q, 1), *perms, storage, posed);
-    std::optional<std::vector<size_t>> candidates;
-    for (const float* p : posed) {
-      absl::StatusOr<std::optional<std::vector<size_t>>> proposed =
-          view.Propose(p, proposals, 0);
-      if (!proposed.ok()) return proposed.status();
-      if (!proposed->has_value()) {
-        candidates.reset();
-        break;
-      }
-      if (!candidates) {
-        candidates = **std::move(proposed);
-      } else {
-        candidates->insert(candidates->end(), (*proposed)->begin(),
-                           (*proposed)->end());
-      }
-    }
-    const std::vector<ScoredRow> near =
-        PosesTopK(posed, rows, g, l, candidates ? &*candidates : nullptr,
-                  Component::kHybrid, m, count, metric);
-    return NeighbourhoodRadius(near, k, row);
   }
-  absl::StatusOr<std::optional<std::vector<size_t>>> proposed =
-      view.Propose(q, proposals, 0);
-  if (!proposed.ok()) return proposed.status();
-  const std::vector<ScoredRow> near =
-      proposed->has_value()
-          ? RerankTopK(q, rows, g, l, **std::move(proposed), Component::kHybrid,
-                       m, count, metric)
-          : ExhaustiveTopK(q, rows, g, l, Component::kHybrid, m, count, metric);
+  const size_t count = k + 1;  // the row itself is among its nearest
+  absl::StatusOr<std::optional<std::vector<size_t>>> candidates =
+      ProposeForPoses(
+          view, posed,
+          count * static_cast<size_t>(SearchOptions{}.candidate_factor), 0);
+  if (!candidates.ok()) return candidates.status();
+  const std::vector<ScoredRow> near = PosesTopK(
+      posed, rows, g, l, candidates->has_value() ? &**candidates : nullptr,
+      Component::kHybrid, m, count, view.identity()->metric);
   return NeighbourhoodRadius(near, k, row);
 }
 
 std::shared_ptr<const Permutations> Index::PosesOf(
     const DescriptorIdentity& identity) const {
   if (!options_.pose_permutations) return nullptr;
+  {
+    // Every search asks; the identity changes at most when the index is
+    // first filled, so readers share the lock.
+    ReaderMutexLock lock(&poses_mu_);
+    if (poses_identity_ == identity) return poses_;
+  }
   MutexLock lock(&poses_mu_);
   if (poses_identity_ != identity) {
     Permutations perms = options_.pose_permutations(identity);
@@ -475,7 +480,7 @@ absl::StatusOr<std::vector<SearchResult>> Index::SearchPoses(
     const BackendView& view, absl::Span<const float* const> poses,
     const SearchOptions& options, std::optional<size_t> self_row) const {
   // Records with a pose group: every query pose in each of the group's.
-  std::vector<std::vector<float>> posed_storage;
+  std::vector<float> posed_storage;
   std::vector<const float*> posed;
   if (std::shared_ptr<const Permutations> perms = PosesOf(*view.identity())) {
     ExpandPoses(poses, *perms, posed_storage, posed);
@@ -509,26 +514,14 @@ absl::StatusOr<std::vector<SearchResult>> Index::SearchPoses(
                           WeightedNormalisers(used, w), ranked, metric);
   }
   const Normalisers m = WeightedNormalisers(view.normalisers(), w);
-  // The union of every pose's proposal; one pose without a proposal means
-  // the set has no candidate source, so everything is scanned.
   std::optional<std::vector<size_t>> candidates;
   if (!options.exact && options.component == Component::kHybrid) {
-    const size_t count = k * static_cast<size_t>(options.candidate_factor);
-    for (const float* q : poses) {
-      absl::StatusOr<std::optional<std::vector<size_t>>> proposed =
-          view.Propose(q, count, options.checks);
-      if (!proposed.ok()) return proposed.status();
-      if (!proposed->has_value()) {
-        candidates.reset();
-        break;
-      }
-      if (!candidates) {
-        candidates = **std::move(proposed);
-      } else {
-        candidates->insert(candidates->end(), (*proposed)->begin(),
-                           (*proposed)->end());
-      }
-    }
+    absl::StatusOr<std::optional<std::vector<size_t>>> proposed =
+        ProposeForPoses(view, poses,
+                        k * static_cast<size_t>(options.candidate_factor),
+                        options.checks);
+    if (!proposed.ok()) return proposed.status();
+    candidates = *std::move(proposed);
   }
   if (options.context_k > 0) {
     // Every candidate's distance first (PosesTopK drops duplicates): the

@@ -1,7 +1,5 @@
 #include "services/common/descriptor_convert.h"
 
-#include <algorithm>
-
 #include "absl/strings/str_cat.h"
 #include "absl/strings/string_view.h"
 
@@ -65,23 +63,17 @@ absl::StatusOr<DescriptorParams> ParamsFromProto(
     }
     if (proto.align() == v1::ALIGNMENT_UNSPECIFIED) p.align = p.frames.front();
   }
-  if (proto.cube_cells() != 0) {
-    p.cube_cells =
-        static_cast<int>(std::min<uint32_t>(proto.cube_cells(), 1u << 20));
-  }
-  if (proto.harmonic_shells() != 0) {
-    p.harmonic_shells =
-        static_cast<int>(std::min<uint32_t>(proto.harmonic_shells(), 1u << 20));
-  }
-  if (proto.harmonic_bands() != 0) {
-    p.harmonic_bands =
-        static_cast<int>(std::min<uint32_t>(proto.harmonic_bands(), 1u << 20));
-  }
+  // As grid and views: an out-of-range value (a cast may make it negative)
+  // is refused by ValidateParams below.
+  if (proto.cube_cells() != 0)
+    p.cube_cells = static_cast<int>(proto.cube_cells());
+  if (proto.harmonic_shells() != 0)
+    p.harmonic_shells = static_cast<int>(proto.harmonic_shells());
+  if (proto.harmonic_bands() != 0)
+    p.harmonic_bands = static_cast<int>(proto.harmonic_bands());
   if (proto.harmonic_scale() != 0) p.harmonic_scale = proto.harmonic_scale();
-  if (proto.pose_group() != 0) {
-    p.pose_group =
-        static_cast<int>(std::min<uint32_t>(proto.pose_group(), 1u << 20));
-  }
+  if (proto.pose_group() != 0)
+    p.pose_group = static_cast<int>(proto.pose_group());
   switch (proto.values()) {
     case v1::VALUES_UNSPECIFIED:
       break;

@@ -27,8 +27,9 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "services/extractor/descriptor/describe.h"
-#include "tests/bench/bench_util.h"
 #include "services/extractor/descriptor/mesh/reader.h"
+#include "tests/bench/bench_util.h"
+#include "tests/bench/default_record.h"
 
 ABSL_FLAG(std::string, meshes, "", "folder of mesh files (required)");
 ABSL_FLAG(int, limit, 0, "describe at most this many meshes (0: all)");
@@ -88,17 +89,7 @@ int Run() {
   DescriptorParams params;
   const std::string profile = absl::GetFlag(FLAGS_profile);
   if (profile == "radish") {
-    // clients/radish/profile.cc's record, as the extractor receives it.
-    params.align = Alignment::kCpca;
-    params.sqrt_values = true;
-    params.grid = 2;
-    params.gray_offset = 0.25;
-    params.views = 26;
-    params.cube_cells = 3;
-    params.harmonic_shells = 16;
-    params.harmonic_bands = 16;
-    params.harmonic_scale = 4;
-    params.pose_group = 48;
+    params = bench::DefaultRecordParams();
   } else if (profile != "paper") {
     std::fprintf(stderr, "extract_bench: --profile must be radish or paper\n");
     return 2;

@@ -4,9 +4,12 @@
 //   feature_dump --meshes DIR --models models.txt --out PREFIX [--poses 48]
 //
 // Writes PREFIX.<block>.f32 (models x dim, row-major, models.txt order):
-// g_none, l_none, g_cpca, l_cpca (N=2, o=0.25, raw values), sh (harmonic
-// shell energies, 16 shells x 16 bands), and with --poses P: cpca_poses
-// (models x P x 540, the cube-group poses after cpca).
+// g_none, l_none, g_cpca, l_cpca (N=2, o=0.25, raw values), l_cpca_g1,
+// l_cpca_g3 (grids 1 and 3), sh (harmonic shell energies, 16 shells x 16
+// bands), and with --poses P: cpca_poses (models x P x 540, the cube-group
+// poses after cpca). With --record, only the default record (rec, models x
+// 1246) and its 48 pose permutations (PREFIX.perm.i32, 48 x 1246 int32),
+// the input of tests/bench/loso_defaults.py.
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -21,6 +24,7 @@
 #include "services/extractor/descriptor/geometry/min_enclosing_ball.h"
 #include "services/extractor/descriptor/mesh/reader.h"
 #include "services/extractor/descriptor/poses.h"
+#include "tests/bench/default_record.h"
 
 ABSL_FLAG(std::string, meshes, "", "folder of <id>.obj");
 ABSL_FLAG(std::string, models, "", "one id a line");
@@ -29,7 +33,8 @@ ABSL_FLAG(int, poses, 0, "cube-group poses after cpca (0: none)");
 ABSL_FLAG(int, shells, 16, "harmonic shells");
 ABSL_FLAG(int, bands, 16, "harmonic bands");
 ABSL_FLAG(int, samples, 4096, "harmonic samples");
-ABSL_FLAG(bool, record, false, "only the pose-group record (rec) and its permutations");
+ABSL_FLAG(bool, record, false,
+          "only the pose-group record (rec) and its permutations");
 ABSL_FLAG(int, cube, 3, "cube-map cells");
 ABSL_FLAG(bool, only_sh, false, "only the harmonic block");
 
@@ -50,34 +55,29 @@ int Run() {
   DescriptorParams cpca = params;
   cpca.frames = {};
   cpca.align = Alignment::kCpca;
-  HarmonicShellParams hp{absl::GetFlag(FLAGS_shells), absl::GetFlag(FLAGS_bands),
+  HarmonicShellParams hp{absl::GetFlag(FLAGS_shells),
+                         absl::GetFlag(FLAGS_bands),
                          absl::GetFlag(FLAGS_samples)};
   std::map<std::string, std::vector<float>> blocks;
-  DescriptorParams rec;
-  rec.align = Alignment::kCpca;
-  rec.grid = 2;
-  rec.gray_offset = 0.25;
-  rec.sqrt_values = true;
-  rec.views = 26;
+  DescriptorParams rec = bench::DefaultRecordParams();
   rec.cube_cells = absl::GetFlag(FLAGS_cube);
   rec.harmonic_shells = absl::GetFlag(FLAGS_shells);
   rec.harmonic_bands = absl::GetFlag(FLAGS_bands);
-  rec.harmonic_scale = 4;  // the default profile's
-  rec.pose_group = 48;
   if (absl::GetFlag(FLAGS_record)) {
     const std::vector<RecordPermutation> perms = RecordPosePermutations(rec);
     std::ofstream f(absl::GetFlag(FLAGS_out) + ".perm.i32", std::ios::binary);
     for (const RecordPermutation& p : perms) {
       f.write(reinterpret_cast<const char*>(p.data()), p.size() * 4);
     }
-    std::printf("record %s: %zu poses of %d values\n", ParamsKey(rec).c_str(), perms.size(),
-                rec.global_size() + rec.local_size());
+    std::printf("record %s: %zu poses of %d values\n", ParamsKey(rec).c_str(),
+                perms.size(), rec.global_size() + rec.local_size());
   }
   const int poses = absl::GetFlag(FLAGS_poses);
   for (const std::string& id : models) {
     auto mesh = ReadMeshFile(absl::GetFlag(FLAGS_meshes) + "/" + id + ".obj");
     if (!mesh.ok()) {
-      std::fprintf(stderr, "%s: %s\n", id.c_str(), mesh.status().ToString().c_str());
+      std::fprintf(stderr, "%s: %s\n", id.c_str(),
+                   mesh.status().ToString().c_str());
       return 1;
     }
     if (absl::GetFlag(FLAGS_record)) {
@@ -103,7 +103,8 @@ int Run() {
     put("l_cpca", d->local.begin() + 468, d->local.end());
     Mesh normalised = *mesh;
     std::vector<Vec3> pts;
-    for (uint32_t i : ReferencedVertices(normalised)) pts.push_back(normalised.vertices[i]);
+    for (uint32_t i : ReferencedVertices(normalised))
+      pts.push_back(normalised.vertices[i]);
     const Ball ball = MinEnclosingBall(pts);
     TranslateAndScale(ball.center, 1.0 / ball.radius, normalised);
     std::vector<float> sh = HarmonicShellEnergies(normalised, hp);
@@ -126,7 +127,8 @@ int Run() {
     }
   }
   for (const auto& [name, b] : blocks) {
-    std::ofstream f(absl::StrCat(absl::GetFlag(FLAGS_out), ".", name, ".f32"), std::ios::binary);
+    std::ofstream f(absl::StrCat(absl::GetFlag(FLAGS_out), ".", name, ".f32"),
+                    std::ios::binary);
     f.write(reinterpret_cast<const char*>(b.data()), b.size() * 4);
   }
   std::printf("%zu models\n", models.size());

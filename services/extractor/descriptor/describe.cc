@@ -142,11 +142,11 @@ absl::Status Describer::DescribePrepared(const Mesh& mesh,
                  ? CubeRadialHistogram(mesh, params.cube_cells)
                  : GlobalRadialHistogram(mesh, params.bin_degrees);
   if (times) times->global_ms += MsSince(start);
-  if (params.views == kPosedViewCount) {
-    return ViewMoments(mesh, params, StandardAndOppositeViews(), d.local,
-                       times);
-  }
-  return ViewMoments(mesh, params, StandardViews(), d.local, times);
+  const std::span<const ViewCamera> views =
+      params.views == kPosedViewCount
+          ? std::span<const ViewCamera>(StandardAndOppositeViews())
+          : std::span<const ViewCamera>(StandardViews());
+  return ViewMoments(mesh, params, views, d.local, times);
 }
 
 absl::StatusOr<Descriptor> Describer::Describe(Mesh mesh,

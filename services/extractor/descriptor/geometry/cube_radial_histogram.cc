@@ -3,10 +3,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include "services/extractor/descriptor/geometry/centroid_distances.h"
+
 namespace radish {
 namespace {
-
-constexpr double kOriginRadius = 1e-12;  // SPEC §1.4.
 
 // floor((t + 1) / 2 * cells) for t in [-1, 1], t = 1 in the last cell.
 int CellIndex(double t, int cells) {
@@ -52,25 +52,9 @@ int CubeCellOf(const Vec3& u, int cells) {
 
 std::vector<float> CubeRadialHistogram(const Mesh& mesh, int cells) {
   if (cells < 1 || cells > kMaxCubeCells) return {};
-  const size_t bins = 6 * static_cast<size_t>(cells) * cells;
-  std::vector<double> weighted(bins, 0.0), area(bins, 0.0);
-  for (const Triangle& t : mesh.triangles) {
-    const Vec3& p = mesh.vertices[t[0]];
-    const Vec3& q = mesh.vertices[t[1]];
-    const Vec3& r = mesh.vertices[t[2]];
-    const double a = 0.5 * Norm(Cross(q - p, r - p));
-    if (!(a > 0)) continue;
-    const Vec3 centroid = (1.0 / 3) * (p + q + r);
-    const double distance = Norm(centroid);
-    const int bin = distance < kOriginRadius ? 0 : CubeCellOf(centroid, cells);
-    weighted[bin] += distance * a;
-    area[bin] += a;
-  }
-  std::vector<float> g(bins, 0.0f);
-  for (size_t i = 0; i < bins; ++i) {
-    if (area[i] > 0) g[i] = static_cast<float>(weighted[i] / area[i]);
-  }
-  return g;
+  return MeanCentroidDistances(
+      mesh, 6 * static_cast<size_t>(cells) * cells,
+      [cells](const Vec3& c) { return CubeCellOf(c, cells); });
 }
 
 std::vector<int> CubeCellPermutation(const Mat3& pose, int cells) {

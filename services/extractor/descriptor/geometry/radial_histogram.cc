@@ -5,10 +5,11 @@
 #include <cmath>
 #include <numbers>
 
+#include "services/extractor/descriptor/geometry/centroid_distances.h"
+
 namespace radish {
 namespace {
 
-constexpr double kOriginRadius = 1e-12;  // SPEC §1.4.
 constexpr double kDegreesPerRadian = 180 / std::numbers::pi;
 
 // The largest double below 45.
@@ -84,33 +85,12 @@ std::vector<float> GlobalRadialHistogram(const Mesh& mesh, double bin_degrees) {
   if (!IsValidBinDegrees(bin_degrees)) return {};
   const int rows = static_cast<int>(std::round(180 / bin_degrees));
   const int cols = 2 * rows;
-  std::vector<double> weighted(rows * cols, 0.0), area(rows * cols, 0.0);
-  for (const Triangle& t : mesh.triangles) {
-    const Vec3& p = mesh.vertices[t[0]];
-    const Vec3& q = mesh.vertices[t[1]];
-    const Vec3& r = mesh.vertices[t[2]];
-    // Same expression as TriangleArea(), inlined: this loop is the hot path.
-    const double a = 0.5 * Norm(Cross(q - p, r - p));
-    if (!(a > 0)) continue;
-    const Vec3 c = {(p.x + q.x + r.x) / 3, (p.y + q.y + r.y) / 3,
-                    (p.z + q.z + r.z) / 3};
-    const double distance = Norm(c);
-    int bin = 0;
-    if (!(distance < kOriginRadius)) {
-      const double phi =
-          DirectionDegrees(c.y, std::sqrt(c.x * c.x + c.z * c.z));
-      const double theta = DirectionDegrees(c.x, c.z);
-      bin = BinIndex(phi, bin_degrees, rows) * cols +
-            BinIndex(theta, bin_degrees, cols);
-    }
-    weighted[bin] += distance * a;
-    area[bin] += a;
-  }
-  std::vector<float> g(rows * cols, 0.0f);
-  for (int i = 0; i < rows * cols; ++i) {
-    if (area[i] > 0) g[i] = static_cast<float>(weighted[i] / area[i]);
-  }
-  return g;
+  return MeanCentroidDistances(mesh, rows * cols, [&](const Vec3& c) {
+    const double phi = DirectionDegrees(c.y, std::sqrt(c.x * c.x + c.z * c.z));
+    const double theta = DirectionDegrees(c.x, c.z);
+    return BinIndex(phi, bin_degrees, rows) * cols +
+           BinIndex(theta, bin_degrees, cols);
+  });
 }
 
 }  // namespace radish

@@ -13,12 +13,14 @@
 #include "services/extractor/descriptor/geometry/min_enclosing_ball.h"
 #include "services/extractor/descriptor/mesh/reader.h"
 #include "tests/testing/mesh_factory.h"
+#include "tests/testing/pose_compare.h"
 #include "tests/testing/shared_data.h"
 
 namespace radish {
 namespace {
 
 using ::testing::HasSubstr;
+using testing::RelativeL1;
 
 // |L_perm - L_rend|_1 / |L_rend|_1 per pose, measured with
 // tests/bench/pose_agreement on all 300 dev meshes x 47 poses (CPU renderer,
@@ -39,15 +41,6 @@ std::unique_ptr<Describer> MakeDescriber() {
   auto d = Describer::Create(RendererKind::kCpu);
   EXPECT_TRUE(d.ok()) << d.status();
   return d.ok() ? *std::move(d) : nullptr;
-}
-
-double RelativeL1(const std::vector<float>& a, const std::vector<float>& b) {
-  double diff = 0, norm = 0;
-  for (size_t k = 0; k < a.size(); ++k) {
-    diff += std::fabs(double(a[k]) - b[k]);
-    norm += std::fabs(double(b[k]));
-  }
-  return norm > 0 ? diff / norm : diff;
 }
 
 double MaxAbsDifference(const std::vector<float>& a,

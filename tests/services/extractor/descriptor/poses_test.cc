@@ -10,10 +10,13 @@
 #include "gtest/gtest.h"
 #include "services/extractor/descriptor/geometry/local_centres.h"
 #include "tests/testing/mesh_factory.h"
+#include "tests/testing/pose_compare.h"
 
 namespace radish {
 namespace {
 
+using testing::Equal;
+using testing::Find;
 using ::testing::HasSubstr;
 
 double Det(const Mat3& a) { return Dot(a.Row(0), Cross(a.Row(1), a.Row(2))); }
@@ -23,20 +26,6 @@ Mat3 Transpose(const Mat3& a) {
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) t.m[r][c] = a.m[c][r];
   return t;
-}
-
-bool Equal(const Mat3& a, const Mat3& b) {
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c)
-      if (a.m[r][c] != b.m[r][c]) return false;
-  return true;
-}
-
-// Index of m in group, or -1.
-int Find(const std::vector<Mat3>& group, const Mat3& m) {
-  for (size_t i = 0; i < group.size(); ++i)
-    if (Equal(group[i], m)) return static_cast<int>(i);
-  return -1;
 }
 
 TEST(CubeGroup, SizesAndPrefixes) {

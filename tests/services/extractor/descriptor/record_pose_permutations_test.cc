@@ -20,12 +20,16 @@
 #include "services/extractor/descriptor/moments/zernike.h"
 #include "services/extractor/descriptor/poses.h"
 #include "tests/testing/mesh_factory.h"
+#include "tests/testing/pose_compare.h"
 #include "tests/testing/shared_data.h"
 
 namespace radish {
 namespace {
 
+using testing::Equal;
+using testing::Find;
 using ::testing::HasSubstr;
+using testing::RelativeL1;
 
 // Bounds on |L_permuted - L_rendered|_1 / |L_rendered|_1: the same
 // pixel-sampling difference of the body-diagonal views as in
@@ -85,31 +89,9 @@ Descriptor Permuted(const Descriptor& d, const RecordPermutation& p) {
   return out;
 }
 
-double RelativeL1(const std::vector<float>& a, const std::vector<float>& b) {
-  double diff = 0, norm = 0;
-  for (size_t k = 0; k < a.size(); ++k) {
-    diff += std::fabs(double(a[k]) - b[k]);
-    norm += std::fabs(double(b[k]));
-  }
-  return norm > 0 ? diff / norm : diff;
-}
-
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v.empty() ? 0 : v[v.size() / 2];
-}
-
-bool Equal(const Mat3& a, const Mat3& b) {
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c)
-      if (a.m[r][c] != b.m[r][c]) return false;
-  return true;
-}
-
-int Find(const std::vector<Mat3>& group, const Mat3& m) {
-  for (size_t i = 0; i < group.size(); ++i)
-    if (Equal(group[i], m)) return static_cast<int>(i);
-  return -1;
 }
 
 // Describe(R * mesh) against Describe(mesh) permuted, for the poses listed:
