@@ -5,7 +5,7 @@
 //   index_bench --n N [--k 10] [--threads T] [--queries Q] [--json]
 //               [--dev DIR] [--prefilter SPEC] [--candidate_factor C]
 //               [--checks X] [--sweep C:F,...] [--store memory|log]
-//               [--faiss_m M]
+//               [--faiss_m M] [--profile paper|radish]
 //               [--faiss_ef_search 16,32,...] [--faiss_ef_construction E]
 //
 // Data. The 300 meshes of DIR/meshes are described with the descriptor
@@ -49,6 +49,10 @@
 // JSON fields are the first value whose recall reaches radish's (else the
 // most accurate).
 //
+// --profile radish: the CLI's default record (1,246 floats) with its pose
+// group (IndexOptions::pose_permutations), every search a minimum over the
+// 48 cube poses; FAISS has no poses, so pair it with --faiss=false.
+//
 // With --json the last line is one JSON object (fields in PrintJson).
 #include <malloc.h>
 #include <unistd.h>
@@ -79,7 +83,9 @@
 #include "index/storage/memory_store.h"
 #include "services/extractor/descriptor/describe.h"
 #include "services/extractor/descriptor/mesh/reader.h"
+#include "services/extractor/descriptor/poses.h"
 #include "tests/bench/bench_util.h"
+#include "tests/bench/default_record.h"
 
 #if RADISH_BENCH_HAVE_FAISS
 #include <omp.h>
@@ -112,8 +118,18 @@ ABSL_FLAG(int, context_k, 0,
           "radii of every item (computed by the first contextual search) "
           "and contextual searches; 0: skip");
 ABSL_FLAG(double, weight_local, 0.5, "local weight w of every search");
+ABSL_FLAG(std::string, profile, "paper",
+          "the record: paper (SPEC's 540 floats) or radish (the CLI's "
+          "default, 1,246 floats compared over the 48 cube poses; use "
+          "--faiss=false, FAISS has no poses)");
 
 namespace radish {
+
+// The record of --profile (the paper record unless told radish).
+DescriptorParams BenchParams() {
+  return absl::GetFlag(FLAGS_profile) == "radish" ? bench::DefaultRecordParams()
+                                                  : DescriptorParams{};
+}
 namespace {
 
 using bench::CpuModel;
@@ -199,7 +215,7 @@ absl::StatusOr<std::vector<Real>> LoadReal(const std::string& dev) {
   }
   std::sort(files.begin(), files.end());
   if (files.empty()) return absl::NotFoundError("no meshes in " + dev);
-  const DescriptorParams params;
+  const DescriptorParams params = BenchParams();
   std::string key = ParamsKey(params);
   for (const fs::path& f : files) {
     absl::StrAppend(&key, "|", f.filename().string(), ":", fs::file_size(f),
@@ -319,7 +335,7 @@ std::vector<float> Generate(const std::vector<Real>& real, uint64_t seed,
 }
 
 index::Descriptor DescriptorOf(const float* row, size_t gs, size_t ls) {
-  return {kDescriptorVersion, ParamsKey(DescriptorParams{}),
+  return {kDescriptorVersion, ParamsKey(BenchParams()),
           std::vector<float>(row, row + gs),
           std::vector<float>(row + gs, row + gs + ls)};
 }
@@ -423,6 +439,10 @@ int Run() {
     options.prefilter = absl::GetFlag(FLAGS_prefilter);
   }
   options.background_rebuild = false;  // Create builds once, synchronously
+  // The index service's pose groups (services/index/record_poses.h).
+  options.pose_permutations = [](const index::DescriptorIdentity&) {
+    return RecordPosePermutations(BenchParams());
+  };
   options.max_batch = 1 << 20;
   options.store.compact_log_bytes = 0;
   index::SearchOptions so;
