@@ -18,6 +18,7 @@ add_library(radish_index STATIC
   search/exhaustive.cc
   search/factory.cc
   search/flann_prefilter.cc
+  search/pose_group.cc
   search/pose_rank.cc
   search/rerank.cc
   search/row_table.cc

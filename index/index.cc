@@ -25,27 +25,7 @@ std::vector<float> RowOf(const Descriptor& d) {
   return row;
 }
 
-using Permutations = std::vector<std::vector<uint32_t>>;
-
-// Every pose of every row of `poses` under `perms` (pose-major), into one
-// buffer, `storage`; `out` points at the rows.
-void ExpandPoses(absl::Span<const float* const> poses,
-                 const Permutations& perms, std::vector<float>& storage,
-                 std::vector<const float*>& out) {
-  const size_t dim = perms.front().size();
-  storage.resize(poses.size() * perms.size() * dim);
-  out.clear();
-  float* row = storage.data();
-  for (const float* q : poses) {
-    for (const std::vector<uint32_t>& perm : perms) {
-      for (size_t i = 0; i < dim; ++i) row[i] = q[perm[i]];
-      out.push_back(row);
-      row += dim;
-    }
-  }
-}
-
-// The union of every pose's proposal of `count` items (duplicates kept);
+// The union of every row's proposal of `count` items (duplicates kept);
 // nullopt when the backend has no candidate source, so everything is
 // scanned.
 absl::StatusOr<std::optional<std::vector<size_t>>> ProposeForPoses(
@@ -67,6 +47,21 @@ absl::StatusOr<std::optional<std::vector<size_t>>> ProposeForPoses(
   return candidates;
 }
 
+// Runs `rank` with the stored rows' keys under `group` (the backend's copy,
+// or computed from the row), or with none when there is no group.
+template <typename Rank>
+std::vector<ScoredRow> WithRowKeys(const BackendView& view,
+                                   const PoseGroup* group, Rank rank) {
+  if (group == nullptr) return rank(nullptr);
+  auto key_of = [&](size_t row, float* scratch) -> const float* {
+    if (view.keyed()) return view.key(row);
+    group->Key(view.rows().row(row), scratch);
+    return scratch;
+  };
+  const RowKeys keys(key_of);
+  return rank(&keys);
+}
+
 LocalBackendOptions LocalOptionsOf(const IndexOptions& o) {
   LocalBackendOptions l;
   l.prefilter = o.prefilter;
@@ -79,10 +74,51 @@ LocalBackendOptions LocalOptionsOf(const IndexOptions& o) {
 
 }  // namespace
 
+// The pose group of the last identity asked for (the locked one: an index
+// holds one), made at most once per identity.
+class Index::PoseGroups {
+ public:
+  explicit PoseGroups(
+      std::function<std::vector<std::vector<uint32_t>>(
+          const DescriptorIdentity&)>
+          permutations)
+      : permutations_(std::move(permutations)) {}
+
+  // Null when there are no permutations or PoseGroup::Create refuses them.
+  std::shared_ptr<const PoseGroup> Get(const DescriptorIdentity& identity) {
+    if (!permutations_) return nullptr;
+    {
+      // Every search asks; the identity changes at most when the index is
+      // first filled, so readers share the lock.
+      ReaderMutexLock lock(&mu_);
+      if (identity_ == identity) return group_;
+    }
+    MutexLock lock(&mu_);
+    if (identity_ != identity) {
+      absl::StatusOr<std::shared_ptr<const PoseGroup>> group =
+          PoseGroup::Create(permutations_(identity), identity.g_size,
+                            identity.l_size);
+      group_ = group.ok() ? *std::move(group) : nullptr;
+      identity_ = identity;
+    }
+    return group_;
+  }
+
+ private:
+  const std::function<std::vector<std::vector<uint32_t>>(
+      const DescriptorIdentity&)>
+      permutations_;
+  Mutex mu_;
+  std::optional<DescriptorIdentity> identity_ ABSL_GUARDED_BY(mu_);
+  std::shared_ptr<const PoseGroup> group_ ABSL_GUARDED_BY(mu_);
+};
+
 Index::Index(std::unique_ptr<VectorBackend> backend,
-             const IndexOptions& options)
+             const IndexOptions& options,
+             std::shared_ptr<PoseGroups> pose_groups)
     : options_(options),
       backend_(std::move(backend)),
+      pose_groups_(std::move(pose_groups)),
       context_(std::make_unique<ContextCache>(
           options.context_sync_max_items, options.background_rebuild,
           [this](ContextKey key, const std::atomic<bool>& stop) {
@@ -137,16 +173,29 @@ absl::StatusOr<std::unique_ptr<Index>> Index::Open(
 
 absl::StatusOr<std::unique_ptr<Index>> Index::Create(
     std::unique_ptr<DescriptorStore> store, const IndexOptions& options) {
+  auto pose_groups = std::make_shared<PoseGroups>(options.pose_permutations);
+  LocalBackendOptions local = LocalOptionsOf(options);
+  local.pose_group = [pose_groups](const DescriptorIdentity& identity) {
+    return pose_groups->Get(identity);
+  };
   absl::StatusOr<std::unique_ptr<LocalBackend>> backend =
-      LocalBackend::Create(std::move(store), LocalOptionsOf(options));
+      LocalBackend::Create(std::move(store), local);
   if (!backend.ok()) return backend.status();
-  return CreateWithBackend(*std::move(backend), options);
+  return CreateWith(*std::move(backend), options, std::move(pose_groups));
 }
 
 absl::StatusOr<std::unique_ptr<Index>> Index::CreateWithBackend(
     std::unique_ptr<VectorBackend> backend, const IndexOptions& options) {
+  return CreateWith(std::move(backend), options,
+                    std::make_shared<PoseGroups>(options.pose_permutations));
+}
+
+absl::StatusOr<std::unique_ptr<Index>> Index::CreateWith(
+    std::unique_ptr<VectorBackend> backend, const IndexOptions& options,
+    std::shared_ptr<PoseGroups> pose_groups) {
   if (backend == nullptr) return absl::InvalidArgumentError("no backend");
-  std::unique_ptr<Index> index(new Index(std::move(backend), options));
+  std::unique_ptr<Index> index(
+      new Index(std::move(backend), options, std::move(pose_groups)));
   if (absl::Status s = index->Load(); !s.ok()) return s;
   return index;
 }
@@ -417,52 +466,30 @@ absl::StatusOr<std::vector<SearchResult>> Index::SearchById(
 absl::StatusOr<double> Index::RadiusOf(const BackendView& view, size_t row,
                                        size_t k, const Normalisers& m) const {
   const RowSet& rows = view.rows();
-  const size_t g = view.identity()->g_size, l = view.identity()->l_size;
+  const DescriptorIdentity& identity = *view.identity();
+  const std::shared_ptr<const PoseGroup> group = PosesOf(identity);
   const float* q = rows.row(row);
-  // The row alone, or in each pose of its identity's group; with one pose
-  // PosesTopK ranks exactly as rank.h.
-  std::vector<float> storage;
-  std::vector<const float*> posed = {q};
-  if (std::shared_ptr<const Permutations> perms = PosesOf(*view.identity())) {
-    ExpandPoses(absl::MakeConstSpan(&q, 1), *perms, storage, posed);
-  }
+  const PosedQuery posed(group.get(), absl::MakeConstSpan(&q, 1),
+                         identity.g_size, identity.l_size, Component::kHybrid,
+                         m, identity.metric);
   const size_t count = k + 1;  // the row itself is among its nearest
   absl::StatusOr<std::optional<std::vector<size_t>>> candidates =
       ProposeForPoses(
-          view, posed,
+          view, view.keyed() ? absl::MakeConstSpan(&q, 1) : posed.poses(),
           count * static_cast<size_t>(SearchOptions{}.candidate_factor), 0);
   if (!candidates.ok()) return candidates.status();
-  const std::vector<ScoredRow> near = PosesTopK(
-      posed, rows, g, l, candidates->has_value() ? &**candidates : nullptr,
-      Component::kHybrid, m, count, view.identity()->metric);
+  const std::vector<ScoredRow> near = WithRowKeys(
+      view, group.get(), [&](const RowKeys* keys) {
+        return PosesTopK(posed, rows,
+                         candidates->has_value() ? &**candidates : nullptr,
+                         count, keys);
+      });
   return NeighbourhoodRadius(near, k, row);
 }
 
-std::shared_ptr<const Permutations> Index::PosesOf(
+std::shared_ptr<const PoseGroup> Index::PosesOf(
     const DescriptorIdentity& identity) const {
-  if (!options_.pose_permutations) return nullptr;
-  {
-    // Every search asks; the identity changes at most when the index is
-    // first filled, so readers share the lock.
-    ReaderMutexLock lock(&poses_mu_);
-    if (poses_identity_ == identity) return poses_;
-  }
-  MutexLock lock(&poses_mu_);
-  if (poses_identity_ != identity) {
-    Permutations perms = options_.pose_permutations(identity);
-    const size_t dim = identity.g_size + identity.l_size;
-    const bool usable =
-        perms.size() > 1 &&
-        std::all_of(perms.begin(), perms.end(), [&](const auto& p) {
-          return p.size() == dim &&
-                 std::all_of(p.begin(), p.end(),
-                             [&](uint32_t i) { return i < dim; });
-        });
-    poses_ = usable ? std::make_shared<const Permutations>(std::move(perms))
-                    : nullptr;
-    poses_identity_ = identity;
-  }
-  return poses_;
+  return pose_groups_->Get(identity);
 }
 
 absl::StatusOr<std::shared_ptr<const ContextRadii>> Index::ContextFor(
@@ -477,89 +504,91 @@ absl::StatusOr<std::shared_ptr<const ContextRadii>> Index::ContextFor(
 }
 
 absl::StatusOr<std::vector<SearchResult>> Index::SearchPoses(
-    const BackendView& view, absl::Span<const float* const> poses,
+    const BackendView& view, absl::Span<const float* const> queries,
     const SearchOptions& options, std::optional<size_t> self_row) const {
-  // Records with a pose group: every query pose in each of the group's.
-  std::vector<float> posed_storage;
-  std::vector<const float*> posed;
-  if (std::shared_ptr<const Permutations> perms = PosesOf(*view.identity())) {
-    ExpandPoses(poses, *perms, posed_storage, posed);
-    poses = posed;
-  }
-  const size_t g = view.identity()->g_size, l = view.identity()->l_size;
-  const DistanceMetric metric = view.identity()->metric;
+  const DescriptorIdentity& identity = *view.identity();
+  const size_t g = identity.g_size, l = identity.l_size;
+  const DistanceMetric metric = identity.metric;
   const size_t k = static_cast<size_t>(options.k);
   const RowSet& rows = view.rows();
-  const bool one_pose = poses.size() == 1;
+  // Records with a pose group: every query row in each of the group's poses.
+  const std::shared_ptr<const PoseGroup> group = PosesOf(identity);
+  const bool one_pose = group == nullptr && queries.size() == 1;
   if (l == 0 && options.component == Component::kLocal) {
     return absl::InvalidArgumentError(absl::StrCat(
-        "the index holds one-component descriptors (",
-        view.identity()->ToString(),
+        "the index holds one-component descriptors (", identity.ToString(),
         "): there is no local component; use the hybrid or global one"));
   }
   // A one-component record has no local share to weigh: its hybrid distance
   // is d_g / M_g whatever weight_local says.
   const double w = l == 0 ? 0.5 : options.weight_local;
-  std::vector<ScoredRow> ranked;
   if (options.normalisation == Normalisation::kPerQuery) {
-    Normalisers used;
     if (one_pose && w == 0.5) {
-      ranked = ExhaustivePerQueryTopK(poses[0], rows, g, l, options.component,
-                                      k, &used, metric);
-      return ToResults(poses[0], rows, g, l, ranked, metric);
+      Normalisers used;
+      const std::vector<ScoredRow> ranked = ExhaustivePerQueryTopK(
+          queries[0], rows, g, l, options.component, k, &used, metric);
+      return ToResults(queries[0], rows, g, l, ranked, metric);
     }
-    ranked = PosesPerQueryTopK(poses, rows, g, l, options.component, w, k,
-                               &used, metric);
-    return PosesToResults(poses, rows, g, l, options.component,
-                          WeightedNormalisers(used, w), ranked, metric);
+    const Normalisers used = PosesMaxima(
+        PosedQuery(group.get(), queries, g, l, options.component, {}, metric),
+        rows);
+    const PosedQuery posed(group.get(), queries, g, l, options.component,
+                           WeightedNormalisers(used, w), metric);
+    return PosesToResults(
+        posed, rows,
+        WithRowKeys(view, group.get(), [&](const RowKeys* keys) {
+          return PosesTopK(posed, rows, nullptr, k, keys);
+        }));
   }
   const Normalisers m = WeightedNormalisers(view.normalisers(), w);
+  const PosedQuery posed(group.get(), queries, g, l, options.component, m,
+                         metric);
   std::optional<std::vector<size_t>> candidates;
   if (!options.exact && options.component == Component::kHybrid) {
+    // A keyed backend proposes for every pose of a query row at once.
     absl::StatusOr<std::optional<std::vector<size_t>>> proposed =
-        ProposeForPoses(view, poses,
+        ProposeForPoses(view, view.keyed() ? queries : posed.poses(),
                         k * static_cast<size_t>(options.candidate_factor),
                         options.checks);
     if (!proposed.ok()) return proposed.status();
     candidates = *std::move(proposed);
   }
+  const std::vector<size_t>* among = candidates ? &*candidates : nullptr;
   if (options.context_k > 0) {
-    // Every candidate's distance first (PosesTopK drops duplicates): the
-    // query's radius is the mean of its nearest ones, and the contextual
-    // order differs from the plain one.
-    const size_t all = candidates ? candidates->size() : rows.size();
-    std::vector<ScoredRow> scored =
-        PosesTopK(poses, rows, g, l, candidates ? &*candidates : nullptr,
-                  options.component, m, all, metric);
+    // The query's radius is the mean of its nearest candidates' distances
+    // (one more: SearchById leaves the query itself out); then every
+    // candidate's distance is divided by the context scale.
     const ContextKey key{static_cast<size_t>(options.context_k), w};
     absl::StatusOr<std::shared_ptr<const ContextRadii>> radii =
         ContextFor(view, key, m);
     if (!radii.ok()) return radii.status();
-    const double query_radius = NeighbourhoodRadius(scored, key.k, self_row);
-    ranked = ContextualTopK(
-        std::move(scored), rows, query_radius, **radii,
-        [&](size_t row) {
-          // 1 (no rescaling) if the backend cannot propose for it now.
-          return RadiusOf(view, row, key.k, m).value_or(1.0);
-        },
-        k);
-    return PosesToResults(poses, rows, g, l, options.component, m, ranked,
-                          metric);
+    return PosesToResults(
+        posed, rows, WithRowKeys(view, group.get(), [&](const RowKeys* keys) {
+          const double query_radius = NeighbourhoodRadius(
+              PosesTopK(posed, rows, among, key.k + 1, keys), key.k, self_row);
+          return PosesTopK(posed, rows, among, k, keys, [&](size_t row) {
+            auto it = (*radii)->by_id.find(rows.id(row));
+            // 1 (no rescaling) if the backend cannot propose for it now.
+            const double radius = it != (*radii)->by_id.end()
+                                      ? it->second
+                                      : RadiusOf(view, row, key.k, m).value_or(1.0);
+            return ContextDivisor(query_radius, radius);
+          });
+        }));
   }
   if (one_pose) {
-    const float* q = poses[0];
-    if (!candidates) {
-      ranked = ExhaustiveTopK(q, rows, g, l, options.component, m, k, metric);
-    } else {
-      ranked = RerankTopK(q, rows, g, l, *std::move(candidates),
-                          options.component, m, k, metric);
-    }
+    const float* q = queries[0];
+    std::vector<ScoredRow> ranked =
+        candidates ? RerankTopK(q, rows, g, l, *std::move(candidates),
+                                options.component, m, k, metric)
+                   : ExhaustiveTopK(q, rows, g, l, options.component, m, k,
+                                    metric);
     return ToResults(q, rows, g, l, ranked, metric);
   }
-  ranked = PosesTopK(poses, rows, g, l, candidates ? &*candidates : nullptr,
-                     options.component, m, k, metric);
-  return PosesToResults(poses, rows, g, l, options.component, m, ranked,
-                        metric);
+  return PosesToResults(
+      posed, rows, WithRowKeys(view, group.get(), [&](const RowKeys* keys) {
+        return PosesTopK(posed, rows, among, k, keys);
+      }));
 }
 
 void Index::WaitForPrefilterForTesting() { backend_->WaitForIdleForTesting(); }

@@ -42,6 +42,7 @@
 #include "index/distance/normaliser.h"
 #include "index/search/context.h"
 #include "index/search/context_cache.h"
+#include "index/search/pose_group.h"
 #include "index/search/rank.h"
 #include "index/search/search_options.h"
 #include "index/storage/log_store.h"
@@ -80,11 +81,13 @@ struct IndexOptions {
   // permutations of its row [G | L], identity first, under which two records
   // compare by the minimum of their distances; none (empty, or unset) for
   // records compared as they are. Every search, by descriptor or by id, and
-  // every context radius then takes that minimum, and the pre-filter
-  // proposes with every pose. The index service supplies them from the
-  // descriptor library (RecordPosePermutations). A list with fewer than two
-  // permutations, or with one of another length than the row or an index
-  // out of it, is ignored whole.
+  // every context radius then takes that minimum; the pre-filter indexes
+  // pose-invariant keys, which also bound the minimum from below so exact
+  // ranking skips most rows (search/pose_group.h). The index service
+  // supplies them from the descriptor library (RecordPosePermutations). A
+  // list PoseGroup::Create refuses (fewer than two permutations, another
+  // length than the row, not a permutation, or mixing G and L) is ignored
+  // whole.
   std::function<std::vector<std::vector<uint32_t>>(const DescriptorIdentity&)>
       pose_permutations;
   // For Open(dir): the log store's options.
@@ -156,7 +159,15 @@ class Index {
   void WaitForContextForTesting();
 
  private:
-  Index(std::unique_ptr<VectorBackend> backend, const IndexOptions& options);
+  // The pose group of the locked identity, made once and shared with the
+  // backend, which keys its rows by it (index.cc).
+  class PoseGroups;
+
+  Index(std::unique_ptr<VectorBackend> backend, const IndexOptions& options,
+        std::shared_ptr<PoseGroups> pose_groups);
+  static absl::StatusOr<std::unique_ptr<Index>> CreateWith(
+      std::unique_ptr<VectorBackend> backend, const IndexOptions& options,
+      std::shared_ptr<PoseGroups> pose_groups);
   // The background refresh of context radii: every stored item's radius,
   // reading the backend a chunk of items at a time so writers are not held
   // up for the whole pass.
@@ -180,9 +191,9 @@ class Index {
   // proposed by the backend when it can, scanned otherwise.
   absl::StatusOr<double> RadiusOf(const BackendView& view, size_t row, size_t k,
                                   const Normalisers& m) const;
-  // The poses of `identity`'s rows (IndexOptions::pose_permutations), cached;
-  // null when its records compare as they are.
-  std::shared_ptr<const std::vector<std::vector<uint32_t>>> PosesOf(
+  // The poses of `identity`'s rows (IndexOptions::pose_permutations), made
+  // once; null when its records compare as they are.
+  std::shared_ptr<const PoseGroup> PosesOf(
       const DescriptorIdentity& identity) const;
   // Writes `batch` with the normaliser state `next` (only what changed of
   // it) and makes `next` the current state.
@@ -203,11 +214,7 @@ class Index {
   mutable Mutex norm_mu_;
   std::optional<GlobalNormaliser> norm_ ABSL_GUARDED_BY(norm_mu_);
 
-  mutable Mutex poses_mu_;
-  mutable std::optional<DescriptorIdentity> poses_identity_
-      ABSL_GUARDED_BY(poses_mu_);
-  mutable std::shared_ptr<const std::vector<std::vector<uint32_t>>> poses_
-      ABSL_GUARDED_BY(poses_mu_);
+  const std::shared_ptr<PoseGroups> pose_groups_;
 
   // Bumped after every write; context radii computed before are stale.
   std::atomic<uint64_t> generation_{0};

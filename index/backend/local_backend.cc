@@ -56,6 +56,12 @@ class LocalBackend::View final : public BackendView {
     if (pf == nullptr || table.size() < b_.options_.prefilter_min_items) {
       return std::nullopt;
     }
+    std::vector<float> key;
+    if (b_.group_ != nullptr) {
+      key.resize(b_.group_->dim());
+      b_.group_->Key(query, key.data());
+      query = key.data();
+    }
     std::vector<uint32_t> points;
     if (absl::Status s = pf->source->Propose(query, count, checks, &points);
         !s.ok()) {
@@ -74,6 +80,12 @@ class LocalBackend::View final : public BackendView {
       }
     }
     return candidates;
+  }
+  bool keyed() const override ABSL_NO_THREAD_SAFETY_ANALYSIS {
+    return b_.group_ != nullptr;
+  }
+  const float* key(size_t row) const override ABSL_NO_THREAD_SAFETY_ANALYSIS {
+    return b_.table_.key(row);
   }
 
  private:
@@ -109,18 +121,35 @@ absl::StatusOr<std::unique_ptr<LocalBackend>> LocalBackend::Create(
   return backend;
 }
 
+std::shared_ptr<const PoseGroup> LocalBackend::GroupOf(
+    const DescriptorIdentity& identity) const {
+  return options_.pose_group ? options_.pose_group(identity) : nullptr;
+}
+
+void LocalBackend::SetIdentity(const DescriptorIdentity& identity) {
+  identity_ = identity;
+  group_ = GroupOf(identity);
+  const size_t dim = identity.g_size + identity.l_size;
+  if (group_ != nullptr && group_->dim() != dim) group_ = nullptr;
+  table_ = RowTable(dim, group_ != nullptr ? dim : 0);
+}
+
 absl::Status LocalBackend::Load() {
   MutexLock w(&write_mu_);
   MutexLock l(&mu_);
-  identity_ = store_->Identity();
-  if (!identity_) return absl::OkStatus();
-  table_ = RowTable(identity_->g_size + identity_->l_size);
-  std::vector<float> row;
+  std::optional<DescriptorIdentity> identity = store_->Identity();
+  if (!identity) return absl::OkStatus();
+  SetIdentity(*identity);
+  std::vector<float> row, key(group_ != nullptr ? group_->dim() : 0);
   return store_->Scan([&](const DescriptorRecord& r)
                           ABSL_NO_THREAD_SAFETY_ANALYSIS {
                             row.clear();
                             AppendRow(r.descriptor, &row);
-                            table_.Append(r.id, next_doc_++, row.data());
+                            if (group_ != nullptr) {
+                              group_->Key(row.data(), key.data());
+                            }
+                            table_.Append(r.id, next_doc_++, row.data(),
+                                          key.data());
                             return absl::OkStatus();
                           });
 }
@@ -148,18 +177,35 @@ absl::Status LocalBackend::Write(WriteBatch batch, Normalisers normalisers) {
         AppendRow(rec.descriptor, &put_rows);
       }
     }
+    // Keys before the lock (writes are serialised by write_mu_, so the
+    // identity and its group cannot change meanwhile).
+    std::shared_ptr<const PoseGroup> group;
+    bool first = false;
+    {
+      ReaderMutexLock r(&mu_);
+      first = !identity_.has_value();
+      group = group_;
+    }
+    if (first && ident) group = GroupOf(*ident);
+    std::vector<float> put_keys;
+    if (group != nullptr && group->dim() == ident->g_size + ident->l_size) {
+      const size_t dim = group->dim();
+      put_keys.resize(put_rows.size());
+      for (size_t i = 0; i < put_ids.size(); ++i) {
+        group->Key(put_rows.data() + i * dim, put_keys.data() + i * dim);
+      }
+    }
     std::vector<std::string> deletes = batch.deletes;
     if (absl::Status s = store_->Write(std::move(batch)); !s.ok()) return s;
     MutexLock l(&mu_);
-    if (!identity_ && ident) {
-      identity_ = ident;
-      table_ = RowTable(ident->g_size + ident->l_size);
-    }
+    if (!identity_ && ident) SetIdentity(*ident);
     for (size_t i = 0; i < put_ids.size(); ++i) {
       RemoveRow(put_ids[i]);
       const uint64_t doc = next_doc_++;
       table_.Append(std::move(put_ids[i]), doc,
-                    put_rows.data() + i * table_.dim());
+                    put_rows.data() + i * table_.dim(),
+                    group_ != nullptr ? put_keys.data() + i * table_.dim()
+                                      : nullptr);
       pending_.push_back(doc);
     }
     for (const std::string& id : deletes) RemoveRow(id);
@@ -240,7 +286,8 @@ void LocalBackend::Rebuild() {
     pf->cut = next_doc_;
     pf->docs.resize(n);
     for (size_t i = 0; i < n; ++i) pf->docs[i] = table_.doc(i);
-    rows = table_.Freeze();
+    // With a pose group the pre-filter indexes the keys (file comment).
+    rows = group_ != nullptr ? table_.FreezeKeys() : table_.Freeze();
     building_cut_ = pf->cut;
     building_dead_ = 0;
   }

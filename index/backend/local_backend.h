@@ -23,11 +23,16 @@
 // document numbers), builds without locks, and swaps the new one in, so no
 // read ever races FLANN and no write waits for a build.
 //
+// Pose groups: when `pose_group` gives the identity a group, the table keeps
+// every row's pose-invariant key (search/pose_group.h) and the pre-filter is
+// built over the keys, so one proposal serves every pose of a query.
+//
 // Thread-safe (vector_backend.h).
 #ifndef RADISH_INDEX_BACKEND_LOCAL_BACKEND_H_
 #define RADISH_INDEX_BACKEND_LOCAL_BACKEND_H_
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -39,6 +44,7 @@
 #include "index/backend/vector_backend.h"
 #include "index/search/candidate_source.h"
 #include "index/search/factory.h"
+#include "index/search/pose_group.h"
 #include "index/search/row_table.h"
 #include "index/storage/store.h"
 #include "index/sync.h"
@@ -56,6 +62,9 @@ struct LocalBackendOptions {
   double rebuild_fraction = 0.02;
   // Rebuild on a background thread (false: inside the write call, for tests).
   bool background_rebuild = true;
+  // The pose group of an identity's records, or null (none, the default).
+  std::function<std::shared_ptr<const PoseGroup>(const DescriptorIdentity&)>
+      pose_group;
 };
 
 class LocalBackend final : public VectorBackend {
@@ -88,6 +97,11 @@ class LocalBackend final : public VectorBackend {
   LocalBackend(std::unique_ptr<DescriptorStore> store,
                const LocalBackendOptions& options, PrefilterSpec spec);
   absl::Status Load();
+  // Locks the identity: the table's layout and the pose group.
+  void SetIdentity(const DescriptorIdentity& identity)
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  std::shared_ptr<const PoseGroup> GroupOf(
+      const DescriptorIdentity& identity) const;
   bool RebuildWanted() const ABSL_SHARED_LOCKS_REQUIRED(mu_);
   // Removes `id`'s row if present, counting a point a pre-filter loses.
   void RemoveRow(absl::string_view id) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
@@ -105,6 +119,8 @@ class LocalBackend final : public VectorBackend {
 
   mutable Mutex mu_;
   std::optional<DescriptorIdentity> identity_ ABSL_GUARDED_BY(mu_);
+  // The identity's pose group; the table keeps keys when set.
+  std::shared_ptr<const PoseGroup> group_ ABSL_GUARDED_BY(mu_);
   RowTable table_ ABSL_GUARDED_BY(mu_);
   // The normalisers of the last Write or Rescale; nullopt before either.
   std::optional<Normalisers> scale_ ABSL_GUARDED_BY(mu_);

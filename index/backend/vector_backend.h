@@ -54,6 +54,12 @@ class BackendView {
   // yet, or `exact` configured): the caller scans rows() instead.
   virtual absl::StatusOr<std::optional<std::vector<size_t>>> Propose(
       const float* query, size_t count, int checks) const = 0;
+  // Whether the backend keeps every row's pose-invariant key
+  // (search/pose_group.h, under the identity's pose group) and proposes in
+  // key space: then one Propose() of a query serves all its poses, and
+  // key(row) is valid. False by default: Propose() compares raw rows.
+  virtual bool keyed() const { return false; }
+  virtual const float* key(size_t /*row*/) const { return nullptr; }
 };
 
 struct BackendStats {

@@ -33,19 +33,9 @@ absl::StatusOr<ContextRadii> ComputeContextRadii(
   return out;
 }
 
-std::vector<ScoredRow> ContextualTopK(
-    std::vector<ScoredRow> scored, const RowSet& rows, double query_radius,
-    const ContextRadii& radii, absl::FunctionRef<double(size_t)> radius_of,
-    size_t k) {
-  const double rq = std::max(query_radius, kMinContextRadius);
-  for (ScoredRow& s : scored) {
-    auto it = radii.by_id.find(rows.id(s.row));
-    const double rx = it != radii.by_id.end() ? it->second : radius_of(s.row);
-    s.score = s.score / std::sqrt(rq * std::max(rx, kMinContextRadius));
-  }
-  TopK top(k, rows);
-  for (const ScoredRow& s : scored) top.Push(s.score, s.row);
-  return top.Take();
+double ContextDivisor(double query_radius, double item_radius) {
+  return std::sqrt(std::max(query_radius, kMinContextRadius) *
+                   std::max(item_radius, kMinContextRadius));
 }
 
 }  // namespace radish::index

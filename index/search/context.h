@@ -56,14 +56,9 @@ absl::StatusOr<ContextRadii> ComputeContextRadii(
     const RowSet& rows, ContextKey key,
     absl::FunctionRef<absl::StatusOr<double>(size_t)> radius_of);
 
-// Re-ranks `scored` (every candidate with its distance, any order) by
-// d / sqrt(r_query r_x) and keeps the best k, ties by id. Rows whose id has
-// no radius in `radii` (written after they were computed) get theirs from
-// `radius_of(row)`.
-std::vector<ScoredRow> ContextualTopK(
-    std::vector<ScoredRow> scored, const RowSet& rows, double query_radius,
-    const ContextRadii& radii, absl::FunctionRef<double(size_t)> radius_of,
-    size_t k);
+// sqrt(r(q) r(x)), each radius at least kMinContextRadius: items rank by
+// d(q, x) divided by this.
+double ContextDivisor(double query_radius, double item_radius);
 
 }  // namespace radish::index
 

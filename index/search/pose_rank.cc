@@ -2,98 +2,206 @@
 
 #include <algorithm>
 
-#include "index/search/weighting.h"
-
 namespace radish::index {
 namespace {
 
-// Scores row `r` against every pose; the minimum and the first pose giving
-// it.
-struct PoseScore {
-  double score;
-  size_t pose;
-};
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+// Partial sums and key distances are rounded differently from the exact
+// kernel; bounds are loosened by this much so that rounding never prunes a
+// row or pose that ranks.
+constexpr double kSlack = 1e-4;
 
-PoseScore MinOverPoses(absl::Span<const float* const> poses, const float* row,
-                       size_t g_size, size_t l_size, Component component,
-                       const Normalisers& m, DistanceMetric metric) {
-  const size_t dim = g_size + l_size;
-  PoseScore best{0, 0};
-  for (size_t p = 0; p < poses.size(); ++p) {
-    double score;
-    ScoreRowsDispatch(component, poses[p], row, 1, dim, g_size, l_size, m,
-                      &score, metric);
-    if (p == 0 || score < best.score) best = {score, p};
+}  // namespace
+
+PosedQuery::PosedQuery(const PoseGroup* group,
+                       absl::Span<const float* const> queries, size_t g_size,
+                       size_t l_size, Component component, const Normalisers& m,
+                       DistanceMetric metric)
+    : group_(group),
+      g_size_(g_size),
+      l_size_(l_size),
+      component_(component),
+      m_(m),
+      metric_(metric),
+      query_count_(queries.size()) {
+  auto per_value = [](double scale, size_t size) {
+    return size == 0 ? 0.0 : scale / static_cast<double>(size);
+  };
+  switch (component) {
+    case Component::kHybrid:
+      w_g_ = per_value(InverseOrZero(m.m_g), g_size);
+      w_l_ = per_value(InverseOrZero(m.m_l), l_size);
+      break;
+    case Component::kGlobal:
+      w_g_ = per_value(1, g_size);
+      break;
+    case Component::kLocal:
+      w_l_ = per_value(1, l_size);
+      break;
+  }
+  if (group_ == nullptr) {
+    poses_.assign(queries.begin(), queries.end());
+    return;
+  }
+  group_->Expand(queries, posed_storage_, poses_);
+  key_storage_.resize(queries.size() * dim());
+  for (size_t i = 0; i < queries.size(); ++i) {
+    group_->Key(queries[i], key_storage_.data() + i * dim());
+  }
+}
+
+double PosedQuery::PoseScore(size_t pose, const float* row) const {
+  double score;
+  ScoreRowsDispatch(component_, poses_[pose], row, 1, dim(), g_size_, l_size_,
+                    m_, &score, metric_);
+  return score;
+}
+
+double PosedQuery::Score(const float* row, double bound) const {
+  if (group_ == nullptr || metric_ != DistanceMetric::kMeanL1) {
+    double best = kInfinity;
+    for (size_t p = 0; p < poses_.size(); ++p) {
+      best = std::min(best, PoseScore(p, row));
+    }
+    return best;
+  }
+  // Mean L1 is a weighted sum of |differences|: the coordinates no pose
+  // moves are summed once per query row, then each pose adds its moving
+  // runs until the sum passes the best pose so far or `bound`. A pose that
+  // gets through is scored by the exact kernel, so the result is bit for
+  // bit the plain minimum.
+  const size_t per_query = group_->size();
+  double best = kInfinity;
+  for (size_t qi = 0; qi < query_count_; ++qi) {
+    const float* any_pose = poses_[qi * per_query];
+    double fixed = 0;
+    for (const PoseGroup::Run& run : group_->fixed()) {
+      const double w = run.local ? w_l_ : w_g_;
+      if (w != 0) {
+        fixed += w * L1Sum(any_pose + run.begin, row + run.begin, run.size);
+      }
+    }
+    for (size_t p = 0; p < per_query; ++p) {
+      const size_t pose = qi * per_query + p;
+      const double limit = std::min(best, bound) * (1 + kSlack);
+      if (limit < kInfinity) {
+        double partial = fixed;
+        bool over = partial > limit;
+        for (const PoseGroup::Run& run : group_->moving()) {
+          if (over) break;
+          const double w = run.local ? w_l_ : w_g_;
+          if (w == 0) continue;
+          partial +=
+              w * L1Sum(poses_[pose] + run.begin, row + run.begin, run.size);
+          over = partial > limit;
+        }
+        if (over) continue;
+      }
+      best = std::min(best, PoseScore(pose, row));
+    }
   }
   return best;
 }
 
-}  // namespace
+size_t PosedQuery::BestPose(const float* row) const {
+  size_t best_pose = 0;
+  double best = kInfinity;
+  for (size_t p = 0; p < poses_.size(); ++p) {
+    const double score = PoseScore(p, row);
+    if (p == 0 || score < best) {
+      best = score;
+      best_pose = p;
+    }
+  }
+  return best_pose;
+}
 
-std::vector<ScoredRow> PosesTopK(absl::Span<const float* const> poses,
-                                 const RowSet& rows, size_t g_size,
-                                 size_t l_size,
+double PosedQuery::LowerBound(const float* key) const {
+  double bound = kInfinity;
+  for (size_t qi = 0; qi < query_count_; ++qi) {
+    double score;
+    ScoreRowsDispatch(component_, key_storage_.data() + qi * dim(), key, 1,
+                      dim(), g_size_, l_size_, m_, &score, metric_);
+    bound = std::min(bound, score);
+  }
+  return bound;
+}
+
+std::vector<ScoredRow> PosesTopK(const PosedQuery& q, const RowSet& rows,
                                  const std::vector<size_t>* candidates,
-                                 Component component, const Normalisers& m,
-                                 size_t k, DistanceMetric metric) {
+                                 size_t k, const RowKeys* keys,
+                                 absl::FunctionRef<double(size_t)> divisor) {
+  if (k == 0) return {};
+  std::vector<size_t> unique;
+  if (candidates != nullptr) {
+    unique = *candidates;
+    std::sort(unique.begin(), unique.end());
+    unique.erase(std::unique(unique.begin(), unique.end()), unique.end());
+  }
+  const size_t n = candidates != nullptr ? unique.size() : rows.size();
+  auto row_at = [&](size_t i) { return candidates != nullptr ? unique[i] : i; };
   TopK top(k, rows);
-  if (candidates == nullptr) {
-    for (size_t r = 0; r < rows.size(); ++r) {
-      top.Push(
-          MinOverPoses(poses, rows.row(r), g_size, l_size, component, m, metric)
-              .score,
-          r);
+  if (keys == nullptr || !q.bounded()) {
+    for (size_t i = 0; i < n; ++i) {
+      const size_t r = row_at(i);
+      top.Push(q.Score(rows.row(r)) / divisor(r), r);
     }
     return top.Take();
   }
-  std::vector<size_t> unique = *candidates;
-  std::sort(unique.begin(), unique.end());
-  unique.erase(std::unique(unique.begin(), unique.end()), unique.end());
-  for (size_t r : unique) {
-    top.Push(
-        MinOverPoses(poses, rows.row(r), g_size, l_size, component, m, metric)
-            .score,
-        r);
+  struct Bound {
+    double bound;
+    size_t row;
+    double divisor;
+  };
+  std::vector<Bound> order;
+  order.reserve(n);
+  std::vector<float> scratch(q.dim());
+  for (size_t i = 0; i < n; ++i) {
+    const size_t r = row_at(i);
+    const double d = divisor(r);
+    order.push_back({q.LowerBound((*keys)(r, scratch.data())) / d, r, d});
+  }
+  std::sort(order.begin(), order.end(), [](const Bound& a, const Bound& b) {
+    return a.bound < b.bound || (a.bound == b.bound && a.row < b.row);
+  });
+  for (const Bound& b : order) {
+    double bound = kInfinity;
+    if (top.full()) {
+      const double worst = top.worst_score();
+      if (b.bound > worst * (1 + kSlack)) break;  // so are all after it
+      bound = worst * b.divisor * (1 + kSlack);
+    }
+    top.Push(q.Score(rows.row(b.row), bound) / b.divisor, b.row);
   }
   return top.Take();
 }
 
-std::vector<ScoredRow> PosesPerQueryTopK(absl::Span<const float* const> poses,
-                                         const RowSet& rows, size_t g_size,
-                                         size_t l_size, Component component,
-                                         double weight_local, size_t k,
-                                         Normalisers* used,
-                                         DistanceMetric metric) {
+Normalisers PosesMaxima(const PosedQuery& q, const RowSet& rows) {
   // Two passes (maxima, then scores) keep memory O(1) per row whatever the
   // number of poses.
   Normalisers maxima{0, 0};
-  for (const float* q : poses) {
+  const size_t g = q.g_size(), l = q.dim() - q.g_size();
+  for (const float* pose : q.poses()) {
     for (size_t r = 0; r < rows.size(); ++r) {
       const ComponentDistances d =
-          RowDistances(q, rows.row(r), g_size, l_size, metric);
+          RowDistances(pose, rows.row(r), g, l, q.metric());
       maxima.m_g = std::max(maxima.m_g, d.d_g);
       maxima.m_l = std::max(maxima.m_l, d.d_l);
     }
   }
-  *used = maxima;
-  return PosesTopK(poses, rows, g_size, l_size, nullptr, component,
-                   WeightedNormalisers(maxima, weight_local), k, metric);
+  return maxima;
 }
 
-std::vector<SearchResult> PosesToResults(absl::Span<const float* const> poses,
-                                         const RowSet& rows, size_t g_size,
-                                         size_t l_size, Component component,
-                                         const Normalisers& m,
-                                         absl::Span<const ScoredRow> ranked,
-                                         DistanceMetric metric) {
+std::vector<SearchResult> PosesToResults(const PosedQuery& q,
+                                         const RowSet& rows,
+                                         absl::Span<const ScoredRow> ranked) {
   std::vector<SearchResult> out;
   out.reserve(ranked.size());
+  const size_t g = q.g_size(), l = q.dim() - q.g_size();
   for (const ScoredRow& s : ranked) {
     const float* row = rows.row(s.row);
-    const size_t pose =
-        MinOverPoses(poses, row, g_size, l_size, component, m, metric).pose;
     const ComponentDistances d =
-        RowDistances(poses[pose], row, g_size, l_size, metric);
+        RowDistances(q.poses()[q.BestPose(row)], row, g, l, q.metric());
     out.push_back({std::string(rows.id(s.row)), s.score, d.d_g, d.d_l});
   }
   return out;

@@ -2,44 +2,99 @@
 // "Pose-tolerant matching"): a row's score is the minimum over the poses of
 // Score(component, pose, row), the same pose for both components. Ties go
 // by id as in rank.h; with one pose these agree bit for bit with rank.h's.
-// `metric` is the index identity's, as in rank.h.
+//
+// With a pose group (pose_group.h) and the rows' keys, rows are visited in
+// ascending order of their lower bound (the key distance) and scoring stops
+// once k exact scores beat every remaining bound; within a row, a pose is
+// abandoned once its partial sum exceeds what could still rank. Both skip
+// only work: the results are those of scoring every candidate in every
+// pose, bit for bit.
 #ifndef RADISH_INDEX_SEARCH_POSE_RANK_H_
 #define RADISH_INDEX_SEARCH_POSE_RANK_H_
 
 #include <cstddef>
+#include <functional>
+#include <limits>
 #include <vector>
 
+#include "absl/functional/function_ref.h"
 #include "absl/types/span.h"
 #include "index/distance/metric.h"
 #include "index/distance/row_set.h"
+#include "index/search/pose_group.h"
 #include "index/search/rank.h"
 #include "index/search/search_options.h"
 
 namespace radish::index {
 
-// The k best of `candidates` (row numbers, duplicates allowed), or of every
-// row when `candidates` is null, scored with normalisers `m`.
-std::vector<ScoredRow> PosesTopK(
-    absl::Span<const float* const> poses, const RowSet& rows, size_t g_size,
-    size_t l_size, const std::vector<size_t>* candidates, Component component,
-    const Normalisers& m, size_t k,
-    DistanceMetric metric = DistanceMetric::kMeanL1);
+// A query in every pose, scored under one component, normalisers and
+// metric. Without a group the poses are the query rows as given (the
+// caller's own poses); with one, every query row in every pose of the group
+// (query-major), and each query row's key. Built once per search; the const
+// methods only read, so threads may share one.
+class PosedQuery {
+ public:
+  PosedQuery(const PoseGroup* group, absl::Span<const float* const> queries,
+             size_t g_size, size_t l_size, Component component,
+             const Normalisers& m, DistanceMetric metric);
 
-// Per-query normalisation over several poses: M_c is the maximum of d_c over
-// every pose and every row; `weight_local` then weighs the hybrid distance
-// (weighting.h). *used gets the unweighted maxima.
-std::vector<ScoredRow> PosesPerQueryTopK(
-    absl::Span<const float* const> poses, const RowSet& rows, size_t g_size,
-    size_t l_size, Component component, double weight_local, size_t k,
-    Normalisers* used, DistanceMetric metric = DistanceMetric::kMeanL1);
+  absl::Span<const float* const> poses() const { return poses_; }
+  // Whether LowerBound() is available (a group: keys exist).
+  bool bounded() const { return group_ != nullptr; }
+  size_t dim() const { return g_size_ + l_size_; }
+  size_t g_size() const { return g_size_; }
+  DistanceMetric metric() const { return metric_; }
+
+  // The minimum over the poses of the row's score. When that minimum
+  // exceeds `bound`, any value above `bound` may be returned instead (the
+  // work past it is skipped).
+  double Score(const float* row,
+               double bound = std::numeric_limits<double>::infinity()) const;
+  // The first pose giving Score(row).
+  size_t BestPose(const float* row) const;
+  // A lower bound of Score(row) from the row's key (bounded() only).
+  double LowerBound(const float* key) const;
+
+ private:
+  double PoseScore(size_t pose, const float* row) const;
+
+  const PoseGroup* group_;
+  size_t g_size_, l_size_;
+  Component component_;
+  Normalisers m_;
+  DistanceMetric metric_;
+  size_t query_count_;
+  // Weights of one coordinate's |difference| in the score, per component.
+  double w_g_ = 0, w_l_ = 0;
+  std::vector<float> posed_storage_;
+  std::vector<const float*> poses_;
+  std::vector<float> key_storage_;  // one key per query row
+};
+
+// The key of stored row `row` (PoseGroup::Key): a copy the backend keeps, or
+// computed into `scratch` (dim floats).
+using RowKeys = absl::FunctionRef<const float*(size_t row, float* scratch)>;
+
+// The k best of `candidates` (row numbers, duplicates allowed), or of every
+// row when `candidates` is null, by q.Score(row) / divisor(row) (a positive
+// divisor: 1 for the plain ranking, the context scale for contextual
+// ranking). `keys` (for a bounded query) enables pruning; null scores every
+// candidate.
+std::vector<ScoredRow> PosesTopK(
+    const PosedQuery& q, const RowSet& rows,
+    const std::vector<size_t>* candidates, size_t k, const RowKeys* keys,
+    absl::FunctionRef<double(size_t)> divisor = [](size_t) { return 1.0; });
+
+// Per-query normalisation over several poses (SPEC §1.7): M_c is the
+// maximum of d_c over every pose of `q` and every row (q's own normalisers
+// are not used).
+Normalisers PosesMaxima(const PosedQuery& q, const RowSet& rows);
 
 // Results whose d_g, d_l are those of the pose that gives each row its score
-// under `m` (the first such pose).
-std::vector<SearchResult> PosesToResults(
-    absl::Span<const float* const> poses, const RowSet& rows, size_t g_size,
-    size_t l_size, Component component, const Normalisers& m,
-    absl::Span<const ScoredRow> ranked,
-    DistanceMetric metric = DistanceMetric::kMeanL1);
+// (the first such pose).
+std::vector<SearchResult> PosesToResults(const PosedQuery& q,
+                                         const RowSet& rows,
+                                         absl::Span<const ScoredRow> ranked);
 
 }  // namespace radish::index
 

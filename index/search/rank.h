@@ -56,6 +56,9 @@ class TopK {
            (score == b.score && rows_.id(row) < rows_.id(b.row));
   }
   void Push(double score, size_t row);
+  // Whether k rows are held; then worst_score() is the k-th best score.
+  bool full() const { return k_ > 0 && heap_.size() == k_; }
+  double worst_score() const { return heap_.front().score; }
   // Sorted best first; the TopK is empty afterwards.
   std::vector<ScoredRow> Take();
 

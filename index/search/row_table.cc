@@ -6,35 +6,50 @@
 
 namespace radish::index {
 
-float* RowTable::mutable_row(size_t i) {
-  std::shared_ptr<float[]>& chunk = chunks_[i / kChunkRows];
+float* RowTable::Writable(Chunks& chunks, size_t dim, size_t i) {
+  std::shared_ptr<float[]>& chunk = chunks[i / kChunkRows];
   // Only Freeze() adds owners, and it runs under the same exclusive lock as
   // this write, so use_count() cannot grow meanwhile.
   if (i < frozen_rows_ && chunk.use_count() > 1) {
-    std::shared_ptr<float[]> copy(new float[kChunkRows * dim_]);
-    std::memcpy(copy.get(), chunk.get(), kChunkRows * dim_ * sizeof(float));
+    std::shared_ptr<float[]> copy(new float[kChunkRows * dim]);
+    std::memcpy(copy.get(), chunk.get(), kChunkRows * dim * sizeof(float));
     chunk = std::move(copy);
     ++copied_chunks_;
   }
-  return chunk.get() + (i % kChunkRows) * dim_;
+  return chunk.get() + (i % kChunkRows) * dim;
 }
 
-RowTable::Frozen RowTable::Freeze() {
+RowTable::Frozen RowTable::FreezeChunks(const Chunks& chunks, size_t dim) {
   Frozen f;
   f.n = ids_.size();
-  f.dim = dim_;
-  f.chunks.assign(chunks_.begin(),
-                  chunks_.begin() + (f.n + kChunkRows - 1) / kChunkRows);
+  f.dim = dim;
+  f.chunks.assign(chunks.begin(),
+                  chunks.begin() + (f.n + kChunkRows - 1) / kChunkRows);
   frozen_rows_ = f.n;
   return f;
 }
 
-void RowTable::Append(std::string id, uint64_t doc, const float* row) {
+RowTable::Frozen RowTable::Freeze() { return FreezeChunks(chunks_, dim_); }
+
+RowTable::Frozen RowTable::FreezeKeys() {
+  return FreezeChunks(key_chunks_, key_dim_);
+}
+
+void RowTable::Append(std::string id, uint64_t doc, const float* row,
+                      const float* key) {
   const size_t r = ids_.size();
   if (r / kChunkRows == chunks_.size()) {
     chunks_.push_back(std::shared_ptr<float[]>(new float[kChunkRows * dim_]));
+    if (key_dim_ > 0) {
+      key_chunks_.push_back(
+          std::shared_ptr<float[]>(new float[kChunkRows * key_dim_]));
+    }
   }
-  std::memcpy(mutable_row(r), row, dim_ * sizeof(float));
+  std::memcpy(Writable(chunks_, dim_, r), row, dim_ * sizeof(float));
+  if (key_dim_ > 0) {
+    std::memcpy(Writable(key_chunks_, key_dim_, r), key,
+                key_dim_ * sizeof(float));
+  }
   id_to_row_.emplace(id, r);
   doc_to_row_.emplace(doc, r);
   ids_.push_back(std::move(id));
@@ -50,7 +65,11 @@ std::optional<uint64_t> RowTable::Remove(absl::string_view id) {
   doc_to_row_.erase(doc);
   const size_t last = ids_.size() - 1;
   if (r != last) {
-    std::memcpy(mutable_row(r), row(last), dim_ * sizeof(float));
+    std::memcpy(Writable(chunks_, dim_, r), row(last), dim_ * sizeof(float));
+    if (key_dim_ > 0) {
+      std::memcpy(Writable(key_chunks_, key_dim_, r), key(last),
+                  key_dim_ * sizeof(float));
+    }
     ids_[r] = std::move(ids_[last]);
     docs_[r] = docs_[last];
     id_to_row_[ids_[r]] = r;
@@ -60,6 +79,7 @@ std::optional<uint64_t> RowTable::Remove(absl::string_view id) {
   docs_.pop_back();
   if (chunks_.size() > (ids_.size() + kChunkRows - 1) / kChunkRows) {
     chunks_.pop_back();
+    if (key_dim_ > 0) key_chunks_.pop_back();
   }
   return doc;
 }
@@ -77,7 +97,7 @@ std::optional<size_t> RowTable::FindDoc(uint64_t doc) const {
 }
 
 size_t RowTable::memory_bytes() const {
-  size_t bytes = chunks_.size() * kChunkRows * dim_ * sizeof(float) +
+  size_t bytes = chunks_.size() * kChunkRows * (dim_ + key_dim_) * sizeof(float) +
                  docs_.capacity() * sizeof(uint64_t) +
                  ids_.capacity() * sizeof(std::string);
   for (const std::string& id : ids_) {

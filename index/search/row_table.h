@@ -6,6 +6,10 @@
 //
 // Removal moves the last row into the hole (rows stay dense for scans).
 //
+// Keys: a table made with a key size keeps a second vector per row (a
+// pose-invariant key, search/pose_group.h, that the pre-filter indexes),
+// stored, moved and shared exactly as the rows are.
+//
 // Sharing: Freeze() hands out the chunks holding rows 0..size()-1 (shared
 // ownership, no copy) to a reader that needs them unchanged for a while
 // without the owner's lock: the pre-filter builds over them and keeps
@@ -45,18 +49,26 @@ class RowTable final : public RowSet {
   };
 
   RowTable() = default;
-  explicit RowTable(size_t dim) : dim_(dim) {}
+  explicit RowTable(size_t dim, size_t key_dim = 0)
+      : dim_(dim), key_dim_(key_dim) {}
 
   size_t dim() const { return dim_; }
+  size_t key_dim() const { return key_dim_; }
   size_t size() const override { return ids_.size(); }
   const float* row(size_t i) const override {
     return chunks_[i / kChunkRows].get() + (i % kChunkRows) * dim_;
   }
+  // Row i's key; key_dim() > 0 only.
+  const float* key(size_t i) const {
+    return key_chunks_[i / kChunkRows].get() + (i % kChunkRows) * key_dim_;
+  }
   absl::string_view id(size_t i) const override { return ids_[i]; }
   uint64_t doc(size_t i) const { return docs_[i]; }
 
-  // The id must not be present.
-  void Append(std::string id, uint64_t doc, const float* row);
+  // The id must not be present; `key` (key_dim() floats) is read only when
+  // the table keeps keys.
+  void Append(std::string id, uint64_t doc, const float* row,
+              const float* key = nullptr);
   // Removes the row of `id` if present; returns its document number.
   std::optional<uint64_t> Remove(absl::string_view id);
   std::optional<size_t> FindId(absl::string_view id) const;
@@ -64,6 +76,8 @@ class RowTable final : public RowSet {
 
   // Shares rows 0..size()-1 (file comment).
   Frozen Freeze();
+  // Shares the keys of rows 0..size()-1 the same way.
+  Frozen FreezeKeys();
 
   // Rows, ids and maps; chunks shared with a frozen view count once here.
   size_t memory_bytes() const;
@@ -71,11 +85,16 @@ class RowTable final : public RowSet {
   uint64_t copied_chunks() const { return copied_chunks_; }
 
  private:
-  // For writing row i: copies its chunk first if a frozen view shares it.
-  float* mutable_row(size_t i);
+  using Chunks = std::vector<std::shared_ptr<float[]>>;
+  // For writing entry i of `chunks` (rows or keys, `dim` floats each):
+  // copies its chunk first if a frozen view shares it.
+  float* Writable(Chunks& chunks, size_t dim, size_t i);
+  Frozen FreezeChunks(const Chunks& chunks, size_t dim);
 
   size_t dim_ = 0;
-  std::vector<std::shared_ptr<float[]>> chunks_;
+  size_t key_dim_ = 0;
+  Chunks chunks_;
+  Chunks key_chunks_;
   // Rows below this may be shared with a frozen view.
   size_t frozen_rows_ = 0;
   uint64_t copied_chunks_ = 0;

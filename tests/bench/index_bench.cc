@@ -51,7 +51,9 @@
 //
 // --profile radish: the CLI's default record (1,246 floats) with its pose
 // group (IndexOptions::pose_permutations), every search a minimum over the
-// 48 cube poses; FAISS has no poses, so pair it with --faiss=false.
+// 48 cube poses; each held-out query is given in a random pose of the group
+// (--posed_queries, seeded by --seed). FAISS has no poses, so pair it with
+// --faiss=false.
 //
 // With --json the last line is one JSON object (fields in PrintJson).
 #include <malloc.h>
@@ -118,6 +120,9 @@ ABSL_FLAG(int, context_k, 0,
           "radii of every item (computed by the first contextual search) "
           "and contextual searches; 0: skip");
 ABSL_FLAG(double, weight_local, 0.5, "local weight w of every search");
+ABSL_FLAG(bool, posed_queries, true,
+          "with a pose group (--profile radish): each held-out query in a "
+          "random pose of the group");
 ABSL_FLAG(std::string, profile, "paper",
           "the record: paper (SPEC's 540 floats) or radish (the CLI's "
           "default, 1,246 floats compared over the 48 cube poses; use "
@@ -521,8 +526,25 @@ int Run() {
       index_bpd, index_bpd / raw_bpd, raw_bpd, store_bpd, index_bpd + store_bpd,
       (index_bpd + store_bpd) / raw_bpd, double(stats.memory_bytes) / n);
 
+  // With a pose group each query comes in a random pose of it, as a mesh
+  // aligned by PCA may: the index must find its neighbours in any pose.
   std::vector<index::Descriptor> queries;
-  for (int i = 0; i < nq; ++i) queries.push_back(item(n + i));
+  const std::vector<RecordPermutation> poses =
+      absl::GetFlag(FLAGS_posed_queries)
+          ? RecordPosePermutations(BenchParams())
+          : std::vector<RecordPermutation>{};
+  std::mt19937_64 pose_rng(absl::GetFlag(FLAGS_seed) + 17);
+  for (int i = 0; i < nq; ++i) {
+    if (poses.empty()) {
+      queries.push_back(item(n + i));
+      continue;
+    }
+    const float* row = data.data() + (n + i) * dim;
+    const RecordPermutation& pose = poses[pose_rng() % poses.size()];
+    std::vector<float> posed(dim);
+    for (size_t j = 0; j < dim; ++j) posed[j] = row[pose[j]];
+    queries.push_back(DescriptorOf(posed.data(), gs, ls));
+  }
 
   // Exact: the ground truth.
   index::SearchOptions exact = so;

@@ -411,10 +411,11 @@ TEST(PoseGroupTest, SearchByIdEqualsSearchWithTheStoredDescriptor) {
   }
 }
 
-// 4. The pre-filter proposes with every pose: on this small set (FLANN
-// checks every point) its top 10 is the exact one even with one proposal per
-// result and pose.
-TEST(PoseGroupTest, PrefilterUnionOverPosesFindsTheExactTop10) {
+// 4. The pre-filter proposes in the space of pose-invariant keys
+// (search/pose_group.h): on this small set (FLANN checks every point) its
+// top 10 at the default candidate factor is the exact one, for queries in
+// any pose, and a keyed search agrees with the exact scan bit for bit.
+TEST(PoseGroupTest, PrefilterInKeySpaceFindsTheExactTop10InAnyPose) {
   const std::vector<DescriptorRecord> items = RandomRecords(4, 200);
   const std::set<size_t> copies = CopyIndices(items);
   auto index = Filled(WithGroup(Options(/*prefilter_min_items=*/50)), items);
@@ -426,13 +427,13 @@ TEST(PoseGroupTest, PrefilterUnionOverPosesFindsTheExactTop10) {
   for (int i = 0; i < 4; ++i) queries.push_back({DescriptorOf(RandomRow(rng))});
   queries.push_back(
       {DescriptorOf(RandomRow(rng)), DescriptorOf(RandomRow(rng))});
-  // Posed copies: only the inverse pose's proposal holds the original.
+  // Posed copies: their key is the original's.
   for (size_t t : {11, 52, 99, 150}) {
     ASSERT_FALSE(copies.count(t));
     queries.push_back({DescriptorOf(
         Apply(perms[t % 11 + 1], testing::RowOf(items[t].descriptor)))});
   }
-  for (int factor : {1, 8}) {
+  for (int factor : {8, 16}) {
     for (size_t i = 0; i < queries.size(); ++i) {
       SCOPED_TRACE(::testing::Message()
                    << "query " << i << " candidate_factor " << factor);

@@ -71,5 +71,36 @@ TEST(RowTable, WritesWithoutAFrozenViewCopyNothing) {
   EXPECT_EQ(t.copied_chunks(), 0u);
 }
 
+// Keys travel with their rows: appended, moved into holes by removals,
+// frozen and copied on write exactly as the rows.
+TEST(RowTable, KeysFollowTheirRows) {
+  auto key_for = [](size_t i) {
+    return std::vector<float>{-float(i), 7.0f, float(i) * 3, 1.0f};
+  };
+  const size_t n = RowTable::kChunkRows + 40;
+  RowTable t(kDim, 4);
+  ASSERT_EQ(t.key_dim(), 4u);
+  for (size_t i = 0; i < n; ++i) {
+    t.Append(absl::StrCat("id", i), i, RowFor(i).data(), key_for(i).data());
+  }
+  RowTable::Frozen keys = t.FreezeKeys();
+  ASSERT_EQ(keys.n, n);
+  EXPECT_EQ(keys.dim, 4u);
+  for (size_t i = 0; i < n; ++i) EXPECT_EQ(keys.row(i), t.key(i));
+  ASSERT_TRUE(t.Remove("id5"));  // the last row moves into row 5
+  ASSERT_TRUE(t.Remove(absl::StrCat("id", n - 2)));
+  for (size_t r = 0; r < t.size(); ++r) {
+    const size_t i = t.doc(r);
+    ExpectRow(t.row(r), i);
+    EXPECT_EQ(std::vector<float>(t.key(r), t.key(r) + 4), key_for(i)) << r;
+  }
+  // The frozen keys did not change.
+  for (size_t i = 0; i < n; ++i) {
+    EXPECT_EQ(std::vector<float>(keys.row(i), keys.row(i) + 4), key_for(i));
+  }
+  EXPECT_GT(t.copied_chunks(), 0u);
+  EXPECT_GT(t.memory_bytes(), Filled(n).memory_bytes());
+}
+
 }  // namespace
 }  // namespace radish::index

@@ -1,0 +1,160 @@
+// Pose ranking (index/search/pose_rank.h): the pruned ranking (keys' lower
+// bounds, abandoned poses) returns exactly what scoring every candidate in
+// every pose returns, bit for bit, for every component, with candidates
+// (duplicates included), divisors and exact ties; Score with a bound keeps
+// its contract.
+#include "index/search/pose_rank.h"
+
+#include <cmath>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "gtest/gtest.h"
+#include "index/search/pose_group.h"
+
+namespace radish::index {
+namespace {
+
+constexpr size_t kG = 6;
+constexpr size_t kL = 40;  // 4 views of 10 values, as L's Zernike rows
+constexpr size_t kDim = kG + kL;
+
+// G: 3 blocks of 2 cyclically shifted; L: 4 views of 10 values shifted;
+// the 12 combinations.
+std::vector<Permutation> Poses() {
+  std::vector<Permutation> out;
+  for (uint32_t a = 0; a < 3; ++a) {
+    for (uint32_t b = 0; b < 4; ++b) {
+      Permutation p(kDim);
+      for (uint32_t i = 0; i < kG; ++i) p[i] = ((i / 2 + a) % 3) * 2 + i % 2;
+      for (uint32_t i = 0; i < kL; ++i) {
+        p[kG + i] = kG + ((i / 10 + b) % 4) * 10 + i % 10;
+      }
+      out.push_back(std::move(p));
+    }
+  }
+  return out;
+}
+
+class Rows final : public RowSet {
+ public:
+  Rows(uint64_t seed, size_t n) {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<float> u(0, 1);
+    for (size_t i = 0; i < n; ++i) {
+      std::vector<float> row(kDim);
+      for (float& v : row) v = u(rng);
+      // Every 9th a copy of an earlier row: exact ties, broken by id.
+      if (i >= 9 && i % 9 == 0) row = rows_[i - 5];
+      rows_.push_back(std::move(row));
+      ids_.push_back(absl::StrCat("item-", 1000 - i));  // ids not in row order
+    }
+  }
+  size_t size() const override { return rows_.size(); }
+  const float* row(size_t i) const override { return rows_[i].data(); }
+  absl::string_view id(size_t i) const override { return ids_[i]; }
+
+ private:
+  std::vector<std::vector<float>> rows_;
+  std::vector<std::string> ids_;
+};
+
+void ExpectSame(const std::vector<ScoredRow>& got,
+                const std::vector<ScoredRow>& want, const std::string& what) {
+  ASSERT_EQ(got.size(), want.size()) << what;
+  for (size_t i = 0; i < got.size(); ++i) {
+    EXPECT_EQ(got[i].row, want[i].row) << what << " rank " << i;
+    EXPECT_EQ(got[i].score, want[i].score) << what << " rank " << i;
+  }
+}
+
+TEST(PoseRankTest, PrunedRankingIsTheFullRankingBitForBit) {
+  const auto group = PoseGroup::Create(Poses(), kG, kL);
+  ASSERT_TRUE(group.ok()) << group.status();
+  const Rows rows(11, 600);
+  std::vector<std::vector<float>> keys(rows.size(), std::vector<float>(kDim));
+  for (size_t r = 0; r < rows.size(); ++r) {
+    (*group)->Key(rows.row(r), keys[r].data());
+  }
+  auto stored_key = [&](size_t r, float*) -> const float* {
+    return keys[r].data();
+  };
+  auto computed_key = [&](size_t r, float* scratch) -> const float* {
+    (*group)->Key(rows.row(r), scratch);
+    return scratch;
+  };
+  const RowKeys stored(stored_key), computed(computed_key);
+  std::mt19937_64 rng(13);
+  std::vector<size_t> candidates;
+  for (int i = 0; i < 300; ++i) candidates.push_back(rng() % rows.size());
+  auto divisor = [](size_t r) { return 0.5 + 0.01 * (r % 37); };
+  for (Component c :
+       {Component::kHybrid, Component::kGlobal, Component::kLocal}) {
+    for (size_t qi : {0, 1, 18, 250}) {
+      const float* q = rows.row(qi);  // stored rows: ties and zeros too
+      const PosedQuery posed(group->get(), absl::MakeConstSpan(&q, 1), kG, kL,
+                             c, {0.4, 0.17}, DistanceMetric::kMeanL1);
+      ASSERT_EQ(posed.poses().size(), 12u);
+      for (size_t k : {1, 10, 45}) {
+        const std::string what =
+            absl::StrCat(ComponentName(c), " q ", qi, " k ", k);
+        ExpectSame(PosesTopK(posed, rows, nullptr, k, &stored),
+                   PosesTopK(posed, rows, nullptr, k, nullptr), what);
+        ExpectSame(PosesTopK(posed, rows, &candidates, k, &computed),
+                   PosesTopK(posed, rows, &candidates, k, nullptr),
+                   what + " candidates");
+        ExpectSame(PosesTopK(posed, rows, &candidates, k, &stored, divisor),
+                   PosesTopK(posed, rows, &candidates, k, nullptr, divisor),
+                   what + " divisor");
+      }
+    }
+  }
+}
+
+TEST(PoseRankTest, ScoreIsTheMinimumOverPosesAndKeepsItsBound) {
+  const auto group = PoseGroup::Create(Poses(), kG, kL);
+  ASSERT_TRUE(group.ok()) << group.status();
+  const Rows rows(17, 50);
+  const float* queries[] = {rows.row(3), rows.row(4)};  // two query rows
+  const PosedQuery posed(group->get(), queries, kG, kL, Component::kHybrid,
+                         {0.3, 0.2}, DistanceMetric::kMeanL1);
+  ASSERT_EQ(posed.poses().size(), 24u);
+  std::vector<float> key(kDim);
+  for (size_t r = 0; r < rows.size(); ++r) {
+    double want = INFINITY;
+    for (const float* p : posed.poses()) {
+      want = std::min(want, Score(Component::kHybrid,
+                                  RowDistances(p, rows.row(r), kG, kL),
+                                  {0.3, 0.2}));
+    }
+    EXPECT_EQ(posed.Score(rows.row(r)), want) << r;
+    EXPECT_EQ(posed.Score(rows.row(r), want), want) << r;
+    if (want > 0) {
+      EXPECT_GT(posed.Score(rows.row(r), want * 0.9), want * 0.9) << r;
+    }
+    (*group)->Key(rows.row(r), key.data());
+    EXPECT_LE(posed.LowerBound(key.data()), want * (1 + 1e-6)) << r;
+    const size_t best = posed.BestPose(rows.row(r));
+    EXPECT_EQ(Score(Component::kHybrid,
+                    RowDistances(posed.poses()[best], rows.row(r), kG, kL),
+                    {0.3, 0.2}),
+              want);
+  }
+}
+
+TEST(PoseRankTest, WithoutAGroupThePosesAreTheQueryRows) {
+  const Rows rows(19, 30);
+  const float* queries[] = {rows.row(1), rows.row(2), rows.row(3)};
+  const PosedQuery posed(nullptr, queries, kG, kL, Component::kHybrid,
+                         {1, 1}, DistanceMetric::kMeanL1);
+  EXPECT_FALSE(posed.bounded());
+  ASSERT_EQ(posed.poses().size(), 3u);
+  const std::vector<ScoredRow> top = PosesTopK(posed, rows, nullptr, 3, nullptr);
+  ASSERT_EQ(top.size(), 3u);
+  for (const ScoredRow& s : top) EXPECT_EQ(s.score, 0);  // each query itself
+}
+
+}  // namespace
+}  // namespace radish::index
