@@ -52,6 +52,21 @@ absl::Status ValidateDescriptor(const Descriptor& d, absl::string_view what) {
   return CheckFinite(d.l, what, "L");
 }
 
+absl::Status CheckValueBounds(const Descriptor& d, const ValueBounds& bounds,
+                              absl::string_view what) {
+  const size_t n = d.g.size() + d.l.size();
+  for (size_t i = 0; i < n && i < bounds.upper.size(); ++i) {
+    const bool global = i < d.g.size();
+    const float v = global ? d.g[i] : d.l[i - d.g.size()];
+    if (v >= 0 && v <= bounds.upper[i]) continue;
+    return absl::InvalidArgumentError(absl::StrCat(
+        what, ": ", global ? "G" : "L", "[", global ? i : i - d.g.size(),
+        "] is ", v, ", outside [0, ", bounds.upper[i], "], the range ",
+        d.version, " records hold there; no extractor produces it"));
+  }
+  return absl::OkStatus();
+}
+
 absl::Status CheckIdentity(const DescriptorIdentity& locked,
                            const Descriptor& d, absl::string_view what) {
   if (d.version != locked.version || d.params != locked.params) {

@@ -60,6 +60,18 @@ struct DescriptorRecord {
 // in messages ("item 'chair_3'", "query").
 absl::Status ValidateDescriptor(const Descriptor& d, absl::string_view what);
 
+// What the records of one identity can hold (IndexOptions::value_bounds):
+// every value in [0, upper[i]] for entry i of [G | L].
+struct ValueBounds {
+  std::vector<float> upper;
+};
+
+// InvalidArgument naming the first value of `d` outside `bounds` (a
+// descriptor of the bounds' size; ValidateDescriptor and CheckIdentity
+// first).
+absl::Status CheckValueBounds(const Descriptor& d, const ValueBounds& bounds,
+                              absl::string_view what);
+
 // Checks that `d` matches the locked identity; FailedPrecondition naming both.
 absl::Status CheckIdentity(const DescriptorIdentity& locked,
                            const Descriptor& d, absl::string_view what);

@@ -76,42 +76,62 @@ LocalBackendOptions LocalOptionsOf(const IndexOptions& o) {
 
 // The pose group of the last identity asked for (the locked one: an index
 // holds one), made at most once per identity.
-class Index::PoseGroups {
+// A T made from the last identity asked for (the locked one: an index holds
+// one), at most once per identity; null where `make` gives none.
+template <typename T>
+class Index::PerIdentity {
  public:
-  explicit PoseGroups(
-      std::function<std::vector<std::vector<uint32_t>>(
-          const DescriptorIdentity&)>
-          permutations)
-      : permutations_(std::move(permutations)) {}
+  using Make =
+      std::function<std::shared_ptr<const T>(const DescriptorIdentity&)>;
+  explicit PerIdentity(Make make) : make_(std::move(make)) {}
 
-  // Null when there are no permutations or PoseGroup::Create refuses them.
-  std::shared_ptr<const PoseGroup> Get(const DescriptorIdentity& identity) {
-    if (!permutations_) return nullptr;
+  std::shared_ptr<const T> Get(const DescriptorIdentity& identity) {
     {
       // Every search asks; the identity changes at most when the index is
       // first filled, so readers share the lock.
       ReaderMutexLock lock(&mu_);
-      if (identity_ == identity) return group_;
+      if (identity_ == identity) return value_;
     }
     MutexLock lock(&mu_);
     if (identity_ != identity) {
-      absl::StatusOr<std::shared_ptr<const PoseGroup>> group =
-          PoseGroup::Create(permutations_(identity), identity.g_size,
-                            identity.l_size);
-      group_ = group.ok() ? *std::move(group) : nullptr;
+      value_ = make_(identity);
       identity_ = identity;
     }
-    return group_;
+    return value_;
   }
 
  private:
-  const std::function<std::vector<std::vector<uint32_t>>(
-      const DescriptorIdentity&)>
-      permutations_;
+  const Make make_;
   Mutex mu_;
   std::optional<DescriptorIdentity> identity_ ABSL_GUARDED_BY(mu_);
-  std::shared_ptr<const PoseGroup> group_ ABSL_GUARDED_BY(mu_);
+  std::shared_ptr<const T> value_ ABSL_GUARDED_BY(mu_);
 };
+
+std::shared_ptr<Index::PoseGroups> Index::MakePoseGroups(
+    const IndexOptions& o) {
+  return std::make_shared<Index::PoseGroups>(
+      [f = o.pose_permutations](const DescriptorIdentity& identity)
+          -> std::shared_ptr<const PoseGroup> {
+        if (!f) return nullptr;
+        absl::StatusOr<std::shared_ptr<const PoseGroup>> group =
+            PoseGroup::Create(f(identity), identity.g_size, identity.l_size);
+        return group.ok() ? *std::move(group) : nullptr;
+      });
+}
+
+std::unique_ptr<Index::Bounds> Index::MakeBounds(const IndexOptions& o) {
+  return std::make_unique<Index::Bounds>(
+      [f = o.value_bounds](const DescriptorIdentity& identity)
+          -> std::shared_ptr<const ValueBounds> {
+        if (!f) return nullptr;
+        std::optional<ValueBounds> bounds = f(identity);
+        if (!bounds ||
+            bounds->upper.size() != identity.g_size + identity.l_size) {
+          return nullptr;
+        }
+        return std::make_shared<const ValueBounds>(*std::move(bounds));
+      });
+}
 
 Index::Index(std::unique_ptr<VectorBackend> backend,
              const IndexOptions& options,
@@ -119,6 +139,7 @@ Index::Index(std::unique_ptr<VectorBackend> backend,
     : options_(options),
       backend_(std::move(backend)),
       pose_groups_(std::move(pose_groups)),
+      bounds_(MakeBounds(options)),
       context_(std::make_unique<ContextCache>(
           options.context_sync_max_items, options.background_rebuild,
           [this](ContextKey key, const std::atomic<bool>& stop) {
@@ -173,7 +194,7 @@ absl::StatusOr<std::unique_ptr<Index>> Index::Open(
 
 absl::StatusOr<std::unique_ptr<Index>> Index::Create(
     std::unique_ptr<DescriptorStore> store, const IndexOptions& options) {
-  auto pose_groups = std::make_shared<PoseGroups>(options.pose_permutations);
+  std::shared_ptr<PoseGroups> pose_groups = MakePoseGroups(options);
   LocalBackendOptions local = LocalOptionsOf(options);
   local.pose_group = [pose_groups](const DescriptorIdentity& identity) {
     return pose_groups->Get(identity);
@@ -186,8 +207,7 @@ absl::StatusOr<std::unique_ptr<Index>> Index::Create(
 
 absl::StatusOr<std::unique_ptr<Index>> Index::CreateWithBackend(
     std::unique_ptr<VectorBackend> backend, const IndexOptions& options) {
-  return CreateWith(std::move(backend), options,
-                    std::make_shared<PoseGroups>(options.pose_permutations));
+  return CreateWith(std::move(backend), options, MakePoseGroups(options));
 }
 
 absl::StatusOr<std::unique_ptr<Index>> Index::CreateWith(
@@ -271,6 +291,13 @@ absl::Status Index::Upsert(std::vector<DescriptorRecord> batch) {
     }
     const DescriptorIdentity ident =
         identity.value_or(batch.front().descriptor.identity());
+    for (const DescriptorRecord& rec : batch) {
+      if (absl::Status v = CheckValues(ident, rec.descriptor,
+                                       absl::StrCat("item '", rec.id, "'"));
+          !v.ok()) {
+        return v;
+      }
+    }
     const size_t dim = ident.g_size + ident.l_size;
     DenseRowSet added(dim);
     for (const DescriptorRecord& rec : batch) {
@@ -389,6 +416,10 @@ absl::StatusOr<std::vector<SearchResult>> Index::Search(
         !c.ok()) {
       return c;
     }
+    if (absl::Status c = CheckValues(*view.identity(), query, "the query");
+        !c.ok()) {
+      return c;
+    }
     std::vector<float> q = RowOf(query);
     const float* pose = q.data();
     absl::StatusOr<std::vector<SearchResult>> r =
@@ -423,6 +454,10 @@ absl::StatusOr<std::vector<SearchResult>> Index::Search(
     rows.reserve(poses.size());
     for (size_t i = 0; i < poses.size(); ++i) {
       if (absl::Status c = CheckIdentity(*view.identity(), poses[i], label(i));
+          !c.ok()) {
+        return c;
+      }
+      if (absl::Status c = CheckValues(*view.identity(), poses[i], label(i));
           !c.ok()) {
         return c;
       }
@@ -485,6 +520,13 @@ absl::StatusOr<double> Index::RadiusOf(const BackendView& view, size_t row,
                          count, keys);
       });
   return NeighbourhoodRadius(near, k, row);
+}
+
+absl::Status Index::CheckValues(const DescriptorIdentity& identity,
+                                const Descriptor& d,
+                                absl::string_view what) const {
+  std::shared_ptr<const ValueBounds> bounds = bounds_->Get(identity);
+  return bounds ? CheckValueBounds(d, *bounds, what) : absl::OkStatus();
 }
 
 std::shared_ptr<const PoseGroup> Index::PosesOf(

@@ -90,6 +90,14 @@ struct IndexOptions {
   // whole.
   std::function<std::vector<std::vector<uint32_t>>(const DescriptorIdentity&)>
       pose_permutations;
+  // Value ranges (docs/operations.md "Bad input"): for a record identity,
+  // the largest value each entry of [G | L] can hold (all >= 0); a record
+  // or query outside them is InvalidArgument and changes nothing. Unset, or
+  // nullopt, or bounds of another length than the row: any finite value.
+  // The index service supplies them from the descriptor library
+  // (HybridValueBounds).
+  std::function<std::optional<ValueBounds>(const DescriptorIdentity&)>
+      value_bounds;
   // For Open(dir): the log store's options.
   LogStoreOptions store;
 };
@@ -137,7 +145,8 @@ class Index {
   // Pose-tolerant search (docs/retrieval.md): the query described in several
   // poses, each validated and identity-checked like a query. An item's
   // distance is the minimum over the poses (d_g, d_l reported are the
-  // minimising pose's); the pre-filter proposes with every pose (union).
+  // minimising pose's); the pre-filter proposes with every pose (union),
+  // or, with a record pose group, once per pose in key space.
   // Under per-query normalisation M_c is the maximum of d_c over all poses
   // and items. One pose is exactly Search(poses[0]); none is InvalidArgument.
   absl::StatusOr<std::vector<SearchResult>> Search(
@@ -159,9 +168,22 @@ class Index {
   void WaitForContextForTesting();
 
  private:
-  // The pose group of the locked identity, made once and shared with the
-  // backend, which keys its rows by it (index.cc).
-  class PoseGroups;
+  // What depends on the locked identity alone, made once (index.cc): its
+  // pose group (shared with the backend, which keys its rows by it) and its
+  // value bounds.
+  template <typename T>
+  class PerIdentity;
+  using PoseGroups = PerIdentity<PoseGroup>;
+  using Bounds = PerIdentity<ValueBounds>;
+  // The pose group IndexOptions::pose_permutations gives an identity; null
+  // when there are none or PoseGroup::Create refuses them.
+  static std::shared_ptr<PoseGroups> MakePoseGroups(const IndexOptions& o);
+  // IndexOptions::value_bounds of an identity; null when there are none or
+  // they do not have the row's length.
+  static std::unique_ptr<Bounds> MakeBounds(const IndexOptions& o);
+  // The bounds of the locked identity `identity`, if any.
+  absl::Status CheckValues(const DescriptorIdentity& identity,
+                           const Descriptor& d, absl::string_view what) const;
 
   Index(std::unique_ptr<VectorBackend> backend, const IndexOptions& options,
         std::shared_ptr<PoseGroups> pose_groups);
@@ -215,6 +237,7 @@ class Index {
   std::optional<GlobalNormaliser> norm_ ABSL_GUARDED_BY(norm_mu_);
 
   const std::shared_ptr<PoseGroups> pose_groups_;
+  const std::unique_ptr<Bounds> bounds_;
 
   // Bumped after every write; context radii computed before are stale.
   std::atomic<uint64_t> generation_{0};

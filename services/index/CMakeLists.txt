@@ -1,6 +1,7 @@
 # The index service: a thin gRPC adapter over radish_index.
 add_library(radish_index_service STATIC
   convert.cc index_service.cc insert_committer.cc index_metrics.cc
+  record_bounds.cc
   record_poses.cc)
 target_link_libraries(radish_index_service
   PUBLIC radish_index radish_descriptor_convert radish_proto radish_service_common

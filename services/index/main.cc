@@ -15,6 +15,7 @@
 #include "services/common/server_main.h"
 #include "services/index/index_metrics.h"
 #include "services/index/index_service.h"
+#include "services/index/record_bounds.h"
 #include "services/index/record_poses.h"
 #include "spdlog/spdlog.h"
 
@@ -73,6 +74,7 @@ int main(int argc, char** argv) {
   radish::index::IndexOptions options;
   options.prefilter = absl::GetFlag(FLAGS_prefilter);
   options.pose_permutations = radish::RecordPoses;
+  options.value_bounds = radish::RecordBounds;
   options.max_k = max_k;
   options.store.compact_log_bytes = absl::GetFlag(FLAGS_compact_log_bytes);
   const std::string data = absl::GetFlag(FLAGS_data);

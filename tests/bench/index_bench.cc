@@ -569,8 +569,9 @@ int Run() {
   std::printf("%-44s %8.4f %8.3f %8.3f %9.1f\n", pf_name.c_str(), pf.recall,
               pf.p50_ms, pf.p99_ms, pf.qps);
   // Contextual ranking: the first search computes every item's radius
-  // (background_rebuild is off, so inside the call); the overlap with the
-  // plain top k is shown where the others show recall.
+  // (background_rebuild is off, so inside the call); recall is against the
+  // exact contextual ranking, and the overlap with the plain top k says how
+  // much context changes.
   std::string context_json = "null";
   if (const int context_k = absl::GetFlag(FLAGS_context_k); context_k > 0) {
     index::SearchOptions cs = so;
@@ -582,18 +583,45 @@ int Run() {
       return 1;
     }
     const double radii_s = Seconds(t_radii);
+    // Its own ground truth: the exact contextual ranking (every item).
+    index::SearchOptions cs_exact = cs;
+    cs_exact.exact = true;
+    std::vector<std::vector<std::string>> ctx_truth_ids;
+    const Figures cx = Measure(
+        queries, nullptr, threads, 1.0,
+        [&](const index::Descriptor& q) {
+          return Ids(idx->Search(q, cs_exact));
+        },
+        &ctx_truth_ids);
+    std::vector<std::set<std::string>> ctx_truth;
+    for (auto& ids : ctx_truth_ids) ctx_truth.emplace_back(ids.begin(), ids.end());
+    std::vector<std::vector<std::string>> ctx_ids;
     const Figures cf = Measure(
-        queries, &truth, threads, 1.0,
-        [&](const index::Descriptor& q) { return Ids(idx->Search(q, cs)); });
+        queries, &ctx_truth, threads, 1.0,
+        [&](const index::Descriptor& q) { return Ids(idx->Search(q, cs)); },
+        &ctx_ids);
+    // How far contextual ranking moves the plain top k.
+    double overlap = 0;
+    for (size_t i = 0; i < ctx_ids.size(); ++i) {
+      for (const std::string& id : ctx_ids[i]) overlap += truth[i].count(id);
+    }
+    overlap /= std::max<double>(1, double(ctx_ids.size()) * k);
+    std::printf("%-44s %8.4f %8.3f %8.3f %9.1f\n",
+                absl::StrCat("exact context_k=", context_k).c_str(), 1.0,
+                cx.p50_ms, cx.p99_ms, cx.qps);
     std::printf("%-44s %8.4f %8.3f %8.3f %9.1f\n",
                 absl::StrCat(pf_name, " context_k=", context_k).c_str(),
                 cf.recall, cf.p50_ms, cf.p99_ms, cf.qps);
-    std::printf("context radii of %lld items: %.2f s (one search each)\n",
-                static_cast<long long>(n), radii_s);
+    std::printf(
+        "context radii of %lld items: %.2f s (one search each); top %d "
+        "overlap with the plain ranking %.4f\n",
+        static_cast<long long>(n), radii_s, k, overlap);
     context_json = absl::StrFormat(
-        "{\"context_k\": %d, \"radii_s\": %.3f, \"overlap_at_k\": %.4f, "
-        "\"p50_ms\": %.4f, \"p99_ms\": %.4f, \"qps\": %.1f}",
-        context_k, radii_s, cf.recall, cf.p50_ms, cf.p99_ms, cf.qps);
+        "{\"context_k\": %d, \"radii_s\": %.3f, \"recall_at_k\": %.4f, "
+        "\"overlap_with_plain_at_k\": %.4f, \"p50_ms\": %.4f, "
+        "\"p99_ms\": %.4f, \"qps\": %.1f, \"exact_p50_ms\": %.4f}",
+        context_k, radii_s, cf.recall, overlap, cf.p50_ms, cf.p99_ms, cf.qps,
+        cx.p50_ms);
   }
   // Further effort settings on the same structure: one run gives a curve.
   std::vector<std::string> sweep_json;

@@ -151,6 +151,15 @@ class MalformedRequestsTest : public ::testing::Test {
     return stats.count();
   }
 
+  double MaxGlobal() {
+    grpc::ClientContext ctx;
+    WithDeadline(&ctx);
+    v1::StatsResponse stats;
+    grpc::Status s = index_->Stats(&ctx, {}, &stats);
+    EXPECT_TRUE(s.ok()) << s.error_message();
+    return stats.max_global();
+  }
+
   grpc::Status Search(const v1::SearchRequest& request,
                       std::vector<v1::SearchResult>* results = nullptr) {
     std::vector<v1::SearchResponse> messages;
@@ -443,6 +452,17 @@ TEST_F(MalformedRequestsTest, IndexInsertRefusesBadRecordsAndStoresNothing) {
     add(r, "L[467]");
   }
   {
+    // No extractor makes these (value_bounds.h); stored, 3e38 would set M_g.
+    v1::InsertRequest r = item("huge_g");
+    r.mutable_record()->set_global(3, 3e38f);
+    add(r, "G[3] is 3e+38, outside [0, 1.05]");
+  }
+  {
+    v1::InsertRequest r = item("negative_l");
+    r.mutable_record()->set_local(40, -0.5f);
+    add(r, "L[40] is -0.5, outside [0, ");
+  }
+  {
     v1::InsertRequest r = item("bin7");
     r.mutable_record()->mutable_params()->set_bin_degrees(7);
     add(r, "bin_degrees");
@@ -476,14 +496,16 @@ TEST_F(MalformedRequestsTest, IndexInsertRefusesBadRecordsAndStoresNothing) {
     r.set_id("no_record");
     add(r, "");
   }
+  const double max_global = MaxGlobal();
   std::vector<v1::InsertResponse> responses;
   grpc::Status s = testing::InsertStream(index_.get(), requests, &responses);
   ASSERT_TRUE(s.ok()) << s.error_message();
   ASSERT_EQ(responses.size(), requests.size());
+  EXPECT_EQ(MaxGlobal(), max_global);
   for (size_t i = 0; i < requests.size(); ++i) {
     const std::string& id = requests[i].id();
     EXPECT_EQ(responses[i].id(), id);
-    if (i == 11) {  // the first "twice"
+    if (i == 13) {  // the first "twice"
       EXPECT_FALSE(responses[i].has_error()) << responses[i].error().message();
       continue;
     }
@@ -542,6 +564,10 @@ TEST_F(MalformedRequestsTest, IndexSearchRefusesBadQueries) {
   add("Inf in G", kInvalid, "G[71]", [](auto& r) {
     r.mutable_record()->set_global(71, std::numeric_limits<float>::infinity());
   });
+  add("3e38 in G", kInvalid, "G[2] is 3e+38, outside [0, 1.05]",
+      [](auto& r) { r.mutable_record()->set_global(2, 3e38f); });
+  add("negative L", kInvalid, "L[0] is -1, outside [0, 1.05]",
+      [](auto& r) { r.mutable_record()->set_local(0, -1); });
   add("bin 7 degrees", kInvalid, "bin_degrees", [](auto& r) {
     r.mutable_record()->mutable_params()->set_bin_degrees(7);
   });

@@ -1,5 +1,6 @@
 # radish_descriptor: mesh -> descriptor. Plain C++: no gRPC, no protobuf.
-add_library(radish_descriptor STATIC describe.cc descriptor.cc poses.cc)
+add_library(radish_descriptor STATIC describe.cc descriptor.cc poses.cc
+  value_bounds.cc)
 target_link_libraries(radish_descriptor
   PUBLIC absl::status absl::statusor absl::strings absl::time
   PRIVATE OpenMeshCore Eigen3::Eigen OpenGL::EGL OpenGL::OpenGL PNG::PNG)

@@ -12,3 +12,4 @@ radish_add_test(describe_poses_test SOURCES describe_poses_test.cc LIBS radish_d
 radish_add_test(descriptor_kind_test SOURCES descriptor_kind_test.cc LIBS radish_descriptor_kinds)
 radish_add_test(record_pose_permutations_test SOURCES record_pose_permutations_test.cc
                 LIBS radish_descriptor)
+radish_add_test(value_bounds_test SOURCES value_bounds_test.cc LIBS radish_descriptor)
