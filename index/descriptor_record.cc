@@ -5,14 +5,12 @@
 #include <string>
 
 #include "absl/container/flat_hash_set.h"
+#include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/string_view.h"
 
 namespace radish::index {
 namespace {
-
-// Ids are keys in files and in messages; a bound keeps both sane.
-constexpr size_t kMaxIdBytes = 4096;
 
 absl::Status CheckFinite(absl::Span<const float> v, absl::string_view what,
                          absl::string_view part) {
@@ -27,6 +25,26 @@ absl::Status CheckFinite(absl::Span<const float> v, absl::string_view what,
 }
 
 }  // namespace
+
+absl::Status ValidateId(absl::string_view id, absl::string_view what) {
+  if (id.empty()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(what, " is empty (an empty id names no item)"));
+  }
+  if (id.size() > kMaxIdBytes) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(what, " ", QuoteId(id), " has ", id.size(),
+                     " bytes; the limit is ", kMaxIdBytes));
+  }
+  return absl::OkStatus();
+}
+
+std::string QuoteId(absl::string_view id) {
+  constexpr size_t kShown = 64;
+  if (id.size() <= kShown) return absl::StrCat("'", absl::CHexEscape(id), "'");
+  return absl::StrCat("'", absl::CHexEscape(id.substr(0, kShown)), "...' (",
+                      id.size(), " bytes)");
+}
 
 std::string DescriptorIdentity::ToString() const {
   std::string out =
@@ -100,20 +118,16 @@ absl::Status ValidateBatch(absl::Span<const DescriptorRecord> batch,
   std::optional<DescriptorIdentity> first;
   for (size_t i = 0; i < batch.size(); ++i) {
     const DescriptorRecord& r = batch[i];
-    if (r.id.empty()) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("item ", i, " of the batch has an empty id"));
-    }
-    if (r.id.size() > kMaxIdBytes) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("item ", i, " has an id of ", r.id.size(),
-                       " bytes; the limit is ", kMaxIdBytes));
+    if (absl::Status s =
+            ValidateId(r.id, absl::StrCat("the id of item ", i, " of the batch"));
+        !s.ok()) {
+      return s;
     }
     if (!seen.insert(r.id).second) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("id '", r.id, "' appears more than once in one batch"));
+      return absl::InvalidArgumentError(absl::StrCat(
+          "id ", QuoteId(r.id), " appears more than once in one batch"));
     }
-    const std::string what = absl::StrCat("item '", r.id, "'");
+    const std::string what = absl::StrCat("item ", QuoteId(r.id));
     if (absl::Status s = ValidateDescriptor(r.descriptor, what); !s.ok()) {
       return s;
     }

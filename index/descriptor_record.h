@@ -54,6 +54,18 @@ struct DescriptorRecord {
   std::string metadata;
 };
 
+// Ids are keys in files and in messages; a bound keeps both sane.
+inline constexpr size_t kMaxIdBytes = 4096;
+
+// InvalidArgument for an empty id or one of more than kMaxIdBytes; `what`
+// names it in the message ("the query id", "item 3 of the batch").
+absl::Status ValidateId(absl::string_view id, absl::string_view what);
+
+// 'id' for messages: escaped, and cut to its first 64 bytes (with its
+// length) when longer, so an error never carries a whole long id (gRPC
+// clients refuse status messages over their metadata limit).
+std::string QuoteId(absl::string_view id);
+
 // Checks a descriptor on its own: non-empty version, non-empty G, every
 // value finite. L may be empty: a one-component record (a baseline
 // descriptor), whose hybrid distance is d_g / M_g (metric.h). `what` names it

@@ -293,7 +293,7 @@ absl::Status Index::Upsert(std::vector<DescriptorRecord> batch) {
         identity.value_or(batch.front().descriptor.identity());
     for (const DescriptorRecord& rec : batch) {
       if (absl::Status v = CheckValues(ident, rec.descriptor,
-                                       absl::StrCat("item '", rec.id, "'"));
+                                       absl::StrCat("item ", QuoteId(rec.id)));
           !v.ok()) {
         return v;
       }
@@ -337,13 +337,16 @@ absl::Status Index::Delete(std::vector<std::string> ids) {
       if (id.empty()) {
         return absl::InvalidArgumentError("cannot delete an empty id");
       }
+      if (absl::Status v = ValidateId(id, "the id to delete"); !v.ok()) {
+        return v;
+      }
       if (!seen.insert(id).second) {
-        return absl::InvalidArgumentError(
-            absl::StrCat("id '", id, "' appears more than once in one batch"));
+        return absl::InvalidArgumentError(absl::StrCat(
+            "id ", QuoteId(id), " appears more than once in one batch"));
       }
       if (!view.FindId(id)) {
         return absl::NotFoundError(
-            absl::StrCat("cannot delete '", id, "': no such id"));
+            absl::StrCat("cannot delete ", QuoteId(id), ": no such id"));
       }
     }
     return absl::OkStatus();
@@ -370,8 +373,12 @@ absl::Status Index::RecomputeNormalisers() {
 }
 
 absl::StatusOr<DescriptorRecord> Index::Get(absl::string_view id) const {
-  if (id.empty()) return absl::InvalidArgumentError("the id is empty");
-  return backend_->Get(id);
+  if (absl::Status s = ValidateId(id, "the id"); !s.ok()) return s;
+  absl::StatusOr<DescriptorRecord> record = backend_->Get(id);
+  if (absl::IsNotFound(record.status())) {
+    return absl::NotFoundError(absl::StrCat("no item with id ", QuoteId(id)));
+  }
+  return record;
 }
 
 absl::Status Index::ValidateSearch(const SearchOptions& o) const {
@@ -477,12 +484,12 @@ absl::StatusOr<std::vector<SearchResult>> Index::Search(
 absl::StatusOr<std::vector<SearchResult>> Index::SearchById(
     absl::string_view id, const SearchOptions& options) const {
   if (absl::Status s = ValidateSearch(options); !s.ok()) return s;
-  if (id.empty()) return absl::InvalidArgumentError("the query id is empty");
+  if (absl::Status s = ValidateId(id, "the query id"); !s.ok()) return s;
   std::vector<SearchResult> results;
   absl::Status s = backend_->Read([&](const BackendView& view) {
     std::optional<size_t> row = view.FindId(id);
     if (!row) {
-      return absl::NotFoundError(absl::StrCat("no item with id '", id, "'"));
+      return absl::NotFoundError(absl::StrCat("no item with id ", QuoteId(id)));
     }
     const RowSet& rows = view.rows();
     const size_t dim = view.identity()->g_size + view.identity()->l_size;

@@ -138,7 +138,8 @@ absl::Status RecordToGetResponse(const index::DescriptorRecord& record,
         ParamsFromKey(record.descriptor.params);
     if (!params.ok()) {
       return absl::DataLossError(
-          absl::StrCat("item '", record.id, "': ", params.status().message()));
+          absl::StrCat("item ", index::QuoteId(record.id), ": ",
+                       params.status().message()));
     }
     ParamsToProto(*params, d->mutable_params());
   } else {
@@ -156,7 +157,7 @@ absl::Status RecordToGetResponse(const index::DescriptorRecord& record,
                                         response->mutable_metadata());
       !s.ok()) {
     return absl::DataLossError(
-        absl::StrCat("item '", record.id, "': ", s.message()));
+        absl::StrCat("item ", index::QuoteId(record.id), ": ", s.message()));
   }
   return absl::OkStatus();
 }

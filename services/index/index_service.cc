@@ -119,16 +119,17 @@ class InsertReactor final
   absl::Status Prepare(uint64_t seq, std::optional<InsertCommitter::Item>* out)
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
     const std::string& id = request_.id();
-    if (id.empty()) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("request ", seq + 1, " of this stream has an empty id"));
+    if (absl::Status s = index::ValidateId(
+            id, absl::StrCat("the id of request ", seq + 1, " of this stream"));
+        !s.ok()) {
+      return s;
     }
     if (auto it = ids_.find(id); it != ids_.end()) {
       return absl::InvalidArgumentError(absl::StrCat(
-          "id '", id, "' was already sent on this stream (request ",
+          "id ", index::QuoteId(id), " was already sent on this stream (request ",
           it->second + 1, "); send each id once per stream"));
     }
-    const std::string what = absl::StrCat("item '", id, "'");
+    const std::string what = absl::StrCat("item ", index::QuoteId(id));
     absl::StatusOr<index::DescriptorRecord> record =
         RecordFromInsert(request_, what);
     if (!record.ok()) return record.status();

@@ -91,8 +91,8 @@ void InsertCommitter::Commit(std::vector<Item> group,
     }
     if (!item.upsert && index_->Get(item.record.id).ok()) {
       item.done(absl::AlreadyExistsError(
-          absl::StrCat("id '", item.record.id,
-                       "' is already stored; send it with upsert = true to "
+          absl::StrCat("id ", index::QuoteId(item.record.id),
+                       " is already stored; send it with upsert = true to "
                        "replace it")));
       continue;
     }

@@ -610,6 +610,40 @@ TEST_F(MalformedRequestsTest, IndexGetAndDeleteRefuseBadIds) {
        grpc::StatusCode::NOT_FOUND,
        "ghost"},
   };
+  // Ids past the 4,096-byte limit are refused by every method, and no error
+  // echoes a whole long id (a client refuses a status message over its
+  // metadata limit, which a 5,000-byte id would pass once quoted twice).
+  const std::string too_long(5000, 'x'), long_unknown(4000, 'y');
+  for (const std::string& id : {too_long, long_unknown}) {
+    const grpc::StatusCode want = id.size() > 4096
+                                      ? grpc::StatusCode::INVALID_ARGUMENT
+                                      : grpc::StatusCode::NOT_FOUND;
+    grpc::ClientContext get_ctx;
+    WithDeadline(&get_ctx);
+    v1::GetRequest get;
+    get.set_id(id);
+    v1::GetResponse got;
+    grpc::Status s = index_->Get(&get_ctx, get, &got);
+    EXPECT_EQ(s.error_code(), want) << s.error_message();
+    EXPECT_LT(s.error_message().size(), 300u) << s.error_message();
+    EXPECT_THAT(s.error_message(), HasSubstr(absl::StrCat(id.size(), " bytes")));
+
+    grpc::ClientContext del_ctx;
+    WithDeadline(&del_ctx);
+    v1::DeleteRequest del;
+    del.add_ids(id);
+    v1::DeleteResponse deleted;
+    s = index_->Delete(&del_ctx, del, &deleted);
+    EXPECT_EQ(s.error_code(), want) << s.error_message();
+    EXPECT_LT(s.error_message().size(), 300u) << s.error_message();
+
+    v1::SearchRequest search;
+    search.set_k(3);
+    search.set_id(id);
+    s = Search(search);
+    EXPECT_EQ(s.error_code(), want) << s.error_message();
+    EXPECT_LT(s.error_message().size(), 300u) << s.error_message();
+  }
   for (const Case& c : cases) {
     grpc::ClientContext ctx;
     WithDeadline(&ctx);
