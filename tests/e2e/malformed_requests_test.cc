@@ -292,6 +292,13 @@ TEST_F(MalformedRequestsTest, ExtractorRefusesBadMeshFields) {
     m.set_data(std::string((1 << 20) + 1, '#'));
     cases.push_back({"one byte over --max_mesh_bytes", m, "limit"});
   }
+  {
+    v1::MeshData m;
+    m.set_filename("line.obj");
+    m.set_data("v 0 0 0\nv 1 1 1\nv 2 2 2\nf 1 2 3\nf 3 2 1\n");
+    cases.push_back(
+        {"every face of zero area", m, "all 2 triangles have zero area"});
+  }
   for (const Case& c : cases) {
     v1::DescribeRequest request;
     *request.mutable_mesh() = c.mesh;

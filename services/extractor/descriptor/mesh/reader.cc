@@ -304,6 +304,24 @@ absl::Status ValidateMesh(const Mesh& mesh, const MeshLimits& limits) {
         "normalise",
         span, kMinSpan));
   }
+  // Zero-area triangles weigh nothing (SPEC §1.1); with no other there is no
+  // surface, and the descriptor would be all zeros.
+  bool any_area = false;
+  for (const auto& t : mesh.triangles) {
+    const Vec3 &a = mesh.vertices[t[0]], &b = mesh.vertices[t[1]],
+               &c = mesh.vertices[t[2]];
+    const Vec3 n = Cross(b - a, c - a);
+    if (n[0] != 0 || n[1] != 0 || n[2] != 0) {
+      any_area = true;
+      break;
+    }
+  }
+  if (!any_area) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "all ", mesh.triangles.size(),
+        " triangles have zero area (their corners are collinear): there is "
+        "no surface to describe"));
+  }
   return absl::OkStatus();
 }
 

@@ -74,7 +74,8 @@ absl::StatusOr<Mesh> ReadMeshFile(const std::string& path,
 // at most limits.max_faces triangles, every index in range, no NaN or Inf
 // coordinate, none beyond +-1e100, not all the same point among the
 // referenced vertices, and a span (largest extent along an axis) of at least
-// 1e-100: outside that range the normalisation's squares overflow or vanish.
+// 1e-100: outside that range the normalisation's squares overflow or vanish;
+// and at least one triangle of non-zero area.
 // Unreferenced vertices are ignored, NaN ones included (SPEC: "ignored
 // everywhere"). limits.max_bytes plays no part. Messages count triangles and
 // vertices from 0: "triangle 812 refers to vertex 9001 of 640".

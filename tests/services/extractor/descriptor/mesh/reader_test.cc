@@ -670,6 +670,24 @@ TEST(ReadMesh, RejectsAllReferencedVerticesEqual) {
                  "zero radius");
 }
 
+// Zero-area triangles weigh nothing; a mesh of nothing else has no surface
+// (it used to give an all-zero descriptor).
+TEST(ReadMesh, RejectsMeshesWhoseTrianglesAllHaveZeroArea) {
+  EXPECT_INVALID(StatusOf("v 0 0 0\nv 1 1 1\nv 2 2 2\nv 3 3 3\n"
+                          "f 1 2 3\nf 2 3 4\nf 1 2 4\n",
+                          Named("line.obj")),
+                 "all 3 triangles have zero area");
+  EXPECT_INVALID(StatusOf("OFF\n4 2 0\n0 0 0\n1 0 0\n2 0 0\n5 5 5\n"
+                          "3 0 1 2\n3 0 0 3\n",
+                          Named("line.off")),
+                 "no surface to describe");
+  // One triangle with area among degenerate ones is a surface.
+  EXPECT_TRUE(ReadMesh("v 0 0 0\nv 1 1 1\nv 2 2 2\nv 0 1 0\n"
+                       "f 1 2 3\nf 1 2 4\n",
+                       Named("ok.obj"))
+                  .ok());
+}
+
 // Found by tests/fuzz/describe_fuzzer: finite coordinates whose squares
 // overflow, or a span whose square underflows, gave NaN descriptors.
 TEST(ReadMesh, RejectsCoordinatesTheNormalisationCannotSquare) {
