@@ -1,5 +1,6 @@
 #include "clients/radish/common_flags.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <optional>
@@ -20,6 +21,9 @@ ABSL_FLAG(std::string, extractor, "127.0.0.1:50051",
 ABSL_FLAG(std::string, index, "127.0.0.1:50052", "radish-index address");
 ABSL_FLAG(bool, json, false, "machine-readable output: one JSON object a line");
 ABSL_FLAG(int, deadline_s, 60, "deadline of each call, in seconds");
+ABSL_FLAG(int64_t, max_mesh_bytes, radish::cli::kDefaultMaxMeshBytes,
+          "largest mesh file sent, in bytes: the extractor's "
+          "--max_mesh_bytes (a larger file is refused before it is read)");
 ABSL_FLAG(std::string, align, "",
           "descriptor alignment: none, pca or cpca (default: the server's)");
 ABSL_FLAG(std::string, out, "",
@@ -213,6 +217,8 @@ ExtractorClient MakeExtractorClient() {
   // ParamsFromFlags() has refused a bad --descriptor before any describe.
   absl::StatusOr<DescriptorChoice> descriptor = DescriptorFromFlags();
   if (descriptor.ok()) client.set_descriptor_kind(descriptor->kind);
+  client.set_max_mesh_bytes(static_cast<uint64_t>(
+      std::max<int64_t>(0, absl::GetFlag(FLAGS_max_mesh_bytes))));
   return client;
 }
 

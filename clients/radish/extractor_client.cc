@@ -7,15 +7,26 @@
 #include <sstream>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "clients/radish/rpc_channel.h"
 #include "services/common/status_to_grpc.h"
 
 namespace radish::cli {
 
-absl::StatusOr<std::string> ReadFileBytes(const std::string& path) {
+absl::StatusOr<std::string> ReadFileBytes(const std::string& path,
+                                          uint64_t max_bytes) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) {
     return absl::NotFoundError(absl::StrCat(path, ": no such file"));
+  }
+  const uintmax_t size = std::filesystem::file_size(path, ec);
+  if (!ec && size > max_bytes) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "%s: %.1f MiB (%d bytes), over the %.1f MiB the extractor accepts "
+        "(radish-extractor --max_mesh_bytes, 256 MiB by default); for an "
+        "extractor started with a larger limit, pass the same --max_mesh_bytes "
+        "here",
+        path, size / 1048576.0, size, max_bytes / 1048576.0));
   }
   std::ifstream in(path, std::ios::binary);
   if (!in)
@@ -23,6 +34,11 @@ absl::StatusOr<std::string> ReadFileBytes(const std::string& path) {
   std::ostringstream ss;
   ss << in.rdbuf();
   return ss.str();
+}
+
+absl::StatusOr<std::string> ExtractorClient::ReadMesh(
+    const std::string& path) const {
+  return ReadFileBytes(path, max_mesh_bytes_);
 }
 
 ExtractorClient::ExtractorClient(std::string address,
@@ -43,7 +59,7 @@ template <typename Request, typename Response, typename Rpc>
 absl::StatusOr<Response> ExtractorClient::CallWithFile(
     const std::string& path, const v1::DescriptorParams& params, Rpc rpc,
     const std::function<void(Request*)>& fill) {
-  absl::StatusOr<std::string> bytes = ReadFileBytes(path);
+  absl::StatusOr<std::string> bytes = ReadMesh(path);
   if (!bytes.ok()) return bytes.status();
   Request request;
   request.mutable_mesh()->set_data(*std::move(bytes));

@@ -16,6 +16,9 @@
 
 namespace radish::cli {
 
+// radish-extractor's default --max_mesh_bytes.
+inline constexpr uint64_t kDefaultMaxMeshBytes = 256ull << 20;
+
 class ExtractorClient {
  public:
   ExtractorClient(std::string address, std::chrono::milliseconds deadline,
@@ -27,6 +30,12 @@ class ExtractorClient {
     descriptor_kind_ = std::move(kind);
   }
   const std::string& descriptor_kind() const { return descriptor_kind_; }
+
+  // The largest mesh file sent (the extractor's --max_mesh_bytes, which the
+  // client cannot ask for): a larger file is refused before it is read.
+  void set_max_mesh_bytes(uint64_t bytes) { max_mesh_bytes_ = bytes; }
+  // Reads a mesh file for sending (ReadFileBytes under max_mesh_bytes).
+  absl::StatusOr<std::string> ReadMesh(const std::string& path) const;
 
   // Reads the file and sends it; the server's error (or a connection error
   // naming the address) otherwise.
@@ -76,12 +85,16 @@ class ExtractorClient {
 
   std::string address_;
   std::string descriptor_kind_;
+  uint64_t max_mesh_bytes_ = kDefaultMaxMeshBytes;
   std::chrono::milliseconds deadline_;
   std::unique_ptr<v1::Extractor::Stub> stub_;
 };
 
-// Reads a whole file; NotFoundError / InvalidArgumentError naming the path.
-absl::StatusOr<std::string> ReadFileBytes(const std::string& path);
+// Reads a whole file; NotFoundError / PermissionDeniedError naming the
+// path, and InvalidArgumentError for a file over `max_bytes`, found from
+// its size before anything is read.
+absl::StatusOr<std::string> ReadFileBytes(const std::string& path,
+                                          uint64_t max_bytes);
 
 }  // namespace radish::cli
 

@@ -358,7 +358,7 @@ int RunIngest(const Args& paths) {
           break;
         }
       }
-      absl::StatusOr<std::string> bytes = ReadFileBytes(items[i].path);
+      absl::StatusOr<std::string> bytes = extractor.ReadMesh(items[i].path);
       if (!bytes.ok()) {
         report.FailedAt(i, std::string(bytes.status().message()));
         continue;

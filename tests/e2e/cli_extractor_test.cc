@@ -176,6 +176,34 @@ TEST_F(CliExtractorTest, ABadFileIsReportedAndTheRestGoesOn) {
   EXPECT_THAT(out, HasSubstr("no such file"));
 }
 
+// A file over the extractor's --max_mesh_bytes is refused from its size,
+// before it is read or sent, naming the flag (it used to be read whole and
+// refused by gRPC as "larger than max", naming nothing).
+TEST_F(CliExtractorTest, AFileOverTheMeshLimitIsRefusedBeforeItIsRead) {
+  // 303 MiB, sparse: no disk used, and never read.
+  const std::string huge = WriteFile("huge.obj", "");
+  std::filesystem::resize_file(huge, 303ull << 20);
+  const std::string good =
+      WriteFile("small.obj", testing::WriteObj(testing::Box({1, 2, 3})));
+  std::string out;
+  EXPECT_EQ(
+      testing::RunCommand({RADISH_CLI_BIN, "describe", "--extractor=" + *addr_,
+                           huge, good},
+                          &out),
+      1);
+  EXPECT_THAT(out, HasSubstr("huge.obj: 303.0 MiB"));
+  EXPECT_THAT(out, HasSubstr("--max_mesh_bytes"));
+  EXPECT_THAT(out, HasSubstr("small"));  // the rest goes on
+  // The client's limit follows the flag.
+  EXPECT_EQ(testing::RunCommand({RADISH_CLI_BIN, "describe",
+                                 "--extractor=" + *addr_,
+                                 "--max_mesh_bytes=100", good},
+                                &out),
+            1);
+  EXPECT_THAT(out, HasSubstr("over the 0.0 MiB the extractor accepts"));
+  std::filesystem::remove(huge);
+}
+
 TEST_F(CliExtractorTest, RenderWritesThirteenPngs) {
   const std::string mesh =
       WriteFile("blob.obj", testing::WriteObj(testing::AsymmetricBlob(2)));
