@@ -10,6 +10,8 @@ set -euo pipefail
 PACKAGES=(
   # toolchain
   build-essential cmake ninja-build pkg-config ccache git clang-format
+  # tests/build: clang's thread-safety analysis (gcc ignores the annotations)
+  clang
   # RPC
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
   # libraries

@@ -24,6 +24,7 @@ add_library(radish_index STATIC
   search/row_table.cc
   search/weighting.cc
   index.cc
+  ranker.cc
 )
 # -fopenmp-simd honours `omp simd` reductions (distance kernels) without
 # linking an OpenMP runtime.

@@ -1,14 +1,15 @@
 #include "index/index.h"
 
+#include "index/index_testing.h"
+
 #include <algorithm>
 
 #include "absl/container/flat_hash_set.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/string_view.h"
 #include "index/backend/local_backend.h"
+#include "index/ranker.h"
 #include "index/search/context.h"
-#include "index/search/pose_rank.h"
-#include "index/search/rank.h"
 #include "index/search/weighting.h"
 
 namespace radish::index {
@@ -23,43 +24,6 @@ std::vector<float> RowOf(const Descriptor& d) {
   row.insert(row.end(), d.g.begin(), d.g.end());
   row.insert(row.end(), d.l.begin(), d.l.end());
   return row;
-}
-
-// The union of every row's proposal of `count` items (duplicates kept);
-// nullopt when the backend has no candidate source, so everything is
-// scanned.
-absl::StatusOr<std::optional<std::vector<size_t>>> ProposeForPoses(
-    const BackendView& view, absl::Span<const float* const> poses, size_t count,
-    int checks) {
-  std::optional<std::vector<size_t>> candidates;
-  for (const float* q : poses) {
-    absl::StatusOr<std::optional<std::vector<size_t>>> proposed =
-        view.Propose(q, count, checks);
-    if (!proposed.ok()) return proposed.status();
-    if (!proposed->has_value()) return std::nullopt;
-    if (!candidates) {
-      candidates = **std::move(proposed);
-    } else {
-      candidates->insert(candidates->end(), (*proposed)->begin(),
-                         (*proposed)->end());
-    }
-  }
-  return candidates;
-}
-
-// Runs `rank` with the stored rows' keys under `group` (the backend's copy,
-// or computed from the row), or with none when there is no group.
-template <typename Rank>
-std::vector<ScoredRow> WithRowKeys(const BackendView& view,
-                                   const PoseGroup* group, Rank rank) {
-  if (group == nullptr) return rank(nullptr);
-  auto key_of = [&](size_t row, float* scratch) -> const float* {
-    if (view.keyed()) return view.key(row);
-    group->Key(view.rows().row(row), scratch);
-    return scratch;
-  };
-  const RowKeys keys(key_of);
-  return rank(&keys);
 }
 
 LocalBackendOptions LocalOptionsOf(const IndexOptions& o) {
@@ -507,26 +471,7 @@ absl::StatusOr<std::vector<SearchResult>> Index::SearchById(
 
 absl::StatusOr<double> Index::RadiusOf(const BackendView& view, size_t row,
                                        size_t k, const Normalisers& m) const {
-  const RowSet& rows = view.rows();
-  const DescriptorIdentity& identity = *view.identity();
-  const std::shared_ptr<const PoseGroup> group = PosesOf(identity);
-  const float* q = rows.row(row);
-  const PosedQuery posed(group.get(), absl::MakeConstSpan(&q, 1),
-                         identity.g_size, identity.l_size, Component::kHybrid,
-                         m, identity.metric);
-  const size_t count = k + 1;  // the row itself is among its nearest
-  absl::StatusOr<std::optional<std::vector<size_t>>> candidates =
-      ProposeForPoses(
-          view, view.keyed() ? absl::MakeConstSpan(&q, 1) : posed.poses(),
-          count * static_cast<size_t>(SearchOptions{}.candidate_factor), 0);
-  if (!candidates.ok()) return candidates.status();
-  const std::vector<ScoredRow> near = WithRowKeys(
-      view, group.get(), [&](const RowKeys* keys) {
-        return PosesTopK(posed, rows,
-                         candidates->has_value() ? &**candidates : nullptr,
-                         count, keys);
-      });
-  return NeighbourhoodRadius(near, k, row);
+  return ContextRadiusOf(view, PosesOf(*view.identity()).get(), row, k, m);
 }
 
 absl::Status Index::CheckValues(const DescriptorIdentity& identity,
@@ -555,94 +500,22 @@ absl::StatusOr<std::shared_ptr<const ContextRadii>> Index::ContextFor(
 absl::StatusOr<std::vector<SearchResult>> Index::SearchPoses(
     const BackendView& view, absl::Span<const float* const> queries,
     const SearchOptions& options, std::optional<size_t> self_row) const {
-  const DescriptorIdentity& identity = *view.identity();
-  const size_t g = identity.g_size, l = identity.l_size;
-  const DistanceMetric metric = identity.metric;
-  const size_t k = static_cast<size_t>(options.k);
-  const RowSet& rows = view.rows();
-  // Records with a pose group: every query row in each of the group's poses.
-  const std::shared_ptr<const PoseGroup> group = PosesOf(identity);
-  const bool one_pose = group == nullptr && queries.size() == 1;
-  if (l == 0 && options.component == Component::kLocal) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "the index holds one-component descriptors (", identity.ToString(),
-        "): there is no local component; use the hybrid or global one"));
-  }
-  // A one-component record has no local share to weigh: its hybrid distance
-  // is d_g / M_g whatever weight_local says.
-  const double w = l == 0 ? 0.5 : options.weight_local;
-  if (options.normalisation == Normalisation::kPerQuery) {
-    if (one_pose && w == 0.5) {
-      Normalisers used;
-      const std::vector<ScoredRow> ranked = ExhaustivePerQueryTopK(
-          queries[0], rows, g, l, options.component, k, &used, metric);
-      return ToResults(queries[0], rows, g, l, ranked, metric);
-    }
-    const Normalisers used = PosesMaxima(
-        PosedQuery(group.get(), queries, g, l, options.component, {}, metric),
-        rows);
-    const PosedQuery posed(group.get(), queries, g, l, options.component,
-                           WeightedNormalisers(used, w), metric);
-    return PosesToResults(
-        posed, rows,
-        WithRowKeys(view, group.get(), [&](const RowKeys* keys) {
-          return PosesTopK(posed, rows, nullptr, k, keys);
-        }));
-  }
-  const Normalisers m = WeightedNormalisers(view.normalisers(), w);
-  const PosedQuery posed(group.get(), queries, g, l, options.component, m,
-                         metric);
-  std::optional<std::vector<size_t>> candidates;
-  if (!options.exact && options.component == Component::kHybrid) {
-    // A keyed backend proposes for every pose of a query row at once.
-    absl::StatusOr<std::optional<std::vector<size_t>>> proposed =
-        ProposeForPoses(view, view.keyed() ? queries : posed.poses(),
-                        k * static_cast<size_t>(options.candidate_factor),
-                        options.checks);
-    if (!proposed.ok()) return proposed.status();
-    candidates = *std::move(proposed);
-  }
-  const std::vector<size_t>* among = candidates ? &*candidates : nullptr;
-  if (options.context_k > 0) {
-    // The query's radius is the mean of its nearest candidates' distances
-    // (one more: SearchById leaves the query itself out); then every
-    // candidate's distance is divided by the context scale.
-    const ContextKey key{static_cast<size_t>(options.context_k), w};
-    absl::StatusOr<std::shared_ptr<const ContextRadii>> radii =
-        ContextFor(view, key, m);
-    if (!radii.ok()) return radii.status();
-    return PosesToResults(
-        posed, rows, WithRowKeys(view, group.get(), [&](const RowKeys* keys) {
-          const double query_radius = NeighbourhoodRadius(
-              PosesTopK(posed, rows, among, key.k + 1, keys), key.k, self_row);
-          return PosesTopK(posed, rows, among, k, keys, [&](size_t row) {
-            auto it = (*radii)->by_id.find(rows.id(row));
-            // 1 (no rescaling) if the backend cannot propose for it now.
-            const double radius = it != (*radii)->by_id.end()
-                                      ? it->second
-                                      : RadiusOf(view, row, key.k, m).value_or(1.0);
-            return ContextDivisor(query_radius, radius);
-          });
-        }));
-  }
-  if (one_pose) {
-    const float* q = queries[0];
-    std::vector<ScoredRow> ranked =
-        candidates ? RerankTopK(q, rows, g, l, *std::move(candidates),
-                                options.component, m, k, metric)
-                   : ExhaustiveTopK(q, rows, g, l, options.component, m, k,
-                                    metric);
-    return ToResults(q, rows, g, l, ranked, metric);
-  }
-  return PosesToResults(
-      posed, rows, WithRowKeys(view, group.get(), [&](const RowKeys* keys) {
-        return PosesTopK(posed, rows, among, k, keys);
-      }));
+  const std::shared_ptr<const PoseGroup> group = PosesOf(*view.identity());
+  // Named: RankInputs refers to it.
+  auto radii = [&](ContextKey key, const Normalisers& m) {
+    return ContextFor(view, key, m);
+  };
+  return Rank(RankInputs{view, group.get(), radii},
+              RankQuery{queries, self_row}, options);
 }
 
-void Index::WaitForPrefilterForTesting() { backend_->WaitForIdleForTesting(); }
+void IndexTesting::WaitForPrefilter(const Index& index) {
+  index.backend_->WaitForIdleForTesting();
+}
 
-void Index::WaitForContextForTesting() { context_->WaitForIdleForTesting(); }
+void IndexTesting::WaitForContext(const Index& index) {
+  index.context_->WaitForIdleForTesting();
+}
 
 IndexStats Index::Stats() const {
   IndexStats s;

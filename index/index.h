@@ -161,13 +161,9 @@ class Index {
   absl::Status Compact() { return backend_->Compact(); }
   IndexStats Stats() const;
 
-  // Blocks until no pre-filter rebuild is queued or running.
-  void WaitForPrefilterForTesting();
-  // Blocks until no background refresh of the context radii is queued or
-  // running.
-  void WaitForContextForTesting();
-
  private:
+  friend class IndexTesting;
+
   // What depends on the locked identity alone, made once (index.cc): its
   // pose group (shared with the backend, which keys its rows by it) and its
   // value bounds.

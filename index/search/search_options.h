@@ -12,8 +12,6 @@ namespace radish::index {
 
 // SPEC §1.7: which normalisers the hybrid distance divides by.
 enum class Normalisation { kGlobal, kPerQuery };
-absl::string_view NormalisationName(Normalisation n);
-std::optional<Normalisation> ParseNormalisation(absl::string_view s);
 
 struct SearchOptions {
   // Results wanted; 1..IndexOptions::max_k.

@@ -9,7 +9,7 @@ if(RADISH_SYSTEM_PYTHON)
       WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
     set_tests_properties(deploy_files_${suite} PROPERTIES
       ENVIRONMENT "RADISH_EXTRACTOR_BIN=$<TARGET_FILE:radish-extractor>;RADISH_INDEX_BIN=$<TARGET_FILE:radish-index>;RADISH_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
-      TIMEOUT 120)
+      TIMEOUT 120 LABELS e2e)
   endforeach()
 else()
   message(STATUS "no /usr/bin/python3: the deployment file tests are not run")

@@ -19,7 +19,7 @@ if(RADISH_SYSTEM_PYTHON)
       COMMAND ${RADISH_SYSTEM_PYTHON} -m unittest -v test_${name}
       WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/tests/python)
     set_tests_properties(python_${name}_test PROPERTIES
-      ENVIRONMENT "${RADISH_PY_ENV}" TIMEOUT 120)
+      ENVIRONMENT "${RADISH_PY_ENV}" TIMEOUT 120 LABELS e2e)
   endforeach()
 else()
   message(STATUS "no /usr/bin/python3: the Python client tests are not run")

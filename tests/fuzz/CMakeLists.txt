@@ -12,7 +12,7 @@ foreach(target ${RADISH_FUZZ_TARGETS})
     COMMAND ${target}_corpus_test
       ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${target}
       ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${target})
-  set_tests_properties(${target}_fuzz_corpus PROPERTIES TIMEOUT 300)
+  set_tests_properties(${target}_fuzz_corpus PROPERTIES TIMEOUT 300 LABELS unit)
 
   if(RADISH_FUZZ)
     add_executable(${target}_fuzzer ${target}_fuzzer.cc)

@@ -8,6 +8,7 @@
 
 #include "gtest/gtest.h"
 #include "index/index.h"
+#include "index/index_testing.h"
 #include "index/search/context.h"
 #include "index/storage/memory_store.h"
 #include "tests/index/test_descriptors.h"
@@ -221,7 +222,7 @@ TEST(ContextSearchTest, WithThePrefilterFindsTheExactTopResults) {
   auto index = Index::Create(NewMemoryStore(), TestOptions(1000));
   ASSERT_TRUE(index.ok());
   ASSERT_TRUE((*index)->Upsert(items).ok());
-  (*index)->WaitForPrefilterForTesting();
+  IndexTesting::WaitForPrefilter(**index);
   ASSERT_GT((*index)->Stats().prefilter_items, 0u);
   size_t hits = 0, total = 0;
   for (size_t i = 0; i < items.size(); i += 150) {
@@ -253,7 +254,7 @@ TEST(ContextSearchTest, LargeSetsRefreshInTheBackground) {
   // No radii yet: each candidate's is computed on the fly, so the first
   // searches are already exact; then the refreshed radii give the same.
   ExpectContextualEqualsBruteForce(**index, items, 10, 0.8);
-  (*index)->WaitForContextForTesting();
+  IndexTesting::WaitForContext(**index);
   EXPECT_EQ((*index)->Stats().context_radii, 150u);
   ExpectContextualEqualsBruteForce(**index, items, 10, 0.8);
   std::vector<DescriptorRecord> more = gen.Records(150, 50);
@@ -262,7 +263,7 @@ TEST(ContextSearchTest, LargeSetsRefreshInTheBackground) {
   SearchOptions o;
   o.context_k = 10;
   ASSERT_TRUE((*index)->SearchById(items[0].id, o).ok());  // finds them stale
-  (*index)->WaitForContextForTesting();
+  IndexTesting::WaitForContext(**index);
   EXPECT_EQ((*index)->Stats().context_radii, 200u);
   ExpectContextualEqualsBruteForce(**index, items, 10, 0.8);
 }

@@ -17,6 +17,7 @@
 #include "absl/strings/str_cat.h"
 #include "gtest/gtest.h"
 #include "index/index.h"
+#include "index/index_testing.h"
 #include "tests/index/exhaustive_backend.h"
 #include "tests/index/test_descriptors.h"
 
@@ -320,7 +321,7 @@ TEST_P(IndexBackendTest, SearchesDuringWritesSeeWholeBatches) {
   }
   writer.join();
   for (auto& r : readers) r.join();
-  index->WaitForPrefilterForTesting();
+  IndexTesting::WaitForPrefilter(*index);
   EXPECT_EQ(failures.load(), 0);
   EXPECT_GE(searches.load(), 30);
   EXPECT_EQ(index->Stats().count, 600u + 10 * 30 - 10);

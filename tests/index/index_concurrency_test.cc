@@ -8,6 +8,7 @@
 
 #include "gtest/gtest.h"
 #include "index/index.h"
+#include "index/index_testing.h"
 #include "index/storage/memory_store.h"
 #include "tests/index/test_descriptors.h"
 
@@ -86,7 +87,7 @@ TEST(IndexConcurrency, SearchesStayConsistentDuringWrites) {
   }
   writer.join();
   for (auto& r : readers) r.join();
-  index->WaitForPrefilterForTesting();
+  IndexTesting::WaitForPrefilter(*index);
   EXPECT_EQ(failures.load(), 0);
   EXPECT_GE(searches.load(), 40);
   const IndexStats s = index->Stats();

@@ -16,6 +16,7 @@
 #include "gtest/gtest.h"
 #include "index/distance/metric.h"
 #include "index/index.h"
+#include "index/index_testing.h"
 #include "index/storage/memory_store.h"
 #include "tests/index/test_descriptors.h"
 
@@ -217,7 +218,7 @@ TEST(L2Index, ThePrefilterDoesNotProposeSoSearchesAreExact) {
   const std::vector<DescriptorRecord> items =
       Records(6, 1000, DistanceMetric::kL2);
   ASSERT_TRUE(index->Upsert(items).ok());
-  index->WaitForPrefilterForTesting();
+  IndexTesting::WaitForPrefilter(*index);
   EXPECT_EQ(index->Stats().prefilter_items, 0u);
   for (int i = 0; i < 20; ++i) {
     const std::string& id = items[i * 37].id;

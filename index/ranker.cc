@@ -1,0 +1,188 @@
+#include "index/ranker.h"
+
+#include <string>
+
+#include "absl/strings/str_cat.h"
+#include "index/search/pose_rank.h"
+#include "index/search/rank.h"
+#include "index/search/weighting.h"
+
+namespace radish::index {
+namespace {
+
+// The three rankings; Rank() picks one from the options.
+enum class Ranking { kPerQuery, kContextual, kPlain };
+
+Ranking RankingOf(const SearchOptions& o) {
+  if (o.normalisation == Normalisation::kPerQuery) return Ranking::kPerQuery;
+  return o.context_k > 0 ? Ranking::kContextual : Ranking::kPlain;
+}
+
+// The union of every row's proposal of `count` items (duplicates kept);
+// nullopt when the backend has no candidate source, so everything is
+// scanned.
+absl::StatusOr<std::optional<std::vector<size_t>>> ProposeForRows(
+    const BackendView& view, absl::Span<const float* const> rows, size_t count,
+    int checks) {
+  std::optional<std::vector<size_t>> candidates;
+  for (const float* q : rows) {
+    absl::StatusOr<std::optional<std::vector<size_t>>> proposed =
+        view.Propose(q, count, checks);
+    if (!proposed.ok()) return proposed.status();
+    if (!proposed->has_value()) return std::nullopt;
+    if (!candidates) {
+      candidates = **std::move(proposed);
+    } else {
+      candidates->insert(candidates->end(), (*proposed)->begin(),
+                         (*proposed)->end());
+    }
+  }
+  return candidates;
+}
+
+// Candidates for `posed`: a keyed backend proposes once per query row for
+// all its poses, any other once per posed row.
+absl::StatusOr<std::optional<std::vector<size_t>>> ProposeFor(
+    const BackendView& view, const PosedQuery& posed,
+    absl::Span<const float* const> query_rows, size_t count, int checks) {
+  return ProposeForRows(view, view.keyed() ? query_rows : posed.poses(), count,
+                        checks);
+}
+
+// Runs `rank` with the stored rows' keys under `group` (the backend's copy,
+// or computed from the row), or with none when there is no group.
+template <typename RankFn>
+std::vector<ScoredRow> WithRowKeys(const BackendView& view,
+                                   const PoseGroup* group, RankFn rank) {
+  if (group == nullptr) return rank(nullptr);
+  auto key_of = [&](size_t row, float* scratch) -> const float* {
+    if (view.keyed()) return view.key(row);
+    group->Key(view.rows().row(row), scratch);
+    return scratch;
+  };
+  const RowKeys keys(key_of);
+  return rank(&keys);
+}
+
+}  // namespace
+
+absl::StatusOr<std::vector<SearchResult>> Rank(const RankInputs& in,
+                                               const RankQuery& query,
+                                               const SearchOptions& options) {
+  const BackendView& view = in.view;
+  const DescriptorIdentity& identity = *view.identity();
+  const size_t g = identity.g_size, l = identity.l_size;
+  const DistanceMetric metric = identity.metric;
+  const size_t k = static_cast<size_t>(options.k);
+  const RowSet& rows = view.rows();
+  if (l == 0 && options.component == Component::kLocal) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "the index holds one-component descriptors (", identity.ToString(),
+        "): there is no local component; use the hybrid or global one"));
+  }
+  // A one-component record has no local share to weigh: its hybrid distance
+  // is d_g / M_g whatever weight_local says.
+  const double w = l == 0 ? 0.5 : options.weight_local;
+  // One row compared as it is ranks by rank.h's kernels (bit for bit what
+  // PosesTopK gives it, and faster).
+  const bool one_row = in.group == nullptr && query.rows.size() == 1;
+  const Ranking ranking = RankingOf(options);
+
+  if (ranking == Ranking::kPerQuery) {
+    if (one_row && w == 0.5) {
+      Normalisers used;
+      const std::vector<ScoredRow> ranked = ExhaustivePerQueryTopK(
+          query.rows[0], rows, g, l, options.component, k, &used, metric);
+      return ToResults(query.rows[0], rows, g, l, ranked, metric);
+    }
+    const Normalisers used =
+        PosesMaxima(PosedQuery(in.group, query.rows, g, l, options.component,
+                               {}, metric),
+                    rows);
+    const PosedQuery posed(in.group, query.rows, g, l, options.component,
+                           WeightedNormalisers(used, w), metric);
+    return PosesToResults(
+        posed, rows, WithRowKeys(view, in.group, [&](const RowKeys* keys) {
+          return PosesTopK(posed, rows, nullptr, k, keys);
+        }));
+  }
+
+  const Normalisers m = WeightedNormalisers(view.normalisers(), w);
+  const PosedQuery posed(in.group, query.rows, g, l, options.component, m,
+                         metric);
+  std::optional<std::vector<size_t>> candidates;
+  if (!options.exact && options.component == Component::kHybrid) {
+    absl::StatusOr<std::optional<std::vector<size_t>>> proposed = ProposeFor(
+        view, posed, query.rows,
+        k * static_cast<size_t>(options.candidate_factor), options.checks);
+    if (!proposed.ok()) return proposed.status();
+    candidates = *std::move(proposed);
+  }
+  const std::vector<size_t>* among = candidates ? &*candidates : nullptr;
+
+  if (ranking == Ranking::kContextual) {
+    // The query's radius is the mean of its nearest candidates' distances
+    // (one more: search by id leaves the query itself out); then every
+    // candidate's distance is divided by the context scale.
+    const ContextKey key{static_cast<size_t>(options.context_k), w};
+    absl::StatusOr<std::shared_ptr<const ContextRadii>> radii =
+        in.context_radii(key, m);
+    if (!radii.ok()) return radii.status();
+    return PosesToResults(
+        posed, rows, WithRowKeys(view, in.group, [&](const RowKeys* keys) {
+          const double query_radius =
+              NeighbourhoodRadius(PosesTopK(posed, rows, among, key.k + 1, keys),
+                                  key.k, query.self_row);
+          return PosesTopK(posed, rows, among, k, keys, [&](size_t row) {
+            auto it = (*radii)->by_id.find(rows.id(row));
+            // Written since the radii were computed: its own, or 1 (no
+            // rescaling) if the backend cannot propose for it now.
+            const double radius =
+                it != (*radii)->by_id.end()
+                    ? it->second
+                    : ContextRadiusOf(view, in.group, row, key.k, m)
+                          .value_or(1.0);
+            return ContextDivisor(query_radius, radius);
+          });
+        }));
+  }
+
+  if (one_row) {
+    const float* q = query.rows[0];
+    std::vector<ScoredRow> ranked =
+        candidates ? RerankTopK(q, rows, g, l, *std::move(candidates),
+                                options.component, m, k, metric)
+                   : ExhaustiveTopK(q, rows, g, l, options.component, m, k,
+                                    metric);
+    return ToResults(q, rows, g, l, ranked, metric);
+  }
+  return PosesToResults(
+      posed, rows, WithRowKeys(view, in.group, [&](const RowKeys* keys) {
+        return PosesTopK(posed, rows, among, k, keys);
+      }));
+}
+
+absl::StatusOr<double> ContextRadiusOf(const BackendView& view,
+                                       const PoseGroup* group, size_t row,
+                                       size_t k, const Normalisers& m) {
+  const RowSet& rows = view.rows();
+  const DescriptorIdentity& identity = *view.identity();
+  const float* q = rows.row(row);
+  const absl::Span<const float* const> query_rows = absl::MakeConstSpan(&q, 1);
+  const PosedQuery posed(group, query_rows, identity.g_size, identity.l_size,
+                         Component::kHybrid, m, identity.metric);
+  const size_t count = k + 1;  // the row itself is among its nearest
+  absl::StatusOr<std::optional<std::vector<size_t>>> candidates = ProposeFor(
+      view, posed, query_rows,
+      count * static_cast<size_t>(SearchOptions{}.candidate_factor), 0);
+  if (!candidates.ok()) return candidates.status();
+  const std::vector<ScoredRow> near =
+      WithRowKeys(view, group, [&](const RowKeys* keys) {
+        return PosesTopK(posed, rows,
+                         candidates->has_value() ? &**candidates : nullptr,
+                         count, keys);
+      });
+  return NeighbourhoodRadius(near, k, row);
+}
+
+}  // namespace radish::index

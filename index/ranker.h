@@ -1,0 +1,64 @@
+// Ranker: how one search ranks a backend view's rows (docs/retrieval.md),
+// chosen once from the search's options: per-query normalisation, the
+// contextual ranking, or the plain exact hybrid distance, each over the
+// pre-filter's candidates where there are any (hybrid, global
+// normalisation, not `exact`) and over every row otherwise. A query is a
+// list of rows, one per pose the caller gives; with the identity's pose
+// group, every row in every pose of it (pose_rank.h).
+//
+// The Index (index.h) validates the query and owns the caches (pose group,
+// context radii); this file only ranks. Thread-compatible: a search reads.
+#ifndef RADISH_INDEX_RANKER_H_
+#define RADISH_INDEX_RANKER_H_
+
+#include <cstddef>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "absl/functional/function_ref.h"
+#include "absl/status/statusor.h"
+#include "absl/types/span.h"
+#include "index/backend/vector_backend.h"
+#include "index/search/context.h"
+#include "index/search/pose_group.h"
+#include "index/search/search_options.h"
+
+namespace radish::index {
+
+// What one search ranks.
+struct RankQuery {
+  // [G | L] rows of the locked identity's sizes; at least one.
+  absl::Span<const float* const> rows;
+  // The stored row the query is (search by id): left out of the query's own
+  // context radius.
+  std::optional<size_t> self_row;
+};
+
+// What ranking reads beyond the view: the identity's pose group (or null)
+// and the index's context radii for a key under weighted normalisers.
+struct RankInputs {
+  const BackendView& view;
+  const PoseGroup* group;
+  absl::FunctionRef<absl::StatusOr<std::shared_ptr<const ContextRadii>>(
+      ContextKey, const Normalisers&)>
+      context_radii;
+};
+
+// The k best of the view's rows for `query` under `options` (validated by
+// the caller); InvalidArgument for the local component of a one-component
+// record.
+absl::StatusOr<std::vector<SearchResult>> Rank(const RankInputs& inputs,
+                                               const RankQuery& query,
+                                               const SearchOptions& options);
+
+// Stored row `row`'s context radius (context.h) over its k nearest other
+// rows under the weighted normalisers `m`, in every pose of `group`; the
+// neighbours are proposed by the backend when it can, scanned otherwise.
+absl::StatusOr<double> ContextRadiusOf(const BackendView& view,
+                                       const PoseGroup* group, size_t row,
+                                       size_t k, const Normalisers& m);
+
+}  // namespace radish::index
+
+#endif  // RADISH_INDEX_RANKER_H_
