@@ -7,7 +7,10 @@
 //   describe thread  reads DescribeStream responses and writes each
 //                    descriptor into one Insert stream
 //   main thread      reads the Insert acknowledgements and reports progress.
-// Model id = the file's stem. Ids already stored are skipped (one Get per id)
+// Model id = the file's stem, or with --id_from relpath its path below the
+// folder given; --id_prefix goes before it. Files of other extensions in a
+// folder are counted by extension in the summary. Ids already stored are
+// skipped (one Get per id)
 // unless --force, which also makes the inserts upserts. A bad file is
 // reported and the rest goes on. SIGINT stops sending; what was sent is
 // still described, inserted and acknowledged, then the summary is printed.
@@ -23,6 +26,7 @@
 #include <condition_variable>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -41,6 +45,13 @@
 
 ABSL_FLAG(bool, force, false,
           "ingest: describe and store every file again, replacing stored ids");
+ABSL_FLAG(std::string, id_from, "stem",
+          "ingest: each model's id: stem (the file name without its "
+          "extension) or relpath (its path below the folder given, without "
+          "the extension, '/' kept: ShapeNet's <synset>/<model>/models/"
+          "model_normalized)");
+ABSL_FLAG(std::string, id_prefix, "",
+          "ingest: put before every id, e.g. 'shapenet/'");
 
 namespace radish::cli {
 namespace {
@@ -132,6 +143,11 @@ class Report {
     std::lock_guard<std::mutex> l(mu_);
     return static_cast<int>(failures_.size());
   }
+  // Files a folder walk passed over, by lower-case extension ("" for none).
+  void NotMeshes(std::map<std::string, int> by_extension) {
+    std::lock_guard<std::mutex> l(mu_);
+    not_meshes_ = std::move(by_extension);
+  }
 
   void Summary(int unsent, bool interrupted) {
     std::lock_guard<std::mutex> l(mu_);
@@ -139,11 +155,17 @@ class Report {
         std::chrono::duration<double>(Clock::now() - start_).count();
     if (tty_) std::printf("\r\033[K");
     if (json_) {
+      std::string not_meshes;
+      for (const auto& [ext, n] : not_meshes_) {
+        absl::StrAppend(&not_meshes, not_meshes.empty() ? "" : ", ",
+                        eval::JsonQuote(ext), ": ", n);
+      }
       std::string s = absl::StrFormat(
           "{\"ingested\": %d, \"skipped\": %d, \"failed\": %d, \"not_sent\": "
-          "%d, \"interrupted\": %s, \"seconds\": %.3f, \"failures\": [",
+          "%d, \"interrupted\": %s, \"seconds\": %.3f, \"not_meshes\": {%s}, "
+          "\"failures\": [",
           ingested_, skipped_, failures_.size(), unsent,
-          interrupted ? "true" : "false", seconds);
+          interrupted ? "true" : "false", seconds, not_meshes);
       for (size_t f = 0; f < failures_.size(); ++f) {
         absl::StrAppend(&s, f ? ", " : "",
                         "{\"path\": ", eval::JsonQuote(failures_[f].item.path),
@@ -162,6 +184,19 @@ class Report {
       if (unsent > 0) {
         std::printf("%d files not sent; run the same command again to go on\n",
                     unsent);
+      }
+      if (!not_meshes_.empty()) {
+        std::string list;
+        int total = 0;
+        for (const auto& [ext, n] : not_meshes_) {
+          absl::StrAppend(&list, list.empty() ? "" : ", ", n, " ",
+                          ext.empty() ? "without extension" : ext);
+          total += n;
+        }
+        std::printf(
+            "%d files in the folders are not meshes radish reads (.off, .obj, "
+            ".ply, .stl) and were left alone: %s\n",
+            total, list.c_str());
       }
       if (!failures_.empty()) std::printf("failures:\n");
       for (const Failure& f : failures_) {
@@ -230,23 +265,58 @@ class Report {
   int to_process_ = 0;
   int ingested_ = 0;
   int skipped_ = 0;
+  std::map<std::string, int> not_meshes_;
   std::vector<Failure> failures_;
   Clock::time_point start_ = Clock::now();
 };
 
+// How ids are made from paths (--id_from, --id_prefix).
+struct IdRule {
+  bool relpath = false;
+  std::string prefix;
+};
+
+absl::StatusOr<IdRule> IdRuleFromFlags() {
+  IdRule rule;
+  const std::string from = absl::GetFlag(FLAGS_id_from);
+  if (from == "relpath") {
+    rule.relpath = true;
+  } else if (from != "stem") {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "--id_from must be stem or relpath, not '", from, "'"));
+  }
+  rule.prefix = absl::GetFlag(FLAGS_id_prefix);
+  return rule;
+}
+
+// The id of mesh `p`, found under folder `root` (empty for a file named on
+// the command line, whose id is its stem either way).
+std::string IdOf(const IdRule& rule, const fs::path& p, const fs::path& root) {
+  std::string id = p.stem().string();
+  if (rule.relpath && !root.empty()) {
+    fs::path rel = p.lexically_relative(root);
+    id = rel.replace_extension().generic_string();
+  }
+  return rule.prefix + id;
+}
+
 // Expands PATH... into mesh files: folders recursively (by extension), files
-// as named. Unknown paths and repeated ids go to `report` as failures.
-std::vector<Item> CollectFiles(const Args& paths, Report* report) {
+// as named. Unknown paths and repeated ids go to `report` as failures, files
+// of other extensions in folders to its count of them.
+std::vector<Item> CollectFiles(const Args& paths, const IdRule& rule,
+                               Report* report) {
   std::vector<Item> items;
   absl::flat_hash_map<std::string, std::string> path_of_id;
-  auto add = [&](const fs::path& p) {
-    Item item{p.string(), p.stem().string()};
+  std::map<std::string, int> not_meshes;
+  auto add = [&](const fs::path& p, const fs::path& root) {
+    Item item{p.string(), IdOf(rule, p, root)};
     auto [it, inserted] = path_of_id.try_emplace(item.id, item.path);
     if (!inserted) {
       if (it->second != item.path) {
-        report->Failed(
-            item, absl::StrCat("model id '", item.id, "' is also the stem of ",
-                               it->second, "; rename one"));
+        report->Failed(item, absl::StrCat("model id '", item.id,
+                                          "' is also the id of ", it->second,
+                                          "; rename one or use --id_from "
+                                          "relpath"));
       }
       return;
     }
@@ -259,8 +329,11 @@ std::vector<Item> CollectFiles(const Args& paths, Report* report) {
       for (auto it = fs::recursive_directory_iterator(
                arg, fs::directory_options::skip_permission_denied, ec);
            !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
-        if (it->is_regular_file(ec) && HasMeshExtension(it->path())) {
+        if (!it->is_regular_file(ec)) continue;
+        if (HasMeshExtension(it->path())) {
           found.push_back(it->path());
+        } else {
+          ++not_meshes[absl::AsciiStrToLower(it->path().extension().string())];
         }
       }
       if (ec) {
@@ -268,14 +341,15 @@ std::vector<Item> CollectFiles(const Args& paths, Report* report) {
                        absl::StrCat("cannot walk the folder: ", ec.message()));
       }
       std::sort(found.begin(), found.end());
-      for (const fs::path& p : found) add(p);
+      for (const fs::path& p : found) add(p, fs::path(arg));
     } else if (fs::exists(arg, ec)) {
-      add(fs::path(arg));
+      add(fs::path(arg), fs::path());
     } else {
       report->Failed({arg, fs::path(arg).stem().string()},
                      "no such file or folder");
     }
   }
+  report->NotMeshes(std::move(not_meshes));
   return items;
 }
 
@@ -293,9 +367,11 @@ int RunIngest(const Args& paths) {
     return Fail("ingest", std::string(params.status().message()), 2);
   const bool force = absl::GetFlag(FLAGS_force);
   const bool json = absl::GetFlag(FLAGS_json);
+  absl::StatusOr<IdRule> ids = IdRuleFromFlags();
+  if (!ids.ok()) return Fail("ingest", std::string(ids.status().message()), 2);
   Report report(json, !json && isatty(STDOUT_FILENO));
 
-  const std::vector<Item> items = CollectFiles(paths, &report);
+  const std::vector<Item> items = CollectFiles(paths, *ids, &report);
   IndexClient index = MakeIndexClient();
   absl::StatusOr<v1::StatsResponse> stats = index.Stats();
   if (!stats.ok())

@@ -49,6 +49,7 @@ std::string Usage() {
       "  radish query --id m42 --exact --component local --normalisation "
       "per-query\n"
       "  radish ingest meshes/ --profile paper  # SPEC's paper-exact descriptor\n"
+      "  radish ingest ShapeNetCore/ --id_from relpath --id_prefix sn/\n"
       "  radish query chair.obj --profile paper --poses 48  # 48 cube poses\n"
       "  radish eval --cla shapes-dev.cla --matrix radish.f32 --json\n"
       "  radish eval --cla shapes-dev.cla --models models.txt \\\n"

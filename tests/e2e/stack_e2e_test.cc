@@ -223,9 +223,53 @@ TEST_F(StackE2eTest, ABadFileIsReportedAndTheRestIsIngested) {
   EXPECT_EQ(Number(summary, "failed"), 1) << summary;
   EXPECT_THAT(summary, HasSubstr("e2e_bad.off")) << summary;
   EXPECT_THAT(out, Not(HasSubstr("notes")));
+  // The file left alone is counted by its extension.
+  EXPECT_THAT(summary, HasSubstr("\"not_meshes\": {\".txt\": 1}")) << summary;
   EXPECT_EQ(StoredCount(), kModels + 2);
   EXPECT_EQ(Cli({"delete", "e2e_sphere", "e2e_box"}, &out), 0) << out;
   EXPECT_EQ(StoredCount(), kModels);
+}
+
+// ShapeNet's layout: every model is <synset>/<model>/models/model_normalized,
+// so stems collide; relpath ids keep them apart, and the prefix goes first.
+TEST_F(StackE2eTest, IdsFromRelativePathsKeepSameNamedFilesApart) {
+  RADISH_REQUIRE_SHARED_DATA(dir);
+  const std::string tree = root_ + "/shapenet";
+  for (const char* model : {"02691156/a1/models", "02691156/b2/models"}) {
+    fs::create_directories(tree + "/" + model);
+  }
+  std::ofstream(tree + "/02691156/a1/models/model_normalized.obj")
+      << testing::WriteObj(testing::Icosphere(2));
+  std::ofstream(tree + "/02691156/b2/models/model_normalized.obj")
+      << testing::WriteObj(testing::Box({1, 2, 3}));
+  std::ofstream(tree + "/02691156/b2/models/model_normalized.mtl") << "\n";
+  std::ofstream(tree + "/README") << "x\n";
+  std::string out;
+  // By stem the two collide, and the second is named as a failure.
+  EXPECT_EQ(Cli({"ingest", "--json", "--id_prefix", "stem/", tree}, &out), 1)
+      << out;
+  EXPECT_THAT(out, HasSubstr("model id 'stem/model_normalized' is also"));
+  EXPECT_EQ(Cli({"delete", "stem/model_normalized"}, &out), 0) << out;
+
+  EXPECT_EQ(Cli({"ingest", "--json", "--id_from", "relpath", "--id_prefix",
+                 "sn/", tree},
+                &out),
+            0)
+      << out;
+  const std::string summary = LastJsonWith(out, "ingested");
+  EXPECT_EQ(Number(summary, "ingested"), 2) << summary;
+  EXPECT_THAT(summary, HasSubstr("\"not_meshes\": {\"\": 1, \".mtl\": 1}"))
+      << summary;
+  EXPECT_EQ(StoredCount(), kModels + 2);
+  EXPECT_EQ(Cli({"delete", "sn/02691156/a1/models/model_normalized",
+                 "sn/02691156/b2/models/model_normalized"},
+                &out),
+            0)
+      << out;
+  EXPECT_EQ(StoredCount(), kModels);
+  // A rule that is neither is a usage error.
+  EXPECT_EQ(Cli({"ingest", "--id_from", "path", tree}, &out), 2) << out;
+  EXPECT_THAT(out, HasSubstr("--id_from must be stem or relpath"));
 }
 
 TEST_F(StackE2eTest, AQueryRanksItsOwnMeshFirstAtDistanceZero) {
