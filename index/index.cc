@@ -1,13 +1,13 @@
 #include "index/index.h"
 
-#include "index/index_testing.h"
-
 #include <algorithm>
+#include <thread>
 
 #include "absl/container/flat_hash_set.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/string_view.h"
 #include "index/backend/local_backend.h"
+#include "index/index_testing.h"
 #include "index/ranker.h"
 #include "index/search/context.h"
 #include "index/search/weighting.h"
@@ -125,22 +125,49 @@ absl::StatusOr<ContextRadii> Index::ComputeContextInChunks(
     return absl::OkStatus();
   });
   if (!s.ok()) return s;
-  out.by_id.reserve(ids.size());
-  for (size_t first = 0; first < ids.size(); first += kChunk) {
-    if (stop.load()) return absl::CancelledError("the index is closing");
-    s = backend_->Read([&](const BackendView& view) {
-      const Normalisers m =
-          WeightedNormalisers(view.normalisers(), key.weight_local);
-      for (size_t i = first; i < std::min(ids.size(), first + kChunk); ++i) {
-        std::optional<size_t> row = view.FindId(ids[i]);
-        if (!row) continue;  // deleted since
-        absl::StatusOr<double> radius = RadiusOf(view, *row, key.k, m);
-        if (!radius.ok()) return radius.status();
-        out.by_id[ids[i]] = *radius;
+  // Chunks go to the threads in turn; each reads the backend for one chunk
+  // at a time, so writers wait at most one chunk.
+  const size_t chunks = (ids.size() + kChunk - 1) / kChunk;
+  const size_t threads = std::clamp<size_t>(
+      options_.context_threads > 0
+          ? static_cast<size_t>(options_.context_threads)
+          : std::max(1u, std::thread::hardware_concurrency()),
+      1, std::max<size_t>(chunks, 1));
+  std::vector<double> radii(ids.size(), -1);  // -1: deleted since
+  std::vector<absl::Status> status(threads);
+  std::atomic<size_t> next{0};
+  auto work = [&](size_t t) {
+    for (size_t c; (c = next.fetch_add(1)) < chunks;) {
+      if (stop.load()) {
+        status[t] = absl::CancelledError("the index is closing");
+        return;
       }
-      return absl::OkStatus();
-    });
-    if (!s.ok()) return s;
+      status[t] = backend_->Read([&](const BackendView& view) {
+        const Normalisers m =
+            WeightedNormalisers(view.normalisers(), key.weight_local);
+        for (size_t i = c * kChunk; i < std::min(ids.size(), (c + 1) * kChunk);
+             ++i) {
+          std::optional<size_t> row = view.FindId(ids[i]);
+          if (!row) continue;
+          absl::StatusOr<double> radius = RadiusOf(view, *row, key.k, m);
+          if (!radius.ok()) return radius.status();
+          radii[i] = *radius;
+        }
+        return absl::OkStatus();
+      });
+      if (!status[t].ok()) return;
+    }
+  };
+  std::vector<std::thread> pool;
+  for (size_t t = 1; t < threads; ++t) pool.emplace_back(work, t);
+  work(0);
+  for (std::thread& t : pool) t.join();
+  for (const absl::Status& st : status) {
+    if (!st.ok()) return st;
+  }
+  out.by_id.reserve(ids.size());
+  for (size_t i = 0; i < ids.size(); ++i) {
+    if (radii[i] >= 0) out.by_id[ids[i]] = radii[i];
   }
   return out;
 }

@@ -76,6 +76,9 @@ struct IndexOptions {
   // exactly); larger sets refresh them in the background (with
   // background_rebuild) and rank with the previous ones meanwhile.
   size_t context_sync_max_items = 2000;
+  // Threads that compute the radii (one search per item, each reading a
+  // chunk of items at a time); 0: one per core.
+  int context_threads = 0;
   size_t max_batch = 100000;
   // Poses (docs/retrieval.md "Pose group"): for a record identity, the
   // permutations of its row [G | L], identity first, under which two records

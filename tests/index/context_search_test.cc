@@ -115,6 +115,39 @@ TEST(ContextSearchTest, ExactEqualsBruteForce) {
   }
 }
 
+// The radii are computed by several threads a chunk of 256 items at a time:
+// every thread count gives the brute-force ranking (1,100 items: 5 chunks).
+TEST(ContextSearchTest, RadiiOnSeveralThreadsEqualBruteForce) {
+  DescriptorGenerator gen(6, /*clusters=*/8);
+  const std::vector<DescriptorRecord> items = gen.Records(0, 1100);
+  for (int threads : {1, 3}) {
+    SCOPED_TRACE(::testing::Message() << threads << " threads");
+    IndexOptions o = TestOptions();
+    o.context_threads = threads;
+    // Over it, radii come from the chunked computation (inside the search:
+    // background_rebuild is off).
+    o.context_sync_max_items = 100;
+    auto index = Index::Create(NewMemoryStore(), o);
+    ASSERT_TRUE(index.ok());
+    ASSERT_TRUE((*index)->Upsert(items).ok());
+    const auto d = PlainMatrix(**index, items, 0.5);
+    for (size_t i : {0, 257, 1099}) {
+      SearchOptions so;
+      so.k = 10;
+      so.exact = true;
+      so.context_k = 5;
+      auto got = (*index)->SearchById(items[i].id, so);
+      ASSERT_TRUE(got.ok()) << got.status();
+      const auto want = Contextual(d, items, i, 5);
+      ASSERT_EQ(got->size(), 10u);
+      for (size_t r = 0; r < 10; ++r) {
+        EXPECT_EQ((*got)[r].id, want[r].second) << "query " << i << " rank " << r;
+        EXPECT_NEAR((*got)[r].d, want[r].first, 1e-9) << i << " " << r;
+      }
+    }
+  }
+}
+
 TEST(ContextSearchTest, RadiiFollowWrites) {
   DescriptorGenerator gen(6, /*clusters=*/4);
   std::vector<DescriptorRecord> items = gen.Records(0, 120);
