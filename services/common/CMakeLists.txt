@@ -1,10 +1,12 @@
 # radish_service_common: what every gRPC service shares.
+find_package(OpenSSL REQUIRED)
 add_library(radish_service_common STATIC status_to_grpc.cc server_main.cc
   worker_pool.cc log_level.cc request_log_interceptor.cc server_security.cc
   bearer_tokens.cc call_gate.cc)
 target_link_libraries(radish_service_common
   PUBLIC gRPC::grpc++ absl::status absl::flags absl::flags_usage spdlog::spdlog
-  PRIVATE gRPC::grpc++_reflection absl::strings absl::str_format)
+  PRIVATE gRPC::grpc++_reflection absl::strings absl::str_format
+    OpenSSL::Crypto)
 
 # The security and limit flags of both servers (a library of its own so the
 # CLI, which links radish_service_common, does not get them).

@@ -30,8 +30,16 @@ std::vector<std::string> ParseTokenList(absl::string_view list) {
 }
 
 absl::StatusOr<std::vector<std::string>> LoadAuthTokens(
-    const std::string& file, absl::string_view env_value) {
-  std::vector<std::string> tokens = ParseTokenList(env_value);
+    const std::string& file, std::optional<absl::string_view> env_value) {
+  std::vector<std::string> tokens;
+  if (env_value.has_value()) {
+    tokens = ParseTokenList(*env_value);
+    if (tokens.empty()) {
+      return absl::InvalidArgumentError(
+          "RADISH_AUTH_TOKENS is set but holds no token (comma-separated); "
+          "unset it to run without authentication");
+    }
+  }
   if (file.empty()) return tokens;
   absl::StatusOr<std::string> contents =
       ReadSecretFile(file, "--auth_tokens_file");

@@ -7,6 +7,7 @@
 #include <grpcpp/support/string_ref.h>
 
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -25,10 +26,12 @@ std::vector<std::string> ParseTokenFile(absl::string_view contents);
 std::vector<std::string> ParseTokenList(absl::string_view list);
 
 // The accepted tokens: those of `file` (when not empty) and of `env_value`
-// together. NotFoundError naming --auth_tokens_file when it cannot be read;
-// InvalidArgumentError when a file is given but holds no token.
+// (RADISH_AUTH_TOKENS; nullopt when it is not set) together. NotFoundError
+// naming --auth_tokens_file when it cannot be read; InvalidArgumentError when
+// a file is given but holds no token, or the variable is set but holds none
+// ("", ",", " , "): either would silently leave the server open.
 absl::StatusOr<std::vector<std::string>> LoadAuthTokens(
-    const std::string& file, absl::string_view env_value);
+    const std::string& file, std::optional<absl::string_view> env_value);
 
 // Equal length and bytes, in time that depends only on the lengths.
 bool ConstantTimeEquals(absl::string_view a, absl::string_view b);

@@ -31,8 +31,9 @@ absl::StatusOr<CommonServerFlags> CommonServerFlagsFromCommandLine() {
   flags.tls.key = absl::GetFlag(FLAGS_tls_key);
   flags.tls.client_ca = absl::GetFlag(FLAGS_tls_client_ca);
   const char* env = std::getenv(kAuthTokensEnv);
-  absl::StatusOr<std::vector<std::string>> tokens =
-      LoadAuthTokens(absl::GetFlag(FLAGS_auth_tokens_file), env ? env : "");
+  absl::StatusOr<std::vector<std::string>> tokens = LoadAuthTokens(
+      absl::GetFlag(FLAGS_auth_tokens_file),
+      env ? std::optional<absl::string_view>(env) : std::nullopt);
   if (!tokens.ok()) return tokens.status();
   flags.auth_tokens = *std::move(tokens);
   flags.max_concurrent_calls = absl::GetFlag(FLAGS_max_concurrent_calls);

@@ -1,5 +1,9 @@
 #include "services/common/server_security.h"
 
+#include <openssl/err.h>
+#include <openssl/pem.h>
+#include <openssl/x509.h>
+
 #include <cerrno>
 #include <cstring>
 #include <fstream>
@@ -26,7 +30,99 @@ absl::StatusOr<std::string> ReadPem(const std::string& path,
   return pem;
 }
 
+// OpenSSL's reason for the last failure, or `fallback`.
+std::string OpenSslError(absl::string_view fallback) {
+  const unsigned long code = ERR_peek_last_error();  // NOLINT(runtime/int)
+  ERR_clear_error();
+  if (code == 0) return std::string(fallback);
+  const char* reason = ERR_reason_error_string(code);
+  return reason ? reason : std::string(fallback);
+}
+
+// Refuses to prompt for a passphrase on the terminal.
+int NoPassphrase(char*, int, int, void*) { return -1; }
+
+struct BioFree {
+  void operator()(BIO* b) const { BIO_free(b); }
+};
+struct X509Free {
+  void operator()(X509* x) const { X509_free(x); }
+};
+struct KeyFree {
+  void operator()(EVP_PKEY* k) const { EVP_PKEY_free(k); }
+};
+using Bio = std::unique_ptr<BIO, BioFree>;
+
+Bio MemoryBio(const std::string& pem) {
+  return Bio(BIO_new_mem_buf(pem.data(), static_cast<int>(pem.size())));
+}
+
+// The first certificate of `pem`, after checking every one parses: gRPC
+// would otherwise fail the server's start with no word on which file.
+absl::StatusOr<std::unique_ptr<X509, X509Free>> ParseCertificates(
+    const std::string& pem, const std::string& flag, const std::string& path) {
+  ERR_clear_error();
+  Bio bio = MemoryBio(pem);
+  std::unique_ptr<X509, X509Free> first;
+  for (int n = 0;; ++n) {
+    std::unique_ptr<X509, X509Free> cert(
+        PEM_read_bio_X509(bio.get(), nullptr, NoPassphrase, nullptr));
+    if (cert == nullptr) {
+      // The end of the input is an error too; it is fine after one.
+      const unsigned long e = ERR_peek_last_error();  // NOLINT(runtime/int)
+      if (n > 0 && ERR_GET_REASON(e) == PEM_R_NO_START_LINE) {
+        ERR_clear_error();
+        return first;
+      }
+      return absl::InvalidArgumentError(absl::StrCat(
+          flag, " ", path, ": certificate ", n + 1,
+          " is not a readable PEM certificate: ", OpenSslError("unknown")));
+    }
+    if (!first) first = std::move(cert);
+  }
+}
+
+absl::StatusOr<std::unique_ptr<EVP_PKEY, KeyFree>> ParsePrivateKey(
+    const std::string& pem, const std::string& flag, const std::string& path) {
+  ERR_clear_error();
+  Bio bio = MemoryBio(pem);
+  std::unique_ptr<EVP_PKEY, KeyFree> key(
+      PEM_read_bio_PrivateKey(bio.get(), nullptr, NoPassphrase, nullptr));
+  if (key == nullptr) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        flag, " ", path,
+        ": holds no readable PEM private key (an unencrypted PRIVATE KEY "
+        "block): ",
+        OpenSslError("unknown")));
+  }
+  return key;
+}
+
 }  // namespace
+
+absl::Status CheckTlsFiles(const TlsFiles& tls, const std::string& cert_pem,
+                           const std::string& key_pem,
+                           const std::string& client_ca_pem) {
+  absl::StatusOr<std::unique_ptr<X509, X509Free>> cert =
+      ParseCertificates(cert_pem, "--tls_cert", tls.cert);
+  if (!cert.ok()) return cert.status();
+  absl::StatusOr<std::unique_ptr<EVP_PKEY, KeyFree>> key =
+      ParsePrivateKey(key_pem, "--tls_key", tls.key);
+  if (!key.ok()) return key.status();
+  ERR_clear_error();
+  if (X509_check_private_key(cert->get(), key->get()) != 1) {
+    ERR_clear_error();
+    return absl::InvalidArgumentError(absl::StrCat(
+        "--tls_key ", tls.key, " does not match the certificate in --tls_cert ",
+        tls.cert, " (the first certificate of the file must be the server's)"));
+  }
+  if (!tls.client_ca.empty()) {
+    absl::StatusOr<std::unique_ptr<X509, X509Free>> ca =
+        ParseCertificates(client_ca_pem, "--tls_client_ca", tls.client_ca);
+    if (!ca.ok()) return ca.status();
+  }
+  return absl::OkStatus();
+}
 
 absl::StatusOr<std::string> ReadSecretFile(const std::string& path,
                                            const std::string& flag) {
@@ -63,12 +159,18 @@ absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> BuildServerCredentials(
   absl::StatusOr<std::string> key = ReadPem(tls.key, "--tls_key");
   if (!key.ok()) return key.status();
 
+  std::string ca;
+  if (!tls.client_ca.empty()) {
+    absl::StatusOr<std::string> pem = ReadPem(tls.client_ca, "--tls_client_ca");
+    if (!pem.ok()) return pem.status();
+    ca = *std::move(pem);
+  }
+  if (absl::Status s = CheckTlsFiles(tls, *cert, *key, ca); !s.ok()) return s;
+
   grpc::SslServerCredentialsOptions options;
   options.pem_key_cert_pairs.push_back({*std::move(key), *std::move(cert)});
   if (!tls.client_ca.empty()) {
-    absl::StatusOr<std::string> ca = ReadPem(tls.client_ca, "--tls_client_ca");
-    if (!ca.ok()) return ca.status();
-    options.pem_root_certs = *std::move(ca);
+    options.pem_root_certs = std::move(ca);
     options.client_certificate_request =
         GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY;
   }

@@ -25,10 +25,20 @@ struct TlsFiles {
 
 // The credentials for AddListeningPort. InvalidArgumentError naming the flag
 // for a half-given pair or a client CA without a certificate; the file's
-// error (naming the flag and path) for a file that cannot be read or holds
-// no PEM block.
+// error (naming the flag and path) for a file that cannot be read, holds no
+// PEM block, or does not parse (CheckTlsFiles); a key that does not match
+// the certificate names both files.
 absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> BuildServerCredentials(
     const TlsFiles& tls);
+
+// Parses the certificates of `cert_pem` and `client_ca_pem` (when
+// tls.client_ca is set) and the private key of `key_pem`, and checks the key
+// belongs to the first certificate; InvalidArgumentError naming the flag and
+// path (from `tls`) otherwise. gRPC would only fail to start, with no word on
+// why.
+absl::Status CheckTlsFiles(const TlsFiles& tls, const std::string& cert_pem,
+                           const std::string& key_pem,
+                           const std::string& client_ca_pem);
 
 // True when HOST of HOST:PORT is loopback (127.0.0.0/8, ::1, localhost), so
 // what is sent in the clear never leaves the machine.

@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <string>
 
 #include "gmock/gmock.h"
@@ -41,17 +42,33 @@ TEST(LoadAuthTokens, JoinsTheFileAndTheEnvironment) {
 
 TEST(LoadAuthTokens, AMissingOrEmptyFileIsAnErrorNamingTheFlag) {
   absl::StatusOr<std::vector<std::string>> missing =
-      LoadAuthTokens("/nonexistent/tokens", "");
+      LoadAuthTokens("/nonexistent/tokens", std::nullopt);
   ASSERT_FALSE(missing.ok());
   EXPECT_THAT(missing.status().message(), HasSubstr("--auth_tokens_file"));
   EXPECT_THAT(missing.status().message(), HasSubstr("/nonexistent/tokens"));
 
   const std::string path = ::testing::TempDir() + "/empty-tokens.txt";
   std::ofstream(path) << "# nothing here\n\n";
-  absl::StatusOr<std::vector<std::string>> empty = LoadAuthTokens(path, "");
+  absl::StatusOr<std::vector<std::string>> empty =
+      LoadAuthTokens(path, std::nullopt);
   ASSERT_FALSE(empty.ok());
   EXPECT_EQ(empty.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_THAT(empty.status().message(), HasSubstr("holds no token"));
+}
+
+TEST(LoadAuthTokens, AVariableThatHoldsNoTokenIsAnErrorNamingIt) {
+  for (const char* value : {"", ",", " , ", " ,, "}) {
+    absl::StatusOr<std::vector<std::string>> tokens = LoadAuthTokens("", value);
+    ASSERT_FALSE(tokens.ok()) << "'" << value << "'";
+    EXPECT_EQ(tokens.status().code(), absl::StatusCode::kInvalidArgument);
+    EXPECT_THAT(tokens.status().message(), HasSubstr("RADISH_AUTH_TOKENS"));
+    EXPECT_THAT(tokens.status().message(), HasSubstr("no token"));
+  }
+  // Not set at all: no authentication.
+  absl::StatusOr<std::vector<std::string>> none =
+      LoadAuthTokens("", std::nullopt);
+  ASSERT_TRUE(none.ok()) << none.status();
+  EXPECT_THAT(*none, IsEmpty());
 }
 
 TEST(ConstantTimeEquals, ComparesLengthAndEveryByte) {
