@@ -2,9 +2,10 @@
 find_package(OpenSSL REQUIRED)
 add_library(radish_service_common STATIC status_to_grpc.cc server_main.cc
   worker_pool.cc log_level.cc request_log_interceptor.cc server_security.cc
-  bearer_tokens.cc call_gate.cc)
+  bearer_tokens.cc call_gate.cc listener.cc)
 target_link_libraries(radish_service_common
-  PUBLIC gRPC::grpc++ absl::status absl::flags absl::flags_usage spdlog::spdlog
+  PUBLIC gRPC::grpc++ absl::status absl::flags absl::flags_usage absl::time
+    spdlog::spdlog
   PRIVATE gRPC::grpc++_reflection absl::strings absl::str_format
     OpenSSL::Crypto)
 
@@ -12,7 +13,7 @@ target_link_libraries(radish_service_common
 # CLI, which links radish_service_common, does not get them).
 add_library(radish_server_flags STATIC server_flags.cc)
 target_link_libraries(radish_server_flags PUBLIC radish_service_common
-  PRIVATE absl::flags absl::strings)
+  PRIVATE absl::flags absl::flags_reflection absl::strings)
 
 # Descriptor messages <-> the descriptor library's types, for every service
 # and client that handles descriptors.

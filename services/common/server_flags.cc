@@ -1,10 +1,13 @@
 #include "services/common/server_flags.h"
 
 #include <cstdlib>
+#include <utility>
 
 #include "absl/flags/flag.h"
+#include "absl/flags/reflection.h"
 #include "absl/strings/str_cat.h"
 #include "services/common/bearer_tokens.h"
+#include "services/common/listener.h"
 
 ABSL_FLAG(std::string, tls_cert, "",
           "server certificate chain, PEM; with --tls_key enables TLS "
@@ -22,10 +25,47 @@ ABSL_FLAG(int, max_concurrent_calls, 1024,
 ABSL_FLAG(int64_t, max_stream_items, 1'000'000,
           "requests one streaming call (Insert, DescribeStream) may send; the "
           "stream then ends with RESOURCE_EXHAUSTED after the ones answered");
+ABSL_FLAG(int, max_connections, 4096,
+          "connections open at once; more are closed as soon as they are "
+          "accepted. Held below the file descriptor limit (the soft limit, "
+          "raised to the hard one at start-up, less a reserve)");
+ABSL_FLAG(absl::Duration, max_connection_idle, absl::Minutes(5),
+          "a connection without calls for this long is closed (clients "
+          "reconnect when they next call); 0: never");
+ABSL_FLAG(absl::Duration, max_connection_age, absl::ZeroDuration(),
+          "a connection this old is asked to close, its calls given another "
+          "minute to finish (spreads clients over restarted replicas); 0: "
+          "never");
 
 namespace radish {
+namespace {
+
+// --listen and --metrics_listen live in each service's main.cc, with their
+// own defaults; they are checked here, by name, before anything starts.
+absl::Status CheckListenFlag(const char* name, bool empty_ok) {
+  const absl::CommandLineFlag* flag = absl::FindCommandLineFlag(name);
+  if (flag == nullptr) return absl::OkStatus();
+  const std::string value = flag->CurrentValue();
+  if (empty_ok && value.empty()) return absl::OkStatus();
+  return ParseListenAddress(value, absl::StrCat("--", name)).status();
+}
+
+absl::Status CheckDuration(const char* flag, absl::Duration d) {
+  if (d < absl::ZeroDuration() || d == absl::InfiniteDuration()) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "--", flag, " must be 0 or a positive duration such as 60s, not ",
+        absl::FormatDuration(d)));
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
 
 absl::StatusOr<CommonServerFlags> CommonServerFlagsFromCommandLine() {
+  if (absl::Status s = CheckListenFlag("listen", false); !s.ok()) return s;
+  if (absl::Status s = CheckListenFlag("metrics_listen", true); !s.ok()) {
+    return s;
+  }
   CommonServerFlags flags;
   flags.tls.cert = absl::GetFlag(FLAGS_tls_cert);
   flags.tls.key = absl::GetFlag(FLAGS_tls_key);
@@ -46,6 +86,19 @@ absl::StatusOr<CommonServerFlags> CommonServerFlagsFromCommandLine() {
   if (flags.max_stream_items < 1) {
     return absl::InvalidArgumentError(absl::StrCat(
         "--max_stream_items must be at least 1, not ", flags.max_stream_items));
+  }
+  flags.connections.max_connections = absl::GetFlag(FLAGS_max_connections);
+  if (flags.connections.max_connections < 1) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--max_connections must be at least 1, not ",
+                     flags.connections.max_connections));
+  }
+  flags.connections.max_idle = absl::GetFlag(FLAGS_max_connection_idle);
+  flags.connections.max_age = absl::GetFlag(FLAGS_max_connection_age);
+  for (const auto& [name, d] :
+       {std::pair{"max_connection_idle", flags.connections.max_idle},
+        std::pair{"max_connection_age", flags.connections.max_age}}) {
+    if (absl::Status s = CheckDuration(name, d); !s.ok()) return s;
   }
   return flags;
 }

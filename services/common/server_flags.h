@@ -1,7 +1,8 @@
 // The flags every radish server takes for security and limits, read into
 // one struct: --tls_cert, --tls_key, --tls_client_ca, --auth_tokens_file (and
-// the RADISH_AUTH_TOKENS environment variable), --max_concurrent_calls and
-// --max_stream_items. Each service's main.cc adds its own limits.
+// the RADISH_AUTH_TOKENS environment variable), --max_concurrent_calls,
+// --max_stream_items, --max_connections, --max_connection_idle and
+// --max_connection_age. Each service's main.cc adds its own limits.
 #ifndef RADISH_SERVICES_COMMON_SERVER_FLAGS_H_
 #define RADISH_SERVICES_COMMON_SERVER_FLAGS_H_
 
@@ -11,6 +12,8 @@
 
 #include "absl/flags/declare.h"
 #include "absl/status/statusor.h"
+#include "absl/time/time.h"
+#include "services/common/server_main.h"
 #include "services/common/server_security.h"
 
 ABSL_DECLARE_FLAG(std::string, tls_cert);
@@ -19,6 +22,9 @@ ABSL_DECLARE_FLAG(std::string, tls_client_ca);
 ABSL_DECLARE_FLAG(std::string, auth_tokens_file);
 ABSL_DECLARE_FLAG(int, max_concurrent_calls);
 ABSL_DECLARE_FLAG(int64_t, max_stream_items);
+ABSL_DECLARE_FLAG(int, max_connections);
+ABSL_DECLARE_FLAG(absl::Duration, max_connection_idle);
+ABSL_DECLARE_FLAG(absl::Duration, max_connection_age);
 
 namespace radish {
 
@@ -30,10 +36,13 @@ struct CommonServerFlags {
   std::vector<std::string> auth_tokens;  // empty: no authentication
   int max_concurrent_calls = 0;
   int64_t max_stream_items = 0;
+  ConnectionLimits connections;
 };
 
 // The flags and the environment, checked; InvalidArgumentError naming the
-// flag, or the token file's error.
+// flag (a value out of range; a --listen or --metrics_listen that is not
+// HOST:PORT with a port in 1..65535), or the token file's or variable's
+// error.
 absl::StatusOr<CommonServerFlags> CommonServerFlagsFromCommandLine();
 
 }  // namespace radish

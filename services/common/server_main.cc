@@ -4,12 +4,15 @@
 #include <grpcpp/health_check_service_interface.h>
 #include <signal.h>
 
+#include <algorithm>
+#include <cstdint>
 #include <memory>
 
 #include "absl/flags/usage.h"
 #include "absl/flags/usage_config.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "services/common/listener.h"
 #include "spdlog/spdlog.h"
 
 namespace radish {
@@ -53,6 +56,9 @@ absl::Status RunServer(const ServerOptions& options,
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
 
+  absl::StatusOr<ListenAddress> address =
+      ParseListenAddress(options.listen, "--listen");
+  if (!address.ok()) return address.status();
   absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> credentials =
       BuildServerCredentials(options.tls);
   if (!credentials.ok()) return credentials.status();
@@ -64,9 +70,58 @@ absl::Status RunServer(const ServerOptions& options,
         "--tls_key",
         options.name, options.listen);
   }
+
+  // Every connection costs a descriptor: take all the hard limit allows,
+  // and keep the connections within it.
+  const FileDescriptorLimit fds = RaiseFileDescriptorLimit();
+  const int max_connections =
+      ConnectionBudget(fds.soft, options.connections.max_connections);
+  spdlog::info(
+      "{}: file descriptors: soft limit {}{}, hard limit {}; at most {} "
+      "connections{}",
+      options.name, fds.before,
+      fds.soft != fds.before ? absl::StrCat(" raised to ", fds.soft) : "",
+      fds.hard, max_connections,
+      max_connections < options.connections.max_connections
+          ? absl::StrCat(" (--max_connections ",
+                         options.connections.max_connections,
+                         " does not fit the limit)")
+          : "");
+
+  absl::StatusOr<std::unique_ptr<Listener>> listener =
+      Listener::Bind(*address, options.listen);
+  if (!listener.ok()) return listener.status();
+
   grpc::ServerBuilder builder;
-  int bound_port = 0;
-  builder.AddListeningPort(options.listen, *credentials, &bound_port);
+  // radish accepts the connections (listener.h); gRPC binds nothing itself,
+  // and never with SO_REUSEPORT.
+  std::unique_ptr<grpc::experimental::ExternalConnectionAcceptor> acceptor =
+      builder.experimental().AddExternalConnectionAcceptor(
+          grpc::ServerBuilder::experimental_type::ExternalConnectionType::
+              FROM_FD,
+          *credentials);
+  builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
+  // A connection that never finishes its handshake (HTTP/2 preface, TLS)
+  // holds a descriptor; 10 s is plenty for a real client.
+  builder.AddChannelArgument(GRPC_ARG_SERVER_HANDSHAKE_TIMEOUT_MS, 10'000);
+  auto ms = [](absl::Duration d) {
+    return static_cast<int>(
+        std::min<int64_t>(absl::ToInt64Milliseconds(d), INT32_MAX));
+  };
+  if (options.connections.max_idle > absl::ZeroDuration()) {
+    builder.AddChannelArgument(GRPC_ARG_MAX_CONNECTION_IDLE_MS,
+                               ms(options.connections.max_idle));
+  }
+  if (options.connections.max_age > absl::ZeroDuration()) {
+    builder.AddChannelArgument(GRPC_ARG_MAX_CONNECTION_AGE_MS,
+                               ms(options.connections.max_age));
+    builder.AddChannelArgument(GRPC_ARG_MAX_CONNECTION_AGE_GRACE_MS, 60'000);
+  }
+  // Pings find clients that vanished (host gone, cable out) while their
+  // calls are open; without them such a connection lives for hours.
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIME_MS, 120'000);
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, 20'000);
+  builder.AddChannelArgument(GRPC_ARG_HTTP2_MAX_PINGS_WITHOUT_DATA, 0);
   builder.SetMaxReceiveMessageSize(options.max_message_bytes);
   builder.SetMaxSendMessageSize(options.max_message_bytes);
   for (grpc::Service* s : services) builder.RegisterService(s);
@@ -79,13 +134,15 @@ absl::Status RunServer(const ServerOptions& options,
   }
 
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
-  if (!server || bound_port == 0) {
-    return absl::UnavailableError(
-        absl::StrCat(options.name, ": cannot listen on ", options.listen,
-                     " (address in use, or not a HOST:PORT this machine has)"));
+  if (!server) {
+    return absl::InternalError(
+        absl::StrCat(options.name,
+                     ": the gRPC server did not start (see gRPC's error "
+                     "above)"));
   }
   grpc::HealthCheckServiceInterface* health = server->GetHealthCheckService();
   if (health) health->SetServingStatus(true);
+  (*listener)->Serve(acceptor.get(), max_connections, options.name);
   spdlog::info("{} listening on {} ({})", options.name, options.listen,
                options.tls.enabled()
                    ? (options.tls.client_ca.empty() ? "TLS" : "mutual TLS")
@@ -99,6 +156,8 @@ absl::Status RunServer(const ServerOptions& options,
                sig == SIGTERM ? "SIGTERM" : "SIGINT");
 
   if (health) health->SetServingStatus(false);
+  // New connections are refused from here; open ones drain.
+  (*listener)->Stop();
   server->Shutdown(std::chrono::system_clock::now() + options.shutdown_grace);
   if (on_shutdown) on_shutdown();
   server->Wait();

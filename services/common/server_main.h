@@ -1,5 +1,7 @@
-// The start-up every radish service shares: listen, health service, server
-// reflection, message size limits, and a clean shutdown on SIGTERM/SIGINT.
+// The start-up every radish service shares: the file descriptor limit,
+// listen (services/common/listener.h), connection limits, health service,
+// server reflection, message size limits, and a clean shutdown on
+// SIGTERM/SIGINT.
 #ifndef RADISH_SERVICES_COMMON_SERVER_MAIN_H_
 #define RADISH_SERVICES_COMMON_SERVER_MAIN_H_
 
@@ -12,9 +14,21 @@
 #include <vector>
 
 #include "absl/status/status.h"
+#include "absl/time/time.h"
 #include "services/common/server_security.h"
 
 namespace radish {
+
+// How many connections, and for how long (--max_connections,
+// --max_connection_idle, --max_connection_age).
+struct ConnectionLimits {
+  // Open at once, within the file descriptor limit (ConnectionBudget).
+  int max_connections = 4096;
+  // Without calls for this long: closed. Zero: never.
+  absl::Duration max_idle = absl::Minutes(5);
+  // This old: asked to close (GOAWAY), its calls given a minute. Zero: never.
+  absl::Duration max_age = absl::ZeroDuration();
+};
 
 struct ServerOptions {
   std::string name;    // for logs, e.g. "radish-extractor"
@@ -27,6 +41,7 @@ struct ServerOptions {
   bool auth_tokens_configured = false;
   // How long in-flight calls get to finish after SIGTERM.
   std::chrono::milliseconds shutdown_grace{5000};
+  ConnectionLimits connections;
   // Makers of the server interceptors (request ids, metrics), in call order.
   std::vector<std::function<
       std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>()>>
@@ -37,10 +52,14 @@ struct ServerOptions {
 // starts later). Call first thing in main(), before any thread exists.
 void BlockTerminationSignals();
 
-// Builds and starts the server with `services`, marks it SERVING in the
-// health service, waits for SIGTERM or SIGINT, then marks it NOT_SERVING,
-// shuts down with the grace period, and calls `on_shutdown` (to drain
-// workers). Errors: UnavailableError when the address cannot be bound.
+// Raises the soft file descriptor limit, binds the address, builds and
+// starts the server with `services`, marks it SERVING in the health service,
+// waits for SIGTERM or SIGINT,
+// then marks it NOT_SERVING, stops accepting, shuts down with the grace
+// period, and calls `on_shutdown` (to drain workers). Errors: the TLS files'
+// (InvalidArgumentError or NotFoundError naming the flag and file);
+// UnavailableError when the address cannot be bound (in use, not this
+// machine's); InvalidArgumentError for a malformed address.
 absl::Status RunServer(const ServerOptions& options,
                        const std::vector<grpc::Service*>& services,
                        const std::function<void()>& on_shutdown = {});

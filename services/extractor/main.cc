@@ -113,6 +113,7 @@ int main(int argc, char** argv) {
   server.max_message_bytes = static_cast<int>(max_message);
   server.tls = common->tls;
   server.auth_tokens_configured = gate.requires_token();
+  server.connections = common->connections;
   server.interceptors = radish::ObservabilityInterceptors(metrics);
   absl::Status s =
       radish::RunServer(server, {&service}, [&] { (*pool)->Shutdown(); });

@@ -129,6 +129,7 @@ int main(int argc, char** argv) {
   server.max_message_bytes = max_message;
   server.tls = common->tls;
   server.auth_tokens_configured = gate.requires_token();
+  server.connections = common->connections;
   absl::Status s =
       radish::RunServer(server, {&service}, [&] { service.Shutdown(); });
   if (!s.ok()) {
