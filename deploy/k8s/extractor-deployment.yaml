@@ -56,14 +56,18 @@ spec:
               cpu: "2"
               # Up to 4 x workers queued meshes of up to --max_mesh_bytes.
               memory: 4Gi
+          # "": NOT_SERVING while every call slot is taken or the render
+          # queue is full, so the pod leaves the Service until it has room.
           readinessProbe:
             grpc:
               port: 50051
             periodSeconds: 5
             failureThreshold: 2
+          # "liveness" stays SERVING under load: a busy pod is not restarted.
           livenessProbe:
             grpc:
               port: 50051
+              service: liveness
             initialDelaySeconds: 10
             periodSeconds: 10
             failureThreshold: 3

@@ -63,16 +63,21 @@ spec:
           startupProbe:
             grpc:
               port: 50052
+              service: liveness
             periodSeconds: 5
             failureThreshold: 120
+          # "": NOT_SERVING while every call slot is taken or the work queue
+          # is full, so the pod leaves the Service until it has room.
           readinessProbe:
             grpc:
               port: 50052
             periodSeconds: 5
             failureThreshold: 2
+          # "liveness" stays SERVING under load: a busy pod is not restarted.
           livenessProbe:
             grpc:
               port: 50052
+              service: liveness
             periodSeconds: 10
             failureThreshold: 3
           securityContext:

@@ -25,6 +25,17 @@ ABSL_FLAG(int, max_concurrent_calls, 1024,
 ABSL_FLAG(int64_t, max_stream_items, 1'000'000,
           "requests one streaming call (Insert, DescribeStream) may send; the "
           "stream then ends with RESOURCE_EXHAUSTED after the ones answered");
+ABSL_FLAG(int, unary_reserved_calls, -1,
+          "slots of --max_concurrent_calls that streams (Insert, "
+          "DescribeStream) may not take, kept for the other calls; -1: a "
+          "quarter of --max_concurrent_calls; 0: none");
+ABSL_FLAG(int, max_streams_per_client, 64,
+          "streams (Insert, DescribeStream) one client address may have open "
+          "at once; more get RESOURCE_EXHAUSTED; 0: no limit");
+ABSL_FLAG(absl::Duration, stream_idle_timeout, absl::Seconds(60),
+          "a stream that sends no request for this long while the server "
+          "has nothing of it to do ends with DEADLINE_EXCEEDED; one whose "
+          "client reads no response for this long is cancelled; 0: never");
 ABSL_FLAG(int, max_connections, 4096,
           "connections open at once; more are closed as soon as they are "
           "accepted. Held below the file descriptor limit (the soft limit, "
@@ -87,6 +98,24 @@ absl::StatusOr<CommonServerFlags> CommonServerFlagsFromCommandLine() {
     return absl::InvalidArgumentError(absl::StrCat(
         "--max_stream_items must be at least 1, not ", flags.max_stream_items));
   }
+  const int reserved = absl::GetFlag(FLAGS_unary_reserved_calls);
+  flags.unary_reserved_calls =
+      reserved == -1 ? flags.max_concurrent_calls / 4 : reserved;
+  if (flags.unary_reserved_calls < 0 ||
+      (flags.unary_reserved_calls >= flags.max_concurrent_calls &&
+       flags.unary_reserved_calls > 0)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "--unary_reserved_calls must be -1 or in 0..--max_concurrent_calls "
+        "- 1 (",
+        flags.max_concurrent_calls - 1, "), not ", reserved));
+  }
+  flags.max_streams_per_client = absl::GetFlag(FLAGS_max_streams_per_client);
+  if (flags.max_streams_per_client < 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--max_streams_per_client must be 0 or more, not ",
+                     flags.max_streams_per_client));
+  }
+  flags.stream_idle_timeout = absl::GetFlag(FLAGS_stream_idle_timeout);
   flags.connections.max_connections = absl::GetFlag(FLAGS_max_connections);
   if (flags.connections.max_connections < 1) {
     return absl::InvalidArgumentError(
@@ -96,7 +125,8 @@ absl::StatusOr<CommonServerFlags> CommonServerFlagsFromCommandLine() {
   flags.connections.max_idle = absl::GetFlag(FLAGS_max_connection_idle);
   flags.connections.max_age = absl::GetFlag(FLAGS_max_connection_age);
   for (const auto& [name, d] :
-       {std::pair{"max_connection_idle", flags.connections.max_idle},
+       {std::pair{"stream_idle_timeout", flags.stream_idle_timeout},
+        std::pair{"max_connection_idle", flags.connections.max_idle},
         std::pair{"max_connection_age", flags.connections.max_age}}) {
     if (absl::Status s = CheckDuration(name, d); !s.ok()) return s;
   }

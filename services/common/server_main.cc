@@ -141,7 +141,11 @@ absl::Status RunServer(const ServerOptions& options,
                      "above)"));
   }
   grpc::HealthCheckServiceInterface* health = server->GetHealthCheckService();
-  if (health) health->SetServingStatus(true);
+  bool serving = true;
+  if (health) {
+    health->SetServingStatus("", true);
+    health->SetServingStatus(kLivenessHealthService, true);
+  }
   (*listener)->Serve(acceptor.get(), max_connections, options.name);
   spdlog::info("{} listening on {} ({})", options.name, options.listen,
                options.tls.enabled()
@@ -149,9 +153,33 @@ absl::Status RunServer(const ServerOptions& options,
                    : "plaintext");
 
   // Wait on a thread of our own: the signals are blocked everywhere else.
+  // Between waits, keep the health service in step with the load.
   sigset_t set = TerminationSignals();
-  int sig = 0;
-  sigwait(&set, &sig);
+  const timespec poll_every = {0, 200'000'000};
+  auto last_log = std::chrono::steady_clock::time_point();
+  int turns = 0;  // since the last log line
+  int sig = -1;
+  while (sig < 0) {
+    sig = sigtimedwait(&set, nullptr, &poll_every);
+    if (sig >= 0) break;
+    if (!health || !options.accepting_work) continue;
+    const bool now = options.accepting_work();
+    if (now == serving) continue;
+    serving = now;
+    health->SetServingStatus("", serving);
+    ++turns;
+    // At the edge of capacity it may turn every poll: a line per 10 s.
+    const auto t = std::chrono::steady_clock::now();
+    if (t - last_log >= std::chrono::seconds(10)) {
+      spdlog::warn("{}: health {} ({} turn(s) since the last line){}",
+                   options.name, serving ? "SERVING" : "NOT_SERVING", turns,
+                   serving ? ""
+                           : ": every call slot is taken, or the work "
+                             "queue is full");
+      last_log = t;
+      turns = 0;
+    }
+  }
   spdlog::info("{}: {} received, shutting down", options.name,
                sig == SIGTERM ? "SIGTERM" : "SIGINT");
 

@@ -30,6 +30,11 @@ struct ConnectionLimits {
   absl::Duration max_age = absl::ZeroDuration();
 };
 
+// The health service's name that stays SERVING while the process serves,
+// for liveness probes; "" (the whole server) answers NOT_SERVING whenever
+// ServerOptions::accepting_work says no, for readiness probes and balancers.
+inline constexpr char kLivenessHealthService[] = "liveness";
+
 struct ServerOptions {
   std::string name;    // for logs, e.g. "radish-extractor"
   std::string listen;  // HOST:PORT
@@ -42,6 +47,9 @@ struct ServerOptions {
   // How long in-flight calls get to finish after SIGTERM.
   std::chrono::milliseconds shutdown_grace{5000};
   ConnectionLimits connections;
+  // Asked every 200 ms; while false the health service answers NOT_SERVING
+  // for "" (every call slot taken, the work queue full). Null: always true.
+  std::function<bool()> accepting_work;
   // Makers of the server interceptors (request ids, metrics), in call order.
   std::vector<std::function<
       std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>()>>
@@ -53,8 +61,8 @@ struct ServerOptions {
 void BlockTerminationSignals();
 
 // Raises the soft file descriptor limit, binds the address, builds and
-// starts the server with `services`, marks it SERVING in the health service,
-// waits for SIGTERM or SIGINT,
+// starts the server with `services`, marks it SERVING in the health service
+// (and keeps that in step with accepting_work), waits for SIGTERM or SIGINT,
 // then marks it NOT_SERVING, stops accepting, shuts down with the grace
 // period, and calls `on_shutdown` (to drain workers). Errors: the TLS files'
 // (InvalidArgumentError or NotFoundError naming the flag and file);

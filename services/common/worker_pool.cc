@@ -53,16 +53,24 @@ absl::Status WorkerPool::Submit(std::function<void()> task, bool bypass_limit) {
     if (stop_) {
       return absl::UnavailableError("the server is shutting down");
     }
-    if (!bypass_limit && queue_.size() >= queue_depth_) {
+    if (bypass_limit) {
+      bypass_.push_back(std::move(task));
+    } else if (queue_.size() >= queue_depth_) {
       return absl::ResourceExhaustedError(
           absl::StrCat(queue_name_, " full: ", queue_depth_,
                        " calls are already waiting for a worker; retry later "
                        "or with fewer concurrent calls"));
+    } else {
+      queue_.push_back(std::move(task));
     }
-    queue_.push_back(std::move(task));
   }
   cv_.notify_one();
   return absl::OkStatus();
+}
+
+bool WorkerPool::full() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return queue_.size() >= queue_depth_;
 }
 
 void WorkerPool::Shutdown() {
@@ -82,12 +90,17 @@ void WorkerPool::Loop() {
     {
       std::unique_lock<std::mutex> lock(mu_);
       cv_.wait(lock, [this]() ABSL_NO_THREAD_SAFETY_ANALYSIS {
-        return stop_ || !queue_.empty();
+        return stop_ || !queue_.empty() || !bypass_.empty();
       });
       // Drain before stopping: every queued task finishes its call.
-      if (queue_.empty()) return;
-      task = std::move(queue_.front());
-      queue_.pop_front();
+      if (queue_.empty() && bypass_.empty()) return;
+      // Each queue in turn while both wait; otherwise whichever does.
+      const bool from_bypass =
+          queue_.empty() || (!bypass_.empty() && bypass_next_);
+      std::deque<std::function<void()>>& q = from_bypass ? bypass_ : queue_;
+      bypass_next_ = !from_bypass;
+      task = std::move(q.front());
+      q.pop_front();
     }
     task();
   }

@@ -41,14 +41,19 @@ class WorkerPool {
       WorkerPoolOptions options);
   ~WorkerPool();  // Shutdown()
 
-  // Queues `task`. RESOURCE_EXHAUSTED when the queue is full (unless
-  // `bypass_limit`: for callers that bound their own in-flight work),
-  // UNAVAILABLE after Shutdown.
+  // Queues `task`. RESOURCE_EXHAUSTED when the queue is full, UNAVAILABLE
+  // after Shutdown. With `bypass_limit` (for callers that bound their own
+  // in-flight work: stream items) the task goes to a second queue of its
+  // own, without a limit, and never counts against the first; while both
+  // hold tasks the workers take from each in turn, so a burst of stream items
+  // neither fills the queue for other calls nor keeps them waiting behind.
   absl::Status Submit(std::function<void()> task, bool bypass_limit = false);
   void Shutdown();  // idempotent
 
   int threads() const { return static_cast<int>(threads_.size()); }
   int queue_depth() const { return static_cast<int>(queue_depth_); }
+  // True while the limited queue is full (a Submit would be refused).
+  bool full() const;
 
  private:
   explicit WorkerPool(const WorkerPoolOptions& options);
@@ -56,9 +61,11 @@ class WorkerPool {
 
   const size_t queue_depth_;
   const std::string queue_name_;
-  std::mutex mu_;
+  mutable std::mutex mu_;
   std::condition_variable cv_;
   std::deque<std::function<void()>> queue_ ABSL_GUARDED_BY(mu_);
+  std::deque<std::function<void()>> bypass_ ABSL_GUARDED_BY(mu_);
+  bool bypass_next_ ABSL_GUARDED_BY(mu_) = false;  // whose turn, when both
   bool stop_ ABSL_GUARDED_BY(mu_) = false;
   std::vector<std::thread> threads_;
 };

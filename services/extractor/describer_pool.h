@@ -34,7 +34,9 @@ class DescriberPool {
       DescriberPoolOptions options);
 
   // Queues a job. ResourceExhaustedError when the queue is full (unless
-  // `bypass_limit`, for streams that bound their own in-flight items),
+  // `bypass_limit`, for streams that bound their own in-flight items: those
+  // wait in a queue of their own, and the workers take from both in turn, so
+  // streams cannot crowd unary calls out; WorkerPool::Submit), and
   // UnavailableError after Shutdown().
   absl::Status Submit(Job job, bool bypass_limit = false);
 
@@ -43,6 +45,8 @@ class DescriberPool {
 
   int workers() const { return pool_->threads(); }
   int queue_depth() const { return pool_->queue_depth(); }
+  // True while a unary call would find the queue full.
+  bool full() const { return pool_->full(); }
   // Jobs submitted and not yet picked up by a worker, at this moment.
   int queued() const { return queued_.load(std::memory_order_relaxed); }
   const std::string& renderer_name() const { return renderer_name_; }

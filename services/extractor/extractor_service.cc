@@ -53,19 +53,23 @@ class DescribeStreamReactor final
   DescribeStreamReactor(grpc::CallbackServerContext* context,
                         DescriberPool* pool,
                         const ExtractorServiceOptions& options,
-                        int max_in_flight, CallGate::Ticket ticket)
+                        int max_in_flight, CallGate::Ticket ticket,
+                        IdleWatch* idle_watch)
       : context_(context),
         pool_(pool),
         options_(options),
         max_in_flight_(max_in_flight),
-        ticket_(std::move(ticket)) {
+        ticket_(std::move(ticket)),
+        idle_watch_(idle_watch) {
+    if (idle_watch_) idle_ = idle_watch_->Add([this] { OnIdle(); });
     StartRead(&request_);
   }
 
   void OnReadDone(bool ok) override {
+    if (idle_) idle_->Touch();
     std::unique_lock<std::mutex> lock(mu_);
     read_outstanding_ = false;
-    if (!ok) {
+    if (!ok || finished_) {  // finished_: ended as idle while this arrived
       reads_done_ = true;
       MaybeFinish(lock);
       return;
@@ -96,6 +100,7 @@ class DescribeStreamReactor final
   }
 
   void OnWriteDone(bool ok) override {
+    if (idle_) idle_->Touch();
     std::unique_lock<std::mutex> lock(mu_);
     pending_.pop_front();
     if (!ok) {
@@ -116,9 +121,29 @@ class DescribeStreamReactor final
     MaybeFinish(lock);
   }
 
-  void OnDone() override { delete this; }
+  void OnDone() override {
+    if (idle_watch_) idle_watch_->Remove(idle_);
+    delete this;
+  }
 
  private:
+  // Nothing read or written for the idle timeout (IdleWatch's thread).
+  void OnIdle() {
+    std::unique_lock<std::mutex> lock(mu_);
+    if (finished_ || broken_) return;
+    if (writing_) {
+      // The client reads nothing: a status could not reach it either.
+      lock.unlock();
+      context_->TryCancel();
+      return;
+    }
+    // Items being described: the wait is the server's, not the client's.
+    if (in_flight_ > 0 || !read_outstanding_) return;
+    finished_ = true;
+    lock.unlock();
+    Finish(ToGrpcStatus(StreamIdleError(idle_watch_->timeout())));
+  }
+
   StreamResponse Work(Describer& describer, const StreamRequest& request) {
     const auto start = std::chrono::steady_clock::now();
     StreamResponse response;
@@ -189,6 +214,8 @@ class DescribeStreamReactor final
   const ExtractorServiceOptions& options_;
   const int max_in_flight_;
   const CallGate::Ticket ticket_;  // held until OnDone deletes the reactor
+  IdleWatch* const idle_watch_;    // null: no idle timeout
+  std::shared_ptr<IdleWatch::Entry> idle_;
 
   StreamRequest request_;  // the read buffer; one read outstanding at most
   std::mutex mu_;
@@ -211,6 +238,9 @@ ExtractorService::ExtractorService(DescriberPool* pool,
   if (options_.stream_in_flight <= 0) {
     options_.stream_in_flight = 2 * pool_->workers();
   }
+  if (options_.stream_idle_timeout > absl::ZeroDuration()) {
+    idle_watch_ = std::make_unique<IdleWatch>(options_.stream_idle_timeout);
+  }
 }
 
 grpc::ServerUnaryReactor* ExtractorService::Describe(
@@ -228,13 +258,15 @@ grpc::ServerUnaryReactor* ExtractorService::Describe(
 
 grpc::ServerBidiReactor<v1::DescribeStreamRequest, v1::DescribeStreamResponse>*
 ExtractorService::DescribeStream(grpc::CallbackServerContext* context) {
-  absl::StatusOr<CallGate::Ticket> ticket = AdmitCall(options_.gate, *context);
+  absl::StatusOr<CallGate::Ticket> ticket =
+      AdmitCall(options_.gate, *context, CallKind::kStream);
   if (!ticket.ok()) {
     return new RejectedBidiReactor<v1::DescribeStreamRequest,
                                    v1::DescribeStreamResponse>(ticket.status());
   }
-  return new DescribeStreamReactor(
-      context, pool_, options_, options_.stream_in_flight, *std::move(ticket));
+  return new DescribeStreamReactor(context, pool_, options_,
+                                   options_.stream_in_flight,
+                                   *std::move(ticket), idle_watch_.get());
 }
 
 grpc::ServerUnaryReactor* ExtractorService::RenderViews(

@@ -4,9 +4,12 @@
 #define RADISH_SERVICES_EXTRACTOR_EXTRACTOR_SERVICE_H_
 
 #include <cstdint>
+#include <memory>
 
+#include "absl/time/time.h"
 #include "radish/v1/extractor.grpc.pb.h"
 #include "services/common/call_gate.h"
+#include "services/common/idle_watch.h"
 #include "services/extractor/describer_pool.h"
 #include "services/extractor/descriptor/mesh/reader.h"
 #include "services/extractor/extractor_metrics.h"
@@ -28,6 +31,10 @@ struct ExtractorServiceOptions {
   CallGate* gate = nullptr;
   // Stage times and mesh sizes go here when set; must outlive the service.
   ExtractorMetrics* metrics = nullptr;
+  // A DescribeStream that sends nothing for this long while nothing of it is
+  // being described ends with DEADLINE_EXCEEDED; one whose client reads
+  // nothing for this long is cancelled (--stream_idle_timeout). Zero: never.
+  absl::Duration stream_idle_timeout = absl::ZeroDuration();
 };
 
 class ExtractorService final : public v1::Extractor::CallbackService {
@@ -51,6 +58,7 @@ class ExtractorService final : public v1::Extractor::CallbackService {
  private:
   DescriberPool* pool_;
   ExtractorServiceOptions options_;
+  std::unique_ptr<IdleWatch> idle_watch_;  // null: no idle timeout
 };
 
 }  // namespace radish

@@ -70,7 +70,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   radish::CallGate gate(radish::BearerTokenChecker(common->auth_tokens),
-                        common->max_concurrent_calls);
+                        common->gate_options());
 
   absl::StatusOr<std::unique_ptr<radish::DescriberPool>> pool =
       radish::DescriberPool::Create(
@@ -105,6 +105,7 @@ int main(int argc, char** argv) {
   options.max_stream_items = common->max_stream_items;
   options.gate = &gate;
   options.metrics = &extractor_metrics;
+  options.stream_idle_timeout = common->stream_idle_timeout;
   radish::ExtractorService service(pool->get(), options);
 
   radish::ServerOptions server;
@@ -114,6 +115,9 @@ int main(int argc, char** argv) {
   server.tls = common->tls;
   server.auth_tokens_configured = gate.requires_token();
   server.connections = common->connections;
+  server.accepting_work = [&, p = pool->get()] {
+    return !gate.saturated() && !p->full();
+  };
   server.interceptors = radish::ObservabilityInterceptors(metrics);
   absl::Status s =
       radish::RunServer(server, {&service}, [&] { (*pool)->Shutdown(); });

@@ -1,6 +1,7 @@
 #include "services/index/index_service.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <deque>
 #include <mutex>
@@ -49,16 +50,22 @@ void SetItemError(const absl::Status& s, v1::InsertResponse* response) {
 class InsertReactor final
     : public grpc::ServerBidiReactor<v1::InsertRequest, v1::InsertResponse> {
  public:
-  InsertReactor(InsertCommitter* committer, int max_in_flight,
-                int64_t max_items, CallGate::Ticket ticket)
-      : committer_(committer),
+  InsertReactor(grpc::CallbackServerContext* context,
+                InsertCommitter* committer, int max_in_flight,
+                int64_t max_items, CallGate::Ticket ticket,
+                IdleWatch* idle_watch)
+      : context_(context),
+        committer_(committer),
         max_in_flight_(static_cast<size_t>(std::max(max_in_flight, 1))),
         max_items_(max_items),
-        ticket_(std::move(ticket)) {
+        ticket_(std::move(ticket)),
+        idle_watch_(idle_watch) {
+    if (idle_watch_) idle_ = idle_watch_->Add([this] { OnIdle(); });
     StartRead(&request_);
   }
 
   void OnReadDone(bool ok) override {
+    if (idle_) idle_->Touch();
     std::unique_lock<std::mutex> lock(mu_);
     read_outstanding_ = false;
     if (!ok) {
@@ -91,6 +98,7 @@ class InsertReactor final
   }
 
   void OnWriteDone(bool ok) override {
+    if (idle_) idle_->Touch();
     std::unique_lock<std::mutex> lock(mu_);
     slots_.pop_front();
     ++first_seq_;
@@ -107,13 +115,33 @@ class InsertReactor final
     MaybeFinish(lock);
   }
 
-  void OnDone() override { delete this; }
+  void OnDone() override {
+    if (idle_watch_) idle_watch_->Remove(idle_);
+    delete this;
+  }
 
  private:
   struct Slot {
     v1::InsertResponse response;
     bool ready = false;
   };
+
+  // Nothing read or written for the idle timeout (IdleWatch's thread).
+  void OnIdle() {
+    std::unique_lock<std::mutex> lock(mu_);
+    if (finished_ || broken_) return;
+    if (writing_) {
+      // The client reads nothing: a status could not reach it either.
+      lock.unlock();
+      context_->TryCancel();
+      return;
+    }
+    // Items in the committer: the wait is the server's (an fsync).
+    if (in_committer_ > 0 || !slots_.empty() || !read_outstanding_) return;
+    finished_ = true;
+    lock.unlock();
+    Finish(ToGrpcStatus(StreamIdleError(idle_watch_->timeout())));
+  }
 
   // Converts request_ into a committer item answered by ItemDone(seq).
   absl::Status Prepare(uint64_t seq, std::optional<InsertCommitter::Item>* out)
@@ -192,10 +220,13 @@ class InsertReactor final
     Finish(StreamEndStatus(cancelled, over_limit, max_items_));
   }
 
+  grpc::CallbackServerContext* const context_;
   InsertCommitter* const committer_;
   const size_t max_in_flight_;
   const int64_t max_items_;        // 0: no limit
   const CallGate::Ticket ticket_;  // held until OnDone deletes the reactor
+  IdleWatch* const idle_watch_;    // null: no idle timeout
+  std::shared_ptr<IdleWatch::Entry> idle_;
 
   v1::InsertRequest request_;  // the read buffer; one read at a time
   std::mutex mu_;
@@ -224,14 +255,21 @@ class SearchReactor final
  public:
   SearchReactor(grpc::CallbackServerContext* context, const index::Index* index,
                 WorkerPool* pool, const v1::SearchRequest& request, int max_k,
-                int per_message, CallGate::Ticket ticket)
+                int per_message, CallGate::Ticket ticket, IdleWatch* idle_watch)
       : context_(context),
         index_(index),
         per_message_(static_cast<size_t>(std::max(per_message, 1))),
-        ticket_(std::move(ticket)) {
+        ticket_(std::move(ticket)),
+        idle_watch_(idle_watch) {
     if (absl::Status s = Prepare(request, max_k); !s.ok()) {
       Finish(ToGrpcStatus(s));
       return;
+    }
+    // A client that stops reading would hold its slot for good.
+    if (idle_watch_) {
+      idle_ = idle_watch_->Add([this] {
+        if (writing_.load()) context_->TryCancel();
+      });
     }
     if (absl::Status s = pool->Submit([this] { Run(); }); !s.ok()) {
       Finish(ToGrpcStatus(s));
@@ -239,6 +277,8 @@ class SearchReactor final
   }
 
   void OnWriteDone(bool ok) override {
+    writing_.store(false);
+    if (idle_) idle_->Touch();
     if (!ok) {
       Finish(grpc::Status(grpc::StatusCode::CANCELLED,
                           "the client left before the results were sent"));
@@ -247,7 +287,10 @@ class SearchReactor final
     WriteNext();
   }
 
-  void OnDone() override { delete this; }
+  void OnDone() override {
+    if (idle_watch_) idle_watch_->Remove(idle_);
+    delete this;
+  }
 
  private:
   absl::Status Prepare(const v1::SearchRequest& request, int max_k) {
@@ -332,6 +375,8 @@ class SearchReactor final
       ResultToProto(results_[next_], static_cast<uint32_t>(next_ + 1),
                     chunk_.add_results());
     }
+    if (idle_) idle_->Touch();
+    writing_.store(true);
     StartWrite(&chunk_);
   }
 
@@ -339,6 +384,9 @@ class SearchReactor final
   const index::Index* const index_;
   const size_t per_message_;
   const CallGate::Ticket ticket_;  // held until OnDone deletes the reactor
+  IdleWatch* const idle_watch_;    // null: no idle timeout
+  std::shared_ptr<IdleWatch::Entry> idle_;
+  std::atomic<bool> writing_{false};  // a write waits on the client
   index::SearchOptions options_;
   std::vector<index::Descriptor> poses_;  // the query's poses, or query_id_
   std::string query_id_;
@@ -360,7 +408,11 @@ IndexService::IndexService(index::Index* index, IndexServiceOptions options)
                           : static_cast<int>(std::max(
                                 1u, std::thread::hardware_concurrency())),
            .queue_depth = options_.queue_depth,
-           .queue_name = "index work queue (--queue_depth)"})) {}
+           .queue_name = "index work queue (--queue_depth)"})) {
+  if (options_.stream_idle_timeout > absl::ZeroDuration()) {
+    idle_watch_ = std::make_unique<IdleWatch>(options_.stream_idle_timeout);
+  }
+}
 
 IndexService::~IndexService() { Shutdown(); }
 
@@ -371,13 +423,15 @@ void IndexService::Shutdown() {
 
 grpc::ServerBidiReactor<v1::InsertRequest, v1::InsertResponse>*
 IndexService::Insert(grpc::CallbackServerContext* context) {
-  absl::StatusOr<CallGate::Ticket> ticket = AdmitCall(options_.gate, *context);
+  absl::StatusOr<CallGate::Ticket> ticket =
+      AdmitCall(options_.gate, *context, CallKind::kStream);
   if (!ticket.ok()) {
     return new RejectedBidiReactor<v1::InsertRequest, v1::InsertResponse>(
         ticket.status());
   }
-  return new InsertReactor(&committer_, options_.stream_in_flight,
-                           options_.max_stream_items, *std::move(ticket));
+  return new InsertReactor(context, &committer_, options_.stream_in_flight,
+                           options_.max_stream_items, *std::move(ticket),
+                           idle_watch_.get());
 }
 
 grpc::ServerUnaryReactor* IndexService::Get(
@@ -448,7 +502,7 @@ grpc::ServerWriteReactor<v1::SearchResponse>* IndexService::Search(
   }
   return new SearchReactor(context, index_, pool_.get(), *request,
                            options_.max_k, options_.results_per_message,
-                           *std::move(ticket));
+                           *std::move(ticket), idle_watch_.get());
 }
 
 }  // namespace radish

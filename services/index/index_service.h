@@ -10,9 +10,11 @@
 #include <memory>
 #include <string>
 
+#include "absl/time/time.h"
 #include "index/index.h"
 #include "radish/v1/index.grpc.pb.h"
 #include "services/common/call_gate.h"
+#include "services/common/idle_watch.h"
 #include "services/common/worker_pool.h"
 #include "services/index/insert_committer.h"
 
@@ -40,6 +42,11 @@ struct IndexServiceOptions {
   // Token check and --max_concurrent_calls for every call; null: open.
   // Must outlive the service.
   CallGate* gate = nullptr;
+  // An Insert that sends nothing for this long while none of its items is
+  // being committed ends with DEADLINE_EXCEEDED; an Insert or Search whose
+  // client reads nothing for this long is cancelled (--stream_idle_timeout).
+  // Zero: never.
+  absl::Duration stream_idle_timeout = absl::ZeroDuration();
 };
 
 class IndexService final : public v1::Index::CallbackService {
@@ -68,12 +75,15 @@ class IndexService final : public v1::Index::CallbackService {
       const v1::SearchRequest* request) override;
 
   const InsertCommitter& committer() const { return committer_; }
+  // True while a search or delete would find the work queue full.
+  bool queue_full() const { return pool_->full(); }
 
  private:
   index::Index* const index_;
   const IndexServiceOptions options_;
   InsertCommitter committer_;
   std::unique_ptr<WorkerPool> pool_;
+  std::unique_ptr<IdleWatch> idle_watch_;  // null: no idle timeout
 };
 
 }  // namespace radish

@@ -69,7 +69,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   radish::CallGate gate(radish::BearerTokenChecker(common->auth_tokens),
-                        common->max_concurrent_calls);
+                        common->gate_options());
   radish::index::IndexOptions options;
   options.prefilter = absl::GetFlag(FLAGS_prefilter);
   options.pose_permutations = radish::RecordPoses;
@@ -120,6 +120,7 @@ int main(int argc, char** argv) {
   service_options.workers = absl::GetFlag(FLAGS_workers);
   service_options.max_stream_items = common->max_stream_items;
   service_options.gate = &gate;
+  service_options.stream_idle_timeout = common->stream_idle_timeout;
   radish::IndexService service(index->get(), service_options);
 
   radish::ServerOptions server;
@@ -130,6 +131,9 @@ int main(int argc, char** argv) {
   server.tls = common->tls;
   server.auth_tokens_configured = gate.requires_token();
   server.connections = common->connections;
+  server.accepting_work = [&] {
+    return !gate.saturated() && !service.queue_full();
+  };
   absl::Status s =
       radish::RunServer(server, {&service}, [&] { service.Shutdown(); });
   if (!s.ok()) {

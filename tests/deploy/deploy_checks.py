@@ -24,6 +24,10 @@ UNIT_SANDBOX = {
     "KillSignal": "SIGTERM",
 }
 SECRET_FLAGS = ("--tls_cert", "--tls_key", "--tls_client_ca", "--auth_tokens_file")
+# The health service name that stays SERVING under load (kLivenessHealthService
+# in services/common/server_main.h); "" turns NOT_SERVING when a server is full,
+# which must not get a busy pod restarted.
+LIVENESS_SERVICE = "liveness"
 
 
 class ServiceFacts:
@@ -43,6 +47,15 @@ class ServiceFacts:
         self.flags = set(self.defaults)
         listen = self.defaults.get("listen", "")
         self.port = int(listen.rsplit(":", 1)[1]) if ":" in listen else None
+
+
+def liveness_service(source_dir):
+    """kLivenessHealthService of services/common/server_main.h."""
+    with open(os.path.join(source_dir, SERVER_MAIN_HEADER)) as f:
+        m = re.search(r'kLivenessHealthService\[\] = "([^"]*)"', f.read())
+    if not m:
+        raise ValueError("no kLivenessHealthService in " + SERVER_MAIN_HEADER)
+    return m.group(1)
 
 
 def drain_seconds(source_dir):
@@ -235,6 +248,11 @@ def _check_workload(workload, service, facts, drain_s, problems):
         if not grpc or grpc.get("port") != facts.port:
             problems.append("%s: %s is not a grpc probe on port %d" %
                             (name, probe, facts.port))
+            continue
+        want = "" if probe == "readinessProbe" else LIVENESS_SERVICE
+        if grpc.get("service", "") != want:
+            problems.append("%s: %s asks for health service %r, expected %r" %
+                            (name, probe, grpc.get("service", ""), want))
     resources = c.get("resources", {})
     for part in ("requests", "limits"):
         for what in ("cpu", "memory"):

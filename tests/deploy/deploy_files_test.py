@@ -193,6 +193,15 @@ class KubernetesManifestsTest(unittest.TestCase):
                             "readinessProbe:\n            grpc:\n              port: 9000")
         self.assertTrue(any("readinessProbe" in p for p in self.problems(texts)))
 
+    def test_the_liveness_service_is_the_servers(self):
+        self.assertEqual(checks.liveness_service(SOURCE_DIR), checks.LIVENESS_SERVICE)
+
+    def test_a_liveness_probe_on_the_readiness_service_is_caught(self):
+        texts = self.edited("extractor-deployment.yaml",
+                            "              service: liveness\n", "")
+        self.assertTrue(any("livenessProbe asks for health service ''" in p
+                            for p in self.problems(texts)))
+
     def test_a_service_port_changed_in_one_place_is_caught(self):
         texts = self.edited("index-service.yaml", "port: %d" % self.idx.port, "port: 50099")
         self.assertTrue(any("Service radish-index: port" in p for p in self.problems(texts)))

@@ -12,10 +12,14 @@ radish_add_test(call_gate_test SOURCES call_gate_test.cc
 radish_add_test(server_security_test SOURCES server_security_test.cc
   LIBS radish_service_common)
 
-# Hostile clients: the accept loop and connection cap.
+# Hostile clients: the accept loop and connection cap, idle streams, the
+# worker queues.
 radish_add_test(listener_test SOURCES listener_test.cc
   LIBS radish_service_common radish_testing_grpc)
-
+radish_add_test(idle_watch_test SOURCES idle_watch_test.cc
+  LIBS radish_service_common)
+radish_add_test(worker_pool_test SOURCES worker_pool_test.cc
+  LIBS radish_service_common)
 
 # Observability: log level, request ids, the metrics registry and exposer.
 radish_add_test(log_level_test SOURCES log_level_test.cc

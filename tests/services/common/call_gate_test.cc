@@ -3,9 +3,12 @@
 #include <grpcpp/server_context.h>
 
 #include <atomic>
+#include <map>
+#include <string>
 #include <thread>
 #include <vector>
 
+#include "absl/strings/str_cat.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 
@@ -83,6 +86,133 @@ TEST(CallGate, ConcurrentAdmissionsNeverExceedTheLimit) {
   EXPECT_EQ(admitted + refused, 8 * 2000);
   EXPECT_GT(admitted.load(), 0);
   EXPECT_EQ(gate.in_flight(), 0);
+}
+
+using Metadata = std::multimap<grpc::string_ref, grpc::string_ref>;
+
+TEST(CallGate, StreamsFromOneClientStopAtMaxStreamsPerClient) {
+  CallGate gate(BearerTokenChecker({}), CallGateOptions{
+                                            .max_concurrent_calls = 100,
+                                            .max_streams_per_client = 2,
+                                        });
+  const Metadata md;
+  absl::StatusOr<CallGate::Ticket> a =
+      gate.Admit(md, "ipv4:10.0.0.1:5000", CallKind::kStream);
+  absl::StatusOr<CallGate::Ticket> b =
+      gate.Admit(md, "ipv4:10.0.0.1:5001", CallKind::kStream);
+  ASSERT_TRUE(a.ok() && b.ok());
+  // Another connection (port) of the same address is the same client.
+  absl::StatusOr<CallGate::Ticket> c =
+      gate.Admit(md, "ipv4:10.0.0.1:5002", CallKind::kStream);
+  ASSERT_FALSE(c.ok());
+  EXPECT_EQ(c.status().code(), absl::StatusCode::kResourceExhausted);
+  EXPECT_THAT(c.status().message(), HasSubstr("--max_streams_per_client 2"));
+  EXPECT_THAT(c.status().message(), HasSubstr("10.0.0.1"));
+  EXPECT_EQ(gate.in_flight(), 2);  // a refusal holds nothing
+  EXPECT_EQ(gate.streams(), 2);
+
+  // Other clients' streams and this client's unary calls are not counted.
+  EXPECT_TRUE(gate.Admit(md, "ipv4:10.0.0.2:5000", CallKind::kStream).ok());
+  EXPECT_TRUE(gate.Admit(md, "ipv4:10.0.0.1:5003", CallKind::kUnary).ok());
+
+  a->reset();
+  EXPECT_EQ(gate.streams(), 1);
+  EXPECT_TRUE(gate.Admit(md, "ipv4:10.0.0.1:5004", CallKind::kStream).ok());
+  b->reset();
+  EXPECT_EQ(gate.in_flight(), 0);
+  EXPECT_EQ(gate.streams(), 0);
+}
+
+TEST(CallGate, StreamsLeaveTheReservedSlotsToUnaryCalls) {
+  CallGate gate(BearerTokenChecker({}), CallGateOptions{
+                                            .max_concurrent_calls = 4,
+                                            .reserved_unary_calls = 1,
+                                        });
+  const Metadata md;
+  std::vector<CallGate::Ticket> held;
+  for (int i = 0; i < 3; ++i) {
+    absl::StatusOr<CallGate::Ticket> t = gate.Admit(
+        md, absl::StrCat("ipv4:10.0.0.", i, ":1"), CallKind::kStream);
+    ASSERT_TRUE(t.ok()) << t.status();
+    held.push_back(*t);
+  }
+  absl::StatusOr<CallGate::Ticket> stream =
+      gate.Admit(md, "ipv4:10.0.0.9:1", CallKind::kStream);
+  ASSERT_FALSE(stream.ok());
+  EXPECT_EQ(stream.status().code(), absl::StatusCode::kResourceExhausted);
+  EXPECT_THAT(stream.status().message(), HasSubstr("--unary_reserved_calls 1"));
+  EXPECT_FALSE(gate.saturated());
+
+  absl::StatusOr<CallGate::Ticket> unary =
+      gate.Admit(md, "ipv4:10.0.0.9:1", CallKind::kUnary);
+  ASSERT_TRUE(unary.ok()) << unary.status();
+  EXPECT_TRUE(gate.saturated());
+  absl::StatusOr<CallGate::Ticket> more =
+      gate.Admit(md, "ipv4:10.0.0.9:1", CallKind::kUnary);
+  ASSERT_FALSE(more.ok());
+  EXPECT_THAT(more.status().message(), HasSubstr("--max_concurrent_calls 4"));
+  unary->reset();
+  EXPECT_FALSE(gate.saturated());
+}
+
+TEST(CallGate, AReserveAsLargeAsTheLimitStillLeavesStreamsOneSlot) {
+  CallGate gate(BearerTokenChecker({}), CallGateOptions{
+                                            .max_concurrent_calls = 2,
+                                            .reserved_unary_calls = 5,
+                                        });
+  const Metadata md;
+  absl::StatusOr<CallGate::Ticket> a =
+      gate.Admit(md, "ipv4:10.0.0.1:1", CallKind::kStream);
+  EXPECT_TRUE(a.ok());
+  EXPECT_FALSE(gate.Admit(md, "ipv4:10.0.0.2:1", CallKind::kStream).ok());
+}
+
+TEST(CallGate, ConcurrentStreamsNeverExceedEitherLimit) {
+  constexpr int kPerClient = 3;
+  constexpr int kStreams = 6;  // 8 less 2 reserved
+  CallGate gate(BearerTokenChecker({}),
+                CallGateOptions{.max_concurrent_calls = 8,
+                                .reserved_unary_calls = 2,
+                                .max_streams_per_client = kPerClient});
+  std::atomic<int> held{0}, most{0};
+  std::atomic<int> held_by_client[4] = {};
+  std::atomic<int> most_by_client{0};
+  auto raise = [](std::atomic<int>& m, int now) {
+    int seen = m.load();
+    while (now > seen && !m.compare_exchange_weak(seen, now)) {
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 16; ++t) {  // 4 threads a client, each limit exceeded
+    threads.emplace_back([&, t] {
+      const int client = t % 4;
+      const std::string peer = absl::StrCat("ipv6:[::", client + 1, "]:1");
+      for (int i = 0; i < 2000; ++i) {
+        absl::StatusOr<CallGate::Ticket> ticket =
+            gate.Admit(Metadata(), peer, CallKind::kStream);
+        if (!ticket.ok()) continue;
+        raise(most, ++held);
+        raise(most_by_client, ++held_by_client[client]);
+        --held_by_client[client];
+        --held;
+      }
+    });
+  }
+  for (std::thread& t : threads) t.join();
+  EXPECT_LE(most.load(), kStreams);
+  EXPECT_LE(most_by_client.load(), kPerClient);
+  EXPECT_EQ(gate.in_flight(), 0);
+  EXPECT_EQ(gate.streams(), 0);
+}
+
+TEST(ClientAddress, DropsThePortAndTheMappedPrefix) {
+  EXPECT_EQ(ClientAddress("ipv4:10.0.0.7:40112"), "10.0.0.7");
+  EXPECT_EQ(ClientAddress("ipv6:[::1]:40112"), "::1");
+  EXPECT_EQ(ClientAddress("ipv6:%5B::1%5D:40112"), "::1");
+  EXPECT_EQ(ClientAddress("ipv6:[2001:db8::5]:1"), "2001:db8::5");
+  EXPECT_EQ(ClientAddress("ipv6:[::ffff:10.0.0.7]:40112"), "10.0.0.7");
+  EXPECT_EQ(ClientAddress("unix:/run/radish.sock"), "unix:/run/radish.sock");
+  EXPECT_EQ(ClientAddress(""), "");
 }
 
 }  // namespace
