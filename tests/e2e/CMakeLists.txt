@@ -51,3 +51,13 @@ target_compile_definitions(security_e2e_test PRIVATE
   RADISH_INDEX_BIN="$<TARGET_FILE:radish-index>"
   RADISH_CLI_BIN="$<TARGET_FILE:radish>")
 add_dependencies(security_e2e_test radish-extractor radish-index radish)
+
+# Hostile clients (issue 18): busy ports, bad --listen and TLS files, empty
+# token lists, connection floods under a low fd limit, idle and crowding
+# streams, against both real binaries.
+radish_add_test(hostile_clients_test SOURCES hostile_clients_test.cc test_certs.cc
+  LIBS radish_proto radish_testing_grpc radish_descriptor_convert)
+target_compile_definitions(hostile_clients_test PRIVATE
+  RADISH_EXTRACTOR_BIN="$<TARGET_FILE:radish-extractor>"
+  RADISH_INDEX_BIN="$<TARGET_FILE:radish-index>")
+add_dependencies(hostile_clients_test radish-extractor radish-index)

@@ -425,9 +425,12 @@ TEST(SecurityFlags, HelpListsTheSecurityAndLimitFlags) {
   for (const char* bin : {RADISH_INDEX_BIN, RADISH_EXTRACTOR_BIN}) {
     std::string out;
     testing::RunCommand({bin, "--help"}, &out);
-    for (const char* flag : {"--tls_cert", "--tls_key", "--tls_client_ca",
-                             "--auth_tokens_file", "--max_concurrent_calls",
-                             "--max_stream_items", "--max_message_bytes"}) {
+    for (const char* flag :
+         {"--tls_cert", "--tls_key", "--tls_client_ca", "--auth_tokens_file",
+          "--max_concurrent_calls", "--max_stream_items", "--max_message_bytes",
+          "--unary_reserved_calls", "--max_streams_per_client",
+          "--stream_idle_timeout", "--max_connections", "--max_connection_idle",
+          "--max_connection_age"}) {
       EXPECT_THAT(out, HasSubstr(flag)) << bin;
     }
     EXPECT_THAT(out, Not(HasSubstr("--token_file"))) << bin;
