@@ -112,6 +112,7 @@ class DescribeStreamReactor final
     } else {
       writing_ = false;
     }
+    ReadMoreIfRoom();
     MaybeFinish(lock);
   }
 
@@ -188,10 +189,13 @@ class DescribeStreamReactor final
   }
 
   // Starts the next read unless one is outstanding or the stream already has
-  // max_in_flight_ items being described (backpressure on the client).
+  // max_in_flight_ items being described, or as many answers the client has
+  // not read yet (backpressure on the client: one that sends and never reads
+  // would otherwise have every answer held in memory).
   void ReadMoreIfRoom() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
     if (reads_done_ || broken_ || read_outstanding_) return;
     if (in_flight_ >= max_in_flight_) return;
+    if (static_cast<int>(pending_.size()) >= max_in_flight_) return;
     read_outstanding_ = true;
     StartRead(&request_);
   }

@@ -584,6 +584,25 @@ TEST(HostileClients, StreamsThatSendNothingEndAfterTheIdleTimeout) {
     expect_idle_end(stream->Finish(), start);
   }
   {
+    SCOPED_TRACE("a DescribeStream whose client sends and never reads");
+    auto ctx = Deadline(std::chrono::seconds(30));
+    const auto start = Clock::now();
+    auto stream = extractor_stub->DescribeStream(ctx.get());
+    v1::DescribeStreamRequest request;
+    *request.mutable_mesh() = BoxMesh();
+    // The server stops reading once its answers go unread, the writes here
+    // block, and a timeout later the server cancels the stream.
+    int written = 0;
+    while (written < 100'000 && stream->Write(request)) ++written;
+    EXPECT_LT(written, 100'000);
+    EXPECT_LT(Clock::now() - start, std::chrono::seconds(15));
+    // What arrived before the cancellation, then the status.
+    v1::DescribeStreamResponse response;
+    while (stream->Read(&response)) {
+    }
+    EXPECT_EQ(stream->Finish().error_code(), grpc::StatusCode::CANCELLED);
+  }
+  {
     SCOPED_TRACE("a slow but steady Insert stream is left alone");
     auto ctx = Deadline(std::chrono::seconds(30));
     auto stream = index_stub->Insert(ctx.get());
