@@ -70,7 +70,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   radish::CallGate gate(radish::BearerTokenChecker(common->auth_tokens),
-                        common->max_concurrent_calls);
+                        common->gate_options());
   radish::index::IndexOptions options;
   options.prefilter = absl::GetFlag(FLAGS_prefilter);
   options.pose_permutations = radish::RecordPoses;
@@ -122,6 +122,7 @@ int main(int argc, char** argv) {
   service_options.workers = absl::GetFlag(FLAGS_workers);
   service_options.max_stream_items = common->max_stream_items;
   service_options.gate = &gate;
+  service_options.stream_idle_timeout = common->stream_idle_timeout;
   radish::IndexService service(index->get(), service_options);
 
   radish::ServerOptions server;
@@ -131,6 +132,10 @@ int main(int argc, char** argv) {
   server.max_message_bytes = max_message;
   server.tls = common->tls;
   server.auth_tokens_configured = gate.requires_token();
+  server.connections = common->connections;
+  server.accepting_work = [&] {
+    return !gate.saturated() && !service.queue_full();
+  };
   absl::Status s =
       radish::RunServer(server, {&service}, [&] { service.Shutdown(); });
   if (!s.ok()) {
