@@ -98,9 +98,14 @@ RecordReader::Result RecordReader::Next(RecordType* type,
   const char* p = data_.data() + offset_;
   const uint32_t len = LoadU32(p);
   const uint32_t stored = crc32c::Unmask(LoadU32(p + 4));
-  if (len > kMaxRecordBytes || len > left - kHeaderSize) {
+  if (len > left - kHeaderSize) {
     *why = absl::StrCat("record length ", len, " exceeds the ",
                         left - kHeaderSize, " bytes that remain");
+    return Result::kBad;
+  }
+  if (len > kMaxRecordBytes) {
+    *why = absl::StrCat("record length ", len, " exceeds the limit of ",
+                        kMaxRecordBytes);
     return Result::kBad;
   }
   absl::string_view body(p + 8, 1 + len);
@@ -111,12 +116,32 @@ RecordReader::Result RecordReader::Next(RecordType* type,
   const uint8_t t = static_cast<uint8_t>(body[0]);
   if (t < 1 || t > 4) {
     *why = absl::StrCat("unknown record type ", t);
-    return Result::kBad;
+    return Result::kMalformed;
   }
   *type = static_cast<RecordType>(t);
   *payload = body.substr(1);
   offset_ += kHeaderSize + len;
   return Result::kRecord;
+}
+
+std::optional<size_t> FindIntactRecord(
+    absl::string_view data, size_t from,
+    absl::FunctionRef<bool(RecordType type, absl::string_view payload)>
+        accept) {
+  for (size_t at = from; at + kHeaderSize <= data.size(); ++at) {
+    const char* p = data.data() + at;
+    const uint32_t len = LoadU32(p);
+    if (len > data.size() - at - kHeaderSize || len > kMaxRecordBytes) continue;
+    const uint8_t t = static_cast<uint8_t>(p[8]);
+    if (t < 1 || t > 4) continue;
+    const RecordType type = static_cast<RecordType>(t);
+    if (!accept(type, absl::string_view(p + kHeaderSize, len))) continue;
+    if (crc32c::Value(absl::string_view(p + 8, 1 + len)) ==
+        crc32c::Unmask(LoadU32(p + 4))) {
+      return at;
+    }
+  }
+  return std::nullopt;
 }
 
 bool Decoder::U8(uint8_t* v) {

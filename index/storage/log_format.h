@@ -29,6 +29,7 @@
 #include <utility>
 #include <vector>
 
+#include "absl/functional/function_ref.h"
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
@@ -59,16 +60,24 @@ std::optional<uint64_t> ParseFileName(FileKind kind, absl::string_view name);
 // Appends a framed record to *out.
 void AppendRecord(RecordType type, absl::string_view payload, std::string* out);
 
-// Reads framed records from a buffer, stopping at the first one that is
-// incomplete or fails its checksum.
+// Reads framed records from a buffer, stopping at the first one that is not
+// intact.
 class RecordReader {
  public:
   explicit RecordReader(absl::string_view data, size_t offset)
       : data_(data), offset_(offset) {}
 
-  enum class Result { kRecord, kEnd, kBad };
-  // kRecord: *type and *payload are set (payload points into the buffer).
-  // kEnd: clean end of data. kBad: *why says what is wrong at offset().
+  enum class Result {
+    kRecord,  // *type and *payload are set (payload points into the buffer)
+    kEnd,     // clean end of data
+    // Cut short by the end of the data, or failing its checksum: bytes that
+    // did not reach the disk whole, as an interrupted append leaves.
+    kBad,
+    // The checksum holds but the record is impossible (an unknown type):
+    // written so, never a torn write.
+    kMalformed,
+  };
+  // After kBad and kMalformed, *why says what is wrong at offset().
   Result Next(RecordType* type, absl::string_view* payload, std::string* why);
   // Offset of the next unread record (the valid prefix's end after kBad).
   size_t offset() const { return offset_; }
@@ -77,6 +86,14 @@ class RecordReader {
   absl::string_view data_;
   size_t offset_;
 };
+
+// The first offset at or after `from` where a complete record with a good
+// checksum starts and `accept(type, payload)` holds: whether anything intact
+// follows damage, and where to resume past it. `accept` runs before the
+// checksum is computed, so it should be cheap and selective.
+std::optional<size_t> FindIntactRecord(
+    absl::string_view data, size_t from,
+    absl::FunctionRef<bool(RecordType type, absl::string_view payload)> accept);
 
 // Field encoders and a bounds-checked decoder.
 void PutU8(std::string* out, uint8_t v);

@@ -13,6 +13,7 @@
 #include "absl/strings/string_view.h"
 #include "index/storage/crc32c.h"
 #include "index/storage/log_format.h"
+#include "index/storage/log_reader.h"
 #include "index/storage/store_content.h"
 
 namespace radish::index {
@@ -63,45 +64,57 @@ absl::Status LogStore::Recover() {
   if (absl::Status s = env_->CreateDirIfMissing(dir_); !s.ok()) return s;
   absl::StatusOr<std::vector<std::string>> names = env_->ListDir(dir_);
   if (!names.ok()) return names.status();
-  std::vector<uint64_t> snaps, logs;
-  for (const std::string& name : *names) {
-    if (absl::EndsWith(name, kTmpSuffix)) {
-      // An unfinished snapshot: the files it was to replace are all there.
-      env_->DeleteFile(absl::StrCat(dir_, "/", name)).IgnoreError();
-    } else if (auto g = lf::ParseFileName(lf::FileKind::kSnapshot, name)) {
-      snaps.push_back(*g);
-    } else if (auto g = lf::ParseFileName(lf::FileKind::kLog, name)) {
-      logs.push_back(*g);
-    }
+  // Nothing is changed until every file has been read and found whole.
+  const LogDirPlan plan = PlanLogDir(dir_, *names);
+  if (absl::Status s = CheckLogDirPlan(plan); !s.ok()) return s;
+  if (plan.snapshot > 0) {
+    if (absl::Status s = LoadSnapshot(plan.snapshot); !s.ok()) return s;
   }
-  std::sort(logs.begin(), logs.end());
-  const uint64_t snap_gen =
-      snaps.empty() ? 0 : *std::max_element(snaps.begin(), snaps.end());
-  if (snap_gen > 0) {
-    if (absl::Status s = LoadSnapshot(snap_gen); !s.ok()) return s;
+  std::optional<TornTail> tail;
+  for (size_t i = 0; i < plan.logs.size(); ++i) {
+    const bool newest = i + 1 == plan.logs.size();
+    absl::StatusOr<std::optional<TornTail>> t = ReplayLog(plan.logs[i], newest);
+    if (!t.ok()) return t.status();
+    if (newest) tail = std::move(*t);
   }
-  std::vector<uint64_t> live_logs;
-  for (uint64_t g : logs) {
-    if (g >= snap_gen) live_logs.push_back(g);
+  for (const std::string& name : plan.temporary) {
+    // An unfinished snapshot: the files it was to replace are all there.
+    env_->DeleteFile(absl::StrCat(dir_, "/", name)).IgnoreError();
   }
-  for (size_t i = 0; i < live_logs.size(); ++i) {
-    if (absl::Status s = ReplayLog(live_logs[i], i + 1 == live_logs.size());
-        !s.ok()) {
-      return s;
-    }
-  }
-  DeleteGenerationsBelow(snap_gen);
+  DeleteGenerationsBelow(plan.snapshot);
 
   MutexLock w(&write_mu_);
   gen_ = std::max<uint64_t>(
-      {uint64_t{1}, snap_gen, live_logs.empty() ? 0 : live_logs.back()});
-  if (live_logs.empty() || live_logs.back() != gen_) {
+      {uint64_t{1}, plan.snapshot, plan.logs.empty() ? 0 : plan.logs.back()});
+  if (tail) {
+    MutexLock l(&mu_);
+    RecoveryReport& rep = stats_.recovery;
+    rep.tail_dropped = true;
+    rep.tail_file = LogPath(gen_);
+    rep.tail_offset = tail->offset;
+    rep.tail_dropped_bytes = tail->bytes;
+    rep.tail_reason = tail->reason;
+  }
+  const bool fresh_log =
+      plan.logs.empty() || (tail && tail->offset < lf::kLogMagic.size());
+  if (fresh_log) {
     if (absl::Status s = StartLog(gen_); !s.ok()) return s;
   } else {
+    if (tail) {
+      if (absl::Status s = env_->TruncateFile(LogPath(gen_), tail->offset);
+          !s.ok()) {
+        return s;
+      }
+    }
     absl::StatusOr<std::unique_ptr<WritableFile>> f =
         env_->NewAppendableFile(LogPath(gen_));
     if (!f.ok()) return f.status();
     log_ = *std::move(f);
+    // A truncation not yet on disk could come back after a power cut, in a
+    // log that a compaction has made older than the newest: damage then.
+    if (tail) {
+      if (absl::Status s = log_->Sync(); !s.ok()) return s;
+    }
     absl::StatusOr<std::string> data = env_->ReadFile(LogPath(gen_));
     if (!data.ok()) return data.status();
     log_bytes_ = data->size();
@@ -118,161 +131,67 @@ absl::Status LogStore::LoadSnapshot(uint64_t gen) {
   const std::string path = SnapPath(gen);
   absl::StatusOr<std::string> data = env_->ReadFile(path);
   if (!data.ok()) return data.status();
-  auto damaged = [&](size_t offset, absl::string_view why) {
-    return absl::DataLossError(absl::StrCat(
-        "snapshot ", path, " is damaged at byte ", offset, ": ", why,
-        "; snapshots are renamed into place only when complete, so the "
-        "medium or another writer corrupted it"));
-  };
-  if (!absl::StartsWith(*data, lf::kSnapMagic)) {
-    return damaged(0, "bad magic");
-  }
-  lf::RecordReader reader(*data, lf::kSnapMagic.size());
-  lf::RecordType type;
-  absl::string_view payload;
-  std::string why;
-  uint64_t expected = 0, seen = 0, last_seq = 0;
-  bool header = false, end = false;
   if (absl::Status s = OpenForReads(SnapKey(gen), path); !s.ok()) return s;
   MutexLock l(&mu_);
-  while (!end) {
-    const size_t at = reader.offset();
-    switch (reader.Next(&type, &payload, &why)) {
-      case lf::RecordReader::Result::kEnd:
-        return damaged(at, "no end record");
-      case lf::RecordReader::Result::kBad:
-        return damaged(at, why);
-      case lf::RecordReader::Result::kRecord:
-        break;
-    }
-    lf::Decoder d(payload);
-    if (type == lf::RecordType::kSnapHeader && !header) {
-      std::optional<DescriptorIdentity> identity;
-      uint32_t n;
-      if (!d.U64(&last_seq) || !d.Identity(&identity) || !d.U32(&n)) {
-        return damaged(at, "bad header");
-      }
-      std::vector<std::pair<std::string, std::string>> meta(n);
-      for (auto& [k, v] : meta) {
-        if (!d.String(&k) || !d.String(&v)) return damaged(at, "bad meta");
-      }
-      if (!d.U64(&expected) || !d.done()) return damaged(at, "bad header");
-      if (identity) identity_ = *identity;
-      Apply({}, {}, std::move(meta));
-      header = true;
-    } else if (type == lf::RecordType::kSnapItems && header) {
-      uint32_t n;
-      if (!d.U32(&n) || n > payload.size()) return damaged(at, "bad count");
-      const uint64_t base =
-          static_cast<uint64_t>(payload.data() - data->data());
-      std::vector<std::pair<std::string, Location>> items(n);
-      for (auto& [id, loc] : items) {
-        const size_t start = payload.size() - d.remaining();
-        if (!d.ItemId(&id)) return damaged(at, "bad item");
-        const size_t len = payload.size() - d.remaining() - start;
-        loc.file = SnapKey(gen);
-        loc.offset = base + start;
-        loc.length = static_cast<uint32_t>(len);
-        loc.crc = crc32c::Value(payload.substr(start, len));
-      }
-      seen += n;
-      Apply(std::move(items), {}, {});
-    } else if (type == lf::RecordType::kSnapEnd && header) {
-      uint64_t count;
-      if (!d.U64(&count) || count != expected || seen != expected) {
-        return damaged(at, "item count mismatch");
-      }
-      end = true;
-    } else {
-      return damaged(at, "unexpected record");
-    }
-  }
+  absl::Status s = ReadSnapshot(
+      path, *data,
+      [&](SnapshotHeader& h) ABSL_NO_THREAD_SAFETY_ANALYSIS {
+        if (h.identity) identity_ = *h.identity;
+        Apply({}, {}, std::move(h.meta));
+        stats_.last_sequence = h.last_seq;
+        return absl::OkStatus();
+      },
+      [&](const SnapshotItems& items) ABSL_NO_THREAD_SAFETY_ANALYSIS {
+        std::vector<std::pair<std::string, Location>> puts(items.spans.size());
+        for (size_t i = 0; i < puts.size(); ++i) {
+          const lf::ItemSpan& span = items.spans[i];
+          absl::string_view bytes =
+              items.payload.substr(span.offset, span.length);
+          // The id is the item's first field: a length and its bytes.
+          lf::Decoder(bytes).String(&puts[i].first);
+          Location& loc = puts[i].second;
+          loc.file = SnapKey(gen);
+          loc.offset = items.payload_offset + span.offset;
+          loc.length = static_cast<uint32_t>(span.length);
+          loc.crc = crc32c::Value(bytes);
+        }
+        Apply(std::move(puts), {}, {});
+        return absl::OkStatus();
+      });
+  if (!s.ok()) return s;
   stats_.recovery.snapshot_loaded = true;
-  stats_.last_sequence = last_seq;
   stats_.snapshot_bytes = data->size();
   return absl::OkStatus();
 }
 
-absl::Status LogStore::ReplayLog(uint64_t gen, bool is_last) {
+absl::StatusOr<std::optional<TornTail>> LogStore::ReplayLog(uint64_t gen,
+                                                            bool newest) {
   const std::string path = LogPath(gen);
   absl::StatusOr<std::string> data = env_->ReadFile(path);
   if (!data.ok()) return data.status();
-  size_t valid = 0;
-  std::string why;
   if (absl::Status s = OpenForReads(LogKey(gen), path); !s.ok()) return s;
-  std::vector<lf::ItemSpan> spans;
-  if (absl::StartsWith(*data, lf::kLogMagic)) {
-    lf::RecordReader reader(*data, lf::kLogMagic.size());
-    lf::RecordType type;
-    absl::string_view payload;
-    for (;;) {
-      const size_t at = reader.offset();
-      lf::RecordReader::Result r = reader.Next(&type, &payload, &why);
-      if (r == lf::RecordReader::Result::kEnd) break;
-      if (r == lf::RecordReader::Result::kRecord &&
-          type != lf::RecordType::kBatch) {
-        r = lf::RecordReader::Result::kBad;
-        why = "a non-batch record in a log";
-      }
-      if (r == lf::RecordReader::Result::kBad) {
-        valid = at;
-        break;
-      }
-      absl::StatusOr<lf::Batch> b = lf::DecodeBatch(payload, &spans);
-      if (!b.ok()) {
-        return absl::DataLossError(
-            absl::StrCat(path, " at byte ", at, ": ", b.status().message()));
-      }
-      MutexLock l(&mu_);
-      if (b->seq <= stats_.last_sequence) {
-        return absl::DataLossError(
-            absl::StrCat(path, " at byte ", at, ": batch sequence ", b->seq,
-                         " does not follow ", stats_.last_sequence));
-      }
-      stats_.last_sequence = b->seq;
-      if (b->identity && !identity_) identity_ = *b->identity;
-      const uint64_t base =
-          static_cast<uint64_t>(payload.data() - data->data());
-      std::vector<std::pair<std::string, Location>> puts(b->puts.size());
-      for (size_t i = 0; i < puts.size(); ++i) {
-        puts[i].first = std::move(b->puts[i].id);
-        Location& loc = puts[i].second;
-        loc.file = LogKey(gen);
-        loc.offset = base + spans[i].offset;
-        loc.length = static_cast<uint32_t>(spans[i].length);
-        loc.crc =
-            crc32c::Value(payload.substr(spans[i].offset, spans[i].length));
-      }
-      Apply(std::move(puts), b->deletes, std::move(b->meta));
-      ++stats_.recovery.batches_replayed;
-      valid = reader.offset();
-    }
-    if (why.empty()) return absl::OkStatus();
-  } else if (lf::kLogMagic.substr(0, data->size()) == *data) {
-    why = "the file header is incomplete";
-  } else {
-    why = "bad magic";
-  }
-  // Only the newest log can end in a write a crash interrupted.
-  if (!is_last) {
-    return absl::DataLossError(absl::StrCat(
-        path, " is damaged at byte ", valid, " (", why,
-        ") but newer logs follow it; refusing to skip acknowledged batches"));
-  }
-  {
-    MutexLock l(&mu_);
-    RecoveryReport& rep = stats_.recovery;
-    rep.tail_dropped = true;
-    rep.tail_file = path;
-    rep.tail_offset = valid;
-    rep.tail_dropped_bytes = data->size() - valid;
-    rep.tail_reason = why;
-  }
-  if (valid < lf::kLogMagic.size()) {
-    MutexLock w(&write_mu_);
-    return StartLog(gen);
-  }
-  return env_->TruncateFile(path, valid);
+  MutexLock l(&mu_);
+  uint64_t last_seq = stats_.last_sequence;
+  absl::StatusOr<std::optional<TornTail>> tail = ReadLog(
+      path, *data, newest, &last_seq,
+      [&](LogBatch& b) ABSL_NO_THREAD_SAFETY_ANALYSIS {
+        if (b.batch.identity && !identity_) identity_ = *b.batch.identity;
+        std::vector<std::pair<std::string, Location>> puts(b.batch.puts.size());
+        for (size_t i = 0; i < puts.size(); ++i) {
+          puts[i].first = std::move(b.batch.puts[i].id);
+          const lf::ItemSpan& span = b.spans[i];
+          Location& loc = puts[i].second;
+          loc.file = LogKey(gen);
+          loc.offset = b.payload_offset + span.offset;
+          loc.length = static_cast<uint32_t>(span.length);
+          loc.crc = crc32c::Value(b.payload.substr(span.offset, span.length));
+        }
+        Apply(std::move(puts), b.batch.deletes, std::move(b.batch.meta));
+        stats_.last_sequence = b.batch.seq;
+        ++stats_.recovery.batches_replayed;
+        return absl::OkStatus();
+      });
+  return tail;
 }
 
 absl::Status LogStore::DropUnfinishedAppend() {

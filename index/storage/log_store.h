@@ -18,14 +18,17 @@
 // one fsync per batch (group commit), and a batch is atomic because its
 // single checksum covers all of it.
 //
-// Open(): loads the newest snapshot snap-S (a damaged snapshot is DataLoss:
-// snapshots are only ever renamed into place whole), then replays every
-// wal-G.log with G >= S in order. In the last log, the first record that is
-// incomplete or fails its checksum ends the replay: that torn tail is dropped
-// (the file truncated to its valid prefix) and reported in Stats().recovery.
-// The same in an earlier log is DataLoss, since later batches depend on it.
-// Files of generations below S are leftovers of a finished compaction and
-// are deleted.
+// Open(): reads every live file through log_reader.h, whose rules --verify
+// shares: the newest snapshot snap-S, then every
+// wal-G.log with G >= S in order. A torn tail of the newest log (an append a
+// crash interrupted, with no intact batch after it) is dropped (the file
+// truncated to its valid prefix and synced) and reported in
+// Stats().recovery. Anything else that is wrong is DataLoss naming the file
+// and byte offset, and nothing is changed: a damaged snapshot, damage in an
+// older log or with an intact batch after it, a bad magic, a sequence gap, a
+// missing snapshot or log the live files need. Only after every file read
+// whole are *.tmp files and generations below S (leftovers of a finished
+// compaction) deleted.
 //
 // Compact(): under the writer lock, creates wal-(G+1).log (fsync, fsync dir),
 // copies the per-id locations (no floats) and switches writes to the new
@@ -54,6 +57,7 @@
 #include "absl/container/btree_map.h"
 #include "absl/strings/string_view.h"
 #include "index/storage/file_env.h"
+#include "index/storage/log_reader.h"
 #include "index/storage/store.h"
 #include "index/sync.h"
 
@@ -101,7 +105,8 @@ class LogStore final : public DescriptorStore {
   LogStore(std::string dir, const LogStoreOptions& options);
   absl::Status Recover();
   absl::Status LoadSnapshot(uint64_t gen);
-  absl::Status ReplayLog(uint64_t gen, bool is_last);
+  // Applies the log's intact batches; returns its torn tail (newest only).
+  absl::StatusOr<std::optional<TornTail>> ReplayLog(uint64_t gen, bool newest);
   absl::Status StartLog(uint64_t gen) ABSL_EXCLUSIVE_LOCKS_REQUIRED(write_mu_);
   // Truncates the current log back to log_bytes_ after a failed append.
   absl::Status DropUnfinishedAppend() ABSL_EXCLUSIVE_LOCKS_REQUIRED(write_mu_);

@@ -1,14 +1,13 @@
 // An offline check of a LogStore data directory (`radish-index --verify`):
-// reads every live snapshot and log without changing a byte, checks every
-// record's checksum and framing, decodes every item in full and checks it
-// against the store's identity, and replays the batches' sequence numbers and
-// deletes. It applies LogStore::Open's rules (log_store.h,
-// docs/storage_format.md) independently of the store's own recovery code, so
-// a bug in either shows up as a disagreement.
+// reads every live snapshot and log without changing a byte, through the
+// same rules as LogStore::Open (log_reader.h), so it fails exactly where
+// Open refuses: damage anywhere, a sequence gap, a missing snapshot or log.
+// Beyond Open it decodes every item in full and checks it against the
+// store's identity and validation, and replays the deletes; what that finds,
+// Open would only meet on a Get.
 //
-// A torn tail of the newest log is what a crash leaves and is reported, not a
-// problem; the same damage anywhere else, a damaged snapshot, or a record that
-// does not decode is a problem.
+// A torn tail of the newest log is what a crash leaves and is reported, not
+// a problem.
 #ifndef RADISH_INDEX_STORAGE_LOG_VERIFY_H_
 #define RADISH_INDEX_STORAGE_LOG_VERIFY_H_
 

@@ -131,33 +131,22 @@ TEST_F(LogStoreTest, TornTailAtAnyOffsetKeepsEveryCompleteBatch) {
   ASSERT_EQ(bytes.size(), ends.back());
   std::mt19937 rng(42);
   for (int trial = 0; trial < 60; ++trial) {
+    // What a crash mid-append leaves: the log cut at any byte.
     const size_t cut = rng() % bytes.size();
-    const bool flip = trial % 2 == 1;
-    std::string damaged = bytes;
-    size_t valid_end = cut;
-    if (flip) {
-      // Flip one byte; everything from its record on is lost.
-      damaged[cut] = static_cast<char>(damaged[cut] ^ (1 + rng() % 255));
-      valid_end = cut;
-    } else {
-      damaged.resize(cut);
-    }
     {
       std::ofstream out(log, std::ios::binary | std::ios::trunc);
-      out.write(damaged.data(), static_cast<std::streamsize>(damaged.size()));
+      out.write(bytes.data(), static_cast<std::streamsize>(cut));
     }
-    // The batches that end at or before the damage survive.
+    // The batches that end at or before the cut survive.
     int kept = -1;
     for (size_t b = 0; b < ends.size(); ++b) {
-      if (ends[b] <= valid_end) {
-        kept = static_cast<int>(b);
-      }
+      if (ends[b] <= cut) kept = static_cast<int>(b);
     }
     auto store = OpenOrDie();
     ASSERT_NE(store, nullptr);
     ExpectSame(ContentOf(*store), kept < 0 ? Content{} : after[kept]);
     const RecoveryReport rep = store->Stats().recovery;
-    const bool damaged_tail = flip || cut != (kept < 0 ? 8 : ends[kept]);
+    const bool damaged_tail = cut != (kept < 0 ? 8 : ends[kept]);
     if (damaged_tail && cut >= 8) {
       EXPECT_TRUE(rep.tail_dropped) << "cut " << cut;
       EXPECT_EQ(rep.tail_offset, kept < 0 ? 8 : ends[kept]);
@@ -172,6 +161,66 @@ TEST_F(LogStoreTest, TornTailAtAnyOffsetKeepsEveryCompleteBatch) {
     ExpectSame(ContentOf(*store), want);
     EXPECT_FALSE(store->Stats().recovery.tail_dropped);
     store.reset();
+    std::ofstream out(log, std::ios::binary | std::ios::trunc);
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  }
+}
+
+// One flipped byte anywhere but in the last record is damage, not a torn
+// tail: Open refuses with DATA_LOSS at the damaged record's offset and keeps
+// the file as it is. In the last record it cannot be told from an append
+// whose bytes did not all reach the disk, and only that batch is dropped.
+TEST_F(LogStoreTest, FlippedByteIsRefusedUnlessInTheLastRecord) {
+  DescriptorGenerator gen(2);
+  std::vector<uint64_t> ends;  // log size after each batch
+  Content all, but_last;
+  {
+    auto store = OpenOrDie();
+    for (int b = 0; b < 6; ++b) {
+      auto batch = gen.Records(b * 3, 3);
+      but_last = all;
+      for (const auto& r : batch) all[r.id] = r;
+      ASSERT_TRUE(store->Put(batch).ok());
+      ends.push_back(store->Stats().log_bytes);
+    }
+  }
+  const std::string log = LogFile();
+  std::string bytes;
+  {
+    std::ifstream in(log, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  std::mt19937 rng(43);
+  for (int trial = 0; trial < 60; ++trial) {
+    const size_t at = rng() % bytes.size();
+    std::string damaged = bytes;
+    damaged[at] = static_cast<char>(damaged[at] ^ (1 + rng() % 255));
+    {
+      std::ofstream out(log, std::ios::binary | std::ios::trunc);
+      out.write(damaged.data(), static_cast<std::streamsize>(damaged.size()));
+    }
+    // The record holding the byte starts at `start` (0: the magic).
+    size_t start = at < 8 ? 0 : 8;
+    for (uint64_t end : ends) {
+      if (end <= at) start = end;
+    }
+    auto opened = LogStore::Open(dir_, {.compact_log_bytes = 0});
+    if (start == ends[ends.size() - 2]) {
+      ASSERT_TRUE(opened.ok()) << "byte " << at << ": " << opened.status();
+      EXPECT_TRUE((*opened)->Stats().recovery.tail_dropped);
+      EXPECT_EQ((*opened)->Stats().recovery.tail_offset, start);
+      ExpectSame(ContentOf(**opened), but_last);
+    } else {
+      ASSERT_EQ(opened.status().code(), absl::StatusCode::kDataLoss)
+          << "byte " << at << ": " << opened.status();
+      EXPECT_NE(opened.status().message().find(
+                    absl::StrCat(log, " is damaged at byte ", start, ":")),
+                absl::string_view::npos)
+          << "byte " << at << ": " << opened.status();
+      std::ifstream in(log, std::ios::binary);
+      EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), damaged);
+    }
+    opened = absl::UnknownError("closed");
     std::ofstream out(log, std::ios::binary | std::ios::trunc);
     out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
   }

@@ -144,7 +144,7 @@ TEST_F(LogVerifyTest, FailsADamagedSnapshot) {
   FlipByte(OnlyFile(dir_, ".snap"), 200);
   LogVerifyReport r = VerifyOrDie();
   EXPECT_FALSE(r.ok());
-  EXPECT_THAT(r.Summary(), HasSubstr("PROBLEM: snap-"));
+  EXPECT_THAT(r.Summary(), HasSubstr("PROBLEM: " + dir_ + "/snap-"));
   EXPECT_THAT(r.Summary(), HasSubstr("FAILED"));
   // The store agrees: it refuses to open.
   EXPECT_EQ(LogStore::Open(dir_, {.compact_log_bytes = 0}).status().code(),
