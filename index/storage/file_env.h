@@ -39,6 +39,12 @@ class RandomAccessFile {
                             std::string* out) const = 0;
 };
 
+// A lock on a file, held until the object is destroyed.
+class FileLock {
+ public:
+  virtual ~FileLock() = default;
+};
+
 class FileEnv {
  public:
   virtual ~FileEnv() = default;
@@ -67,6 +73,16 @@ class FileEnv {
   // Names (not paths) of the plain files in `dir`.
   virtual absl::StatusOr<std::vector<std::string>> ListDir(
       const std::string& dir) = 0;
+
+  // kExclusive: one holder at a time (POSIX: flock LOCK_EX|LOCK_NB on `path`,
+  // created if missing, which then names this process's pid). kShared: for
+  // readers that change nothing: any number at a time but not while an
+  // exclusive holder has it; a missing file is nothing to lock (OK, null).
+  // FailedPrecondition("locked by pid N") when the other kind is held, also
+  // by another lock in this process.
+  enum class LockMode { kExclusive, kShared };
+  virtual absl::StatusOr<std::unique_ptr<FileLock>> LockFile(
+      const std::string& path, LockMode mode) = 0;
 };
 
 }  // namespace radish::index

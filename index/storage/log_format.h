@@ -53,6 +53,8 @@ enum class RecordType : uint8_t {
 // File names in a data directory: wal-<gen>.log and snap-<gen>.snap, the
 // generation as 20 decimal digits (docs/storage_format.md).
 enum class FileKind { kLog, kSnapshot };
+// Held (flock) by the store that has the directory open; names its pid.
+inline constexpr absl::string_view kLockFileName = "LOCK";
 std::string FileName(FileKind kind, uint64_t gen);
 // The generation of a file called `name` of that kind, or nullopt.
 std::optional<uint64_t> ParseFileName(FileKind kind, absl::string_view name);

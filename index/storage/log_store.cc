@@ -62,6 +62,19 @@ absl::StatusOr<std::unique_ptr<LogStore>> LogStore::Open(
 
 absl::Status LogStore::Recover() {
   if (absl::Status s = env_->CreateDirIfMissing(dir_); !s.ok()) return s;
+  // First: a second server must not change a byte of a directory in use.
+  absl::StatusOr<std::unique_ptr<FileLock>> lock =
+      env_->LockFile(absl::StrCat(dir_, "/", lf::kLockFileName),
+                     FileEnv::LockMode::kExclusive);
+  if (!lock.ok()) {
+    if (lock.status().code() != absl::StatusCode::kFailedPrecondition) {
+      return lock.status();
+    }
+    return absl::FailedPreconditionError(
+        absl::StrCat("data directory ", dir_, " is ", lock.status().message(),
+                     "; is another radish-index running?"));
+  }
+  lock_ = *std::move(lock);
   absl::StatusOr<std::vector<std::string>> names = env_->ListDir(dir_);
   if (!names.ok()) return names.status();
   // Nothing is changed until every file has been read and found whole.

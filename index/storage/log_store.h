@@ -4,11 +4,13 @@
 // the item), never its floats: Get, Scan and compaction pread them from the
 // files (Stats().cached_descriptor_bytes is 0).
 //
-// Files (NNN = a 20-digit generation number):
+// Files (NNN = a 20-digit generation number), created 0600 in a directory
+// created 0700 by FileEnv::Posix():
 //   wal-NNN.log    "RDWAL\0\0\1", then kBatch records, one per Write().
 //   snap-NNN.snap  "RDSNP\0\0\1", kSnapHeader, kSnapItems..., kSnapEnd: the
 //                  whole content as of the start of wal-NNN.log.
 //   *.tmp          a snapshot being written; deleted on open.
+//   LOCK           held while a store has the directory open.
 // Record framing and payloads are in log_format.h: length:u32,
 // masked CRC-32C:u32 over type and payload, type:u8, payload. All integers
 // little-endian, floats IEEE-754 binary32.
@@ -18,8 +20,10 @@
 // one fsync per batch (group commit), and a batch is atomic because its
 // single checksum covers all of it.
 //
-// Open(): reads every live file through log_reader.h, whose rules --verify
-// shares: the newest snapshot snap-S, then every
+// Open(): takes the directory's lock (LOCK, flock'ed for the store's
+// lifetime and naming its pid; a second open fails with FailedPrecondition
+// and changes nothing), then reads every live file through log_reader.h,
+// whose rules --verify shares: the newest snapshot snap-S, then every
 // wal-G.log with G >= S in order. A torn tail of the newest log (an append a
 // crash interrupted, with no intact batch after it) is dropped (the file
 // truncated to its valid prefix and synced) and reported in
@@ -145,6 +149,8 @@ class LogStore final : public DescriptorStore {
   const std::string dir_;
   FileEnv* const env_;
   const uint64_t compact_log_bytes_;
+  // The directory's lock; released last, after the log is closed.
+  std::unique_ptr<FileLock> lock_;
 
   // Lock order: compact_mu_, then write_mu_, then mu_; bg_mu_ is a leaf.
   Mutex compact_mu_ ABSL_ACQUIRED_BEFORE(write_mu_);

@@ -26,6 +26,16 @@ class Verifier {
   absl::Status Run() {
     absl::StatusOr<std::vector<std::string>> names = env_->ListDir(dir_);
     if (!names.ok()) return names.status();
+    // Shared: keeps a server from starting (and changing files) meanwhile,
+    // never waits, creates nothing. A running server does not stop the check.
+    absl::StatusOr<std::unique_ptr<FileLock>> lock = env_->LockFile(
+        absl::StrCat(dir_, "/", lf::kLockFileName), FileEnv::LockMode::kShared);
+    if (!lock.ok()) {
+      if (lock.status().code() != absl::StatusCode::kFailedPrecondition) {
+        return lock.status();
+      }
+      report_->in_use = std::string(lock.status().message());
+    }
     const LogDirPlan plan = PlanLogDir(dir_, *names);
     report_->leftovers = plan.temporary;
     report_->leftovers.insert(report_->leftovers.end(), plan.superseded.begin(),
@@ -189,6 +199,11 @@ class Verifier {
 
 std::string LogVerifyReport::Summary() const {
   std::string out;
+  if (!in_use.empty()) {
+    absl::StrAppend(&out, "the directory is in use (", in_use,
+                    "): the files are checked as they are now; a batch "
+                    "being appended may show as a torn tail\n");
+  }
   if (snapshot_generation > 0) {
     absl::StrAppend(&out, "snapshot generation ", snapshot_generation, ": ",
                     snapshot_items, " items\n");

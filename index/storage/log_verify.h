@@ -7,7 +7,9 @@
 // Open would only meet on a Get.
 //
 // A torn tail of the newest log is what a crash leaves and is reported, not
-// a problem.
+// a problem. It takes the directory's lock shared (never waiting, creating
+// nothing); a directory a running server holds is still checked, and the
+// summary says so.
 #ifndef RADISH_INDEX_STORAGE_LOG_VERIFY_H_
 #define RADISH_INDEX_STORAGE_LOG_VERIFY_H_
 
@@ -36,6 +38,8 @@ struct LogVerifyReport {
   uint64_t tail_offset = 0;
   uint64_t tail_bytes = 0;
   std::string tail_reason;
+  // Set when a server holds the directory ("locked by pid N").
+  std::string in_use;
   // Files the next open deletes (*.tmp, generations below the snapshot).
   std::vector<std::string> leftovers;
   // Empty when the directory verified.

@@ -1,5 +1,7 @@
 #include "index/storage/mem_file_env.h"
 
+#include <unistd.h>
+
 #include <random>
 
 #include "absl/strings/str_cat.h"
@@ -43,6 +45,42 @@ class MemFileEnv::ReadFileHandle final : public RandomAccessFile {
   MemFileEnv* env_;
   std::shared_ptr<MemFile> f_;  // keeps a deleted file's bytes readable
 };
+
+class MemFileEnv::Lock final : public FileLock {
+ public:
+  Lock(MemFileEnv* env, std::string path) : env_(env), path_(std::move(path)) {}
+  ~Lock() override {
+    MutexLock l(&env_->mu_);
+    int& holders = env_->locks_[path_];
+    holders = holders > 0 ? holders - 1 : 0;
+    if (holders == 0) env_->locks_.erase(path_);
+  }
+
+ private:
+  MemFileEnv* env_;
+  std::string path_;
+};
+
+absl::StatusOr<std::unique_ptr<FileLock>> MemFileEnv::LockFile(
+    const std::string& path, LockMode mode) {
+  MutexLock l(&mu_);
+  const bool exclusive = mode == LockMode::kExclusive;
+  if (!exclusive && !live_.contains(path)) return nullptr;
+  int& holders = locks_[path];
+  if (holders < 0 || (exclusive && holders > 0)) {
+    return absl::FailedPreconditionError(
+        absl::StrCat("locked by pid ", ::getpid()));
+  }
+  if (exclusive) {
+    auto& f = live_[path];
+    if (f == nullptr) f = std::make_shared<MemFile>();
+    f->data = absl::StrCat(::getpid(), "\n");
+    holders = -1;
+  } else {
+    ++holders;
+  }
+  return std::make_unique<Lock>(this, path);
+}
 
 absl::Status MemFileEnv::ReadAt(const MemFile* f, uint64_t offset, size_t n,
                                 std::string* out) {

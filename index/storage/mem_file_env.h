@@ -44,6 +44,9 @@ class MemFileEnv final : public FileEnv {
   absl::Status CreateDirIfMissing(const std::string& dir) override;
   absl::StatusOr<std::vector<std::string>> ListDir(
       const std::string& dir) override;
+  // Locks live in this env, not in the files (a crash releases them).
+  absl::StatusOr<std::unique_ptr<FileLock>> LockFile(const std::string& path,
+                                                     LockMode mode) override;
 
   // Simulates a power cut (see the file comment). Deterministic in `seed`.
   // Files still open must not be used afterwards.
@@ -68,6 +71,8 @@ class MemFileEnv final : public FileEnv {
   friend class File;
   class ReadFileHandle;
   friend class ReadFileHandle;
+  class Lock;
+  friend class Lock;
 
   absl::Status AppendTo(MemFile* f, absl::string_view data);
   absl::Status SyncFile(MemFile* f);
@@ -78,6 +83,9 @@ class MemFileEnv final : public FileEnv {
   std::map<std::string, std::shared_ptr<MemFile>> live_ ABSL_GUARDED_BY(mu_);
   std::map<std::string, std::shared_ptr<MemFile>> durable_ ABSL_GUARDED_BY(mu_);
   uint64_t UsedBytesLocked() const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+
+  // Per locked path: > 0 shared holders, -1 an exclusive one.
+  std::map<std::string, int> locks_ ABSL_GUARDED_BY(mu_);
 
   uint64_t fail_after_ ABSL_GUARDED_BY(mu_) = 0;
   uint64_t quota_ ABSL_GUARDED_BY(mu_) = 0;

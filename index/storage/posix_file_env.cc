@@ -1,12 +1,18 @@
-// FileEnv over POSIX calls. Errors carry the path and strerror.
+// FileEnv over POSIX calls. Errors carry the path and strerror. Files are
+// created 0600 and directories 0700 (less if the umask says so): the data is
+// the operator's, who opens it up deliberately; existing modes are kept.
 #include <dirent.h>
 #include <fcntl.h>
+#include <signal.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
 
+#include "absl/strings/ascii.h"
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/string_view.h"
 #include "index/storage/file_env.h"
@@ -93,6 +99,29 @@ class PosixRandomAccessFile final : public RandomAccessFile {
   int fd_;
 };
 
+// Who holds a lock, from the pid the exclusive holder wrote. A shared
+// holder (--verify, --salvage) writes none, so the pid may be a server's
+// that has since exited.
+std::string LockHolder(const std::string& pid) {
+  int n = 0;
+  if (!absl::SimpleAtoi(pid, &n) || n <= 0) return "locked by another process";
+  if (::kill(n, 0) != 0 && errno == ESRCH) {
+    return absl::StrCat("locked by another process (LOCK names pid ", n,
+                        ", which is not running here: a --verify or "
+                        "--salvage, or a server in another pid namespace)");
+  }
+  return absl::StrCat("locked by pid ", n);
+}
+
+class PosixFileLock final : public FileLock {
+ public:
+  explicit PosixFileLock(int fd) : fd_(fd) {}
+  ~PosixFileLock() override { ::close(fd_); }  // releases the flock
+
+ private:
+  int fd_;
+};
+
 class PosixFileEnv final : public FileEnv {
  public:
   absl::StatusOr<std::unique_ptr<WritableFile>> NewAppendableFile(
@@ -167,7 +196,7 @@ class PosixFileEnv final : public FileEnv {
   }
 
   absl::Status CreateDirIfMissing(const std::string& dir) override {
-    if (::mkdir(dir.c_str(), 0755) != 0 && errno != EEXIST) {
+    if (::mkdir(dir.c_str(), 0700) != 0 && errno != EEXIST) {
       return PosixError("mkdir", dir, errno);
     }
     return absl::OkStatus();
@@ -188,10 +217,46 @@ class PosixFileEnv final : public FileEnv {
     return names;
   }
 
+  absl::StatusOr<std::unique_ptr<FileLock>> LockFile(const std::string& path,
+                                                     LockMode mode) override {
+    const bool exclusive = mode == LockMode::kExclusive;
+    const int fd =
+        exclusive ? ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0600)
+                  : ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) {
+      if (!exclusive && errno == ENOENT) return nullptr;
+      return PosixError("open", path, errno);
+    }
+    if (::flock(fd, (exclusive ? LOCK_EX : LOCK_SH) | LOCK_NB) != 0) {
+      const int err = errno;
+      if (err != EWOULDBLOCK) {
+        ::close(fd);
+        return PosixError("flock", path, err);
+      }
+      char buf[32] = {};
+      const ssize_t n = ::pread(fd, buf, sizeof(buf) - 1, 0);
+      ::close(fd);
+      const std::string pid(absl::StripAsciiWhitespace(
+          absl::string_view(buf, n > 0 ? static_cast<size_t>(n) : 0)));
+      return absl::FailedPreconditionError(LockHolder(pid));
+    }
+    if (exclusive) {
+      // Who holds it, for the next one that tries; the lock is the flock.
+      const std::string pid = absl::StrCat(::getpid(), "\n");
+      if (::ftruncate(fd, 0) != 0 || ::pwrite(fd, pid.data(), pid.size(), 0) !=
+                                         static_cast<ssize_t>(pid.size())) {
+        const int err = errno != 0 ? errno : EIO;
+        ::close(fd);
+        return PosixError("write", path, err);
+      }
+    }
+    return std::make_unique<PosixFileLock>(fd);
+  }
+
  private:
   absl::StatusOr<std::unique_ptr<WritableFile>> Open(const std::string& path,
                                                      int flags) {
-    int fd = ::open(path.c_str(), flags, 0644);
+    int fd = ::open(path.c_str(), flags, 0600);
     if (fd < 0) return PosixError("open", path, errno);
     return std::make_unique<PosixWritableFile>(path, fd);
   }

@@ -45,11 +45,15 @@ inline void FlipByte(const std::string& path, size_t at) {
   WriteAll(path, bytes);
 }
 
-// Every file of `dir` by name.
-inline std::map<std::string, std::string> DirFiles(const std::string& dir) {
+// Every file of `dir` by name; the data files only (not the LOCK, whose pid
+// each open rewrites) unless `with_lock`.
+inline std::map<std::string, std::string> DirFiles(const std::string& dir,
+                                                   bool with_lock = false) {
   std::map<std::string, std::string> files;
   for (const auto& e : std::filesystem::directory_iterator(dir)) {
-    files[e.path().filename().string()] = ReadAll(e.path().string());
+    const std::string name = e.path().filename().string();
+    if (!with_lock && name == log_format::kLockFileName) continue;
+    files[name] = ReadAll(e.path().string());
   }
   return files;
 }
