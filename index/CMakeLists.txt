@@ -8,6 +8,7 @@ add_library(radish_index STATIC
   storage/crc32c.cc
   storage/log_format.cc
   storage/log_reader.cc
+  storage/log_salvage.cc
   storage/log_store.cc
   storage/log_verify.cc
   storage/mem_file_env.cc

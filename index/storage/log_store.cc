@@ -317,8 +317,11 @@ absl::Status LogStore::Write(WriteBatch batch) {
   {
     ReaderMutexLock r(&mu_);
     if (absl::Status s = Validate(batch); !s.ok()) return s;
-    if (!identity_ && !batch.puts.empty()) {
-      b.identity = batch.puts.front().descriptor.identity();
+    // Every batch of puts names the identity (some 80 bytes), so that its
+    // items decode alone: salvage keeps them when the rest is damaged.
+    if (!batch.puts.empty()) {
+      b.identity =
+          identity_ ? *identity_ : batch.puts.front().descriptor.identity();
     }
   }
   b.seq = last_seq_ + 1;

@@ -15,10 +15,10 @@
 // masked CRC-32C:u32 over type and payload, type:u8, payload. All integers
 // little-endian, floats IEEE-754 binary32.
 //
-// Write(): the batch (puts, deletes, meta, and the identity on the first put)
-// becomes one kBatch record, appended and fdatasync'ed before Write returns:
-// one fsync per batch (group commit), and a batch is atomic because its
-// single checksum covers all of it.
+// Write(): the batch (puts, deletes, meta, and the identity when it has
+// puts) becomes one kBatch record, appended and fdatasync'ed before Write
+// returns: one fsync per batch (group commit), and a batch is atomic because
+// its single checksum covers all of it.
 //
 // Open(): takes the directory's lock (LOCK, flock'ed for the store's
 // lifetime and naming its pid; a second open fails with FailedPrecondition
@@ -32,7 +32,8 @@
 // older log or with an intact batch after it, a bad magic, a sequence gap, a
 // missing snapshot or log the live files need. Only after every file read
 // whole are *.tmp files and generations below S (leftovers of a finished
-// compaction) deleted.
+// compaction) deleted. `radish-index --salvage` copies what is intact out of
+// a directory that refuses to open (log_salvage.h).
 //
 // Compact(): under the writer lock, creates wal-(G+1).log (fsync, fsync dir),
 // copies the per-id locations (no floats) and switches writes to the new

@@ -6,6 +6,7 @@
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
 #include "index/index.h"
+#include "index/storage/log_salvage.h"
 #include "index/storage/log_verify.h"
 #include "services/common/call_gate.h"
 #include "services/common/log_level.h"
@@ -36,6 +37,14 @@ ABSL_FLAG(bool, verify, false,
           "check every log and snapshot in --data (checksums, every record "
           "decodes) without changing them, print a summary and exit: 0 when "
           "it verifies, 1 when not");
+ABSL_FLAG(bool, salvage, false,
+          "copy every intact record of --data into the new directory "
+          "--salvage_to without changing --data, print what was recovered "
+          "and what was lost (by file and byte offset) and exit: 0 when "
+          "everything was copied, 3 when the copy was written with losses, "
+          "1 when it failed");
+ABSL_FLAG(std::string, salvage_to, "",
+          "with --salvage: the data directory to write (new or empty)");
 ABSL_FLAG(std::string, metrics_listen, "127.0.0.1:9152",
           "HOST:PORT serving Prometheus metrics at /metrics; empty: none");
 ABSL_FLAG(int, max_message_bytes, 4 << 20,
@@ -76,6 +85,28 @@ int main(int argc, char** argv) {
   options.max_k = max_k;
   options.store.compact_log_bytes = absl::GetFlag(FLAGS_compact_log_bytes);
   const std::string data = absl::GetFlag(FLAGS_data);
+  const std::string salvage_to = absl::GetFlag(FLAGS_salvage_to);
+  if (absl::GetFlag(FLAGS_salvage) != !salvage_to.empty() ||
+      (absl::GetFlag(FLAGS_salvage) && absl::GetFlag(FLAGS_verify))) {
+    spdlog::error(
+        "--salvage needs --salvage_to NEW_DIR (and the other way round), and "
+        "does not go with --verify");
+    return 2;
+  }
+  if (absl::GetFlag(FLAGS_salvage)) {
+    // Reads --data without changing it; writes only the new directory.
+    absl::StatusOr<radish::index::SalvageReport> report =
+        radish::index::SalvageLogStore(data, salvage_to);
+    if (!report.ok()) {
+      spdlog::error("cannot salvage {} into {}: {}", data, salvage_to,
+                    report.status().ToString());
+      return report.status().code() == absl::StatusCode::kInvalidArgument ? 2
+                                                                          : 1;
+    }
+    std::printf("%s\n", report->Summary().c_str());
+    if (!report->verified) return 1;
+    return report->lossless() ? 0 : 3;
+  }
   if (absl::GetFlag(FLAGS_verify)) {
     // Read-only: safe on a directory a crashed server left behind.
     absl::StatusOr<radish::index::LogVerifyReport> report =

@@ -20,3 +20,4 @@ radish_add_test(radish_index_search_pose_group_test SOURCES search/pose_group_te
 radish_add_test(radish_index_search_pose_rank_test SOURCES search/pose_rank_test.cc LIBS radish_index)
 radish_add_test(radish_index_log_damage_test SOURCES storage/log_damage_test.cc LIBS radish_index)
 radish_add_test(radish_index_log_store_lock_test SOURCES storage/log_store_lock_test.cc LIBS radish_index)
+radish_add_test(radish_index_log_salvage_test SOURCES storage/log_salvage_test.cc LIBS radish_index)
