@@ -16,8 +16,9 @@ radish_add_test(index_metrics_test SOURCES index_metrics_test.cc
   LIBS radish_index_service)
 radish_add_test(index_limits_test SOURCES index_limits_test.cc
   LIBS radish_index_service radish_testing_grpc)
-# The real binary killed, filled up and restarted (docs/testing.md).
-foreach(t index_crash_test index_disk_full_test)
+# The real binary killed, filled up, restarted, and given damaged or shared
+# data directories (docs/testing.md).
+foreach(t index_crash_test index_disk_full_test index_data_dir_test)
   radish_add_test(${t} SOURCES ${t}.cc
     LIBS radish_proto radish_descriptor_convert radish_testing_grpc)
   target_compile_definitions(${t} PRIVATE

@@ -2,6 +2,7 @@
 // under SIGKILL at random moments of an insert stream.
 #include <grpcpp/grpcpp.h>
 #include <signal.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
@@ -119,7 +120,8 @@ TEST(IndexBinary, HelpDescribesTheFlags) {
 }
 
 TEST(IndexBinary, RejectsABadPrefilterString) {
-  const std::string data = ::testing::TempDir() + "/index_bad_flag";
+  const std::string data =
+      ::testing::TempDir() + "/index_bad_flag_" + std::to_string(getpid());
   std::string out;
   EXPECT_EQ(testing::RunCommand({RADISH_INDEX_BIN, "--data=" + data,
                                  "--prefilter=annoy:trees=3"},
@@ -131,8 +133,10 @@ TEST(IndexBinary, RejectsABadPrefilterString) {
 }
 
 TEST(IndexBinary, ServesThenStopsCleanlyOnSigtermAndKeepsTheData) {
-  const std::string data = ::testing::TempDir() + "/index_sigterm";
-  const std::string log = ::testing::TempDir() + "/index_sigterm.log";
+  const std::string data =
+      ::testing::TempDir() + "/index_sigterm_" + std::to_string(getpid());
+  const std::string log = ::testing::TempDir() + "/index_sigterm_" +
+                          std::to_string(getpid()) + ".log";
   std::filesystem::remove_all(data);
   {
     IndexProcess server(data, log);
@@ -160,8 +164,10 @@ TEST(IndexBinary, ServesThenStopsCleanlyOnSigtermAndKeepsTheData) {
 // checks that every acknowledged item is there, bit for bit; many rounds
 // over one data directory. Ends with a torn tail appended by hand.
 TEST(IndexBinary, AcknowledgedItemsSurviveSigkillAtRandomMoments) {
-  const std::string data = ::testing::TempDir() + "/index_sigkill";
-  const std::string log = ::testing::TempDir() + "/index_sigkill.log";
+  const std::string data =
+      ::testing::TempDir() + "/index_sigkill_" + std::to_string(getpid());
+  const std::string log = ::testing::TempDir() + "/index_sigkill_" +
+                          std::to_string(getpid()) + ".log";
   std::filesystem::remove_all(data);
   const uint32_t seed = std::random_device{}();
   SCOPED_TRACE(absl::StrCat("seed ", seed));

@@ -5,6 +5,7 @@
 // directory must pass `radish-index --verify`, and after each restart every
 // acknowledged item must be there bit for bit.
 #include <signal.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
@@ -154,8 +155,10 @@ bool CompactionCaught(const Generations& before, const Generations& now) {
 }
 
 TEST(IndexCrash, SigkillAtRandomMomentsOfTenThousandInserts) {
-  const std::string data = ::testing::TempDir() + "/index_crash";
-  const std::string log = ::testing::TempDir() + "/index_crash.log";
+  const std::string data =
+      ::testing::TempDir() + "/index_crash_" + std::to_string(getpid());
+  const std::string log = ::testing::TempDir() + "/index_crash_" +
+                          std::to_string(getpid()) + ".log";
   fs::remove_all(data);
   const uint32_t seed = std::random_device{}();
   SCOPED_TRACE(absl::StrCat("seed ", seed));
@@ -291,7 +294,8 @@ TEST(IndexCrash, SigkillAtRandomMomentsOfTenThousandInserts) {
 }
 
 TEST(IndexCrash, VerifyFailsADamagedDirectoryAndMissingOne) {
-  const std::string data = ::testing::TempDir() + "/index_crash_verify";
+  const std::string data =
+      ::testing::TempDir() + "/index_crash_verify_" + std::to_string(getpid());
   fs::remove_all(data);
   std::string out;
   EXPECT_EQ(testing::RunCommand(
