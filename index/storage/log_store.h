@@ -4,28 +4,36 @@
 // the item), never its floats: Get, Scan and compaction pread them from the
 // files (Stats().cached_descriptor_bytes is 0).
 //
-// Files (NNN = a 20-digit generation number):
+// Files (NNN = a 20-digit generation number), created 0600 in a directory
+// created 0700 by FileEnv::Posix():
 //   wal-NNN.log    "RDWAL\0\0\1", then kBatch records, one per Write().
 //   snap-NNN.snap  "RDSNP\0\0\1", kSnapHeader, kSnapItems..., kSnapEnd: the
 //                  whole content as of the start of wal-NNN.log.
 //   *.tmp          a snapshot being written; deleted on open.
+//   LOCK           held while a store has the directory open.
 // Record framing and payloads are in log_format.h: length:u32,
 // masked CRC-32C:u32 over type and payload, type:u8, payload. All integers
 // little-endian, floats IEEE-754 binary32.
 //
-// Write(): the batch (puts, deletes, meta, and the identity on the first put)
-// becomes one kBatch record, appended and fdatasync'ed before Write returns:
-// one fsync per batch (group commit), and a batch is atomic because its
-// single checksum covers all of it.
+// Write(): the batch (puts, deletes, meta, and the identity when it has
+// puts) becomes one kBatch record, appended and fdatasync'ed before Write
+// returns: one fsync per batch (group commit), and a batch is atomic because
+// its single checksum covers all of it.
 //
-// Open(): loads the newest snapshot snap-S (a damaged snapshot is DataLoss:
-// snapshots are only ever renamed into place whole), then replays every
-// wal-G.log with G >= S in order. In the last log, the first record that is
-// incomplete or fails its checksum ends the replay: that torn tail is dropped
-// (the file truncated to its valid prefix) and reported in Stats().recovery.
-// The same in an earlier log is DataLoss, since later batches depend on it.
-// Files of generations below S are leftovers of a finished compaction and
-// are deleted.
+// Open(): takes the directory's lock (LOCK, flock'ed for the store's
+// lifetime and naming its pid; a second open fails with FailedPrecondition
+// and changes nothing), then reads every live file through log_reader.h,
+// whose rules --verify shares: the newest snapshot snap-S, then every
+// wal-G.log with G >= S in order. A torn tail of the newest log (an append a
+// crash interrupted, with no intact batch after it) is dropped (the file
+// truncated to its valid prefix and synced) and reported in
+// Stats().recovery. Anything else that is wrong is DataLoss naming the file
+// and byte offset, and nothing is changed: a damaged snapshot, damage in an
+// older log or with an intact batch after it, a bad magic, a sequence gap, a
+// missing snapshot or log the live files need. Only after every file read
+// whole are *.tmp files and generations below S (leftovers of a finished
+// compaction) deleted. `radish-index --salvage` copies what is intact out of
+// a directory that refuses to open (log_salvage.h).
 //
 // Compact(): under the writer lock, creates wal-(G+1).log (fsync, fsync dir),
 // copies the per-id locations (no floats) and switches writes to the new
@@ -54,6 +62,7 @@
 #include "absl/container/btree_map.h"
 #include "absl/strings/string_view.h"
 #include "index/storage/file_env.h"
+#include "index/storage/log_reader.h"
 #include "index/storage/store.h"
 #include "index/sync.h"
 
@@ -101,7 +110,8 @@ class LogStore final : public DescriptorStore {
   LogStore(std::string dir, const LogStoreOptions& options);
   absl::Status Recover();
   absl::Status LoadSnapshot(uint64_t gen);
-  absl::Status ReplayLog(uint64_t gen, bool is_last);
+  // Applies the log's intact batches; returns its torn tail (newest only).
+  absl::StatusOr<std::optional<TornTail>> ReplayLog(uint64_t gen, bool newest);
   absl::Status StartLog(uint64_t gen) ABSL_EXCLUSIVE_LOCKS_REQUIRED(write_mu_);
   // Truncates the current log back to log_bytes_ after a failed append.
   absl::Status DropUnfinishedAppend() ABSL_EXCLUSIVE_LOCKS_REQUIRED(write_mu_);
@@ -140,6 +150,8 @@ class LogStore final : public DescriptorStore {
   const std::string dir_;
   FileEnv* const env_;
   const uint64_t compact_log_bytes_;
+  // The directory's lock; released last, after the log is closed.
+  std::unique_ptr<FileLock> lock_;
 
   // Lock order: compact_mu_, then write_mu_, then mu_; bg_mu_ is a leaf.
   Mutex compact_mu_ ABSL_ACQUIRED_BEFORE(write_mu_);
