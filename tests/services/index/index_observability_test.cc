@@ -3,6 +3,7 @@
 // is stored; request ids are echoed; --log_level is checked.
 #include <grpcpp/grpcpp.h>
 #include <signal.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -57,8 +58,10 @@ Samples Scrape(int port) {
 }
 
 TEST(IndexObservability, MetricsCountEveryCallAndMirrorTheIndex) {
-  const std::string data = ::testing::TempDir() + "/index_metrics";
-  const std::string log = ::testing::TempDir() + "/index_metrics.log";
+  // The pid keeps concurrent runs (other checkouts) apart.
+  const std::string data =
+      absl::StrCat(::testing::TempDir(), "/index_metrics_", getpid());
+  const std::string log = data + ".log";
   std::filesystem::remove_all(data);
   const std::string addr =
       absl::StrCat("127.0.0.1:", testing::FreeLoopbackPort());
