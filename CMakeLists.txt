@@ -14,13 +14,36 @@ option(RADISH_BUILD_BENCH "Build the benchmarks under tests/bench" ON)
 set(RADISH_SANITIZE "" CACHE STRING
     "Sanitizers to build with, e.g. address,undefined or thread")
 option(RADISH_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only)" OFF)
+option(RADISH_WERROR "Treat warnings in radish's own targets as errors (CI)" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
 endif()
 
-add_compile_options(-Wall -Wextra -Wpedantic -Wno-missing-field-initializers)
+# Warnings belong to radish's own targets (radish_link_warnings at the end),
+# not to generated code.
+add_library(radish_warnings INTERFACE)
+target_compile_options(radish_warnings INTERFACE
+  -Wall -Wextra -Wpedantic -Wno-missing-field-initializers
+  $<$<BOOL:${RADISH_WERROR}>:-Werror>)
+
+# Links radish_warnings into every library and program defined under `dir`
+# (recursively) but the targets in `skip`.
+function(radish_link_warnings dir skip)
+  get_property(targets DIRECTORY ${dir} PROPERTY BUILDSYSTEM_TARGETS)
+  foreach(t IN LISTS targets)
+    get_target_property(type ${t} TYPE)
+    if(NOT t IN_LIST skip AND type MATCHES
+       "^(STATIC_LIBRARY|SHARED_LIBRARY|OBJECT_LIBRARY|MODULE_LIBRARY|EXECUTABLE)$")
+      target_link_libraries(${t} PRIVATE radish_warnings)
+    endif()
+  endforeach()
+  get_property(subdirs DIRECTORY ${dir} PROPERTY SUBDIRECTORIES)
+  foreach(d IN LISTS subdirs)
+    radish_link_warnings(${d} "${skip}")
+  endforeach()
+endfunction()
 if(RADISH_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "RADISH_FUZZ needs clang: CC=clang CXX=clang++ cmake ...")
@@ -68,3 +91,6 @@ if(RADISH_BUILD_TESTS)
   add_subdirectory(tests)
   add_subdirectory(tests/fuzz)
 endif()
+
+# radish_proto is protoc's output.
+radish_link_warnings(${PROJECT_SOURCE_DIR} "radish_proto")
