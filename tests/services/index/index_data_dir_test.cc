@@ -204,6 +204,15 @@ TEST_F(IndexDataDir, DeletedSnapshotRefusesToStartAndSalvageKeepsTheLogs) {
                         {"--compact_log_bytes=65536"});
     ASSERT_TRUE(server.WaitHealthy()) << ReadAll(log_);
     Insert(server.stub(), 0, 100, /*one_per_stream=*/false);
+    EXPECT_EQ(Count(server.stub()), 100u);
+    Stop(server);
+  }
+  {
+    // The last five after a restart with the default threshold: no
+    // compaction can take them into the snapshot (compactions run in the
+    // background, so one may have taken the first server's last items).
+    IndexProcess server(RADISH_INDEX_BIN, data_, log_);
+    ASSERT_TRUE(server.WaitHealthy()) << ReadAll(log_);
     Insert(server.stub(), 100, 105, /*one_per_stream=*/true);
     EXPECT_EQ(Count(server.stub()), 105u);
     Stop(server);
