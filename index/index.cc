@@ -38,8 +38,6 @@ LocalBackendOptions LocalOptionsOf(const IndexOptions& o) {
 
 }  // namespace
 
-// The pose group of the last identity asked for (the locked one: an index
-// holds one), made at most once per identity.
 // A T made from the last identity asked for (the locked one: an index holds
 // one), at most once per identity; null where `make` gives none.
 template <typename T>

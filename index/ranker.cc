@@ -130,10 +130,19 @@ absl::StatusOr<std::vector<SearchResult>> Rank(const RankInputs& in,
     if (!radii.ok()) return radii.status();
     return PosesToResults(
         posed, rows, WithRowKeys(view, in.group, [&](const RowKeys* keys) {
+          // The candidates' bounds serve both rankings below.
+          std::optional<std::vector<ScoredRow>> bounds;
+          if (keys != nullptr) {
+            bounds = PoseLowerBounds(posed, rows, among, *keys);
+          }
+          auto top = [&](size_t n, absl::FunctionRef<double(size_t)> divisor) {
+            return bounds ? PrunedPosesTopK(posed, rows, *bounds, n, divisor)
+                          : PosesTopK(posed, rows, among, n, nullptr, divisor);
+          };
           const double query_radius =
-              NeighbourhoodRadius(PosesTopK(posed, rows, among, key.k + 1, keys),
+              NeighbourhoodRadius(top(key.k + 1, [](size_t) { return 1.0; }),
                                   key.k, query.self_row);
-          return PosesTopK(posed, rows, among, k, keys, [&](size_t row) {
+          return top(k, [&](size_t row) {
             auto it = (*radii)->by_id.find(rows.id(row));
             // Written since the radii were computed: its own, or 1 (no
             // rescaling) if the backend cannot propose for it now.

@@ -127,43 +127,55 @@ double PosedQuery::LowerBound(const float* key) const {
   return bound;
 }
 
-std::vector<ScoredRow> PosesTopK(const PosedQuery& q, const RowSet& rows,
-                                 const std::vector<size_t>* candidates,
-                                 size_t k, const RowKeys* keys,
-                                 absl::FunctionRef<double(size_t)> divisor) {
+namespace {
+
+// The distinct rows of `candidates`, ascending; every row when null.
+std::vector<size_t> DistinctRows(const std::vector<size_t>* candidates,
+                                 const RowSet& rows) {
+  std::vector<size_t> out;
+  if (candidates == nullptr) {
+    out.resize(rows.size());
+    for (size_t r = 0; r < out.size(); ++r) out[r] = r;
+    return out;
+  }
+  out = *candidates;
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+}  // namespace
+
+std::vector<ScoredRow> PoseLowerBounds(const PosedQuery& q, const RowSet& rows,
+                                       const std::vector<size_t>* candidates,
+                                       const RowKeys& keys) {
+  std::vector<ScoredRow> out;
+  std::vector<float> scratch(q.dim());
+  for (size_t r : DistinctRows(candidates, rows)) {
+    out.push_back({q.LowerBound(keys(r, scratch.data())), r});
+  }
+  return out;
+}
+
+std::vector<ScoredRow> PrunedPosesTopK(
+    const PosedQuery& q, const RowSet& rows, std::vector<ScoredRow> bounds,
+    size_t k, absl::FunctionRef<double(size_t)> divisor) {
   if (k == 0) return {};
-  std::vector<size_t> unique;
-  if (candidates != nullptr) {
-    unique = *candidates;
-    std::sort(unique.begin(), unique.end());
-    unique.erase(std::unique(unique.begin(), unique.end()), unique.end());
-  }
-  const size_t n = candidates != nullptr ? unique.size() : rows.size();
-  auto row_at = [&](size_t i) { return candidates != nullptr ? unique[i] : i; };
-  TopK top(k, rows);
-  if (keys == nullptr || !q.bounded()) {
-    for (size_t i = 0; i < n; ++i) {
-      const size_t r = row_at(i);
-      top.Push(q.Score(rows.row(r)) / divisor(r), r);
-    }
-    return top.Take();
-  }
   struct Bound {
     double bound;
     size_t row;
     double divisor;
   };
   std::vector<Bound> order;
-  order.reserve(n);
-  std::vector<float> scratch(q.dim());
-  for (size_t i = 0; i < n; ++i) {
-    const size_t r = row_at(i);
-    const double d = divisor(r);
-    order.push_back({q.LowerBound((*keys)(r, scratch.data())) / d, r, d});
+  order.reserve(bounds.size());
+  for (const ScoredRow& b : bounds) {
+    const double d = divisor(b.row);
+    order.push_back({b.score / d, b.row, d});
   }
   std::sort(order.begin(), order.end(), [](const Bound& a, const Bound& b) {
     return a.bound < b.bound || (a.bound == b.bound && a.row < b.row);
   });
+  TopK top(k, rows);
   for (const Bound& b : order) {
     double bound = kInfinity;
     if (top.full()) {
@@ -172,6 +184,22 @@ std::vector<ScoredRow> PosesTopK(const PosedQuery& q, const RowSet& rows,
       bound = worst * b.divisor * (1 + kSlack);
     }
     top.Push(q.Score(rows.row(b.row), bound) / b.divisor, b.row);
+  }
+  return top.Take();
+}
+
+std::vector<ScoredRow> PosesTopK(const PosedQuery& q, const RowSet& rows,
+                                 const std::vector<size_t>* candidates,
+                                 size_t k, const RowKeys* keys,
+                                 absl::FunctionRef<double(size_t)> divisor) {
+  if (k == 0) return {};
+  if (keys != nullptr && q.bounded()) {
+    return PrunedPosesTopK(q, rows, PoseLowerBounds(q, rows, candidates, *keys),
+                           k, divisor);
+  }
+  TopK top(k, rows);
+  for (size_t r : DistinctRows(candidates, rows)) {
+    top.Push(q.Score(rows.row(r)) / divisor(r), r);
   }
   return top.Take();
 }

@@ -85,6 +85,19 @@ std::vector<ScoredRow> PosesTopK(
     const std::vector<size_t>* candidates, size_t k, const RowKeys* keys,
     absl::FunctionRef<double(size_t)> divisor = [](size_t) { return 1.0; });
 
+// The pruned ranking in two steps, for a caller that ranks one set of
+// candidates more than once (the contextual ranking: the query's radius,
+// then the order): every distinct row of `candidates` (every row when null)
+// with the lower bound of its score (q.bounded() only), and the k best of
+// those rows as PosesTopK ranks them.
+std::vector<ScoredRow> PoseLowerBounds(const PosedQuery& q, const RowSet& rows,
+                                       const std::vector<size_t>* candidates,
+                                       const RowKeys& keys);
+std::vector<ScoredRow> PrunedPosesTopK(
+    const PosedQuery& q, const RowSet& rows, std::vector<ScoredRow> bounds,
+    size_t k,
+    absl::FunctionRef<double(size_t)> divisor = [](size_t) { return 1.0; });
+
 // Per-query normalisation over several poses (SPEC §1.7): M_c is the
 // maximum of d_c over every pose of `q` and every row (q's own normalisers
 // are not used).

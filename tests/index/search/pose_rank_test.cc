@@ -108,6 +108,15 @@ TEST(PoseRankTest, PrunedRankingIsTheFullRankingBitForBit) {
         ExpectSame(PosesTopK(posed, rows, &candidates, k, &stored, divisor),
                    PosesTopK(posed, rows, &candidates, k, nullptr, divisor),
                    what + " divisor");
+        // Bounds computed once serve several rankings.
+        const std::vector<ScoredRow> bounds =
+            PoseLowerBounds(posed, rows, &candidates, stored);
+        ExpectSame(PrunedPosesTopK(posed, rows, bounds, k),
+                   PosesTopK(posed, rows, &candidates, k, nullptr),
+                   what + " bounds once");
+        ExpectSame(PrunedPosesTopK(posed, rows, bounds, k, divisor),
+                   PosesTopK(posed, rows, &candidates, k, nullptr, divisor),
+                   what + " bounds once, divisor");
       }
     }
   }
