@@ -123,14 +123,17 @@ absl::StatusOr<std::unique_ptr<LocalBackend>> LocalBackend::Create(
 
 std::shared_ptr<const PoseGroup> LocalBackend::GroupOf(
     const DescriptorIdentity& identity) const {
-  return options_.pose_group ? options_.pose_group(identity) : nullptr;
+  if (!options_.pose_group) return nullptr;
+  std::shared_ptr<const PoseGroup> group = options_.pose_group(identity);
+  return group != nullptr && group->dim() == identity.g_size + identity.l_size
+             ? group
+             : nullptr;
 }
 
 void LocalBackend::SetIdentity(const DescriptorIdentity& identity) {
   identity_ = identity;
   group_ = GroupOf(identity);
   const size_t dim = identity.g_size + identity.l_size;
-  if (group_ != nullptr && group_->dim() != dim) group_ = nullptr;
   table_ = RowTable(dim, group_ != nullptr ? dim : 0);
 }
 
@@ -188,7 +191,7 @@ absl::Status LocalBackend::Write(WriteBatch batch, Normalisers normalisers) {
     }
     if (first && ident) group = GroupOf(*ident);
     std::vector<float> put_keys;
-    if (group != nullptr && group->dim() == ident->g_size + ident->l_size) {
+    if (group != nullptr) {
       const size_t dim = group->dim();
       put_keys.resize(put_rows.size());
       for (size_t i = 0; i < put_ids.size(); ++i) {

@@ -100,6 +100,8 @@ class LocalBackend final : public VectorBackend {
   // Locks the identity: the table's layout and the pose group.
   void SetIdentity(const DescriptorIdentity& identity)
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  // options_.pose_group's group for `identity`; null when none or not of
+  // the identity's row length.
   std::shared_ptr<const PoseGroup> GroupOf(
       const DescriptorIdentity& identity) const;
   bool RebuildWanted() const ABSL_SHARED_LOCKS_REQUIRED(mu_);
