@@ -18,7 +18,7 @@ target_link_libraries(radish_server_flags PUBLIC radish_service_common
 # Descriptor messages <-> the descriptor library's types, for every service
 # and client that handles descriptors.
 add_library(radish_descriptor_convert STATIC descriptor_convert.cc)
-target_link_libraries(radish_descriptor_convert PUBLIC radish_descriptor radish_proto)
+target_link_libraries(radish_descriptor_convert PUBLIC radish_record radish_proto)
 
 # radish_service_metrics: the Prometheus registry, /metrics exposer and the
 # per-call metrics interceptor. Only services link it; the libraries never do.

@@ -4,7 +4,7 @@
 
 #include "absl/status/statusor.h"
 #include "radish/v1/descriptor.pb.h"
-#include "services/extractor/descriptor/descriptor.h"
+#include "services/extractor/descriptor/record/descriptor.h"
 
 namespace radish {
 

@@ -8,9 +8,9 @@
 #include "absl/strings/str_cat.h"
 #include "services/common/descriptor_convert.h"
 #include "services/extractor/descriptor/descriptor_kind.h"
-#include "services/extractor/descriptor/poses.h"
+#include "services/extractor/descriptor/record/poses.h"
 #include "services/extractor/descriptor/render/png_encode.h"
-#include "services/extractor/descriptor/render/views.h"
+#include "services/extractor/descriptor/record/views.h"
 
 namespace radish {
 

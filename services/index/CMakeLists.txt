@@ -5,7 +5,7 @@ add_library(radish_index_service STATIC
   record_poses.cc)
 target_link_libraries(radish_index_service
   PUBLIC radish_index radish_descriptor_convert radish_proto radish_service_common
-  radish_service_metrics radish_descriptor
+  radish_service_metrics radish_record
   PRIVATE absl::flat_hash_map absl::flat_hash_set absl::strings)
 
 add_executable(radish-index main.cc)

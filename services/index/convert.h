@@ -15,7 +15,7 @@
 #include "index/index.h"
 #include "index/search/search_options.h"
 #include "radish/v1/index.pb.h"
-#include "services/extractor/descriptor/descriptor.h"
+#include "services/extractor/descriptor/record/descriptor.h"
 
 namespace radish {
 

@@ -1,7 +1,7 @@
 #include "services/index/record_bounds.h"
 
-#include "services/extractor/descriptor/descriptor.h"
-#include "services/extractor/descriptor/value_bounds.h"
+#include "services/extractor/descriptor/record/descriptor.h"
+#include "services/extractor/descriptor/record/value_bounds.h"
 
 namespace radish {
 

@@ -1,7 +1,7 @@
 #include "services/index/record_poses.h"
 
-#include "services/extractor/descriptor/descriptor.h"
-#include "services/extractor/descriptor/poses.h"
+#include "services/extractor/descriptor/record/descriptor.h"
+#include "services/extractor/descriptor/record/poses.h"
 
 namespace radish {
 

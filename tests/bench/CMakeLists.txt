@@ -41,7 +41,7 @@ target_link_libraries(tolerant_compare PRIVATE radish_descriptor radish_eval
   absl::flags_parse absl::strings)
 
 # pose_agreement: permuted-view poses against rendered ones
-# (services/extractor/descriptor/poses.h).
+# (services/extractor/descriptor/record/poses.h).
 add_executable(pose_agreement pose_agreement.cc)
 target_link_libraries(pose_agreement PRIVATE radish_descriptor radish_bench_util
   absl::flags_parse)

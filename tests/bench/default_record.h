@@ -4,7 +4,7 @@
 #ifndef RADISH_TESTS_BENCH_DEFAULT_RECORD_H_
 #define RADISH_TESTS_BENCH_DEFAULT_RECORD_H_
 
-#include "services/extractor/descriptor/descriptor.h"
+#include "services/extractor/descriptor/record/descriptor.h"
 
 namespace radish::bench {
 

@@ -23,7 +23,7 @@
 #include "services/extractor/descriptor/geometry/harmonic_shells.h"
 #include "services/extractor/descriptor/geometry/min_enclosing_ball.h"
 #include "services/extractor/descriptor/mesh/reader.h"
-#include "services/extractor/descriptor/poses.h"
+#include "services/extractor/descriptor/record/poses.h"
 #include "tests/bench/default_record.h"
 
 ABSL_FLAG(std::string, meshes, "", "folder of <id>.obj");

@@ -85,7 +85,7 @@
 #include "index/storage/memory_store.h"
 #include "services/extractor/descriptor/describe.h"
 #include "services/extractor/descriptor/mesh/reader.h"
-#include "services/extractor/descriptor/poses.h"
+#include "services/extractor/descriptor/record/poses.h"
 #include "tests/bench/bench_util.h"
 #include "tests/bench/default_record.h"
 

@@ -42,7 +42,7 @@
 #include "absl/strings/str_join.h"
 #include "radish/v1/index.grpc.pb.h"
 #include "services/common/descriptor_convert.h"
-#include "services/extractor/descriptor/descriptor.h"
+#include "services/extractor/descriptor/record/descriptor.h"
 #include "tests/bench/bench_util.h"
 #include "tests/testing/grpc_health.h"
 #include "tests/testing/subprocess.h"

@@ -7,7 +7,7 @@
 #include <cstddef>
 #include <vector>
 
-#include "services/extractor/descriptor/geometry/vec3.h"
+#include "services/extractor/descriptor/record/vec3.h"
 
 namespace radish::testing {
 

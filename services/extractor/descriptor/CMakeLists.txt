@@ -1,13 +1,19 @@
-# radish_descriptor: mesh -> descriptor. Plain C++: no gRPC, no protobuf.
-add_library(radish_descriptor STATIC describe.cc descriptor.cc poses.cc
-  value_bounds.cc)
-target_link_libraries(radish_descriptor
-  PUBLIC absl::status absl::statusor absl::strings absl::time
-  PRIVATE OpenMeshCore Eigen3::Eigen OpenGL::EGL OpenGL::OpenGL PNG::PNG)
+# The descriptor library, one target a layer (docs/architecture.md):
+#   radish_record  <- radish_mesh <- radish_geometry
+#                  <- radish_render (mesh) , radish_moments
+#   radish_descriptor (describe.h: mesh -> record) over all of them.
+# Plain C++: no gRPC, no protobuf.
+add_subdirectory(record)
 add_subdirectory(mesh)
 add_subdirectory(geometry)
 add_subdirectory(render)
 add_subdirectory(moments)
+
+add_library(radish_descriptor STATIC describe.cc)
+target_link_libraries(radish_descriptor
+  PUBLIC radish_record radish_mesh radish_geometry radish_render
+    radish_moments absl::status absl::statusor absl::strings absl::time)
+
 # The paper's baseline descriptors: their own target, radish_baselines.
 add_subdirectory(baselines)
 # radish_descriptor_kinds: every descriptor (the hybrid and the baselines)

@@ -14,7 +14,7 @@
 #include "services/extractor/descriptor/geometry/pose_align.h"
 #include "services/extractor/descriptor/geometry/radial_histogram.h"
 #include "services/extractor/descriptor/mesh/reader.h"
-#include "services/extractor/descriptor/render/views.h"
+#include "services/extractor/descriptor/record/views.h"
 
 namespace radish {
 namespace {

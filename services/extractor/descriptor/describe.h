@@ -4,8 +4,8 @@
 //
 // A Describer owns one Renderer and its scratch buffers: use one per worker
 // thread (the EGL context is bound to the creating thread) and reuse it.
-#ifndef RADISH_DESCRIPTOR_DESCRIBE_H_
-#define RADISH_DESCRIPTOR_DESCRIBE_H_
+#ifndef RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_DESCRIBE_H_
+#define RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_DESCRIBE_H_
 
 #include <map>
 #include <memory>
@@ -15,10 +15,10 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
-#include "services/extractor/descriptor/descriptor.h"
+#include "services/extractor/descriptor/record/descriptor.h"
 #include "services/extractor/descriptor/mesh/mesh.h"
 #include "services/extractor/descriptor/moments/zernike.h"
-#include "services/extractor/descriptor/poses.h"
+#include "services/extractor/descriptor/record/poses.h"
 #include "services/extractor/descriptor/render/renderer.h"
 
 namespace radish {
@@ -100,4 +100,4 @@ class Describer {
 
 }  // namespace radish
 
-#endif  // RADISH_DESCRIPTOR_DESCRIBE_H_
+#endif  // RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_DESCRIBE_H_

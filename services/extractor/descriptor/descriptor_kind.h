@@ -14,8 +14,8 @@
 //
 // Thread-safe: kinds are immutable singletons; Describe() uses only the
 // Describer it is given (one per worker thread, describe.h).
-#ifndef RADISH_DESCRIPTOR_DESCRIPTOR_KIND_H_
-#define RADISH_DESCRIPTOR_DESCRIPTOR_KIND_H_
+#ifndef RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_DESCRIPTOR_KIND_H_
+#define RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_DESCRIPTOR_KIND_H_
 
 #include <span>
 #include <string>
@@ -23,7 +23,7 @@
 
 #include "absl/status/statusor.h"
 #include "services/extractor/descriptor/describe.h"
-#include "services/extractor/descriptor/descriptor.h"
+#include "services/extractor/descriptor/record/descriptor.h"
 #include "services/extractor/descriptor/mesh/mesh.h"
 
 namespace radish {
@@ -67,4 +67,4 @@ std::string DescriptorKindNames();
 
 }  // namespace radish
 
-#endif  // RADISH_DESCRIPTOR_DESCRIPTOR_KIND_H_
+#endif  // RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_DESCRIPTOR_KIND_H_

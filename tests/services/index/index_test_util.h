@@ -14,7 +14,7 @@
 
 #include "radish/v1/index.grpc.pb.h"
 #include "services/common/descriptor_convert.h"
-#include "services/extractor/descriptor/descriptor.h"
+#include "services/extractor/descriptor/record/descriptor.h"
 
 namespace radish::testing {
 

@@ -20,8 +20,8 @@
 // baseline_entry.h). Thread-safe: the table is constant; the distance
 // matrices are built once, on first use, under the static-initialisation
 // guarantee.
-#ifndef RADISH_DESCRIPTOR_BASELINES_BASELINE_H_
-#define RADISH_DESCRIPTOR_BASELINES_BASELINE_H_
+#ifndef RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_BASELINES_BASELINE_H_
+#define RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_BASELINES_BASELINE_H_
 
 #include <span>
 #include <string>
@@ -30,7 +30,7 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
-#include "services/extractor/descriptor/descriptor.h"
+#include "services/extractor/descriptor/record/descriptor.h"
 #include "services/extractor/descriptor/geometry/pose_align.h"
 #include "services/extractor/descriptor/mesh/mesh.h"
 
@@ -93,4 +93,4 @@ absl::StatusOr<double> BaselineDistance(std::string_view name,
 
 }  // namespace radish
 
-#endif  // RADISH_DESCRIPTOR_BASELINES_BASELINE_H_
+#endif  // RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_BASELINES_BASELINE_H_

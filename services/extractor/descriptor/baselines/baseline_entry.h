@@ -5,8 +5,8 @@
 // Adding a baseline: a file defining `const BaselineEntry& XBaseline()`, its
 // declaration below and one line in baseline.cc's kEntries. The services and
 // the index then offer it by name (descriptor_kind.h wraps every baseline).
-#ifndef RADISH_DESCRIPTOR_BASELINES_BASELINE_ENTRY_H_
-#define RADISH_DESCRIPTOR_BASELINES_BASELINE_ENTRY_H_
+#ifndef RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_BASELINES_BASELINE_ENTRY_H_
+#define RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_BASELINES_BASELINE_ENTRY_H_
 
 #include <span>
 #include <vector>
@@ -62,4 +62,4 @@ std::vector<float> HistogramEmbedding(std::span<const float> x) {
 
 }  // namespace radish
 
-#endif  // RADISH_DESCRIPTOR_BASELINES_BASELINE_ENTRY_H_
+#endif  // RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_BASELINES_BASELINE_ENTRY_H_

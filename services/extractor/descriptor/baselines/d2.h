@@ -22,8 +22,8 @@
 // between neighbouring vertices, constant over the half spans at both ends.
 //
 // Pure functions; thread-safe.
-#ifndef RADISH_DESCRIPTOR_BASELINES_D2_H_
-#define RADISH_DESCRIPTOR_BASELINES_D2_H_
+#ifndef RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_BASELINES_D2_H_
+#define RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_BASELINES_D2_H_
 
 #include <cstdint>
 #include <span>
@@ -58,4 +58,4 @@ double D2Distance(std::span<const float> a, std::span<const float> b,
 
 }  // namespace radish
 
-#endif  // RADISH_DESCRIPTOR_BASELINES_D2_H_
+#endif  // RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_BASELINES_D2_H_

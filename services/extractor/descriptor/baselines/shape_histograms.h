@@ -36,8 +36,8 @@
 // A = V diag(λ) Vᵀ instead; any such factor gives the same distances.
 //
 // Thread-safe: pure functions; a QuadraticFormDistance is immutable.
-#ifndef RADISH_DESCRIPTOR_BASELINES_SHAPE_HISTOGRAMS_H_
-#define RADISH_DESCRIPTOR_BASELINES_SHAPE_HISTOGRAMS_H_
+#ifndef RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_BASELINES_SHAPE_HISTOGRAMS_H_
+#define RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_BASELINES_SHAPE_HISTOGRAMS_H_
 
 #include <cstdint>
 #include <span>
@@ -45,7 +45,7 @@
 
 #include "absl/status/statusor.h"
 #include "services/extractor/descriptor/baselines/surface_sampler.h"
-#include "services/extractor/descriptor/geometry/vec3.h"
+#include "services/extractor/descriptor/record/vec3.h"
 #include "services/extractor/descriptor/mesh/mesh.h"
 
 namespace radish {
@@ -101,4 +101,4 @@ class QuadraticFormDistance {
 
 }  // namespace radish
 
-#endif  // RADISH_DESCRIPTOR_BASELINES_SHAPE_HISTOGRAMS_H_
+#endif  // RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_BASELINES_SHAPE_HISTOGRAMS_H_

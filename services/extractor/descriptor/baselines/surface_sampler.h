@@ -11,15 +11,15 @@
 //
 // A sampler keeps a pointer to the mesh, which must outlive it and not change.
 // Sample() is const: threads may share a sampler, each with its own engine.
-#ifndef RADISH_DESCRIPTOR_BASELINES_SURFACE_SAMPLER_H_
-#define RADISH_DESCRIPTOR_BASELINES_SURFACE_SAMPLER_H_
+#ifndef RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_BASELINES_SURFACE_SAMPLER_H_
+#define RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_BASELINES_SURFACE_SAMPLER_H_
 
 #include <cstdint>
 #include <random>
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "services/extractor/descriptor/geometry/vec3.h"
+#include "services/extractor/descriptor/record/vec3.h"
 #include "services/extractor/descriptor/mesh/mesh.h"
 
 namespace radish {
@@ -55,4 +55,4 @@ class SurfaceSampler {
 
 }  // namespace radish
 
-#endif  // RADISH_DESCRIPTOR_BASELINES_SURFACE_SAMPLER_H_
+#endif  // RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_BASELINES_SURFACE_SAMPLER_H_

@@ -1,14 +1,14 @@
 // SPEC §1.4's bin value, shared by the (phi, theta) histogram
 // (radial_histogram.h) and the cube map (cube_radial_histogram.h): per bin,
 // the area-weighted mean distance of triangle centroids from the origin.
-#ifndef RADISH_DESCRIPTOR_GEOMETRY_CENTROID_DISTANCES_H_
-#define RADISH_DESCRIPTOR_GEOMETRY_CENTROID_DISTANCES_H_
+#ifndef RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_GEOMETRY_CENTROID_DISTANCES_H_
+#define RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_GEOMETRY_CENTROID_DISTANCES_H_
 
 #include <cstddef>
 #include <vector>
 
-#include "services/extractor/descriptor/geometry/vec3.h"
 #include "services/extractor/descriptor/mesh/mesh.h"
+#include "services/extractor/descriptor/record/vec3.h"
 
 namespace radish {
 
@@ -45,4 +45,4 @@ std::vector<float> MeanCentroidDistances(const Mesh& mesh, size_t bins,
 
 }  // namespace radish
 
-#endif  // RADISH_DESCRIPTOR_GEOMETRY_CENTROID_DISTANCES_H_
+#endif  // RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_GEOMETRY_CENTROID_DISTANCES_H_

@@ -17,13 +17,13 @@
 // is also invariant to scale.
 //
 // Thread-safe (pure functions). O(samples * bands^2).
-#ifndef RADISH_DESCRIPTOR_GEOMETRY_HARMONIC_SHELLS_H_
-#define RADISH_DESCRIPTOR_GEOMETRY_HARMONIC_SHELLS_H_
+#ifndef RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_GEOMETRY_HARMONIC_SHELLS_H_
+#define RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_GEOMETRY_HARMONIC_SHELLS_H_
 
 #include <vector>
 
-#include "services/extractor/descriptor/geometry/vec3.h"
 #include "services/extractor/descriptor/mesh/mesh.h"
+#include "services/extractor/descriptor/record/vec3.h"
 
 namespace radish {
 
@@ -54,4 +54,4 @@ void AddHarmonics(const Vec3& direction, double weight, int bands, double* out);
 
 }  // namespace radish
 
-#endif  // RADISH_DESCRIPTOR_GEOMETRY_HARMONIC_SHELLS_H_
+#endif  // RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_GEOMETRY_HARMONIC_SHELLS_H_

@@ -3,13 +3,13 @@
 // The grid N must be >= 1; for N < 1 there is no centre: LocalCentres and
 // VertexGray return empty vectors and DistanceToNearestCentre returns
 // infinity. Thread-safe (pure functions).
-#ifndef RADISH_DESCRIPTOR_GEOMETRY_LOCAL_CENTRES_H_
-#define RADISH_DESCRIPTOR_GEOMETRY_LOCAL_CENTRES_H_
+#ifndef RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_GEOMETRY_LOCAL_CENTRES_H_
+#define RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_GEOMETRY_LOCAL_CENTRES_H_
 
 #include <vector>
 
-#include "services/extractor/descriptor/geometry/vec3.h"
 #include "services/extractor/descriptor/mesh/mesh.h"
+#include "services/extractor/descriptor/record/vec3.h"
 
 namespace radish {
 
@@ -33,4 +33,4 @@ std::vector<float> VertexGray(const Mesh& mesh, int grid, double gray_offset);
 
 }  // namespace radish
 
-#endif  // RADISH_DESCRIPTOR_GEOMETRY_LOCAL_CENTRES_H_
+#endif  // RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_GEOMETRY_LOCAL_CENTRES_H_

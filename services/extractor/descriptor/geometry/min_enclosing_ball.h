@@ -17,19 +17,15 @@
 //
 // Thread-safe (no shared state). A few linear passes over the points in
 // practice (pivoting needs few rounds); O(n) extra memory.
-#ifndef RADISH_DESCRIPTOR_GEOMETRY_MIN_ENCLOSING_BALL_H_
-#define RADISH_DESCRIPTOR_GEOMETRY_MIN_ENCLOSING_BALL_H_
+#ifndef RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_GEOMETRY_MIN_ENCLOSING_BALL_H_
+#define RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_GEOMETRY_MIN_ENCLOSING_BALL_H_
 
 #include <span>
 
-#include "services/extractor/descriptor/geometry/vec3.h"
+#include "services/extractor/descriptor/record/ball.h"
+#include "services/extractor/descriptor/record/vec3.h"
 
 namespace radish {
-
-struct Ball {
-  Vec3 center;
-  double radius = 0;
-};
 
 // The smallest ball containing every point. An empty span gives radius 0 at
 // the origin; one point (or all equal) gives radius 0 at that point.
@@ -39,4 +35,4 @@ Ball MinEnclosingBall(std::span<const Vec3> points);
 
 }  // namespace radish
 
-#endif  // RADISH_DESCRIPTOR_GEOMETRY_MIN_ENCLOSING_BALL_H_
+#endif  // RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_GEOMETRY_MIN_ENCLOSING_BALL_H_

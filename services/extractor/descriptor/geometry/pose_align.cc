@@ -131,28 +131,6 @@ Mat3 AlignCovariance(const Mesh& mesh, const Mat3& covariance) {
 
 }  // namespace
 
-std::string_view AlignmentName(Alignment a) {
-  switch (a) {
-    case Alignment::kNone:
-      return "none";
-    case Alignment::kPca:
-      return "pca";
-    case Alignment::kCpca:
-      return "cpca";
-  }
-  return "none";
-}
-
-bool ParseAlignment(std::string_view name, Alignment* out) {
-  for (Alignment a : {Alignment::kNone, Alignment::kPca, Alignment::kCpca}) {
-    if (name == AlignmentName(a)) {
-      *out = a;
-      return true;
-    }
-  }
-  return false;
-}
-
 Mat3 VertexCovariance(const Mesh& mesh) {
   Mat3 cov = Zero();
   const std::vector<uint32_t> used = ReferencedVertices(mesh);

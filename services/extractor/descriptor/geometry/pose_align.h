@@ -35,21 +35,16 @@
 // could be) not rotation-invariantly.
 //
 // Thread-safe (pure functions).
-#ifndef RADISH_DESCRIPTOR_GEOMETRY_POSE_ALIGN_H_
-#define RADISH_DESCRIPTOR_GEOMETRY_POSE_ALIGN_H_
+#ifndef RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_GEOMETRY_POSE_ALIGN_H_
+#define RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_GEOMETRY_POSE_ALIGN_H_
 
 #include <string_view>
 
-#include "services/extractor/descriptor/geometry/vec3.h"
 #include "services/extractor/descriptor/mesh/mesh.h"
+#include "services/extractor/descriptor/record/alignment.h"
+#include "services/extractor/descriptor/record/vec3.h"
 
 namespace radish {
-
-enum class Alignment { kNone, kPca, kCpca };
-
-std::string_view AlignmentName(Alignment a);  // "none", "pca", "cpca"
-// Returns false for an unknown name.
-bool ParseAlignment(std::string_view name, Alignment* out);
 
 // The rotation that aligns the mesh (identity for kNone). Deterministic: the
 // same mesh gives a bit-identical rotation.
@@ -65,4 +60,4 @@ double SurfaceThirdMoment(const Mesh& mesh, const Vec3& axis);
 
 }  // namespace radish
 
-#endif  // RADISH_DESCRIPTOR_GEOMETRY_POSE_ALIGN_H_
+#endif  // RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_GEOMETRY_POSE_ALIGN_H_

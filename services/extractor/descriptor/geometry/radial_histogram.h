@@ -16,8 +16,8 @@
 // ‖(c.x, c.z)‖ with |c.y|, so they are exact where that norm is.
 //
 // Thread-safe (pure functions). O(triangles), two atan2 per triangle.
-#ifndef RADISH_DESCRIPTOR_GEOMETRY_RADIAL_HISTOGRAM_H_
-#define RADISH_DESCRIPTOR_GEOMETRY_RADIAL_HISTOGRAM_H_
+#ifndef RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_GEOMETRY_RADIAL_HISTOGRAM_H_
+#define RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_GEOMETRY_RADIAL_HISTOGRAM_H_
 
 #include <vector>
 
@@ -34,4 +34,4 @@ std::vector<float> GlobalRadialHistogram(const Mesh& mesh, double bin_degrees);
 
 }  // namespace radish
 
-#endif  // RADISH_DESCRIPTOR_GEOMETRY_RADIAL_HISTOGRAM_H_
+#endif  // RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_GEOMETRY_RADIAL_HISTOGRAM_H_

@@ -3,14 +3,14 @@
 // half-edge structure, so non-manifold, duplicated and inconsistently oriented
 // faces all survive. Vertices that no triangle references are kept in
 // `vertices` but ignored by every computation (see ReferencedVertices()).
-#ifndef RADISH_DESCRIPTOR_MESH_MESH_H_
-#define RADISH_DESCRIPTOR_MESH_MESH_H_
+#ifndef RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_MESH_MESH_H_
+#define RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_MESH_MESH_H_
 
 #include <array>
 #include <cstdint>
 #include <vector>
 
-#include "services/extractor/descriptor/geometry/vec3.h"
+#include "services/extractor/descriptor/record/vec3.h"
 
 namespace radish {
 
@@ -37,4 +37,4 @@ double TriangleArea(const Mesh& mesh, const Triangle& t);
 
 }  // namespace radish
 
-#endif  // RADISH_DESCRIPTOR_MESH_MESH_H_
+#endif  // RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_MESH_MESH_H_

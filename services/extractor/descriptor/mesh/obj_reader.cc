@@ -11,16 +11,13 @@
 #include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
 #include "services/extractor/descriptor/mesh/parse_number.h"
+#include "services/extractor/descriptor/mesh/text_scan.h"
 
 namespace radish {
 namespace {
 
 using mesh_internal::ParseDouble;
 using mesh_internal::ParseInt64;
-
-// absl here is built with its own string_view type (not std's), so views
-// cross into absl calls explicitly.
-absl::string_view AsAbsl(std::string_view s) { return {s.data(), s.size()}; }
 
 bool IsSpace(char c) {
   return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';

@@ -13,8 +13,8 @@
 // forward references. Every other statement (vt, vn, o, g, s, usemtl,
 // mtllib, l, p, ...) is ignored. Line continuation ('\') is not supported.
 // Thread-safe.
-#ifndef RADISH_DESCRIPTOR_MESH_OBJ_READER_H_
-#define RADISH_DESCRIPTOR_MESH_OBJ_READER_H_
+#ifndef RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_MESH_OBJ_READER_H_
+#define RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_MESH_OBJ_READER_H_
 
 #include <string_view>
 
@@ -31,4 +31,4 @@ absl::StatusOr<Mesh> ReadObj(std::string_view bytes, const MeshLimits& limits);
 
 }  // namespace radish
 
-#endif  // RADISH_DESCRIPTOR_MESH_OBJ_READER_H_
+#endif  // RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_MESH_OBJ_READER_H_

@@ -20,8 +20,8 @@
 // per-read state, so reads are serialised on one mutex. OpenMesh's omerr,
 // omlog and omout streams are disabled for the process (radish reports errors
 // as Status instead).
-#ifndef RADISH_DESCRIPTOR_MESH_OPENMESH_READER_H_
-#define RADISH_DESCRIPTOR_MESH_OPENMESH_READER_H_
+#ifndef RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_MESH_OPENMESH_READER_H_
+#define RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_MESH_OPENMESH_READER_H_
 
 #include <string_view>
 
@@ -52,4 +52,4 @@ absl::StatusOr<Mesh> ReadMeshWithOpenMesh(std::string_view bytes,
 
 }  // namespace radish
 
-#endif  // RADISH_DESCRIPTOR_MESH_OPENMESH_READER_H_
+#endif  // RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_MESH_OPENMESH_READER_H_

@@ -1,8 +1,8 @@
 // Strict text-to-number conversion for the mesh readers of radish's own: the
 // whole token must be the number, locale plays no part, "nan" and "inf" are
 // numbers (ValidateMesh decides about them, so a reader need not).
-#ifndef RADISH_DESCRIPTOR_MESH_PARSE_NUMBER_H_
-#define RADISH_DESCRIPTOR_MESH_PARSE_NUMBER_H_
+#ifndef RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_MESH_PARSE_NUMBER_H_
+#define RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_MESH_PARSE_NUMBER_H_
 
 #include <charconv>
 #include <cstdint>
@@ -43,4 +43,4 @@ inline bool ParseInt64(std::string_view token, int64_t* out) {
 
 }  // namespace radish::mesh_internal
 
-#endif  // RADISH_DESCRIPTOR_MESH_PARSE_NUMBER_H_
+#endif  // RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_MESH_PARSE_NUMBER_H_

@@ -20,13 +20,10 @@
 #include "services/extractor/descriptor/mesh/openmesh_reader.h"
 #include "services/extractor/descriptor/mesh/sniff.h"
 #include "services/extractor/descriptor/mesh/stl_reader.h"
+#include "services/extractor/descriptor/mesh/text_scan.h"
 
 namespace radish {
 namespace {
-
-// absl here is built with its own string_view type (not std's), so views
-// cross into absl calls explicitly.
-absl::string_view AsAbsl(std::string_view s) { return {s.data(), s.size()}; }
 
 using ReaderFn = absl::StatusOr<Mesh> (*)(std::string_view, const MeshLimits&);
 

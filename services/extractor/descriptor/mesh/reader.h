@@ -13,8 +13,8 @@
 // on, prefixed with the file name (or "mesh"), the format and the rule.
 // Thread-safe: OpenMesh reads are serialised internally, nothing else is
 // shared.
-#ifndef RADISH_DESCRIPTOR_MESH_READER_H_
-#define RADISH_DESCRIPTOR_MESH_READER_H_
+#ifndef RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_MESH_READER_H_
+#define RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_MESH_READER_H_
 
 #include <cstdint>
 #include <string>
@@ -83,4 +83,4 @@ absl::Status ValidateMesh(const Mesh& mesh, const MeshLimits& limits);
 
 }  // namespace radish
 
-#endif  // RADISH_DESCRIPTOR_MESH_READER_H_
+#endif  // RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_MESH_READER_H_

@@ -6,6 +6,7 @@
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
+#include "services/extractor/descriptor/mesh/text_scan.h"
 
 namespace radish {
 namespace {
@@ -15,12 +16,6 @@ namespace {
 // a large file stays cheap.
 constexpr size_t kObjWindow = 64 << 10;
 constexpr int kObjMaxLines = 64;
-
-// absl here is built with its own string_view type (not std's), so views
-// cross into absl calls explicitly.
-absl::string_view AsAbsl(std::string_view s) { return {s.data(), s.size()}; }
-
-bool IsBlank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; }
 
 std::string_view FirstToken(std::string_view line) {
   size_t begin = 0;

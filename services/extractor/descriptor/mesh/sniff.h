@@ -2,8 +2,8 @@
 // in reader.cc, used when there is neither a hint nor a known extension.
 // Conservative: kUnknown unless the content clearly matches one format, so a
 // wrong guess never turns into a misleading parse error. Thread-safe.
-#ifndef RADISH_DESCRIPTOR_MESH_SNIFF_H_
-#define RADISH_DESCRIPTOR_MESH_SNIFF_H_
+#ifndef RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_MESH_SNIFF_H_
+#define RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_MESH_SNIFF_H_
 
 #include <cstddef>
 #include <string_view>
@@ -55,4 +55,4 @@ bool HasBinaryStlSize(std::string_view bytes);
 
 }  // namespace radish
 
-#endif  // RADISH_DESCRIPTOR_MESH_SNIFF_H_
+#endif  // RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_MESH_SNIFF_H_

@@ -14,15 +14,12 @@
 #include "absl/strings/str_cat.h"
 #include "services/extractor/descriptor/mesh/parse_number.h"
 #include "services/extractor/descriptor/mesh/sniff.h"
+#include "services/extractor/descriptor/mesh/text_scan.h"
 
 namespace radish {
 namespace {
 
 using mesh_internal::ParseDouble;
-
-// absl here is built with its own string_view type (not std's), so views
-// cross into absl calls explicitly.
-absl::string_view AsAbsl(std::string_view s) { return {s.data(), s.size()}; }
 
 constexpr size_t kHeaderBytes = 84;  // 80-byte header + uint32 count
 constexpr size_t kFacetBytes = 50;   // normal, 3 corners, uint16 attribute
@@ -50,7 +47,7 @@ class VertexMerger {
   absl::flat_hash_map<std::array<double, 3>, uint32_t> index_;
 };
 
-bool IsBlank(char c) {
+bool IsAsciiSpace(char c) {
   return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\v' ||
          c == '\f';
 }
@@ -61,13 +58,13 @@ class Tokens {
   explicit Tokens(std::string_view bytes) : bytes_(bytes) {}
 
   std::string_view Next() {
-    while (pos_ < bytes_.size() && IsBlank(bytes_[pos_])) {
+    while (pos_ < bytes_.size() && IsAsciiSpace(bytes_[pos_])) {
       if (bytes_[pos_] == '\n') ++line_;
       ++pos_;
     }
     token_line_ = line_;
     const size_t begin = pos_;
-    while (pos_ < bytes_.size() && !IsBlank(bytes_[pos_])) ++pos_;
+    while (pos_ < bytes_.size() && !IsAsciiSpace(bytes_[pos_])) ++pos_;
     return bytes_.substr(begin, pos_ - begin);
   }
 
@@ -262,7 +259,7 @@ absl::StatusOr<Mesh> ReadStl(std::string_view bytes, const MeshLimits& limits) {
   // binary header seldom lacks control bytes in its first 512), and the ASCII
   // reader says where it ends; anything else gets the binary size message.
   size_t start = 0;
-  while (start < bytes.size() && IsBlank(bytes[start])) ++start;
+  while (start < bytes.size() && IsAsciiSpace(bytes[start])) ++start;
   if (absl::StartsWithIgnoreCase(AsAbsl(bytes.substr(start)), "solid") &&
       LooksLikeText(bytes.substr(0, 512))) {
     return ReadAsciiStl(bytes, limits);

@@ -14,8 +14,8 @@
 // vertex, in order of first appearance, as OpenMesh does: STL has no shared
 // vertices, and the per-vertex statistics (PCA, local gray values) should see
 // each point once. Non-finite corners are never merged. Thread-safe.
-#ifndef RADISH_DESCRIPTOR_MESH_STL_READER_H_
-#define RADISH_DESCRIPTOR_MESH_STL_READER_H_
+#ifndef RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_MESH_STL_READER_H_
+#define RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_MESH_STL_READER_H_
 
 #include <string_view>
 
@@ -32,4 +32,4 @@ absl::StatusOr<Mesh> ReadStl(std::string_view bytes, const MeshLimits& limits);
 
 }  // namespace radish
 
-#endif  // RADISH_DESCRIPTOR_MESH_STL_READER_H_
+#endif  // RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_MESH_STL_READER_H_

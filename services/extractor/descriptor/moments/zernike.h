@@ -9,25 +9,16 @@
 //
 // ZernikeMoments precomputes its tables for one width once (cheap: O(W)
 // memory); Compute() is const and thread-safe, so one instance may be shared.
-#ifndef RADISH_DESCRIPTOR_MOMENTS_ZERNIKE_H_
-#define RADISH_DESCRIPTOR_MOMENTS_ZERNIKE_H_
+#ifndef RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_MOMENTS_ZERNIKE_H_
+#define RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_MOMENTS_ZERNIKE_H_
 
 #include <cstdint>
 #include <span>
 #include <vector>
 
+#include "services/extractor/descriptor/record/zernike_layout.h"
+
 namespace radish {
-
-inline constexpr int kZernikeOrder = 10;
-inline constexpr int kZernikeCount = 36;
-
-// Position of (n, m) in the output: ordered by n, then m. Requires
-// 0 <= m <= n <= kZernikeOrder and n - m even.
-constexpr int ZernikeIndex(int n, int m) {
-  int index = 0;
-  for (int k = 0; k < n; ++k) index += k / 2 + 1;
-  return index + m / 2;
-}
 
 class ZernikeMoments {
  public:
@@ -78,4 +69,4 @@ std::vector<double> ZernikeMagnitudesReference(std::span<const float> image,
 
 }  // namespace radish
 
-#endif  // RADISH_DESCRIPTOR_MOMENTS_ZERNIKE_H_
+#endif  // RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_MOMENTS_ZERNIKE_H_

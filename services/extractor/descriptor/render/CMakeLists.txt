@@ -1,9 +1,13 @@
-# The renderer seam (renderer.h): EGL offscreen and a CPU rasteriser that
-# draws the same images, plus the standard views and a PNG encoder for dumps.
-target_sources(radish_descriptor PRIVATE
+# radish_render: the renderer seam (renderer.h), EGL offscreen and a CPU
+# rasteriser that draws the same images, and a PNG encoder for dumps. The
+# views themselves are part of the record (record/views.h).
+add_library(radish_render STATIC
   cpu_rasterizer.cc
+  egl_display.cc
   egl_renderer.cc
   png_encode.cc
   render_inputs.cc
-  renderer.cc
-  views.cc)
+  renderer.cc)
+target_link_libraries(radish_render
+  PUBLIC radish_mesh radish_record absl::status absl::statusor
+  PRIVATE OpenGL::EGL OpenGL::OpenGL PNG::PNG absl::strings absl::str_format)

@@ -28,8 +28,8 @@
 //
 // Thread-safety: one thread at a time (it keeps scratch buffers between
 // calls); it never spawns threads. Create one per worker.
-#ifndef RADISH_DESCRIPTOR_RENDER_CPU_RASTERIZER_H_
-#define RADISH_DESCRIPTOR_RENDER_CPU_RASTERIZER_H_
+#ifndef RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_RENDER_CPU_RASTERIZER_H_
+#define RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_RENDER_CPU_RASTERIZER_H_
 
 #include <cstdint>
 #include <span>
@@ -39,7 +39,7 @@
 #include "absl/status/status.h"
 #include "services/extractor/descriptor/mesh/mesh.h"
 #include "services/extractor/descriptor/render/renderer.h"
-#include "services/extractor/descriptor/render/views.h"
+#include "services/extractor/descriptor/record/views.h"
 
 namespace radish {
 
@@ -76,4 +76,4 @@ class CpuRasterizer final : public Renderer {
 
 }  // namespace radish
 
-#endif  // RADISH_DESCRIPTOR_RENDER_CPU_RASTERIZER_H_
+#endif  // RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_RENDER_CPU_RASTERIZER_H_

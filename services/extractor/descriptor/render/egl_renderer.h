@@ -16,8 +16,8 @@
 // another thread, call ReleaseCurrent() on the thread that holds it first.
 // Renderers on different threads run concurrently. Destroy a renderer on the
 // thread where it is current (or after ReleaseCurrent()).
-#ifndef RADISH_DESCRIPTOR_RENDER_EGL_RENDERER_H_
-#define RADISH_DESCRIPTOR_RENDER_EGL_RENDERER_H_
+#ifndef RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_RENDER_EGL_RENDERER_H_
+#define RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_RENDER_EGL_RENDERER_H_
 
 #include <cstdint>
 #include <memory>
@@ -29,7 +29,7 @@
 #include "absl/status/statusor.h"
 #include "services/extractor/descriptor/mesh/mesh.h"
 #include "services/extractor/descriptor/render/renderer.h"
-#include "services/extractor/descriptor/render/views.h"
+#include "services/extractor/descriptor/record/views.h"
 
 namespace radish {
 
@@ -96,4 +96,4 @@ class EglRenderer final : public Renderer {
 
 }  // namespace radish
 
-#endif  // RADISH_DESCRIPTOR_RENDER_EGL_RENDERER_H_
+#endif  // RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_RENDER_EGL_RENDERER_H_

@@ -1,7 +1,7 @@
 // Encodes a float image as an 8-bit grayscale PNG in memory, for debug dumps
 // of rendered views and for tests. Stateless; safe to call from any thread.
-#ifndef RADISH_DESCRIPTOR_RENDER_PNG_ENCODE_H_
-#define RADISH_DESCRIPTOR_RENDER_PNG_ENCODE_H_
+#ifndef RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_RENDER_PNG_ENCODE_H_
+#define RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_RENDER_PNG_ENCODE_H_
 
 #include <span>
 #include <string>
@@ -20,4 +20,4 @@ absl::StatusOr<std::string> EncodeGrayPng(std::span<const float> image,
 
 }  // namespace radish
 
-#endif  // RADISH_DESCRIPTOR_RENDER_PNG_ENCODE_H_
+#endif  // RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_RENDER_PNG_ENCODE_H_

@@ -1,7 +1,7 @@
 // Argument checks shared by the renderers, so that both refuse the same
 // inputs with the same messages.
-#ifndef RADISH_DESCRIPTOR_RENDER_RENDER_INPUTS_H_
-#define RADISH_DESCRIPTOR_RENDER_RENDER_INPUTS_H_
+#ifndef RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_RENDER_RENDER_INPUTS_H_
+#define RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_RENDER_RENDER_INPUTS_H_
 
 #include <span>
 
@@ -17,4 +17,4 @@ absl::Status CheckRenderInputs(const Mesh& mesh, std::span<const float> gray,
 
 }  // namespace radish
 
-#endif  // RADISH_DESCRIPTOR_RENDER_RENDER_INPUTS_H_
+#endif  // RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_RENDER_RENDER_INPUTS_H_

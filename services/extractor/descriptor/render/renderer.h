@@ -11,8 +11,8 @@
 // returns FailedPreconditionError unless the thread holding it called
 // EglRenderer::ReleaseCurrent() first. Create one per worker thread and keep
 // it for the thread's lifetime.
-#ifndef RADISH_DESCRIPTOR_RENDER_RENDERER_H_
-#define RADISH_DESCRIPTOR_RENDER_RENDERER_H_
+#ifndef RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_RENDER_RENDERER_H_
+#define RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_RENDER_RENDERER_H_
 
 #include <memory>
 #include <span>
@@ -23,7 +23,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "services/extractor/descriptor/mesh/mesh.h"
-#include "services/extractor/descriptor/render/views.h"
+#include "services/extractor/descriptor/record/views.h"
 
 namespace radish {
 
@@ -62,4 +62,4 @@ absl::StatusOr<std::unique_ptr<Renderer>> CreateRenderer(RendererKind kind);
 
 }  // namespace radish
 
-#endif  // RADISH_DESCRIPTOR_RENDER_RENDERER_H_
+#endif  // RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_RENDER_RENDERER_H_

@@ -10,6 +10,7 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "services/extractor/descriptor/describe.h"
+#include "services/extractor/descriptor/geometry/pose_align.h"
 #include "services/extractor/descriptor/geometry/min_enclosing_ball.h"
 #include "services/extractor/descriptor/mesh/reader.h"
 #include "tests/testing/mesh_factory.h"

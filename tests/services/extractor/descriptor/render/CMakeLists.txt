@@ -1,5 +1,4 @@
 # Renderer tests. The EGL cases skip with the reason where EGL is missing.
-radish_add_test(views_test SOURCES views_test.cc LIBS radish_descriptor)
 radish_add_test(renderer_test SOURCES renderer_test.cc LIBS radish_descriptor)
 # These three create EGL contexts: Mesa's driver, unloaded at exit before
 # LeakSanitizer reports, leaves 112 bytes it cannot attribute (NO_LEAK_CHECK).

@@ -16,7 +16,7 @@
 #include "services/extractor/descriptor/render/cpu_rasterizer.h"
 #include "services/extractor/descriptor/render/egl_renderer.h"
 #include "services/extractor/descriptor/render/renderer.h"
-#include "services/extractor/descriptor/render/views.h"
+#include "services/extractor/descriptor/record/views.h"
 
 namespace radish::testing {
 

@@ -30,7 +30,7 @@
 #include "gtest/gtest.h"
 #include "services/extractor/descriptor/render/cpu_rasterizer.h"
 #include "services/extractor/descriptor/render/egl_renderer.h"
-#include "services/extractor/descriptor/render/views.h"
+#include "services/extractor/descriptor/record/views.h"
 #include "tests/services/extractor/descriptor/render/render_test_util.h"
 #include "tests/testing/mesh_factory.h"
 

@@ -11,7 +11,7 @@
 #include "absl/status/status.h"
 #include "gtest/gtest.h"
 #include "services/extractor/descriptor/render/renderer.h"
-#include "services/extractor/descriptor/render/views.h"
+#include "services/extractor/descriptor/record/views.h"
 #include "tests/services/extractor/descriptor/render/render_test_util.h"
 #include "tests/testing/mesh_factory.h"
 

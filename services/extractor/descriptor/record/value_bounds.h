@@ -14,13 +14,13 @@
 // for rounding and the pixels' approximation of the disc.
 //
 // Thread-safe (pure functions).
-#ifndef RADISH_DESCRIPTOR_VALUE_BOUNDS_H_
-#define RADISH_DESCRIPTOR_VALUE_BOUNDS_H_
+#ifndef RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_RECORD_VALUE_BOUNDS_H_
+#define RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_RECORD_VALUE_BOUNDS_H_
 
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "services/extractor/descriptor/descriptor.h"
+#include "services/extractor/descriptor/record/descriptor.h"
 
 namespace radish {
 
@@ -39,4 +39,4 @@ absl::StatusOr<RecordValueBounds> HybridValueBounds(
 
 }  // namespace radish
 
-#endif  // RADISH_DESCRIPTOR_VALUE_BOUNDS_H_
+#endif  // RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_RECORD_VALUE_BOUNDS_H_

@@ -1,8 +1,8 @@
 // The descriptor record (SPEC §1.8) and its parameters: plain data, no
 // behaviour beyond validation and identity. Services convert it to and from
 // the radish.v1.Descriptor message.
-#ifndef RADISH_DESCRIPTOR_DESCRIPTOR_H_
-#define RADISH_DESCRIPTOR_DESCRIPTOR_H_
+#ifndef RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_RECORD_DESCRIPTOR_H_
+#define RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_RECORD_DESCRIPTOR_H_
 
 #include <cstdint>
 #include <string>
@@ -11,8 +11,8 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
-#include "services/extractor/descriptor/geometry/min_enclosing_ball.h"
-#include "services/extractor/descriptor/geometry/pose_align.h"
+#include "services/extractor/descriptor/record/alignment.h"
+#include "services/extractor/descriptor/record/ball.h"
 
 namespace radish {
 
@@ -115,4 +115,4 @@ struct Descriptor {
 
 }  // namespace radish
 
-#endif  // RADISH_DESCRIPTOR_DESCRIPTOR_H_
+#endif  // RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_RECORD_DESCRIPTOR_H_

@@ -1,10 +1,10 @@
-#include "services/extractor/descriptor/poses.h"
+#include "services/extractor/descriptor/record/poses.h"
 
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
-#include "services/extractor/descriptor/geometry/cube_radial_histogram.h"
-#include "services/extractor/descriptor/moments/zernike.h"
+#include "services/extractor/descriptor/record/cube_cells.h"
+#include "services/extractor/descriptor/record/zernike_layout.h"
 
 namespace radish {
 namespace {

@@ -10,17 +10,17 @@
 // only by an in-plane rotation or reflection, which Zernike magnitudes ignore.
 //
 // Thread-safe (pure functions and immutable tables).
-#ifndef RADISH_DESCRIPTOR_POSES_H_
-#define RADISH_DESCRIPTOR_POSES_H_
+#ifndef RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_RECORD_POSES_H_
+#define RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_RECORD_POSES_H_
 
 #include <array>
 #include <cstdint>
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "services/extractor/descriptor/descriptor.h"
-#include "services/extractor/descriptor/geometry/vec3.h"
-#include "services/extractor/descriptor/render/views.h"
+#include "services/extractor/descriptor/record/descriptor.h"
+#include "services/extractor/descriptor/record/vec3.h"
+#include "services/extractor/descriptor/record/views.h"
 
 namespace radish {
 
@@ -72,4 +72,4 @@ std::vector<RecordPermutation> RecordPosePermutations(
 
 }  // namespace radish
 
-#endif  // RADISH_DESCRIPTOR_POSES_H_
+#endif  // RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_RECORD_POSES_H_

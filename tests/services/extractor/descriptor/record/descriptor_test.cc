@@ -1,5 +1,5 @@
 // DescriptorParams: sizes, validation, identity keys and their parser.
-#include "services/extractor/descriptor/descriptor.h"
+#include "services/extractor/descriptor/record/descriptor.h"
 
 #include <string>
 

@@ -7,13 +7,13 @@
 // A point p projects to sx = Dot(p, right), sy = Dot(p, up) (orthographic,
 // view volume [-1, 1]^2); the nearer of two surfaces is the one with the larger
 // Dot(p, toward_camera).
-#ifndef RADISH_DESCRIPTOR_RENDER_VIEWS_H_
-#define RADISH_DESCRIPTOR_RENDER_VIEWS_H_
+#ifndef RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_RECORD_VIEWS_H_
+#define RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_RECORD_VIEWS_H_
 
 #include <array>
 #include <string>
 
-#include "services/extractor/descriptor/geometry/vec3.h"
+#include "services/extractor/descriptor/record/vec3.h"
 
 namespace radish {
 
@@ -37,4 +37,4 @@ std::string ViewName(int i);
 
 }  // namespace radish
 
-#endif  // RADISH_DESCRIPTOR_RENDER_VIEWS_H_
+#endif  // RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_RECORD_VIEWS_H_

@@ -1,7 +1,7 @@
 // HybridValueBounds (value_bounds.h): the bounds hold for what the describer
 // produces on real meshes and on shapes that reach them, and have the
 // record's layout.
-#include "services/extractor/descriptor/value_bounds.h"
+#include "services/extractor/descriptor/record/value_bounds.h"
 
 #include <algorithm>
 #include <string>

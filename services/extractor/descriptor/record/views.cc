@@ -1,4 +1,4 @@
-#include "services/extractor/descriptor/render/views.h"
+#include "services/extractor/descriptor/record/views.h"
 
 #include <string>
 

@@ -1,5 +1,5 @@
 // The cube group and how it permutes the 13 view axes (poses.h).
-#include "services/extractor/descriptor/poses.h"
+#include "services/extractor/descriptor/record/poses.h"
 
 #include <algorithm>
 #include <cmath>

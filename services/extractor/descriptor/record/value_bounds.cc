@@ -1,9 +1,9 @@
-#include "services/extractor/descriptor/value_bounds.h"
+#include "services/extractor/descriptor/record/value_bounds.h"
 
 #include <cmath>
 #include <numbers>
 
-#include "services/extractor/descriptor/moments/zernike.h"
+#include "services/extractor/descriptor/record/zernike_layout.h"
 
 namespace radish {
 

@@ -1,4 +1,4 @@
-#include "services/extractor/descriptor/descriptor.h"
+#include "services/extractor/descriptor/record/descriptor.h"
 
 #include <algorithm>
 #include <cmath>
@@ -11,8 +11,8 @@
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 #include "absl/strings/string_view.h"
-#include "services/extractor/descriptor/geometry/cube_radial_histogram.h"
-#include "services/extractor/descriptor/moments/zernike.h"
+#include "services/extractor/descriptor/record/cube_cells.h"
+#include "services/extractor/descriptor/record/zernike_layout.h"
 
 namespace radish {
 

@@ -1,8 +1,8 @@
 // Small fixed-size vector types used across the descriptor library.
 // Plain structs with value semantics; no allocation, safe to copy across
 // threads.
-#ifndef RADISH_DESCRIPTOR_GEOMETRY_VEC3_H_
-#define RADISH_DESCRIPTOR_GEOMETRY_VEC3_H_
+#ifndef RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_RECORD_VEC3_H_
+#define RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_RECORD_VEC3_H_
 
 #include <cmath>
 
@@ -76,4 +76,4 @@ inline Mat3 operator*(const Mat3& a, const Mat3& b) {
 
 }  // namespace radish
 
-#endif  // RADISH_DESCRIPTOR_GEOMETRY_VEC3_H_
+#endif  // RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_RECORD_VEC3_H_
