@@ -5,7 +5,7 @@ add_library(radish_service_common STATIC status_to_grpc.cc server_main.cc
   bearer_tokens.cc call_gate.cc listener.cc idle_watch.cc)
 target_link_libraries(radish_service_common
   PUBLIC gRPC::grpc++ absl::status absl::flags absl::flags_usage absl::time
-    absl::flat_hash_map absl::flat_hash_set spdlog::spdlog
+    absl::flat_hash_map absl::flat_hash_set absl::synchronization spdlog::spdlog
   PRIVATE gRPC::grpc++_reflection absl::strings absl::str_format
     OpenSSL::Crypto)
 

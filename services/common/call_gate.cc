@@ -65,7 +65,7 @@ absl::StatusOr<CallGate::Ticket> CallGate::Admit(
 
   std::string client = ClientAddress(peer);
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     const int per_client = options_.max_streams_per_client;
     int& count = streams_by_client_[client];
     absl::Status refused;
@@ -103,7 +103,7 @@ void CallGate::Release() { in_flight_.fetch_sub(1); }
 
 void CallGate::ReleaseStream(const std::string& client) {
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     auto it = streams_by_client_.find(client);
     if (it != streams_by_client_.end() && --it->second <= 0) {
       streams_by_client_.erase(it);

@@ -20,13 +20,13 @@
 #include <atomic>
 #include <map>
 #include <memory>
-#include <mutex>
 #include <string>
 
 #include "absl/base/thread_annotations.h"
 #include "absl/container/flat_hash_map.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
+#include "absl/synchronization/mutex.h"
 #include "services/common/bearer_tokens.h"
 
 namespace radish {
@@ -65,7 +65,7 @@ class CallGate {
   // ServerContext::peer() writes it).
   absl::StatusOr<Ticket> Admit(
       const std::multimap<grpc::string_ref, grpc::string_ref>& metadata,
-      absl::string_view peer, CallKind kind);
+      absl::string_view peer, CallKind kind) ABSL_LOCKS_EXCLUDED(mu_);
 
   int in_flight() const { return in_flight_.load(); }
   int streams() const { return streams_.load(); }
@@ -78,7 +78,7 @@ class CallGate {
 
  private:
   void Release();
-  void ReleaseStream(const std::string& client);
+  void ReleaseStream(const std::string& client) ABSL_LOCKS_EXCLUDED(mu_);
   absl::Status TakeSlot();  // in_flight_ under max_calls_
 
   const BearerTokenChecker tokens_;
@@ -87,7 +87,7 @@ class CallGate {
   const int max_streams_;  // max_calls_ less the reserve; <= 0: no limit
   std::atomic<int> in_flight_{0};
   std::atomic<int> streams_{0};
-  std::mutex mu_;
+  absl::Mutex mu_;
   absl::flat_hash_map<std::string, int> streams_by_client_ ABSL_GUARDED_BY(mu_);
 };
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <utility>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 
@@ -28,10 +29,9 @@ IdleWatch::IdleWatch(absl::Duration timeout)
 
 IdleWatch::~IdleWatch() {
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     stop_ = true;
   }
-  cv_.notify_all();
   thread_.join();
 }
 
@@ -40,41 +40,41 @@ std::shared_ptr<IdleWatch::Entry> IdleWatch::Add(
   auto entry = std::make_shared<Entry>();
   entry->on_idle_ = std::move(on_idle);
   entry->Touch();
-  std::lock_guard<std::mutex> lock(mu_);
+  absl::MutexLock lock(&mu_);
   entries_.insert(entry);
   return entry;
 }
 
 void IdleWatch::Remove(const std::shared_ptr<Entry>& entry) {
   if (entry == nullptr) return;
-  {
-    // Waits for a callback running on the watch's thread to return; being
-    // recursive, it lets the callback itself remove its entry. The function
-    // stays alive (the entry is shared) in case it is the one running.
-    std::lock_guard<std::recursive_mutex> lock(entry->mu_);
-    entry->removed_ = true;
-  }
-  std::lock_guard<std::mutex> lock(mu_);
+  absl::MutexLock lock(&mu_);
   entries_.erase(entry);
+  // A callback removing an entry (its own, as a call's OnDone may) must not
+  // wait for itself. The function stays alive (the entry is shared) in case
+  // it is the one running.
+  if (std::this_thread::get_id() == thread_.get_id()) return;
+  // Anyone else waits for a running callback to return: the call may be
+  // deleted right after this.
+  const Entry* e = entry.get();
+  auto not_running = [this, e]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
+    return running_ != e;
+  };
+  mu_.Await(absl::Condition(&not_running));
 }
 
 size_t IdleWatch::watched() const {
-  std::lock_guard<std::mutex> lock(mu_);
+  absl::MutexLock lock(&mu_);
   return entries_.size();
 }
 
 void IdleWatch::Loop() {
-  const auto tick = std::chrono::nanoseconds(
+  const absl::Duration tick = absl::Nanoseconds(
       std::clamp<int64_t>(timeout_ns_ / 4, 5'000'000, 1'000'000'000));
   std::vector<std::shared_ptr<Entry>> idle;
   for (;;) {
     {
-      std::unique_lock<std::mutex> lock(mu_);
-      if (cv_.wait_for(lock, tick, [this]() ABSL_NO_THREAD_SAFETY_ANALYSIS {
-            return stop_;
-          })) {
-        return;
-      }
+      absl::MutexLock lock(&mu_);
+      if (mu_.AwaitWithTimeout(absl::Condition(&stop_), tick)) return;
       const int64_t now = NowNs();
       for (const std::shared_ptr<Entry>& e : entries_) {
         if (now - e->last_ns_.load(std::memory_order_relaxed) >= timeout_ns_) {
@@ -84,10 +84,15 @@ void IdleWatch::Loop() {
     }
     // Outside mu_: the callbacks end calls, whose OnDone calls Remove.
     for (const std::shared_ptr<Entry>& e : idle) {
-      std::lock_guard<std::recursive_mutex> lock(e->mu_);
-      if (e->removed_) continue;
+      {
+        absl::MutexLock lock(&mu_);
+        if (!entries_.contains(e)) continue;  // removed since
+        running_ = e.get();
+      }
       e->Touch();  // next look one timeout from now
       e->on_idle_();
+      absl::MutexLock lock(&mu_);
+      running_ = nullptr;
     }
     idle.clear();
   }

@@ -7,22 +7,20 @@
 //
 // Thread-safe. A call must Remove() its entry before it is destroyed (in
 // OnDone); once Remove returns the callback no longer runs, and Remove may be
-// called from within the callback itself.
+// called from within a callback (its own entry or another's).
 #ifndef RADISH_SERVICES_COMMON_IDLE_WATCH_H_
 #define RADISH_SERVICES_COMMON_IDLE_WATCH_H_
 
 #include <atomic>
-#include <condition_variable>
 #include <cstdint>
 #include <functional>
 #include <memory>
-#include <mutex>
 #include <thread>
-#include <vector>
 
 #include "absl/base/thread_annotations.h"
 #include "absl/container/flat_hash_set.h"
 #include "absl/status/status.h"
+#include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
 
 namespace radish {
@@ -37,8 +35,6 @@ class IdleWatch {
    private:
     friend class IdleWatch;
     std::atomic<int64_t> last_ns_{0};
-    std::recursive_mutex mu_;  // held while on_idle_ runs
-    bool removed_ = false;     // guarded by mu_
     std::function<void()> on_idle_;
   };
 
@@ -50,21 +46,24 @@ class IdleWatch {
   absl::Duration timeout() const { return timeout_; }
 
   // Watches a new call, touched now. `on_idle` must not block for long.
-  std::shared_ptr<Entry> Add(std::function<void()> on_idle);
+  std::shared_ptr<Entry> Add(std::function<void()> on_idle)
+      ABSL_LOCKS_EXCLUDED(mu_);
   // Null is fine (a call that was never watched).
-  void Remove(const std::shared_ptr<Entry>& entry);
+  void Remove(const std::shared_ptr<Entry>& entry) ABSL_LOCKS_EXCLUDED(mu_);
 
-  size_t watched() const;
+  size_t watched() const ABSL_LOCKS_EXCLUDED(mu_);
 
  private:
-  void Loop();
+  void Loop() ABSL_LOCKS_EXCLUDED(mu_);
 
   const absl::Duration timeout_;
   const int64_t timeout_ns_;
-  mutable std::mutex mu_;
-  std::condition_variable cv_;
+  mutable absl::Mutex mu_;
   bool stop_ ABSL_GUARDED_BY(mu_) = false;
   absl::flat_hash_set<std::shared_ptr<Entry>> entries_ ABSL_GUARDED_BY(mu_);
+  // The entry whose callback runs now (on thread_), without mu_ held: a
+  // Remove from another thread waits until it is no longer this.
+  const Entry* running_ ABSL_GUARDED_BY(mu_) = nullptr;
   std::thread thread_;
 };
 

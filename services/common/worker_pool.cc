@@ -15,32 +15,32 @@ absl::StatusOr<std::unique_ptr<WorkerPool>> WorkerPool::Create(
     WorkerPoolOptions options) {
   std::unique_ptr<WorkerPool> pool(new WorkerPool(options));
   const int threads = std::max(options.threads, 1);
-  std::mutex start_mu;
-  std::condition_variable start_cv;
-  int started = 0;
-  absl::Status first_error;
+  absl::Mutex start_mu;
+  int started = 0;           // under start_mu
+  absl::Status first_error;  // under start_mu
   pool->threads_.reserve(threads);
   for (int i = 0; i < threads; ++i) {
     pool->threads_.emplace_back([&, i, p = pool.get()] {
       absl::Status s =
           options.thread_init ? options.thread_init(i) : absl::OkStatus();
       {
-        std::lock_guard<std::mutex> lock(start_mu);
+        absl::MutexLock lock(&start_mu);
         if (!s.ok() && first_error.ok()) first_error = s;
         ++started;
       }
-      start_cv.notify_all();
       // A thread whose init failed takes no tasks; Create shuts down.
       if (s.ok()) p->Loop();
     });
   }
+  absl::Status error;
   {
-    std::unique_lock<std::mutex> lock(start_mu);
-    start_cv.wait(lock, [&] { return started == threads; });
+    auto all_started = [&] { return started == threads; };
+    absl::MutexLock lock(&start_mu, absl::Condition(&all_started));
+    error = first_error;
   }
-  if (!first_error.ok()) {
+  if (!error.ok()) {
     pool->Shutdown();
-    return first_error;
+    return error;
   }
   return pool;
 }
@@ -48,37 +48,31 @@ absl::StatusOr<std::unique_ptr<WorkerPool>> WorkerPool::Create(
 WorkerPool::~WorkerPool() { Shutdown(); }
 
 absl::Status WorkerPool::Submit(std::function<void()> task, bool bypass_limit) {
-  {
-    std::lock_guard<std::mutex> lock(mu_);
-    if (stop_) {
-      return absl::UnavailableError("the server is shutting down");
-    }
-    if (bypass_limit) {
-      bypass_.push_back(std::move(task));
-    } else if (queue_.size() >= queue_depth_) {
-      return absl::ResourceExhaustedError(
-          absl::StrCat(queue_name_, " full: ", queue_depth_,
-                       " calls are already waiting for a worker; retry later "
-                       "or with fewer concurrent calls"));
-    } else {
-      queue_.push_back(std::move(task));
-    }
+  absl::MutexLock lock(&mu_);
+  if (stop_) return absl::UnavailableError("the server is shutting down");
+  if (bypass_limit) {
+    bypass_.push_back(std::move(task));
+  } else if (queue_.size() >= queue_depth_) {
+    return absl::ResourceExhaustedError(
+        absl::StrCat(queue_name_, " full: ", queue_depth_,
+                     " calls are already waiting for a worker; retry later "
+                     "or with fewer concurrent calls"));
+  } else {
+    queue_.push_back(std::move(task));
   }
-  cv_.notify_one();
   return absl::OkStatus();
 }
 
 bool WorkerPool::full() const {
-  std::lock_guard<std::mutex> lock(mu_);
+  absl::MutexLock lock(&mu_);
   return queue_.size() >= queue_depth_;
 }
 
 void WorkerPool::Shutdown() {
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     stop_ = true;
   }
-  cv_.notify_all();
   for (std::thread& t : threads_) {
     if (t.joinable()) t.join();
   }
@@ -88,10 +82,8 @@ void WorkerPool::Loop() {
   for (;;) {
     std::function<void()> task;
     {
-      std::unique_lock<std::mutex> lock(mu_);
-      cv_.wait(lock, [this]() ABSL_NO_THREAD_SAFETY_ANALYSIS {
-        return stop_ || !queue_.empty() || !bypass_.empty();
-      });
+      absl::MutexLock lock(&mu_,
+                           absl::Condition(this, &WorkerPool::HasTaskOrStop));
       // Drain before stopping: every queued task finishes its call.
       if (queue_.empty() && bypass_.empty()) return;
       // Each queue in turn while both wait; otherwise whichever does.

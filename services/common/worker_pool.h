@@ -7,11 +7,9 @@
 #ifndef RADISH_SERVICES_COMMON_WORKER_POOL_H_
 #define RADISH_SERVICES_COMMON_WORKER_POOL_H_
 
-#include <condition_variable>
 #include <deque>
 #include <functional>
 #include <memory>
-#include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
@@ -19,6 +17,7 @@
 #include "absl/base/thread_annotations.h"
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "absl/synchronization/mutex.h"
 
 namespace radish {
 
@@ -47,22 +46,26 @@ class WorkerPool {
   // own, without a limit, and never counts against the first; while both
   // hold tasks the workers take from each in turn, so a burst of stream items
   // neither fills the queue for other calls nor keeps them waiting behind.
-  absl::Status Submit(std::function<void()> task, bool bypass_limit = false);
-  void Shutdown();  // idempotent
+  absl::Status Submit(std::function<void()> task, bool bypass_limit = false)
+      ABSL_LOCKS_EXCLUDED(mu_);
+  void Shutdown() ABSL_LOCKS_EXCLUDED(mu_);  // idempotent
 
   int threads() const { return static_cast<int>(threads_.size()); }
   int queue_depth() const { return static_cast<int>(queue_depth_); }
   // True while the limited queue is full (a Submit would be refused).
-  bool full() const;
+  bool full() const ABSL_LOCKS_EXCLUDED(mu_);
 
  private:
   explicit WorkerPool(const WorkerPoolOptions& options);
-  void Loop();
+  void Loop() ABSL_LOCKS_EXCLUDED(mu_);
+  // What a worker waits for: a task, or the stop.
+  bool HasTaskOrStop() const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
+    return stop_ || !queue_.empty() || !bypass_.empty();
+  }
 
   const size_t queue_depth_;
   const std::string queue_name_;
-  mutable std::mutex mu_;
-  std::condition_variable cv_;
+  mutable absl::Mutex mu_;
   std::deque<std::function<void()>> queue_ ABSL_GUARDED_BY(mu_);
   std::deque<std::function<void()>> bypass_ ABSL_GUARDED_BY(mu_);
   bool bypass_next_ ABSL_GUARDED_BY(mu_) = false;  // whose turn, when both

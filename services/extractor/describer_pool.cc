@@ -1,8 +1,9 @@
 #include "services/extractor/describer_pool.h"
 
-#include <mutex>
 #include <thread>
 #include <utility>
+
+#include "absl/synchronization/mutex.h"
 
 namespace radish {
 namespace {
@@ -20,7 +21,7 @@ absl::StatusOr<std::unique_ptr<DescriberPool>> DescriberPool::Create(
           ? options.workers
           : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   std::unique_ptr<DescriberPool> pool(new DescriberPool());
-  std::mutex name_mu;
+  absl::Mutex name_mu;
   absl::StatusOr<std::unique_ptr<WorkerPool>> workers_pool = WorkerPool::Create(
       {.threads = workers,
        .queue_depth =
@@ -31,7 +32,7 @@ absl::StatusOr<std::unique_ptr<DescriberPool>> DescriberPool::Create(
              Describer::Create(options.renderer);
          if (!d.ok()) return d.status();
          worker_describer = *std::move(d);
-         std::lock_guard<std::mutex> lock(name_mu);
+         absl::MutexLock lock(&name_mu);
          pool->renderer_name_ = worker_describer->renderer_name();
          return absl::OkStatus();
        }});

@@ -20,10 +20,9 @@ InsertCommitter::~InsertCommitter() { Shutdown(); }
 
 void InsertCommitter::Submit(Item item) {
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     if (!stop_) {
       queue_.push_back(std::move(item));
-      cv_.notify_one();
       return;
     }
   }
@@ -33,15 +32,14 @@ void InsertCommitter::Submit(Item item) {
 
 void InsertCommitter::Shutdown() {
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     stop_ = true;
   }
-  cv_.notify_all();
   if (thread_.joinable()) thread_.join();
 }
 
 uint64_t InsertCommitter::groups_committed() const {
-  std::lock_guard<std::mutex> lock(mu_);
+  absl::MutexLock lock(&mu_);
   return groups_;
 }
 
@@ -50,12 +48,10 @@ void InsertCommitter::Loop() {
   for (;;) {
     std::vector<Item> group;
     {
-      std::unique_lock<std::mutex> lock(mu_);
+      absl::MutexLock lock(&mu_);
       for (Item& item : deferred) queue_.push_front(std::move(item));
       deferred.clear();
-      cv_.wait(lock, [this]() ABSL_NO_THREAD_SAFETY_ANALYSIS {
-        return stop_ || !queue_.empty();
-      });
+      mu_.Await(absl::Condition(this, &InsertCommitter::HasItemOrStop));
       // Drain before stopping: every submitted item gets its answer.
       if (queue_.empty()) return;
       while (!queue_.empty() && group.size() < max_group_) {
@@ -108,7 +104,7 @@ void InsertCommitter::Commit(std::vector<Item> group,
   for (const Item& item : accepted) batch.push_back(item.record);
   absl::Status s = index_->Upsert(std::move(batch));
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     ++groups_;
   }
   if (s.ok() || accepted.size() == 1) {

@@ -14,16 +14,15 @@
 #ifndef RADISH_SERVICES_INDEX_INSERT_COMMITTER_H_
 #define RADISH_SERVICES_INDEX_INSERT_COMMITTER_H_
 
-#include <condition_variable>
 #include <cstdint>
 #include <deque>
 #include <functional>
-#include <mutex>
 #include <thread>
 #include <vector>
 
 #include "absl/base/thread_annotations.h"
 #include "absl/status/status.h"
+#include "absl/synchronization/mutex.h"
 #include "index/descriptor_record.h"
 #include "index/index.h"
 
@@ -45,23 +44,27 @@ class InsertCommitter {
 
   // Queues the item; never blocks on I/O. After Shutdown, `done` runs at
   // once with UNAVAILABLE.
-  void Submit(Item item);
+  void Submit(Item item) ABSL_LOCKS_EXCLUDED(mu_);
   // Commits what is queued, then stops the thread.
-  void Shutdown();
+  void Shutdown() ABSL_LOCKS_EXCLUDED(mu_);
 
   // Groups written and items stored since start, for tests and logs.
-  uint64_t groups_committed() const;
+  uint64_t groups_committed() const ABSL_LOCKS_EXCLUDED(mu_);
 
  private:
-  void Loop();
+  void Loop() ABSL_LOCKS_EXCLUDED(mu_);
+  // What the thread waits for: an item, or the stop.
+  bool HasItemOrStop() const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
+    return stop_ || !queue_.empty();
+  }
   // Commits `group`; items it must hold back (an id already in this group)
   // go to *deferred, to be the next group's first.
-  void Commit(std::vector<Item> group, std::vector<Item>* deferred);
+  void Commit(std::vector<Item> group, std::vector<Item>* deferred)
+      ABSL_LOCKS_EXCLUDED(mu_);
 
   index::Index* const index_;
   const size_t max_group_;
-  mutable std::mutex mu_;
-  std::condition_variable cv_;
+  mutable absl::Mutex mu_;
   std::deque<Item> queue_ ABSL_GUARDED_BY(mu_);
   bool stop_ ABSL_GUARDED_BY(mu_) = false;
   uint64_t groups_ ABSL_GUARDED_BY(mu_) = 0;
