@@ -8,6 +8,7 @@
 
 #include "absl/time/time.h"
 #include "radish/v1/extractor.grpc.pb.h"
+#include "services/common/bounded_stream_reactor.h"
 #include "services/common/call_gate.h"
 #include "services/common/idle_watch.h"
 #include "services/extractor/describer_pool.h"
@@ -59,6 +60,7 @@ class ExtractorService final : public v1::Extractor::CallbackService {
   DescriberPool* pool_;
   ExtractorServiceOptions options_;
   std::unique_ptr<IdleWatch> idle_watch_;  // null: no idle timeout
+  BoundedStreamOptions stream_options_;    // DescribeStream's
 };
 
 }  // namespace radish

@@ -3,9 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <deque>
-#include <mutex>
-#include <optional>
+#include <memory>
 #include <thread>
 #include <utility>
 #include <vector>
@@ -13,6 +11,7 @@
 #include "absl/base/thread_annotations.h"
 #include "absl/container/flat_hash_map.h"
 #include "absl/strings/str_cat.h"
+#include "absl/synchronization/mutex.h"
 #include "services/common/rejected_reactor.h"
 #include "services/common/status_to_grpc.h"
 #include "services/index/convert.h"
@@ -39,211 +38,94 @@ void SetItemError(const absl::Status& s, v1::InsertResponse* response) {
   response->mutable_error()->set_message(std::string(s.message()));
 }
 
-// One Insert call. Reads a request, checks what it can alone (id, vector
-// lengths, finiteness, an id repeated on this stream), hands it to the
-// committer, and reads the next while fewer than `max_in_flight` items are
-// unanswered. Responses go out in request order, one write at a time, each
-// once its item is durable or refused. Finishes when the client has stopped
-// sending and every item has been answered. Past `max_items` requests it
-// stops reading and, once the rest are answered, finishes with
-// RESOURCE_EXHAUSTED.
-class InsertReactor final
-    : public grpc::ServerBidiReactor<v1::InsertRequest, v1::InsertResponse> {
+using InsertStreamReactor =
+    BoundedStreamReactor<v1::InsertRequest, v1::InsertResponse>;
+
+// What one Insert stream checks of its items alone (id, vector lengths,
+// finiteness, an id repeated on this stream) before it hands them to the
+// committer, whose verdict answers each once it is durable or refused.
+class InsertItems {
  public:
-  InsertReactor(grpc::CallbackServerContext* context,
-                InsertCommitter* committer, int max_in_flight,
-                int64_t max_items, CallGate::Ticket ticket,
-                IdleWatch* idle_watch)
-      : context_(context),
-        committer_(committer),
-        max_in_flight_(static_cast<size_t>(std::max(max_in_flight, 1))),
-        max_items_(max_items),
-        ticket_(std::move(ticket)),
-        idle_watch_(idle_watch) {
-    if (idle_watch_) idle_ = idle_watch_->Add([this] { OnIdle(); });
-    StartRead(&request_);
-  }
+  explicit InsertItems(InsertCommitter* committer) : committer_(committer) {}
 
-  void OnReadDone(bool ok) override {
-    if (idle_) idle_->Touch();
-    std::unique_lock<std::mutex> lock(mu_);
-    read_outstanding_ = false;
-    if (!ok) {
-      reads_done_ = true;
-      MaybeFinish(lock);
+  // The stream's request number `seq` (from 0); answers through `reply`,
+  // now (refused) or once the committer has decided.
+  void Take(uint64_t seq, v1::InsertRequest request,
+            InsertStreamReactor::Reply reply) ABSL_LOCKS_EXCLUDED(mu_) {
+    v1::InsertResponse response;
+    response.set_id(request.id());
+    absl::StatusOr<InsertCommitter::Item> item = Prepare(seq, request);
+    if (!item.ok()) {
+      SetItemError(item.status(), &response);
+      reply(std::move(response));
       return;
     }
-    if (broken_ || finished_) return;
-    if (max_items_ > 0 && next_seq_ >= static_cast<uint64_t>(max_items_)) {
-      over_limit_ = true;  // drop this one and read no more
-      reads_done_ = true;
-      MaybeFinish(lock);
-      return;
-    }
-    const uint64_t seq = next_seq_++;
-    slots_.emplace_back();
-    slots_.back().response.set_id(request_.id());
-    std::optional<InsertCommitter::Item> item;
-    if (absl::Status s = Prepare(seq, &item); !s.ok()) {
-      SetItemError(s, &slots_.back().response);
-      slots_.back().ready = true;
-      Flush();
-    } else {
-      ++in_committer_;
-    }
-    ReadMoreIfRoom();
-    lock.unlock();
-    // Outside the lock: after Shutdown, `done` runs inside Submit.
-    if (item) committer_->Submit(*std::move(item));
-  }
-
-  void OnWriteDone(bool ok) override {
-    if (idle_) idle_->Touch();
-    std::unique_lock<std::mutex> lock(mu_);
-    slots_.pop_front();
-    ++first_seq_;
-    writing_ = false;
-    if (!ok) broken_ = true;  // the client is gone
-    Flush();
-    ReadMoreIfRoom();
-    MaybeFinish(lock);
-  }
-
-  void OnCancel() override {
-    std::unique_lock<std::mutex> lock(mu_);
-    broken_ = true;
-    MaybeFinish(lock);
-  }
-
-  void OnDone() override {
-    if (idle_watch_) idle_watch_->Remove(idle_);
-    delete this;
+    // `this` outlives the callback: the stream that owns it lives until
+    // every item is answered.
+    item->done = [this, seq, response = std::move(response),
+                  reply = std::move(reply)](absl::Status s) mutable {
+      if (!s.ok()) {
+        SetItemError(s, &response);
+        Forget(response.id(), seq);
+      }
+      reply(std::move(response));
+    };
+    // After Shutdown, `done` runs inside Submit.
+    committer_->Submit(*std::move(item));
   }
 
  private:
-  struct Slot {
-    v1::InsertResponse response;
-    bool ready = false;
-  };
-
-  // Nothing read or written for the idle timeout (IdleWatch's thread).
-  void OnIdle() {
-    std::unique_lock<std::mutex> lock(mu_);
-    if (finished_ || broken_) return;
-    if (writing_) {
-      // The client reads nothing: a status could not reach it either.
-      lock.unlock();
-      context_->TryCancel();
-      return;
-    }
-    // Items in the committer: the wait is the server's (an fsync).
-    if (in_committer_ > 0 || !slots_.empty() || !read_outstanding_) return;
-    finished_ = true;
-    lock.unlock();
-    Finish(ToGrpcStatus(StreamIdleError(idle_watch_->timeout())));
-  }
-
-  // Converts request_ into a committer item answered by ItemDone(seq).
-  absl::Status Prepare(uint64_t seq, std::optional<InsertCommitter::Item>* out)
-      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
-    const std::string& id = request_.id();
+  absl::StatusOr<InsertCommitter::Item> Prepare(
+      uint64_t seq, const v1::InsertRequest& request) ABSL_LOCKS_EXCLUDED(mu_) {
+    const std::string& id = request.id();
     if (absl::Status s = index::ValidateId(
             id, absl::StrCat("the id of request ", seq + 1, " of this stream"));
         !s.ok()) {
       return s;
     }
-    if (auto it = ids_.find(id); it != ids_.end()) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          "id ", index::QuoteId(id), " was already sent on this stream (request ",
-          it->second + 1, "); send each id once per stream"));
-    }
+    if (absl::Status s = CheckNotSent(id); !s.ok()) return s;
     const std::string what = absl::StrCat("item ", index::QuoteId(id));
     absl::StatusOr<index::DescriptorRecord> record =
-        RecordFromInsert(request_, what);
+        RecordFromInsert(request, what);
     if (!record.ok()) return record.status();
     if (absl::Status s = index::ValidateDescriptor(record->descriptor, what);
         !s.ok()) {
       return s;
     }
-    ids_.emplace(id, seq);
+    {
+      // Take is never called twice at once, so the id is still new here.
+      absl::MutexLock lock(&mu_);
+      ids_.emplace(id, seq);
+    }
     InsertCommitter::Item item;
     item.record = *std::move(record);
-    item.upsert = request_.upsert();
-    item.done = [this, seq](absl::Status s) { ItemDone(seq, std::move(s)); };
-    *out = std::move(item);
+    item.upsert = request.upsert();
+    return item;
+  }
+
+  absl::Status CheckNotSent(const std::string& id) ABSL_LOCKS_EXCLUDED(mu_) {
+    absl::MutexLock lock(&mu_);
+    if (auto it = ids_.find(id); it != ids_.end()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("id ", index::QuoteId(id),
+                       " was already sent on this stream (request ",
+                       it->second + 1, "); send each id once per stream"));
+    }
     return absl::OkStatus();
   }
 
-  void ItemDone(uint64_t seq, absl::Status s) {
-    std::unique_lock<std::mutex> lock(mu_);
-    --in_committer_;
-    Slot& slot = slots_[seq - first_seq_];
-    if (!s.ok()) {
-      SetItemError(s, &slot.response);
-      // A refused id may be sent again (e.g. with upsert after
-      // ALREADY_EXISTS).
-      if (auto it = ids_.find(slot.response.id());
-          it != ids_.end() && it->second == seq) {
-        ids_.erase(it);
-      }
+  // A refused id may be sent again (e.g. with upsert after ALREADY_EXISTS).
+  void Forget(const std::string& id, uint64_t seq) ABSL_LOCKS_EXCLUDED(mu_) {
+    absl::MutexLock lock(&mu_);
+    if (auto it = ids_.find(id); it != ids_.end() && it->second == seq) {
+      ids_.erase(it);
     }
-    slot.ready = true;
-    Flush();
-    ReadMoreIfRoom();
-    MaybeFinish(lock);
   }
 
-  // Writes the oldest response if it is ready and no write is in flight.
-  void Flush() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
-    if (broken_ || writing_ || slots_.empty() || !slots_.front().ready) return;
-    writing_ = true;
-    StartWrite(&slots_.front().response);
-  }
-
-  // Backpressure: stop reading while max_in_flight_ items are unanswered.
-  void ReadMoreIfRoom() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
-    if (reads_done_ || broken_ || read_outstanding_) return;
-    if (slots_.size() >= max_in_flight_) return;
-    read_outstanding_ = true;
-    StartRead(&request_);
-  }
-
-  // Finish runs without the lock, and nothing touches `this` after it:
-  // OnDone may delete it at once.
-  void MaybeFinish(std::unique_lock<std::mutex>& lock)
-      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
-    if (finished_ || in_committer_ > 0 || writing_) return;
-    if (!broken_ && !(reads_done_ && slots_.empty())) return;
-    finished_ = true;
-    const bool cancelled = broken_;
-    const bool over_limit = over_limit_;
-    lock.unlock();
-    Finish(StreamEndStatus(cancelled, over_limit, max_items_));
-  }
-
-  grpc::CallbackServerContext* const context_;
   InsertCommitter* const committer_;
-  const size_t max_in_flight_;
-  const int64_t max_items_;        // 0: no limit
-  const CallGate::Ticket ticket_;  // held until OnDone deletes the reactor
-  IdleWatch* const idle_watch_;    // null: no idle timeout
-  std::shared_ptr<IdleWatch::Entry> idle_;
-
-  v1::InsertRequest request_;  // the read buffer; one read at a time
-  std::mutex mu_;
-  // Unanswered and unwritten responses, request order; front: seq first_seq_.
-  std::deque<Slot> slots_ ABSL_GUARDED_BY(mu_);
-  uint64_t first_seq_ ABSL_GUARDED_BY(mu_) = 0;
-  uint64_t next_seq_ ABSL_GUARDED_BY(mu_) = 0;
+  absl::Mutex mu_;
   // Ids sent on this stream and not refused, with their request number.
   absl::flat_hash_map<std::string, uint64_t> ids_ ABSL_GUARDED_BY(mu_);
-  int in_committer_ ABSL_GUARDED_BY(mu_) = 0;
-  bool read_outstanding_ ABSL_GUARDED_BY(mu_) = true;  // the constructor's
-  bool reads_done_ ABSL_GUARDED_BY(mu_) = false;
-  bool writing_ ABSL_GUARDED_BY(mu_) = false;
-  bool broken_ ABSL_GUARDED_BY(mu_) = false;
-  bool finished_ ABSL_GUARDED_BY(mu_) = false;
-  bool over_limit_ ABSL_GUARDED_BY(mu_) = false;
 };
 
 // One Search call. The request is checked inline; the search runs on a pool
@@ -413,6 +295,10 @@ IndexService::IndexService(index::Index* index, IndexServiceOptions options)
   if (options_.stream_idle_timeout > absl::ZeroDuration()) {
     idle_watch_ = std::make_unique<IdleWatch>(options_.stream_idle_timeout);
   }
+  insert_options_ = {.max_in_flight = options_.stream_in_flight,
+                     .max_items = options_.max_stream_items,
+                     .order = StreamOrder::kRequest,
+                     .idle_watch = idle_watch_.get()};
 }
 
 IndexService::~IndexService() { Shutdown(); }
@@ -424,15 +310,16 @@ void IndexService::Shutdown() {
 
 grpc::ServerBidiReactor<v1::InsertRequest, v1::InsertResponse>*
 IndexService::Insert(grpc::CallbackServerContext* context) {
-  absl::StatusOr<CallGate::Ticket> ticket =
-      AdmitCall(options_.gate, *context, CallKind::kStream);
-  if (!ticket.ok()) {
-    return new RejectedBidiReactor<v1::InsertRequest, v1::InsertResponse>(
-        ticket.status());
-  }
-  return new InsertReactor(context, &committer_, options_.stream_in_flight,
-                           options_.max_stream_items, *std::move(ticket),
-                           idle_watch_.get());
+  // Acknowledgements go out in request order, each once its item is
+  // durable or refused.
+  return InsertStreamReactor::Start(
+      context, options_.gate, insert_options_,
+      [items = std::make_shared<InsertItems>(&committer_)](
+          uint64_t seq, v1::InsertRequest request,
+          InsertStreamReactor::Reply reply) {
+        items->Take(seq, std::move(request), std::move(reply));
+        return absl::OkStatus();
+      });
 }
 
 grpc::ServerUnaryReactor* IndexService::Get(

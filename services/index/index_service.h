@@ -13,6 +13,7 @@
 #include "absl/time/time.h"
 #include "index/index.h"
 #include "radish/v1/index.grpc.pb.h"
+#include "services/common/bounded_stream_reactor.h"
 #include "services/common/call_gate.h"
 #include "services/common/idle_watch.h"
 #include "services/common/worker_pool.h"
@@ -84,6 +85,7 @@ class IndexService final : public v1::Index::CallbackService {
   InsertCommitter committer_;
   std::unique_ptr<WorkerPool> pool_;
   std::unique_ptr<IdleWatch> idle_watch_;  // null: no idle timeout
+  BoundedStreamOptions insert_options_;    // Insert's
 };
 
 }  // namespace radish

@@ -20,6 +20,8 @@ radish_add_test(idle_watch_test SOURCES idle_watch_test.cc
   LIBS radish_service_common)
 radish_add_test(worker_pool_test SOURCES worker_pool_test.cc
   LIBS radish_service_common)
+radish_add_test(bounded_stream_reactor_test SOURCES bounded_stream_reactor_test.cc
+  LIBS radish_service_common radish_proto)
 
 # Observability: log level, request ids, the metrics registry and exposer.
 radish_add_test(log_level_test SOURCES log_level_test.cc
