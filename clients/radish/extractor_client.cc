@@ -103,36 +103,12 @@ absl::StatusOr<v1::RenderViewsResponse> ExtractorClient::RenderFile(
       path, params, &v1::Extractor::Stub::RenderViews);
 }
 
-ExtractorClient::DescribeStream::DescribeStream(
-    const ExtractorClient* client, std::chrono::milliseconds deadline)
-    : client_(client) {
-  ctx_.set_deadline(std::chrono::system_clock::now() + deadline);
-  stream_ = client_->stub_->DescribeStream(&ctx_);
-}
-
-bool ExtractorClient::DescribeStream::Write(
-    const v1::DescribeStreamRequest& request) {
-  return stream_->Write(request);
-}
-
-bool ExtractorClient::DescribeStream::WritesDone() {
-  return stream_->WritesDone();
-}
-
-bool ExtractorClient::DescribeStream::Read(
-    v1::DescribeStreamResponse* response) {
-  return stream_->Read(response);
-}
-
-absl::Status ExtractorClient::DescribeStream::Finish() {
-  grpc::Status s = stream_->Finish();
-  if (!s.ok()) return client_->Explain(s);
-  return absl::OkStatus();
-}
-
 std::unique_ptr<ExtractorClient::DescribeStream>
 ExtractorClient::OpenDescribeStream(std::chrono::milliseconds deadline) {
-  return std::unique_ptr<DescribeStream>(new DescribeStream(this, deadline));
+  return std::make_unique<DescribeStream>(
+      deadline,
+      [this](grpc::ClientContext* ctx) { return stub_->DescribeStream(ctx); },
+      [this](const grpc::Status& s) { return Explain(s); });
 }
 
 }  // namespace radish::cli

@@ -49,29 +49,11 @@ class ExtractorClient {
   absl::StatusOr<v1::RenderViewsResponse> RenderFile(
       const std::string& path, const v1::DescriptorParams& params);
 
-  // One DescribeStream call with its own deadline. Write() may be called from
-  // one thread while Read() is called from another; each response carries
-  // the request's tag and either the descriptor or that item's error.
-  class DescribeStream {
-   public:
-    // False once the stream is broken; Finish() then says why.
-    bool Write(const v1::DescribeStreamRequest& request);
-    bool WritesDone();
-    // False once every response has arrived (or the stream failed).
-    bool Read(v1::DescribeStreamResponse* response);
-    // After Read() returned false: the stream's status, explained.
-    absl::Status Finish();
-
-   private:
-    friend class ExtractorClient;
-    DescribeStream(const ExtractorClient* client,
-                   std::chrono::milliseconds deadline);
-    const ExtractorClient* client_;
-    grpc::ClientContext ctx_;
-    std::unique_ptr<grpc::ClientReaderWriter<v1::DescribeStreamRequest,
-                                             v1::DescribeStreamResponse>>
-        stream_;
-  };
+  // One DescribeStream call with its own deadline (ClientStream); each
+  // response carries the request's tag and either the descriptor or that
+  // item's error.
+  using DescribeStream =
+      ClientStream<v1::DescribeStreamRequest, v1::DescribeStreamResponse>;
   std::unique_ptr<DescribeStream> OpenDescribeStream(
       std::chrono::milliseconds deadline);
 

@@ -72,32 +72,11 @@ absl::Status IndexClient::Search(
   return absl::OkStatus();
 }
 
-IndexClient::InsertStream::InsertStream(const IndexClient* client,
-                                        std::chrono::milliseconds deadline)
-    : client_(client) {
-  ctx_.set_deadline(std::chrono::system_clock::now() + deadline);
-  stream_ = client_->stub_->Insert(&ctx_);
-}
-
-bool IndexClient::InsertStream::Write(const v1::InsertRequest& request) {
-  return stream_->Write(request);
-}
-
-bool IndexClient::InsertStream::WritesDone() { return stream_->WritesDone(); }
-
-bool IndexClient::InsertStream::Read(v1::InsertResponse* response) {
-  return stream_->Read(response);
-}
-
-absl::Status IndexClient::InsertStream::Finish() {
-  grpc::Status s = stream_->Finish();
-  if (!s.ok()) return client_->Explain(s);
-  return absl::OkStatus();
-}
-
 std::unique_ptr<IndexClient::InsertStream> IndexClient::OpenInsert(
     std::chrono::milliseconds deadline) {
-  return std::unique_ptr<InsertStream>(new InsertStream(this, deadline));
+  return std::make_unique<InsertStream>(
+      deadline, [this](grpc::ClientContext* ctx) { return stub_->Insert(ctx); },
+      [this](const grpc::Status& s) { return Explain(s); });
 }
 
 }  // namespace radish::cli

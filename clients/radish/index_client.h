@@ -39,27 +39,9 @@ class IndexClient {
       const v1::SearchRequest& request,
       const std::function<void(const v1::SearchResult&)>& on_result);
 
-  // One Insert stream with its own deadline (a long ingest needs more than
-  // one call's worth).
-  class InsertStream {
-   public:
-    // False once the stream is broken; Finish() then says why.
-    bool Write(const v1::InsertRequest& request);
-    bool WritesDone();
-    // False once the server has sent every acknowledgement (or failed).
-    bool Read(v1::InsertResponse* response);
-    // After Read() returned false: the stream's status, explained.
-    absl::Status Finish();
-
-   private:
-    friend class IndexClient;
-    InsertStream(const IndexClient* client, std::chrono::milliseconds deadline);
-    const IndexClient* client_;
-    grpc::ClientContext ctx_;
-    std::unique_ptr<
-        grpc::ClientReaderWriter<v1::InsertRequest, v1::InsertResponse>>
-        stream_;
-  };
+  // One Insert stream with its own deadline (ClientStream): one
+  // acknowledgement per request, in request order.
+  using InsertStream = ClientStream<v1::InsertRequest, v1::InsertResponse>;
   std::unique_ptr<InsertStream> OpenInsert(std::chrono::milliseconds deadline);
 
   // A gRPC status as an absl::Status; UNAVAILABLE becomes "cannot reach

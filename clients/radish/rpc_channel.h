@@ -5,8 +5,11 @@
 
 #include <grpcpp/grpcpp.h>
 
+#include <chrono>
+#include <functional>
 #include <memory>
 #include <string>
+#include <utility>
 
 #include "absl/status/status.h"
 
@@ -35,6 +38,46 @@ absl::Status ExplainRpcError(const grpc::Status& status,
                              const std::string& service,
                              const std::string& address,
                              const std::string& flag);
+
+// One bidirectional stream with its own deadline (a long ingest needs more
+// than one call's worth). Write() may be called from one thread while Read()
+// is called from another: gRPC's synchronous streams allow one writer and
+// one reader at a time.
+template <typename Request, typename Response>
+class ClientStream {
+ public:
+  using Explain = std::function<absl::Status(const grpc::Status&)>;
+  using ReaderWriter = grpc::ClientReaderWriter<Request, Response>;
+
+  // `open` starts the call on the context it is given (a stub's method);
+  // `explain` turns its final status into the error a person reads.
+  ClientStream(
+      std::chrono::milliseconds deadline,
+      const std::function<std::unique_ptr<ReaderWriter>(grpc::ClientContext*)>&
+          open,
+      Explain explain)
+      : explain_(std::move(explain)) {
+    ctx_.set_deadline(std::chrono::system_clock::now() + deadline);
+    stream_ = open(&ctx_);
+  }
+
+  // False once the stream is broken; Finish() then says why.
+  bool Write(const Request& request) { return stream_->Write(request); }
+  bool WritesDone() { return stream_->WritesDone(); }
+  // False once the server has sent every response (or the stream failed).
+  bool Read(Response* response) { return stream_->Read(response); }
+  // After Read() returned false: the stream's status, explained.
+  absl::Status Finish() {
+    grpc::Status s = stream_->Finish();
+    if (!s.ok()) return explain_(s);
+    return absl::OkStatus();
+  }
+
+ private:
+  const Explain explain_;
+  grpc::ClientContext ctx_;
+  std::unique_ptr<ReaderWriter> stream_;
+};
 
 }  // namespace radish::cli
 
