@@ -17,6 +17,8 @@ PACKAGES=(
   # libraries
   libabsl-dev libspdlog-dev libfmt-dev libflann-dev liblz4-dev libopenmesh-dev
   libeigen3-dev libpng-dev zlib1g-dev
+  # the CLI's --json output and results files
+  nlohmann-json3-dev
   # metrics: Prometheus registry and the /metrics HTTP exposer
   prometheus-cpp-dev
   # headless rendering: EGL with Mesa (llvmpipe when there is no GPU)

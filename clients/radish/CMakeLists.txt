@@ -1,3 +1,9 @@
+find_package(nlohmann_json 3 CONFIG REQUIRED)
+
+# radish_cli_json: the one JSON writer of the CLI and its result files.
+add_library(radish_cli_json STATIC json_line.cc)
+target_link_libraries(radish_cli_json PUBLIC nlohmann_json::nlohmann_json)
+
 add_subdirectory(eval)
 
 # radish: the thin command-line client, one file per subcommand.

@@ -3,4 +3,4 @@
 # result files. Plain C++ and absl; no gRPC, so the index path and tests reuse it.
 add_library(radish_eval STATIC cla.cc distance_matrix.cc metrics.cc pr_plot.cc results_json.cc)
 target_link_libraries(radish_eval PUBLIC absl::status absl::statusor absl::strings
-  absl::str_format absl::flat_hash_map)
+  absl::str_format absl::flat_hash_map PRIVATE radish_cli_json)

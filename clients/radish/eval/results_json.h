@@ -3,12 +3,13 @@
 // One result is one JSON object on one line:
 //   {"label": "lightfield-v1.8", "NN": 0.67667, "FT": …, "ST": …, "E": …,
 //    "DCG": …, "AP": …, "queries": 300, "models": 300, "skipped": 0,
-//    "recall": [0.05, …, 1], "pr": [0.76555, …], "cla": "…", "matrix": "…"}
+//    "recall": [0.05, …, 1.0], "pr": [0.76555, …], "cla": "…", "matrix": "…"}
 // The metric keys are those of the dev set's baselines/metrics.json. Reading
 // also accepts that file's shape: an object whose members are such objects,
 // each labelled by its key when it has no "label".
 //
-// Plain functions; no state.
+// Written and read with nlohmann-json (clients/radish/json_line.h). Plain
+// functions; no state.
 #ifndef RADISH_CLIENTS_RADISH_EVAL_RESULTS_JSON_H_
 #define RADISH_CLIENTS_RADISH_EVAL_RESULTS_JSON_H_
 
@@ -44,7 +45,7 @@ absl::StatusOr<std::vector<Results>> ParseResultsJson(
 absl::StatusOr<std::vector<Results>> ReadResultsJsonFile(
     const std::string& path);
 
-// `s` as a JSON string literal, quotes included.
+// `s` as a JSON string literal, quotes included (cli::JsonLine).
 std::string JsonQuote(absl::string_view s);
 
 }  // namespace radish::eval

@@ -21,3 +21,6 @@ radish_add_test(radish_log_level_flag_test SOURCES log_level_flag_test.cc
 target_compile_definitions(radish_log_level_flag_test PRIVATE
   RADISH_CLI_BIN="$<TARGET_FILE:radish>")
 add_dependencies(radish_log_level_flag_test radish)
+
+# The CLI's one JSON writer.
+radish_add_test(radish_json_line_test SOURCES json_line_test.cc LIBS radish_cli_json)

@@ -1,5 +1,6 @@
 #include "clients/radish/eval/results_json.h"
 
+#include <limits>
 #include <string>
 
 #include "gmock/gmock.h"
@@ -93,8 +94,23 @@ TEST(ResultsJson, ExplainsWhatIsMissing) {
   EXPECT_THAT(bad.status().message(), HasSubstr("no evaluation result in it"));
 }
 
-TEST(ResultsJson, QuotesControlCharacters) {
-  EXPECT_EQ(JsonQuote("a\"b\\c\n\x01"), "\"a\\\"b\\\\c\\n\\u0001\"");
+TEST(ResultsJson, EscapesTheLabelAndFilesAndReadsThemBack) {
+  Results r = Sample();
+  r.label = "a\"b\\c\nd\x01";
+  r.cla = "dir \"x\"/a.cla";
+  const std::string json = ResultsToJson(r);
+  EXPECT_THAT(json, HasSubstr("{\"label\": \"a\\\"b\\\\c\\nd\\u0001\", "));
+  EXPECT_THAT(json, HasSubstr("\"cla\": \"dir \\\"x\\\"/a.cla\""));
+  absl::StatusOr<std::vector<Results>> back = ParseResultsJson(json);
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ((*back)[0].label, r.label);
+  EXPECT_EQ((*back)[0].cla, r.cla);
+}
+
+TEST(ResultsJson, NonFiniteMetricsAreNull) {
+  Results r = Sample();
+  r.metrics.nn = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THAT(ResultsToJson(r), HasSubstr("\"NN\": null, "));
 }
 
 }  // namespace
