@@ -6,12 +6,17 @@ target_link_libraries(radish_cli_json PUBLIC nlohmann_json::nlohmann_json)
 
 add_subdirectory(eval)
 
-# radish: the thin command-line client, one file per subcommand.
-add_executable(radish main.cc common_flags.cc extractor_client.cc rpc_channel.cc
-  bearer_token_interceptor.cc
-  index_client.cc describe_command.cc render_command.cc eval_command.cc
-  plot_command.cc ingest_command.cc query_command.cc stats_command.cc
-  delete_command.cc profile.cc descriptor_flag.cc)
-target_link_libraries(radish PRIVATE radish_proto radish_service_common
-  absl::flags_parse absl::strings absl::str_format
-  absl::flat_hash_map radish_eval)
+# radish_cli: the commands of the CLI, one file each (commands.h), over
+# options structs (options.h) and an injected output stream; no flags.
+add_library(radish_cli STATIC
+  cli_common.cc descriptor_choice.cc profile.cc
+  extractor_client.cc index_client.cc rpc_channel.cc bearer_token_interceptor.cc
+  delete_command.cc describe_command.cc eval_command.cc ingest_command.cc
+  plot_command.cc query_command.cc render_command.cc stats_command.cc)
+target_link_libraries(radish_cli PUBLIC radish_proto radish_service_common
+  absl::status absl::statusor absl::strings absl::str_format
+  absl::flat_hash_map radish_eval radish_cli_json)
+
+# radish: the thin command-line client: flags (cli_flags.cc) and dispatch.
+add_executable(radish main.cc cli_flags.cc)
+target_link_libraries(radish PRIVATE radish_cli absl::flags absl::flags_parse)

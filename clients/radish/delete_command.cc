@@ -2,32 +2,32 @@
 // All or nothing: an unknown id fails the call and nothing is deleted.
 //
 // Exit status: 0 done; 1 refused or unreachable; 2 bad usage.
-#include <cstdio>
 #include <string>
 
-#include "absl/flags/flag.h"
-#include "clients/radish/command.h"
-#include "clients/radish/common_flags.h"
+#include "clients/radish/cli_common.h"
+#include "clients/radish/commands.h"
+#include "clients/radish/json_line.h"
 
 namespace radish::cli {
 
-int RunDelete(const Args& ids) {
+int RunDelete(const CommonOptions& options, const Args& ids,
+              const CommandIo& io) {
   if (ids.empty()) {
-    return Fail("delete", "name at least one model id, e.g. radish delete m42",
-                2);
+    return Fail(io, "delete",
+                "name at least one model id, e.g. radish delete m42", 2);
   }
-  IndexClient index = MakeIndexClient();
+  IndexClient index = MakeIndexClient(options.services);
   absl::StatusOr<uint64_t> deleted = index.Delete(ids);
   if (!deleted.ok()) {
     return Fail(
-        "delete",
+        io, "delete",
         std::string(deleted.status().message()) + " (nothing was deleted)", 1);
   }
-  if (absl::GetFlag(FLAGS_json)) {
-    std::printf("{\"deleted\": %lu}\n", static_cast<unsigned long>(*deleted));
+  if (options.json) {
+    io.out << JsonLine(Json{{"deleted", *deleted}}) << "\n";
   } else {
-    std::printf("deleted %lu model%s\n", static_cast<unsigned long>(*deleted),
-                *deleted == 1 ? "" : "s");
+    io.out << "deleted " << *deleted << " model" << (*deleted == 1 ? "" : "s")
+           << "\n";
   }
   return 0;
 }

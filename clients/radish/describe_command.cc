@@ -1,41 +1,48 @@
 // radish describe MESH...: each mesh's descriptor, through radish-extractor.
-#include <cstdio>
+//
+// Exit status: 0 done; 1 a mesh failed or the extractor could not be
+// reached (the other meshes still go on, but not past an unreachable
+// extractor); 2 bad usage.
 #include <filesystem>
+#include <string>
 
-#include "absl/flags/flag.h"
 #include "absl/strings/str_format.h"
-#include "absl/strings/str_join.h"
-#include "clients/radish/command.h"
-#include "clients/radish/common_flags.h"
+#include "clients/radish/cli_common.h"
+#include "clients/radish/commands.h"
+#include "clients/radish/json_line.h"
 
 namespace radish::cli {
 
-int RunDescribe(const Args& paths) {
-  if (paths.empty()) return Fail("describe", "name at least one mesh file", 2);
-  absl::StatusOr<v1::DescriptorParams> params = ParamsFromFlags();
+int RunDescribe(const CommonOptions& options, const Args& paths,
+                const CommandIo& io) {
+  if (paths.empty())
+    return Fail(io, "describe", "name at least one mesh file", 2);
+  absl::StatusOr<v1::DescriptorParams> params = ParamsFrom(options.profile);
   if (!params.ok())
-    return Fail("describe", std::string(params.status().message()), 2);
-  ExtractorClient client = MakeExtractorClient();
-  const bool json = absl::GetFlag(FLAGS_json);
+    return Fail(io, "describe", std::string(params.status().message()), 2);
+  ExtractorClient client = MakeExtractorClient(options);
   int failed = 0;
   for (const std::string& path : paths) {
     absl::StatusOr<v1::Descriptor> d = client.DescribeFile(path, *params);
     if (!d.ok()) {
       ++failed;
-      std::fprintf(stderr, "%s: %s\n", path.c_str(),
-                   std::string(d.status().message()).c_str());
+      io.err << path << ": " << d.status().message() << "\n";
       // Nothing else will get through either.
       if (d.status().code() == absl::StatusCode::kUnavailable) return 1;
       continue;
     }
     const std::string id = std::filesystem::path(path).stem();
-    if (json) {
-      std::printf(
-          "{\"id\": \"%s\", \"version\": \"%s\", \"triangles\": %lu, "
-          "\"vertices\": %lu, \"global\": [%s], \"local\": [%s]}\n",
-          id.c_str(), d->version().c_str(), d->facts().triangles(),
-          d->facts().vertices(), absl::StrJoin(d->global(), ", ").c_str(),
-          absl::StrJoin(d->local(), ", ").c_str());
+    if (options.json) {
+      Json global = Json::array(), local = Json::array();
+      for (float v : d->global()) global.push_back(ShortestDouble(v));
+      for (float v : d->local()) local.push_back(ShortestDouble(v));
+      const Json line = {{"id", id},
+                         {"version", d->version()},
+                         {"triangles", d->facts().triangles()},
+                         {"vertices", d->facts().vertices()},
+                         {"global", std::move(global)},
+                         {"local", std::move(local)}};
+      io.out << JsonLine(line) << "\n";
     } else {
       // A baseline's record has G only (L empty).
       std::string local = "";
@@ -43,9 +50,10 @@ int RunDescribe(const Args& paths) {
         local = absl::StrFormat("  L[0..2] %.4f %.4f %.4f", d->local(0),
                                 d->local(1), d->local(2));
       }
-      std::printf("%-24s %s  %8lu triangles  G[0..2] %.4f %.4f %.4f%s\n",
-                  id.c_str(), d->version().c_str(), d->facts().triangles(),
-                  d->global(0), d->global(1), d->global(2), local.c_str());
+      io.out << absl::StrFormat(
+          "%-24s %s  %8lu triangles  G[0..2] %.4f %.4f %.4f%s\n", id,
+          d->version(), d->facts().triangles(), d->global(0), d->global(1),
+          d->global(2), local);
     }
   }
   return failed > 0 ? 1 : 0;

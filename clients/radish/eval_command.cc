@@ -11,47 +11,23 @@
 // class file, unknown model, wrong matrix size, NaN, a model not stored) or
 // an output could not be written or radish-index failed; 2 the command line is
 // wrong.
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
 
 #include "absl/container/flat_hash_map.h"
-#include "absl/flags/declare.h"
-#include "absl/flags/flag.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "clients/radish/command.h"
-#include "clients/radish/common_flags.h"
-#include "clients/radish/descriptor_flag.h"
+#include "clients/radish/cli_common.h"
+#include "clients/radish/commands.h"
+#include "clients/radish/descriptor_choice.h"
 #include "clients/radish/eval/cla.h"
 #include "clients/radish/eval/distance_matrix.h"
 #include "clients/radish/eval/metrics.h"
 #include "clients/radish/eval/pr_plot.h"
 #include "clients/radish/eval/results_json.h"
 #include "clients/radish/profile.h"
-
-ABSL_FLAG(std::string, cla, "",
-          "eval: the PSB class file, e.g. --cla shapes-dev.cla (SPEC §4)");
-ABSL_FLAG(std::string, models, "",
-          "eval: the models list (one id a line) giving the matrix's row and "
-          "column order; "
-          "default: the class file's order");
-ABSL_FLAG(std::string, from_matrix, "",
-          "eval: evaluate this N x N float32 little-endian row-major distance "
-          "matrix, "
-          "e.g. --from_matrix lightfield.f32");
-ABSL_FLAG(std::string, matrix, "",
-          "eval: write the all-pairs distance matrix of the stored models to "
-          "this file");
-ABSL_FLAG(std::string, plot, "",
-          "eval: also draw the PR curve as an SVG file, e.g. pr.svg");
-ABSL_FLAG(std::string, label, "",
-          "eval: the name of this result in tables, JSON and plot legends "
-          "(default: the matrix file's stem)");
-// Defined by render_command.cc; eval writes the results JSON there, plot the
-// SVG.
 
 namespace radish::cli {
 namespace {
@@ -70,25 +46,26 @@ constexpr char kEvalUsage[] =
     "      --from_matrix baselines/lightfield-v1.8.f32 --out lightfield.json "
     "--plot pr.svg";
 
-void PrintTable(const eval::Results& r) {
-  std::printf("%-20s %7s %7s %7s %7s %7s %7s %8s %7s\n", "label", "NN", "FT",
-              "ST", "E", "DCG", "AP", "queries", "models");
+void PrintTable(const eval::Results& r, std::ostream& out) {
+  out << absl::StrFormat("%-20s %7s %7s %7s %7s %7s %7s %8s %7s\n", "label",
+                         "NN", "FT", "ST", "E", "DCG", "AP", "queries",
+                         "models");
   const eval::Scores& m = r.metrics;
-  std::printf("%-20s %7.4f %7.4f %7.4f %7.4f %7.4f %7.4f %8d %7d\n",
-              r.label.c_str(), m.nn, m.ft, m.st, m.e, m.dcg, m.ap, r.queries,
-              r.models);
+  out << absl::StrFormat("%-20s %7.4f %7.4f %7.4f %7.4f %7.4f %7.4f %8d %7d\n",
+                         r.label, m.nn, m.ft, m.st, m.e, m.dcg, m.ap, r.queries,
+                         r.models);
   if (r.skipped > 0) {
-    std::printf("(%d models skipped as queries: alone in their class)\n",
-                r.skipped);
+    out << "(" << r.skipped
+        << " models skipped as queries: alone in their class)\n";
   }
-  std::printf("\ninterpolated precision at recall:\n");
+  out << "\ninterpolated precision at recall:\n";
   for (int half = 0; half < 2; ++half) {
     std::string recall = "  recall   ", precision = "  precision";
     for (int l = half * 10; l < half * 10 + 10; ++l) {
       absl::StrAppend(&recall, absl::StrFormat(" %6.2f", eval::RecallLevel(l)));
       absl::StrAppend(&precision, absl::StrFormat(" %6.4f", m.pr[l]));
     }
-    std::printf("%s\n%s\n", recall.c_str(), precision.c_str());
+    out << recall << "\n" << precision << "\n";
   }
 }
 
@@ -96,9 +73,9 @@ void PrintTable(const eval::Results& r) {
 // one exact Search by id per model with k = every stored model, so the index
 // does all the maths (global normalisers included).
 absl::StatusOr<eval::DistanceMatrix> MatrixFromIndex(
-    const std::vector<std::string>& models,
+    const EvalOptions& options, const std::vector<std::string>& models,
     const DescriptorChoice& descriptor) {
-  IndexClient index = MakeIndexClient();
+  IndexClient index = MakeIndexClient(options.common.services);
   absl::StatusOr<v1::StatsResponse> stats = index.Stats();
   if (!stats.ok()) return stats.status();
   if (absl::Status s = CheckIndexHolds(descriptor, *stats); !s.ok()) {
@@ -123,7 +100,10 @@ absl::StatusOr<eval::DistanceMatrix> MatrixFromIndex(
     request.set_normalisation(v1::NORMALISATION_GLOBAL);
     // A baseline's hybrid distance is d_g / M_g: its one component.
     request.set_component(descriptor.component);
-    if (absl::Status r = SetRankingFromFlags(&request); !r.ok()) return r;
+    if (absl::Status r = SetRanking(options.common.profile, &request);
+        !r.ok()) {
+      return r;
+    }
     std::vector<bool> seen(models.size(), false);
     absl::Status s = index.Search(request, [&](const v1::SearchResult& r) {
       auto it = column.find(r.id());
@@ -159,29 +139,30 @@ absl::StatusOr<eval::DistanceMatrix> MatrixFromIndex(
 
 }  // namespace
 
-int RunEval(const Args& args) {
-  const std::string cla_path = absl::GetFlag(FLAGS_cla);
-  const std::string models_path = absl::GetFlag(FLAGS_models);
-  const std::string matrix_in = absl::GetFlag(FLAGS_from_matrix);
-  const std::string matrix_out = absl::GetFlag(FLAGS_matrix);
-  const std::string plot_path = absl::GetFlag(FLAGS_plot);
-  const std::string out_path = absl::GetFlag(FLAGS_out);
+int RunEval(const EvalOptions& options, const Args& args, const CommandIo& io) {
+  const std::string& cla_path = options.cla;
+  const std::string& models_path = options.models;
+  const std::string& matrix_in = options.from_matrix;
+  const std::string& matrix_out = options.matrix;
+  const std::string& plot_path = options.plot;
+  const std::string& out_path = options.common.out;
   if (!args.empty()) {
     return Fail(
-        "eval",
+        io, "eval",
         absl::StrCat("unexpected argument '", args[0], "'\n", kEvalUsage), 2);
   }
   if (cla_path.empty())
-    return Fail("eval", absl::StrCat("--cla is required\n", kEvalUsage), 2);
+    return Fail(io, "eval", absl::StrCat("--cla is required\n", kEvalUsage), 2);
   if (!matrix_in.empty() && !matrix_out.empty()) {
-    return Fail("eval",
+    return Fail(io, "eval",
                 "--matrix writes the matrix computed from the stored models; "
                 "it cannot be "
                 "combined with --from_matrix",
                 2);
   }
   absl::StatusOr<eval::Classification> cla = eval::ReadClaFile(cla_path);
-  if (!cla.ok()) return Fail("eval", std::string(cla.status().message()), 1);
+  if (!cla.ok())
+    return Fail(io, "eval", std::string(cla.status().message()), 1);
   std::vector<std::string> models;
   if (models_path.empty()) {
     models = cla->ModelsInOrder();
@@ -189,50 +170,50 @@ int RunEval(const Args& args) {
     absl::StatusOr<std::vector<std::string>> list =
         eval::ReadModelListFile(models_path);
     if (!list.ok())
-      return Fail("eval", std::string(list.status().message()), 1);
+      return Fail(io, "eval", std::string(list.status().message()), 1);
     models = *std::move(list);
     for (size_t i = 0; i < models.size(); ++i) {
       if (!cla->ClassOf(models[i])) {
         return Fail(
-            "eval",
+            io, "eval",
             absl::StrCat(models_path, " line ", i + 1, " (model '", models[i],
                          "'): not in the class file ", cla_path),
             1);
       }
     }
     if (models.size() < cla->model_count()) {
-      std::fprintf(stderr,
-                   "radish eval: note: %zu of the class file's %zu models are "
-                   "not in %s and "
-                   "are left out (class sizes count listed models only)\n",
-                   cla->model_count() - models.size(), cla->model_count(),
-                   models_path.c_str());
+      io.err << absl::StrFormat(
+          "radish eval: note: %zu of the class file's %zu models are not in "
+          "%s and are left out (class sizes count listed models only)\n",
+          cla->model_count() - models.size(), cla->model_count(), models_path);
     }
   }
 
-  absl::StatusOr<DescriptorChoice> descriptor = DescriptorFromFlags();
+  absl::StatusOr<DescriptorChoice> descriptor =
+      DescriptorNamed(options.common.profile.descriptor);
   if (!descriptor.ok()) {
-    return Fail("eval", std::string(descriptor.status().message()), 2);
+    return Fail(io, "eval", std::string(descriptor.status().message()), 2);
   }
   absl::StatusOr<eval::DistanceMatrix> matrix =
       matrix_in.empty()
-          ? MatrixFromIndex(models, *descriptor)
+          ? MatrixFromIndex(options, models, *descriptor)
           : eval::ReadDistanceMatrixFile(matrix_in, models.size());
   if (!matrix.ok())
-    return Fail("eval", std::string(matrix.status().message()), 1);
+    return Fail(io, "eval", std::string(matrix.status().message()), 1);
   if (!matrix_out.empty()) {
     absl::Status s = eval::WriteDistanceMatrixFile(*matrix, matrix_out);
-    if (!s.ok()) return Fail("eval", std::string(s.message()), 1);
+    if (!s.ok()) return Fail(io, "eval", std::string(s.message()), 1);
   }
   const std::string source =
-      matrix_in.empty() ? "radish-index at " + absl::GetFlag(FLAGS_index)
+      matrix_in.empty() ? "radish-index at " + options.common.services.index
                         : matrix_in;
   absl::StatusOr<eval::Evaluation> ev = eval::Evaluate(*matrix, *cla, models);
   if (!ev.ok()) {
-    return Fail("eval", absl::StrCat(source, ": ", ev.status().message()), 1);
+    return Fail(io, "eval", absl::StrCat(source, ": ", ev.status().message()),
+                1);
   }
 
-  std::string label = absl::GetFlag(FLAGS_label);
+  std::string label = options.label;
   if (label.empty()) {
     label = matrix_in.empty()
                 ? (descriptor->name == "hybrid" ? "radish" : descriptor->name)
@@ -247,21 +228,20 @@ int RunEval(const Args& args) {
     std::ofstream out(out_path, std::ios::binary | std::ios::trunc);
     out << json << "\n";
     out.close();
-    if (!out) return Fail("eval", "cannot write " + out_path, 1);
+    if (!out) return Fail(io, "eval", "cannot write " + out_path, 1);
   }
   if (!plot_path.empty()) {
     absl::Status s =
         eval::WritePrPlotSvg({{label, results.metrics.pr}}, plot_path);
-    if (!s.ok()) return Fail("eval", std::string(s.message()), 1);
+    if (!s.ok()) return Fail(io, "eval", std::string(s.message()), 1);
   }
-  if (absl::GetFlag(FLAGS_json)) {
-    std::printf("%s\n", json.c_str());
+  if (options.common.json) {
+    io.out << json << "\n";
   } else {
-    PrintTable(results);
-    if (!out_path.empty()) std::printf("\nresults: %s\n", out_path.c_str());
+    PrintTable(results, io.out);
+    if (!out_path.empty()) io.out << "\nresults: " << out_path << "\n";
     if (!plot_path.empty())
-      std::printf("%splot: %s\n", out_path.empty() ? "\n" : "",
-                  plot_path.c_str());
+      io.out << (out_path.empty() ? "\n" : "") << "plot: " << plot_path << "\n";
   }
   return 0;
 }

@@ -18,40 +18,29 @@
 // Exit status: 0 every file ingested or skipped; 1 a file failed or a
 // service could not be reached; 2 bad usage; 130 interrupted (no failure).
 #include <signal.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
-#include <cstdio>
 #include <filesystem>
 #include <map>
 #include <mutex>
+#include <ostream>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "absl/container/flat_hash_map.h"
-#include "absl/flags/flag.h"
 #include "absl/strings/ascii.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "clients/radish/command.h"
-#include "clients/radish/common_flags.h"
-#include "clients/radish/eval/results_json.h"
+#include "clients/radish/cli_common.h"
+#include "clients/radish/commands.h"
+#include "clients/radish/json_line.h"
 #include "clients/radish/profile.h"
-
-ABSL_FLAG(bool, force, false,
-          "ingest: describe and store every file again, replacing stored ids");
-ABSL_FLAG(std::string, id_from, "stem",
-          "ingest: each model's id: stem (the file name without its "
-          "extension) or relpath (its path below the folder given, without "
-          "the extension, '/' kept: ShapeNet's <synset>/<model>/models/"
-          "model_normalized)");
-ABSL_FLAG(std::string, id_prefix, "",
-          "ingest: put before every id, e.g. 'shapenet/'");
 
 namespace radish::cli {
 namespace {
@@ -88,7 +77,8 @@ enum class Stage { kQueued, kDescribing, kInserting, kDone };
 // Outcomes and their printing; every method may be called from any thread.
 class Report {
  public:
-  Report(bool json, bool tty) : json_(json), tty_(tty) {}
+  Report(std::ostream& out, bool json, bool tty)
+      : out_(out), json_(json), tty_(tty) {}
 
   void Start(const std::vector<Item>* items, int to_process) {
     std::lock_guard<std::mutex> l(mu_);
@@ -153,37 +143,32 @@ class Report {
     std::lock_guard<std::mutex> l(mu_);
     const double seconds =
         std::chrono::duration<double>(Clock::now() - start_).count();
-    if (tty_) std::printf("\r\033[K");
+    if (tty_) out_ << "\r\033[K";
     if (json_) {
-      std::string not_meshes;
-      for (const auto& [ext, n] : not_meshes_) {
-        absl::StrAppend(&not_meshes, not_meshes.empty() ? "" : ", ",
-                        eval::JsonQuote(ext), ": ", n);
+      Json failures = Json::array();
+      for (const Failure& f : failures_) {
+        failures.push_back(Json{
+            {"path", f.item.path}, {"id", f.item.id}, {"reason", f.reason}});
       }
-      std::string s = absl::StrFormat(
-          "{\"ingested\": %d, \"skipped\": %d, \"failed\": %d, \"not_sent\": "
-          "%d, \"interrupted\": %s, \"seconds\": %.3f, \"not_meshes\": {%s}, "
-          "\"failures\": [",
-          ingested_, skipped_, failures_.size(), unsent,
-          interrupted ? "true" : "false", seconds, not_meshes);
-      for (size_t f = 0; f < failures_.size(); ++f) {
-        absl::StrAppend(&s, f ? ", " : "",
-                        "{\"path\": ", eval::JsonQuote(failures_[f].item.path),
-                        ", \"id\": ", eval::JsonQuote(failures_[f].item.id),
-                        ", \"reason\": ", eval::JsonQuote(failures_[f].reason),
-                        "}");
-      }
-      std::printf("%s]}\n", s.c_str());
+      const Json summary = {{"ingested", ingested_},
+                            {"skipped", skipped_},
+                            {"failed", failures_.size()},
+                            {"not_sent", unsent},
+                            {"interrupted", interrupted},
+                            {"seconds", std::round(seconds * 1000) / 1000},
+                            {"not_meshes", Json(not_meshes_)},
+                            {"failures", std::move(failures)}};
+      out_ << JsonLine(summary) << "\n";
     } else {
-      std::printf(
+      out_ << absl::StrFormat(
           "%singested %d, skipped %d (already stored), failed %zu in %.1f s "
           "(%.1f meshes/s)\n",
           interrupted ? "interrupted: " : "", ingested_, skipped_,
           failures_.size(), seconds,
           seconds > 0 ? (ingested_ + failures_.size()) / seconds : 0.0);
       if (unsent > 0) {
-        std::printf("%d files not sent; run the same command again to go on\n",
-                    unsent);
+        out_ << unsent
+             << " files not sent; run the same command again to go on\n";
       }
       if (!not_meshes_.empty()) {
         std::string list;
@@ -193,17 +178,17 @@ class Report {
                           ext.empty() ? "without extension" : ext);
           total += n;
         }
-        std::printf(
-            "%d files in the folders are not meshes radish reads (.off, .obj, "
-            ".ply, .stl) and were left alone: %s\n",
-            total, list.c_str());
+        out_ << total
+             << " files in the folders are not meshes radish reads (.off, "
+                ".obj, .ply, .stl) and were left alone: "
+             << list << "\n";
       }
-      if (!failures_.empty()) std::printf("failures:\n");
+      if (!failures_.empty()) out_ << "failures:\n";
       for (const Failure& f : failures_) {
-        std::printf("  %s: %s\n", f.item.path.c_str(), f.reason.c_str());
+        out_ << "  " << f.item.path << ": " << f.reason << "\n";
       }
     }
-    std::fflush(stdout);
+    out_.flush();
   }
 
  private:
@@ -217,22 +202,17 @@ class Report {
   }
   void LineFor(const char* what, const Item& item, const std::string& detail) {
     if (json_) {
-      std::printf("{\"event\": \"%s\", \"id\": %s, \"path\": %s%s%s}\n", what,
-                  eval::JsonQuote(item.id).c_str(),
-                  eval::JsonQuote(item.path).c_str(),
-                  detail.empty() ? "" : ", \"reason\": ",
-                  detail.empty() ? "" : eval::JsonQuote(detail).c_str());
+      Json event = {{"event", what}, {"id", item.id}, {"path", item.path}};
+      if (!detail.empty()) event["reason"] = detail;
+      out_ << JsonLine(event) << "\n";
     } else if (tty_) {
       // Only failures get a line of their own above the progress bar.
       if (std::string(what) == "failed") {
-        std::printf("\r\033[Kfailed %s: %s\n", item.path.c_str(),
-                    detail.c_str());
+        out_ << "\r\033[Kfailed " << item.path << ": " << detail << "\n";
       }
-    } else if (detail.empty()) {
-      std::printf("%s %s (%s)\n", what, item.id.c_str(), item.path.c_str());
     } else {
-      std::printf("%s %s (%s): %s\n", what, item.id.c_str(), item.path.c_str(),
-                  detail.c_str());
+      out_ << what << " " << item.id << " (" << item.path << ")"
+           << (detail.empty() ? "" : ": ") << detail << "\n";
     }
   }
   void DrawLocked() {
@@ -252,11 +232,13 @@ class Report {
     if (rate > 0 && done < to_process_) {
       eta = absl::StrFormat("%.0fs", (to_process_ - done) / rate);
     }
-    std::printf("\r\033[K[%s] %d/%d  %.1f/s  ETA %s  %zu failed", bar.c_str(),
-                done, to_process_, rate, eta.c_str(), failures_.size());
-    std::fflush(stdout);
+    out_ << absl::StrFormat("\r\033[K[%s] %d/%d  %.1f/s  ETA %s  %zu failed",
+                            bar, done, to_process_, rate, eta,
+                            failures_.size());
+    out_.flush();
   }
 
+  std::ostream& out_;
   const bool json_;
   const bool tty_;
   std::mutex mu_;
@@ -276,16 +258,16 @@ struct IdRule {
   std::string prefix;
 };
 
-absl::StatusOr<IdRule> IdRuleFromFlags() {
+absl::StatusOr<IdRule> IdRuleFrom(const IngestOptions& options) {
   IdRule rule;
-  const std::string from = absl::GetFlag(FLAGS_id_from);
+  const std::string& from = options.id_from;
   if (from == "relpath") {
     rule.relpath = true;
   } else if (from != "stem") {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "--id_from must be stem or relpath, not '", from, "'"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("--id_from must be stem or relpath, not '", from, "'"));
   }
-  rule.prefix = absl::GetFlag(FLAGS_id_prefix);
+  rule.prefix = options.id_prefix;
   return rule;
 }
 
@@ -355,27 +337,30 @@ std::vector<Item> CollectFiles(const Args& paths, const IdRule& rule,
 
 }  // namespace
 
-int RunIngest(const Args& paths) {
+int RunIngest(const IngestOptions& options, const Args& paths,
+              const CommandIo& io) {
+  const CommonOptions& common = options.common;
   if (paths.empty()) {
-    return Fail("ingest",
+    return Fail(io, "ingest",
                 "name at least one mesh file or folder, e.g. radish ingest "
                 "meshes/",
                 2);
   }
-  absl::StatusOr<v1::DescriptorParams> params = ParamsFromFlags();
+  absl::StatusOr<v1::DescriptorParams> params = ParamsFrom(common.profile);
   if (!params.ok())
-    return Fail("ingest", std::string(params.status().message()), 2);
-  const bool force = absl::GetFlag(FLAGS_force);
-  const bool json = absl::GetFlag(FLAGS_json);
-  absl::StatusOr<IdRule> ids = IdRuleFromFlags();
-  if (!ids.ok()) return Fail("ingest", std::string(ids.status().message()), 2);
-  Report report(json, !json && isatty(STDOUT_FILENO));
+    return Fail(io, "ingest", std::string(params.status().message()), 2);
+  const bool force = options.force;
+  const bool json = common.json;
+  absl::StatusOr<IdRule> ids = IdRuleFrom(options);
+  if (!ids.ok())
+    return Fail(io, "ingest", std::string(ids.status().message()), 2);
+  Report report(io.out, json, !json && io.out_is_terminal);
 
   const std::vector<Item> items = CollectFiles(paths, *ids, &report);
-  IndexClient index = MakeIndexClient();
+  IndexClient index = MakeIndexClient(common.services);
   absl::StatusOr<v1::StatsResponse> stats = index.Stats();
   if (!stats.ok())
-    return Fail("ingest", std::string(stats.status().message()), 1);
+    return Fail(io, "ingest", std::string(stats.status().message()), 1);
 
   // Resumable: ids already stored are skipped.
   std::vector<size_t> todo;
@@ -387,13 +372,13 @@ int RunIngest(const Args& paths) {
         continue;
       }
       if (got.status().code() != absl::StatusCode::kNotFound) {
-        return Fail("ingest", std::string(got.status().message()), 1);
+        return Fail(io, "ingest", std::string(got.status().message()), 1);
       }
     }
     todo.push_back(i);
   }
   if (items.empty() && report.failed() == 0) {
-    return Fail("ingest", "no mesh files (.off .obj .ply .stl) found", 1);
+    return Fail(io, "ingest", "no mesh files (.off .obj .ply .stl) found", 1);
   }
 
   report.Start(&items, static_cast<int>(todo.size()));
@@ -405,11 +390,11 @@ int RunIngest(const Args& paths) {
   for (size_t i : todo) index_of_id[items[i].id] = i;
 
   g_interrupted.store(false);
-  InstallSigint();
+  if (options.catch_sigint) InstallSigint();
   // A stream's deadline: --deadline_s per mesh it carries.
   const auto stream_deadline =
-      CallDeadline() * std::max<size_t>(1, todo.size());
-  ExtractorClient extractor = MakeExtractorClient();
+      CallDeadline(common.services) * std::max<size_t>(1, todo.size());
+  ExtractorClient extractor = MakeExtractorClient(common);
   std::unique_ptr<ExtractorClient::DescribeStream> describe =
       extractor.OpenDescribeStream(stream_deadline);
   std::unique_ptr<IndexClient::InsertStream> insert =
@@ -515,7 +500,7 @@ int RunIngest(const Args& paths) {
   feeder.join();
   describer.join();
   const absl::Status insert_status = insert->Finish();
-  signal(SIGINT, SIG_DFL);
+  if (options.catch_sigint) signal(SIGINT, SIG_DFL);
 
   // Whatever has no outcome yet failed with its stream.
   const bool interrupted = g_interrupted.load();
@@ -543,8 +528,7 @@ int RunIngest(const Args& paths) {
     }
   }
   report.Summary(not_sent, interrupted);
-  if (!hint.empty())
-    std::fprintf(stderr, "radish ingest: %s\n", hint.c_str() + 1);
+  if (!hint.empty()) io.err << "radish ingest: " << hint.substr(1) << "\n";
   if (report.failed() > 0) return 1;
   return interrupted ? 130 : 0;
 }

@@ -1,38 +1,66 @@
 // radish: the command-line client of radish-extractor and radish-index.
-// Each subcommand lives in a file of its own and is listed in kCommands.
+// A thin dispatcher: it parses the flags, turns them into the command's
+// options (cli_flags.h) and runs the command of the radish_cli library
+// (commands.h) on stdout and stderr. Each command is listed in kCommands.
+#include <unistd.h>
+
 #include <cstdio>
+#include <iostream>
 #include <string>
 #include <vector>
 
 #include "absl/flags/parse.h"
 #include "absl/strings/str_cat.h"
-#include "clients/radish/command.h"
-#include "clients/radish/common_flags.h"
+#include "clients/radish/cli_flags.h"
+#include "clients/radish/commands.h"
 #include "services/common/log_level.h"
 #include "services/common/server_main.h"
 
 namespace radish::cli {
 namespace {
 
+struct Command {
+  const char* name;
+  const char* synopsis;  // one line for the usage text
+  int (*run)(const Args& args, const CommandIo& io);
+};
+
+// Each command with its options from the flags.
+template <int (*kRun)(const CommonOptions&, const Args&, const CommandIo&)>
+int WithCommonOptions(const Args& args, const CommandIo& io) {
+  return kRun(CommonOptionsFromFlags(), args, io);
+}
+int Ingest(const Args& args, const CommandIo& io) {
+  return RunIngest(IngestOptionsFromFlags(), args, io);
+}
+int Query(const Args& args, const CommandIo& io) {
+  return RunQuery(QueryOptionsFromFlags(), args, io);
+}
+int Eval(const Args& args, const CommandIo& io) {
+  return RunEval(EvalOptionsFromFlags(), args, io);
+}
+
 constexpr Command kCommands[] = {
     {"ingest",
      "ingest PATH... [--force]   describe and store meshes and folders",
-     &RunIngest},
+     &Ingest},
     {"query",
      "query MESH | --id ID [-k 10] the nearest stored models, streamed",
-     &RunQuery},
+     &Query},
     {"eval",
      "eval --cla F.cla ...        retrieval metrics (NN FT ST E DCG AP, PR)",
-     &RunEval},
+     &Eval},
     {"plot",
      "plot A.json... --out F      PR curves of several results, one SVG",
-     &RunPlot},
+     &WithCommonOptions<&RunPlot>},
     {"render", "render MESH --out DIR       the 13 views as PNG files",
-     &RunRender},
-    {"stats", "stats [--json]              what radish-index holds", &RunStats},
-    {"delete", "delete ID...                remove stored models", &RunDelete},
+     &WithCommonOptions<&RunRender>},
+    {"stats", "stats [--json]              what radish-index holds",
+     &WithCommonOptions<&RunStats>},
+    {"delete", "delete ID...                remove stored models",
+     &WithCommonOptions<&RunDelete>},
     {"describe", "describe MESH...            each mesh's descriptor",
-     &RunDescribe},
+     &WithCommonOptions<&RunDescribe>},
 };
 
 std::string Usage() {
@@ -48,7 +76,8 @@ std::string Usage() {
       "--json\n"
       "  radish query --id m42 --exact --component local --normalisation "
       "per-query\n"
-      "  radish ingest meshes/ --profile paper  # SPEC's paper-exact descriptor\n"
+      "  radish ingest meshes/ --profile paper  # SPEC's paper-exact "
+      "descriptor\n"
       "  radish ingest ShapeNetCore/ --id_from relpath --id_prefix sn/\n"
       "  radish query chair.obj --profile paper --poses 48  # 48 cube poses\n"
       "  radish eval --cla shapes-dev.cla --matrix radish.f32 --json\n"
@@ -75,12 +104,6 @@ std::string Usage() {
 }
 
 }  // namespace
-
-int Fail(const char* command, const std::string& message, int code) {
-  std::fprintf(stderr, "radish %s: %s\n", command, message.c_str());
-  return code;
-}
-
 }  // namespace radish::cli
 
 namespace {
@@ -115,8 +138,10 @@ int main(int argc, char** argv) {
   }
   const std::string name = positional[1];
   const radish::cli::Args args(positional.begin() + 2, positional.end());
+  const radish::cli::CommandIo io{std::cout, std::cerr,
+                                  isatty(STDOUT_FILENO) == 1};
   for (const radish::cli::Command& c : radish::cli::kCommands) {
-    if (name == c.name) return c.run(args);
+    if (name == c.name) return c.run(args, io);
   }
   std::fprintf(stderr, "radish: unknown command '%s'\n\n%s", name.c_str(),
                usage.c_str());

@@ -3,16 +3,12 @@
 //
 // Exit status: 0 done; 1 a file could not be read or written; 2 the command
 // line is wrong.
-#include <cstdio>
 #include <filesystem>
 #include <string>
 #include <vector>
 
-#include "absl/flags/declare.h"
-#include "absl/flags/flag.h"
 #include "absl/strings/str_cat.h"
-#include "clients/radish/command.h"
-#include "clients/radish/common_flags.h"
+#include "clients/radish/commands.h"
 #include "clients/radish/eval/pr_plot.h"
 #include "clients/radish/eval/results_json.h"
 
@@ -30,10 +26,11 @@ constexpr char kPlotUsage[] =
 
 }  // namespace
 
-int RunPlot(const Args& files) {
-  const std::string out = absl::GetFlag(FLAGS_out);
+int RunPlot(const CommonOptions& options, const Args& files,
+            const CommandIo& io) {
+  const std::string& out = options.out;
   if (files.empty() || out.empty()) {
-    return Fail("plot",
+    return Fail(io, "plot",
                 absl::StrCat(files.empty() ? "name at least one results file"
                                            : "--out FILE.svg is required",
                              "\n", kPlotUsage),
@@ -44,7 +41,7 @@ int RunPlot(const Args& files) {
     absl::StatusOr<std::vector<eval::Results>> results =
         eval::ReadResultsJsonFile(file);
     if (!results.ok())
-      return Fail("plot", std::string(results.status().message()), 1);
+      return Fail(io, "plot", std::string(results.status().message()), 1);
     for (eval::Results& r : *results) {
       if (r.label.empty())
         r.label = std::filesystem::path(file).stem().string();
@@ -52,9 +49,9 @@ int RunPlot(const Args& files) {
     }
   }
   absl::Status s = eval::WritePrPlotSvg(series, out);
-  if (!s.ok()) return Fail("plot", std::string(s.message()), 1);
-  std::printf("%s: %zu curve%s\n", out.c_str(), series.size(),
-              series.size() == 1 ? "" : "s");
+  if (!s.ok()) return Fail(io, "plot", std::string(s.message()), 1);
+  io.out << out << ": " << series.size() << " curve"
+         << (series.size() == 1 ? "" : "s") << "\n";
   return 0;
 }
 

@@ -3,27 +3,9 @@
 #include <optional>
 #include <string>
 
-#include "absl/flags/flag.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
-#include "clients/radish/descriptor_flag.h"
-
-ABSL_FLAG(
-    std::string, profile, "radish",
-    "the configuration to describe and search with: radish (the "
-    "measured default: align cpca, 26 views, cube-map G and harmonic "
-    "shell energies, the minimum over the 48 cube poses, sqrt values, "
-    "grid 2, offset 0.25, weight_local 0.6, context_k 20) or paper (SPEC's "
-    "paper-exact descriptor and distance). Flags given override it; "
-    "ingest and query an index with one profile (docs/retrieval.md)");
-
-ABSL_FLAG(double, weight_local, 0,
-          "query, eval: the local share w of the hybrid distance, in (0, 1]; "
-          "0: the profile's (0.6 for radish, 0.5 for paper)");
-ABSL_FLAG(std::optional<int>, context_k, std::nullopt,
-          "query, eval: contextual ranking, d / sqrt(r_query r_item) with r "
-          "the mean distance to the k nearest stored items; 0: off "
-          "(default: the profile's, 20 for radish, off for paper)");
+#include "clients/radish/descriptor_choice.h"
 
 namespace radish::cli {
 
@@ -50,14 +32,12 @@ absl::StatusOr<Profile> ProfileNamed(absl::string_view name) {
       "--profile must be radish (the default) or paper, not '", name, "'"));
 }
 
-absl::StatusOr<Profile> ProfileFromFlags() {
-  return ProfileNamed(absl::GetFlag(FLAGS_profile));
-}
-
-absl::Status SetRankingFromFlags(v1::SearchRequest* request) {
-  absl::StatusOr<Profile> profile = ProfileFromFlags();
+absl::Status SetRanking(const ProfileOptions& options,
+                        v1::SearchRequest* request) {
+  absl::StatusOr<Profile> profile = ProfileNamed(options.profile);
   if (!profile.ok()) return profile.status();
-  absl::StatusOr<DescriptorChoice> descriptor = DescriptorFromFlags();
+  absl::StatusOr<DescriptorChoice> descriptor =
+      DescriptorNamed(options.descriptor);
   if (!descriptor.ok()) return descriptor.status();
   if (descriptor->one_component() ||
       request->component() == v1::COMPONENT_GLOBAL ||
@@ -65,7 +45,7 @@ absl::Status SetRankingFromFlags(v1::SearchRequest* request) {
     // Only the hybrid ranking has a local share (and a context): a baseline
     // or one component keeps the profile's context_k (hybrid ranking only)
     // and never its weight.
-    if (absl::GetFlag(FLAGS_weight_local) != 0) {
+    if (options.weight_local != 0) {
       return absl::InvalidArgumentError(
           "--weight_local weighs the hybrid's two components; a baseline "
           "descriptor or a single component has one");
@@ -76,15 +56,14 @@ absl::Status SetRankingFromFlags(v1::SearchRequest* request) {
       profile->context_k = 0;
     }
   }
-  const double w = absl::GetFlag(FLAGS_weight_local) != 0
-                       ? absl::GetFlag(FLAGS_weight_local)
-                       : profile->weight_local;
+  const double w =
+      options.weight_local != 0 ? options.weight_local : profile->weight_local;
   if (!(w >= 0 && w <= 1)) {  // NaN fails too
     return absl::InvalidArgumentError(
         "--weight_local must be in (0, 1] (0: the index's default, 0.5)");
   }
-  const int context_k = absl::GetFlag(FLAGS_context_k)
-                            .value_or(static_cast<int>(profile->context_k));
+  const int context_k =
+      options.context_k.value_or(static_cast<int>(profile->context_k));
   if (context_k < 0) {
     return absl::InvalidArgumentError("--context_k must be >= 0 (0: off)");
   }

@@ -20,6 +20,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
+#include "clients/radish/options.h"
 #include "radish/v1/descriptor.pb.h"
 #include "radish/v1/index.pb.h"
 
@@ -46,16 +47,14 @@ struct Profile {
 // The profile called `name`; InvalidArgument naming the known ones.
 absl::StatusOr<Profile> ProfileNamed(absl::string_view name);
 
-// The profile of --profile.
-absl::StatusOr<Profile> ProfileFromFlags();
-
-// Sets SearchRequest.weight_local and context_k from --weight_local and
-// --context_k where given, else from the profile. With a baseline
-// --descriptor, or a request for the global or local component, no weight is
+// Sets SearchRequest.weight_local and context_k from options.weight_local
+// and context_k where given, else from options.profile. With a baseline
+// descriptor, or a request for the global or local component, no weight is
 // set (InvalidArgument for --weight_local); a component also drops the
 // profile's context_k (contextual ranking is the hybrid ranking's). Call
 // after setting request->component().
-absl::Status SetRankingFromFlags(v1::SearchRequest* request);
+absl::Status SetRanking(const ProfileOptions& options,
+                        v1::SearchRequest* request);
 
 // For a refusal that names two descriptor identities (the index holds
 // descriptors made with other parameters): what to do about it; empty for

@@ -5,29 +5,14 @@
 //
 // Exit status: 0 done; 1 a service failed or refused the query; 2 bad usage.
 #include <cstdint>
-#include <cstdio>
 #include <string>
 
-#include "absl/flags/flag.h"
 #include "absl/strings/str_cat.h"
-#include "clients/radish/command.h"
-#include "clients/radish/common_flags.h"
-#include "clients/radish/eval/results_json.h"
+#include "absl/strings/str_format.h"
+#include "clients/radish/cli_common.h"
+#include "clients/radish/commands.h"
+#include "clients/radish/json_line.h"
 #include "clients/radish/profile.h"
-
-ABSL_FLAG(std::string, id, "", "query: search with this stored model");
-ABSL_FLAG(int, k, 10, "query: results wanted (1..the index's max_k)");
-ABSL_FLAG(bool, exact, false,
-          "query: skip the pre-filter and scan every stored descriptor");
-ABSL_FLAG(std::string, normalisation, "global",
-          "query: global (the stored set's maxima) or per-query");
-ABSL_FLAG(std::string, component, "hybrid",
-          "query: the distance ranked by: hybrid, global or local");
-ABSL_FLAG(int, poses, 0,
-          "query: match the mesh in this many cube-group poses, 24 (the "
-          "rotations) or 48 (with mirror images); an item's distance is the "
-          "minimum over them (docs/retrieval.md). 0 or 1: the mesh as it is. "
-          "Not with --id");
 
 namespace radish::cli {
 namespace {
@@ -40,12 +25,13 @@ constexpr char kQueryUsage[] =
     "                    [--profile radish|paper] [--weight_local W] "
     "[--context_k K] [--json]";
 
-absl::Status FillOptions(v1::SearchRequest* request) {
-  const int k = absl::GetFlag(FLAGS_k);
+absl::Status FillOptions(const QueryOptions& options,
+                         v1::SearchRequest* request) {
+  const int k = options.k;
   if (k < 1) return absl::InvalidArgumentError("-k must be at least 1");
   request->set_k(k);
-  request->set_exact(absl::GetFlag(FLAGS_exact));
-  const std::string norm = absl::GetFlag(FLAGS_normalisation);
+  request->set_exact(options.exact);
+  const std::string& norm = options.normalisation;
   if (norm == "global") {
     request->set_normalisation(v1::NORMALISATION_GLOBAL);
   } else if (norm == "per-query" || norm == "per_query") {
@@ -54,7 +40,7 @@ absl::Status FillOptions(v1::SearchRequest* request) {
     return absl::InvalidArgumentError(
         "--normalisation must be global or per-query");
   }
-  const std::string component = absl::GetFlag(FLAGS_component);
+  const std::string& component = options.component;
   if (component == "hybrid") {
     request->set_component(v1::COMPONENT_HYBRID);
   } else if (component == "global") {
@@ -65,12 +51,11 @@ absl::Status FillOptions(v1::SearchRequest* request) {
     return absl::InvalidArgumentError(
         "--component must be hybrid, global or local");
   }
-  return SetRankingFromFlags(request);
+  return SetRanking(options.common.profile, request);
 }
 
 // The --poses value as DescribeRequest.poses.
-absl::StatusOr<uint32_t> PoseCountFromFlags(bool by_id) {
-  const int poses = absl::GetFlag(FLAGS_poses);
+absl::StatusOr<uint32_t> PoseCount(int poses, bool by_id) {
   if (poses != 0 && poses != 1 && poses != 24 && poses != 48) {
     return absl::InvalidArgumentError(
         absl::StrCat("--poses must be 24 or 48 (or 0, 1: none), not ", poses));
@@ -85,47 +70,49 @@ absl::StatusOr<uint32_t> PoseCountFromFlags(bool by_id) {
 
 }  // namespace
 
-int RunQuery(const Args& args) {
-  const std::string id = absl::GetFlag(FLAGS_id);
+int RunQuery(const QueryOptions& options, const Args& args,
+             const CommandIo& io) {
+  const CommonOptions& common = options.common;
+  const std::string& id = options.id;
   if (args.size() > 1 || (args.empty() == id.empty())) {
-    return Fail("query",
+    return Fail(io, "query",
                 absl::StrCat("name one mesh file or --id ID\n", kQueryUsage),
                 2);
   }
   v1::SearchRequest request;
-  if (absl::Status s = FillOptions(&request); !s.ok()) {
-    return Fail("query", absl::StrCat(s.message(), "\n", kQueryUsage), 2);
+  if (absl::Status s = FillOptions(options, &request); !s.ok()) {
+    return Fail(io, "query", absl::StrCat(s.message(), "\n", kQueryUsage), 2);
   }
-  absl::StatusOr<uint32_t> poses = PoseCountFromFlags(!id.empty());
+  absl::StatusOr<uint32_t> poses = PoseCount(options.poses, !id.empty());
   if (!poses.ok()) {
-    return Fail("query",
+    return Fail(io, "query",
                 absl::StrCat(poses.status().message(), "\n", kQueryUsage), 2);
   }
   if (!id.empty()) {
     request.set_id(id);
   } else {
-    absl::StatusOr<v1::DescriptorParams> params = ParamsFromFlags();
+    absl::StatusOr<v1::DescriptorParams> params = ParamsFrom(common.profile);
     if (!params.ok())
-      return Fail("query", std::string(params.status().message()), 2);
+      return Fail(io, "query", std::string(params.status().message()), 2);
     if (*poses > 1 && params->pose_group() > 1) {
-      return Fail("query",
+      return Fail(io, "query",
                   "--poses is not needed: the profile's records are compared "
                   "over the 48 cube poses by the index itself (pose group); "
                   "--poses is for SPEC's 13-view records (--profile paper)",
                   2);
     }
     if (*poses > 1 && params->frames_size() > 1) {
-      return Fail("query",
+      return Fail(io, "query",
                   "--poses needs single-frame descriptors, and these "
                   "parameters describe in several frames; for --poses, ingest "
                   "and query with --profile paper",
                   2);
     }
     absl::StatusOr<v1::DescribeResponse> d =
-        MakeExtractorClient().DescribeFilePoses(args[0], *params, *poses);
+        MakeExtractorClient(common).DescribeFilePoses(args[0], *params, *poses);
     if (!d.ok()) {
-      return Fail("query", absl::StrCat(args[0], ": ", d.status().message()),
-                  1);
+      return Fail(io, "query",
+                  absl::StrCat(args[0], ": ", d.status().message()), 1);
     }
     // The index takes the record as pose 0 and `poses` as the others.
     *request.mutable_record() = d->record();
@@ -133,31 +120,33 @@ int RunQuery(const Args& args) {
       *request.add_poses() = d->poses(i);
   }
 
-  const bool json = absl::GetFlag(FLAGS_json);
+  const bool json = common.json;
   // The header comes with the first result, so a refused search prints
   // only its error.
   bool header = json;
-  IndexClient index = MakeIndexClient();
+  IndexClient index = MakeIndexClient(common.services);
   absl::Status s = index.Search(request, [&](const v1::SearchResult& r) {
     if (!header) {
-      std::printf("%5s  %-24s %12s %12s %12s\n", "rank", "id", "distance",
-                  "d_global", "d_local");
+      io.out << absl::StrFormat("%5s  %-24s %12s %12s %12s\n", "rank", "id",
+                                "distance", "d_global", "d_local");
       header = true;
     }
     if (json) {
-      std::printf(
-          "{\"rank\": %u, \"id\": %s, \"distance\": %.9g, \"d_global\": %.9g, "
-          "\"d_local\": %.9g}\n",
-          r.rank(), eval::JsonQuote(r.id()).c_str(), r.distance(), r.d_global(),
-          r.d_local());
+      const Json line = {{"rank", r.rank()},
+                         {"id", r.id()},
+                         {"distance", r.distance()},
+                         {"d_global", r.d_global()},
+                         {"d_local", r.d_local()}};
+      io.out << JsonLine(line) << "\n";
     } else {
-      std::printf("%5u  %-24s %12.6f %12.6f %12.6f\n", r.rank(), r.id().c_str(),
-                  r.distance(), r.d_global(), r.d_local());
+      io.out << absl::StrFormat("%5u  %-24s %12.6f %12.6f %12.6f\n", r.rank(),
+                                r.id(), r.distance(), r.d_global(),
+                                r.d_local());
     }
-    std::fflush(stdout);
+    io.out.flush();
   });
   if (!s.ok()) {
-    return Fail("query",
+    return Fail(io, "query",
                 absl::StrCat(s.message(), IdentityMismatchHint(s.message())),
                 1);
   }

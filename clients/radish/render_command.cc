@@ -1,40 +1,43 @@
 // radish render MESH --out DIR: the 13 views as PNG files named by view.
-#include <cstdio>
+//
+// Exit status: 0 done; 1 the extractor failed or a file could not be
+// written; 2 bad usage.
 #include <filesystem>
 #include <fstream>
+#include <string>
 
-#include "absl/flags/flag.h"
-#include "clients/radish/command.h"
-#include "clients/radish/common_flags.h"
+#include "clients/radish/cli_common.h"
+#include "clients/radish/commands.h"
 
 namespace radish::cli {
 
-int RunRender(const Args& paths) {
-  const std::string out = absl::GetFlag(FLAGS_out);
+int RunRender(const CommonOptions& options, const Args& paths,
+              const CommandIo& io) {
+  const std::string& out = options.out;
   if (paths.size() != 1 || out.empty()) {
-    return Fail("render", "usage: radish render MESH --out DIR", 2);
+    return Fail(io, "render", "usage: radish render MESH --out DIR", 2);
   }
-  absl::StatusOr<v1::DescriptorParams> params = ParamsFromFlags();
+  absl::StatusOr<v1::DescriptorParams> params = ParamsFrom(options.profile);
   if (!params.ok())
-    return Fail("render", std::string(params.status().message()), 2);
-  ExtractorClient client = MakeExtractorClient();
+    return Fail(io, "render", std::string(params.status().message()), 2);
+  ExtractorClient client = MakeExtractorClient(options);
   absl::StatusOr<v1::RenderViewsResponse> views =
       client.RenderFile(paths[0], *params);
   if (!views.ok()) {
-    return Fail("render",
+    return Fail(io, "render",
                 paths[0] + ": " + std::string(views.status().message()), 1);
   }
   std::error_code ec;
   std::filesystem::create_directories(out, ec);
   if (ec)
-    return Fail("render", "cannot create " + out + ": " + ec.message(), 1);
+    return Fail(io, "render", "cannot create " + out + ": " + ec.message(), 1);
   for (const v1::RenderedView& v : views->views()) {
     const std::string file =
         (std::filesystem::path(out) / (v.name() + ".png")).string();
     std::ofstream f(file, std::ios::binary);
     f.write(v.png().data(), static_cast<std::streamsize>(v.png().size()));
-    if (!f) return Fail("render", "cannot write " + file, 1);
-    std::printf("%s\n", file.c_str());
+    if (!f) return Fail(io, "render", "cannot write " + file, 1);
+    io.out << file << "\n";
   }
   return 0;
 }

@@ -97,10 +97,6 @@ Results ResultsFrom(const Evaluation& ev, std::string label) {
   return r;
 }
 
-std::string JsonQuote(absl::string_view s) {
-  return cli::JsonLine(Json(std::string(s)));
-}
-
 std::string ResultsToJson(const Results& r) {
   const Scores& m = r.metrics;
   Json j = {{"label", r.label},   {"NN", m.nn},

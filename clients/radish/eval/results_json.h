@@ -45,9 +45,6 @@ absl::StatusOr<std::vector<Results>> ParseResultsJson(
 absl::StatusOr<std::vector<Results>> ReadResultsJsonFile(
     const std::string& path);
 
-// `s` as a JSON string literal, quotes included (cli::JsonLine).
-std::string JsonQuote(absl::string_view s);
-
 }  // namespace radish::eval
 
 #endif  // RADISH_CLIENTS_RADISH_EVAL_RESULTS_JSON_H_

@@ -1,5 +1,5 @@
-// --descriptor: which descriptor ingest, query and describe ask the extractor
-// for, and what eval ranks by (docs/baselines.md).
+// --descriptor (ProfileOptions::descriptor): which descriptor ingest, query and
+// describe ask the extractor for, and what eval ranks by (docs/baselines.md).
 //   hybrid   SPEC's global + local descriptor (the default)
 //   global   eval: the hybrid index ranked by its G component alone
 //   local    eval: ... by its L component alone
@@ -7,17 +7,14 @@
 // For ingest, query and describe, global and local are the hybrid (query
 // picks a component with --component). The CLI does not know the baselines
 // itself: the extractor names the known ones for a name it does not know.
-#ifndef RADISH_CLIENTS_RADISH_DESCRIPTOR_FLAG_H_
-#define RADISH_CLIENTS_RADISH_DESCRIPTOR_FLAG_H_
+#ifndef RADISH_CLIENTS_RADISH_DESCRIPTOR_CHOICE_H_
+#define RADISH_CLIENTS_RADISH_DESCRIPTOR_CHOICE_H_
 
 #include <string>
 
-#include "absl/flags/declare.h"
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "radish/v1/index.pb.h"
-
-ABSL_DECLARE_FLAG(std::string, descriptor);
 
 namespace radish::cli {
 
@@ -31,8 +28,9 @@ struct DescriptorChoice {
   bool one_component() const { return kind != "hybrid"; }
 };
 
-// The choice of --descriptor; InvalidArgument for an empty or malformed name.
-absl::StatusOr<DescriptorChoice> DescriptorFromFlags();
+// The choice `name` (--descriptor) stands for; InvalidArgument for an empty
+// or malformed name.
+absl::StatusOr<DescriptorChoice> DescriptorNamed(const std::string& name);
 
 // Checks that an index whose Stats are `stats` holds `choice`'s descriptors:
 // radish-rd/... for hybrid, global and local, radish-<name>/... for a
@@ -43,4 +41,4 @@ absl::Status CheckIndexHolds(const DescriptorChoice& choice,
 
 }  // namespace radish::cli
 
-#endif  // RADISH_CLIENTS_RADISH_DESCRIPTOR_FLAG_H_
+#endif  // RADISH_CLIENTS_RADISH_DESCRIPTOR_CHOICE_H_

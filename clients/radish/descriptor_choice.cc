@@ -1,18 +1,8 @@
-#include "clients/radish/descriptor_flag.h"
+#include "clients/radish/descriptor_choice.h"
 
-#include "absl/flags/flag.h"
 #include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
-
-ABSL_FLAG(std::string, descriptor, "hybrid",
-          "ingest, query, describe, eval: the descriptor. hybrid (SPEC's "
-          "global + local, the default); eval also takes global or local (the "
-          "hybrid index ranked by one component); or a baseline of the paper: "
-          "d2, shell, sector, spider, ingested into an index of its own "
-          "(docs/baselines.md). A baseline takes only --align (sector, "
-          "spider) of the descriptor flags and ignores the --profile's "
-          "descriptor parameters and weight_local; its context_k applies");
 
 namespace radish::cli {
 namespace {
@@ -30,9 +20,9 @@ std::string KindOfVersion(const std::string& version) {
 
 }  // namespace
 
-absl::StatusOr<DescriptorChoice> DescriptorFromFlags() {
+absl::StatusOr<DescriptorChoice> DescriptorNamed(const std::string& name) {
   DescriptorChoice c;
-  c.name = absl::GetFlag(FLAGS_descriptor);
+  c.name = name;
   if (c.name.empty()) {
     return absl::InvalidArgumentError(
         "--descriptor is empty; give hybrid, global, local or a baseline "
