@@ -40,8 +40,7 @@ IngestPipeline::Outcome IngestPipeline::Run() {
   Outcome outcome;
   outcome.interrupted = Interrupted();
   outcome.not_sent = Settle(outcome.interrupted);
-  // IdentityMismatchHint's text follows a message; here it stands alone.
-  if (!hint_.empty()) outcome.hint = hint_.substr(1);
+  outcome.hint = hint_;
   return outcome;
 }
 
@@ -135,7 +134,10 @@ void IngestPipeline::Acknowledge() {
     } else {
       report_->FailedAt(it->second, ack.error().message());
       // Printed once, however many items it explains.
-      if (hint_.empty()) hint_ = IdentityMismatchHint(ack.error().message());
+      if (hint_.empty()) {
+        hint_ = IdentityMismatchHint(
+            static_cast<absl::StatusCode>(ack.error().code()));
+      }
     }
   }
 }

@@ -59,7 +59,7 @@ class IngestPipeline {
     int not_sent = 0;  // interrupted before they were sent
     bool interrupted = false;
     // What to do about the first refusal an identity mismatch explains
-    // (IdentityMismatchHint, without its leading newline); empty for none.
+    // (IdentityMismatchHint); empty for none.
     std::string hint;
   };
   // Streams every item and reports each outcome; call once.

@@ -3,7 +3,6 @@
 #include <optional>
 #include <string>
 
-#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "clients/radish/descriptor_choice.h"
 
@@ -72,11 +71,9 @@ absl::Status SetRanking(const ProfileOptions& options,
   return absl::OkStatus();
 }
 
-std::string IdentityMismatchHint(absl::string_view message) {
-  if (!absl::StrContains(message, "different versions or parameters")) {
-    return "";
-  }
-  return "\nhint: this index was filled with other descriptor parameters. "
+std::string IdentityMismatchHint(absl::StatusCode code) {
+  if (code != absl::StatusCode::kFailedPrecondition) return "";
+  return "hint: this index was filled with other descriptor parameters. "
          "Use the --profile (and flags) it was ingested with (indexes made "
          "before the profiles existed hold --profile paper descriptors), or "
          "ingest into a fresh --data directory";

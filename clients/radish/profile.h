@@ -56,10 +56,16 @@ absl::StatusOr<Profile> ProfileNamed(absl::string_view name);
 absl::Status SetRanking(const ProfileOptions& options,
                         v1::SearchRequest* request);
 
-// For a refusal that names two descriptor identities (the index holds
-// descriptors made with other parameters): what to do about it; empty for
-// any other message.
-std::string IdentityMismatchHint(absl::string_view message);
+// What to do about a refusal by radish-index with status `code`, one line
+// starting "hint: "; empty when the code says nothing about descriptors.
+// The index answers FAILED_PRECONDITION to an insert or search whose
+// descriptor identity (version, parameters, metric) is not the one it is
+// locked to, and for nothing else it can be asked by the CLI
+// (index/descriptor_record.cc CheckIdentity).
+// TODO(issue 19): match a structured detail (e.g. a google.rpc.ErrorInfo
+// reason such as DESCRIPTOR_IDENTITY_MISMATCH) once radish-index sends one,
+// so another FAILED_PRECONDITION cannot be mistaken for this.
+std::string IdentityMismatchHint(absl::StatusCode code);
 
 }  // namespace radish::cli
 

@@ -146,9 +146,9 @@ int RunQuery(const QueryOptions& options, const Args& args,
     io.out.flush();
   });
   if (!s.ok()) {
+    const std::string hint = IdentityMismatchHint(s.code());
     return Fail(io, "query",
-                absl::StrCat(s.message(), IdentityMismatchHint(s.message())),
-                1);
+                absl::StrCat(s.message(), hint.empty() ? "" : "\n", hint), 1);
   }
   return 0;
 }
