@@ -24,3 +24,7 @@ add_dependencies(radish_log_level_flag_test radish)
 
 # The CLI's one JSON writer.
 radish_add_test(radish_json_line_test SOURCES json_line_test.cc LIBS radish_cli_json)
+
+# The commands of radish_cli against the real services, in process.
+radish_add_test(radish_commands_test SOURCES commands_test.cc
+  LIBS radish_cli radish_extractor_service radish_index_service)

@@ -1,0 +1,471 @@
+// The CLI's commands as library functions (clients/radish/commands.h), run
+// with an options struct and string streams against the real
+// ExtractorService and IndexService, in process on free loopback ports:
+// output, messages and exit codes, as `radish` prints them.
+#include "clients/radish/commands.h"
+
+#include <grpcpp/grpcpp.h>
+
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
+#include "clients/radish/cli_common.h"
+#include "clients/radish/ingest_pipeline.h"
+#include "clients/radish/ingest_report.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "index/index.h"
+#include "nlohmann/json.hpp"
+#include "services/extractor/describer_pool.h"
+#include "services/extractor/extractor_service.h"
+#include "services/index/index_service.h"
+#include "tests/testing/mesh_factory.h"
+#include "tests/testing/mesh_writers.h"
+
+namespace radish::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using ::testing::Not;
+using ::testing::StartsWith;
+using Json = nlohmann::json;
+
+// What a command printed and returned.
+struct Result {
+  int code = -1;
+  std::string out;
+  std::string err;
+};
+
+template <typename Options>
+Result Capture(int (*command)(const Options&, const Args&, const CommandIo&),
+               const Options& options, const Args& args) {
+  std::ostringstream out, err;
+  Result r;
+  r.code = command(options, args, CommandIo{out, err});
+  r.out = out.str();
+  r.err = err.str();
+  return r;
+}
+
+// The lines of `text` that are JSON objects, parsed.
+std::vector<Json> JsonLines(const std::string& text) {
+  std::vector<Json> lines;
+  for (absl::string_view l : absl::StrSplit(text, '\n', absl::SkipEmpty())) {
+    if (l.front() == '{') lines.push_back(Json::parse(l));
+  }
+  return lines;
+}
+
+class CommandsTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    root_ = fs::path(::testing::TempDir()) /
+            absl::StrCat("radish_commands_", info->name());
+    fs::remove_all(root_);
+    fs::create_directories(root_ / "meshes");
+    StartExtractor();
+    StartIndex();
+    common_.services.extractor = extractor_address_;
+    common_.services.index = index_address_;
+    common_.services.deadline_s = 30;
+    common_.profile.width = 64;  // small views: quick on the CPU renderer
+  }
+
+  void TearDown() override {
+    for (grpc::Server* s : {extractor_server_.get(), index_server_.get()}) {
+      if (s != nullptr) s->Shutdown(std::chrono::system_clock::now());
+    }
+    if (index_service_) index_service_->Shutdown();
+    if (pool_) pool_->Shutdown();
+    extractor_server_.reset();
+    index_server_.reset();
+    extractor_service_.reset();
+    index_service_.reset();
+    pool_.reset();
+    index_.reset();
+    fs::remove_all(root_);
+  }
+
+  // A server of `service` on a free loopback port; its address in *address.
+  static std::unique_ptr<grpc::Server> Serve(grpc::Service* service,
+                                             std::string* address) {
+    grpc::ServerBuilder builder;
+    int port = 0;
+    builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(),
+                             &port);
+    builder.RegisterService(service);
+    std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+    *address = absl::StrCat("127.0.0.1:", port);
+    return server;
+  }
+
+  void StartExtractor() {
+    auto pool = DescriberPool::Create(
+        {.workers = 2, .queue_depth = 0, .renderer = RendererKind::kCpu});
+    ASSERT_TRUE(pool.ok()) << pool.status();
+    pool_ = *std::move(pool);
+    extractor_service_ = std::make_unique<ExtractorService>(
+        pool_.get(), ExtractorServiceOptions{});
+    extractor_server_ = Serve(extractor_service_.get(), &extractor_address_);
+    ASSERT_NE(extractor_server_, nullptr);
+  }
+
+  void StartIndex() {
+    index::IndexOptions options;
+    options.max_k = 100;
+    auto index = index::Index::Open((root_ / "data").string(), options);
+    ASSERT_TRUE(index.ok()) << index.status();
+    index_ = *std::move(index);
+    IndexServiceOptions service_options;
+    service_options.data_dir = (root_ / "data").string();
+    service_options.max_k = 100;
+    service_options.workers = 2;
+    index_service_ =
+        std::make_unique<IndexService>(index_.get(), service_options);
+    index_server_ = Serve(index_service_.get(), &index_address_);
+    ASSERT_NE(index_server_, nullptr);
+  }
+
+  // Writes `bytes` to root_/rel and returns its path.
+  std::string WriteFile(const std::string& rel, const std::string& bytes) {
+    const fs::path path = root_ / rel;
+    fs::create_directories(path.parent_path());
+    std::ofstream(path, std::ios::binary) << bytes;
+    return path.string();
+  }
+
+  // root_/meshes with three meshes of three formats and a file of notes.
+  std::string MeshFolder() {
+    WriteFile("meshes/sphere.obj", testing::WriteObj(testing::Icosphere(1)));
+    WriteFile("meshes/box.off", testing::WriteOff(testing::Box({1, 2, 3})));
+    WriteFile("meshes/sub/torus.stl",
+              testing::WriteStlBinary(testing::Torus(1, 0.3, 12, 6)));
+    WriteFile("meshes/notes.txt", "not a mesh\n");
+    return (root_ / "meshes").string();
+  }
+
+  IngestOptions Ingest(bool json = true) const {
+    IngestOptions o;
+    o.common = common_;
+    o.common.json = json;
+    return o;
+  }
+  QueryOptions Query() const {
+    QueryOptions o;
+    o.common = common_;
+    o.common.json = true;
+    o.k = 3;
+    return o;
+  }
+  int StoredCount() {
+    CommonOptions o = common_;
+    o.json = true;
+    const Result r = Capture(&RunStats, o, {});
+    EXPECT_EQ(r.code, 0) << r.err;
+    return JsonLines(r.out).at(0).at("count").get<int>();
+  }
+
+  fs::path root_;
+  CommonOptions common_;
+  std::unique_ptr<DescriberPool> pool_;
+  std::unique_ptr<ExtractorService> extractor_service_;
+  std::unique_ptr<grpc::Server> extractor_server_;
+  std::string extractor_address_;
+  std::unique_ptr<index::Index> index_;
+  std::unique_ptr<IndexService> index_service_;
+  std::unique_ptr<grpc::Server> index_server_;
+  std::string index_address_;
+};
+
+TEST_F(CommandsTest, IngestStoresAGeneratedFolderAndARerunSkipsIt) {
+  const std::string folder = MeshFolder();
+  Result r = Capture(&RunIngest, Ingest(), {folder});
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  std::vector<Json> lines = JsonLines(r.out);
+  ASSERT_EQ(lines.size(), 4u) << r.out;  // three events and the summary
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(lines[i]["event"], "ingested");
+  const Json& summary = lines.back();
+  EXPECT_EQ(summary["ingested"], 3) << summary;
+  EXPECT_EQ(summary["skipped"], 0);
+  EXPECT_EQ(summary["failed"], 0);
+  EXPECT_EQ(summary["not_sent"], 0);
+  EXPECT_EQ(summary["interrupted"], false);
+  EXPECT_EQ(summary["not_meshes"], Json({{".txt", 1}}));
+  EXPECT_EQ(summary["failures"], Json::array());
+  // The layout scripts grep, separators included.
+  EXPECT_THAT(r.out, HasSubstr("\"not_meshes\": {\".txt\": 1}, "));
+  EXPECT_EQ(StoredCount(), 3);
+
+  // Resumable: the text form says the same in words.
+  r = Capture(&RunIngest, Ingest(/*json=*/false), {folder});
+  EXPECT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_THAT(r.out, HasSubstr("skipped sphere ("));
+  EXPECT_THAT(r.out, HasSubstr("ingested 0, skipped 3 (already stored)"));
+  EXPECT_THAT(r.out, HasSubstr("1 files in the folders are not meshes"));
+  EXPECT_EQ(StoredCount(), 3);
+}
+
+TEST_F(CommandsTest, IngestForceReplacesAndRelpathIdsKeepTheFolders) {
+  const std::string folder = MeshFolder();
+  ASSERT_EQ(Capture(&RunIngest, Ingest(), {folder}).code, 0);
+  IngestOptions force = Ingest();
+  force.force = true;
+  Result r = Capture(&RunIngest, force, {folder});
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_EQ(JsonLines(r.out).back()["ingested"], 3) << r.out;
+  EXPECT_EQ(StoredCount(), 3);
+
+  IngestOptions relpath = Ingest();
+  relpath.id_from = "relpath";
+  relpath.id_prefix = "p/";
+  r = Capture(&RunIngest, relpath, {folder});
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  std::vector<std::string> ids;
+  for (const Json& line : JsonLines(r.out)) {
+    if (line.contains("event")) ids.push_back(line["id"]);
+  }
+  EXPECT_THAT(
+      ids, ::testing::UnorderedElementsAre("p/box", "p/sphere", "p/sub/torus"));
+  EXPECT_EQ(StoredCount(), 6);
+}
+
+// The pipeline itself: an interruption before anything is sent sends
+// nothing, and everything counts as not sent rather than failed.
+TEST_F(CommandsTest, AnInterruptedPipelineSendsNothingAndSaysSo) {
+  MeshFolder();
+  const std::vector<IngestItem> items = {
+      {(root_ / "meshes/sphere.obj").string(), "sphere"},
+      {(root_ / "meshes/box.off").string(), "box"}};
+  std::ostringstream out;
+  IngestReport report(out, /*json=*/false, /*terminal=*/false);
+  report.Start(&items, 2);
+  ExtractorClient extractor = MakeExtractorClient(common_);
+  IndexClient index = MakeIndexClient(common_.services);
+  const std::atomic<bool> interrupted{true};
+  IngestPipelineOptions options;
+  absl::StatusOr<v1::DescriptorParams> params = ParamsFrom(common_.profile);
+  ASSERT_TRUE(params.ok()) << params.status();
+  options.params = *params;
+  options.interrupted = &interrupted;
+  IngestPipeline pipeline(&extractor, &index, &items, {0, 1}, &report, options);
+  const IngestPipeline::Outcome outcome = pipeline.Run();
+  EXPECT_TRUE(outcome.interrupted);
+  EXPECT_EQ(outcome.not_sent, 2);
+  EXPECT_EQ(report.failed(), 0);
+  report.Summary(outcome.not_sent, outcome.interrupted);
+  EXPECT_THAT(out.str(), StartsWith("interrupted: ingested 0, skipped 0"));
+  EXPECT_THAT(out.str(), HasSubstr("2 files not sent; run the same command "
+                                   "again to go on"));
+  EXPECT_EQ(StoredCount(), 0);
+}
+
+TEST_F(CommandsTest, IngestReportsBadInputAndGoesOn) {
+  WriteFile("mixed/good.obj", testing::WriteObj(testing::Icosphere(1)));
+  const std::string bad = WriteFile("mixed/bad.off", "OFF\n3 1 0\n0 0 0\n");
+  const std::string missing = (root_ / "no-such-folder").string();
+  Result r =
+      Capture(&RunIngest, Ingest(), {(root_ / "mixed").string(), missing});
+  EXPECT_EQ(r.code, 1) << r.out << r.err;
+  const Json summary = JsonLines(r.out).back();
+  EXPECT_EQ(summary["ingested"], 1) << summary;
+  EXPECT_EQ(summary["failed"], 2) << summary;
+  std::vector<std::string> failed;
+  for (const Json& f : summary["failures"]) failed.push_back(f["path"]);
+  EXPECT_THAT(failed, ::testing::UnorderedElementsAre(bad, missing));
+  EXPECT_THAT(r.out, HasSubstr("no such file or folder"));
+
+  // Only a missing folder: nothing to send, still a failure.
+  r = Capture(&RunIngest, Ingest(/*json=*/false), {missing});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.out, HasSubstr("failed no-such-folder (" + missing +
+                               "): no such file or folder"));
+  // An empty folder holds no mesh.
+  fs::create_directories(root_ / "empty");
+  r = Capture(&RunIngest, Ingest(), {(root_ / "empty").string()});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.err,
+            "radish ingest: no mesh files (.off .obj .ply .stl) found\n");
+
+  // Usage errors, before any call.
+  r = Capture(&RunIngest, Ingest(), {});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, StartsWith("radish ingest: name at least one mesh file"));
+  IngestOptions by_path = Ingest();
+  by_path.id_from = "path";
+  r = Capture(&RunIngest, by_path, {(root_ / "mixed").string()});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err,
+              HasSubstr("--id_from must be stem or relpath, not 'path'"));
+  EXPECT_EQ(r.out, "");
+}
+
+TEST_F(CommandsTest, QueryByMeshAndById) {
+  const std::string folder = MeshFolder();
+  ASSERT_EQ(Capture(&RunIngest, Ingest(), {folder}).code, 0);
+
+  Result r = Capture(&RunQuery, Query(), {folder + "/sphere.obj"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::vector<Json> results = JsonLines(r.out);
+  ASSERT_EQ(results.size(), 3u) << r.out;
+  EXPECT_EQ(results[0]["id"], "sphere");
+  EXPECT_EQ(results[0]["rank"], 1);
+  EXPECT_NEAR(results[0]["distance"].get<double>(), 0, 1e-9);
+  EXPECT_THAT(r.out, StartsWith("{\"rank\": 1, \"id\": \"sphere\", "));
+
+  QueryOptions by_id = Query();
+  by_id.id = "box";
+  by_id.common.json = false;
+  by_id.exact = true;
+  r = Capture(&RunQuery, by_id, {});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::vector<std::string> table =
+      absl::StrSplit(r.out, '\n', absl::SkipEmpty());
+  ASSERT_EQ(table.size(), 4u) << r.out;  // the header and three results
+  EXPECT_THAT(table[0], HasSubstr("rank  id"));
+  EXPECT_THAT(table[0], HasSubstr("d_global"));
+  EXPECT_THAT(table[1], StartsWith("    1  box "));
+
+  // Refusals: an unknown id (the index's NotFound), bad options (usage).
+  by_id.id = "no-such-model";
+  r = Capture(&RunQuery, by_id, {});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("no-such-model"));
+  EXPECT_THAT(r.err, Not(HasSubstr("hint:")));
+  QueryOptions bad = Query();
+  bad.k = 0;
+  r = Capture(&RunQuery, bad, {folder + "/sphere.obj"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, StartsWith("radish query: -k must be at least 1\n"));
+  r = Capture(&RunQuery, Query(), {});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("name one mesh file or --id ID"));
+}
+
+// Descriptors of other parameters are refused by the index, and the CLI
+// says what to do about it.
+TEST_F(CommandsTest, AQueryOfAnotherProfileGetsTheHint) {
+  ASSERT_EQ(Capture(&RunIngest, Ingest(), {MeshFolder()}).code, 0);
+  QueryOptions paper = Query();
+  paper.common.profile.profile = "paper";
+  const Result r =
+      Capture(&RunQuery, paper, {(root_ / "meshes/sphere.obj").string()});
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_THAT(r.err, HasSubstr("never compared\nhint: this index was filled "
+                               "with other descriptor parameters"));
+}
+
+TEST_F(CommandsTest, StatsAndDelete) {
+  ASSERT_EQ(Capture(&RunIngest, Ingest(), {MeshFolder()}).code, 0);
+  CommonOptions json = common_;
+  json.json = true;
+  Result r = Capture(&RunStats, json, {});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Json stats = JsonLines(r.out).at(0);
+  EXPECT_EQ(stats["count"], 3);
+  EXPECT_EQ(stats["address"], index_address_);
+  EXPECT_EQ(stats["data_dir"], (root_ / "data").string());
+  EXPECT_THAT(r.out, StartsWith("{\"count\": 3, \"descriptor_version\": "));
+  r = Capture(&RunStats, common_, {});
+  ASSERT_EQ(r.code, 0);
+  EXPECT_THAT(r.out, StartsWith("radish-index at " + index_address_ + "\n"));
+  EXPECT_THAT(r.out, HasSubstr("  models       3\n"));
+  r = Capture(&RunStats, common_, {"extra"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("unexpected argument 'extra'"));
+
+  r = Capture(&RunDelete, common_, {"box"});
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out, "deleted 1 model\n");
+  r = Capture(&RunDelete, json, {"sphere", "torus"});
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out, "{\"deleted\": 2}\n");
+  // All or nothing.
+  ASSERT_EQ(Capture(&RunIngest, Ingest(), {(root_ / "meshes").string()}).code,
+            0);
+  r = Capture(&RunDelete, common_, {"box", "no-such-model"});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("no-such-model"));
+  EXPECT_THAT(r.err, HasSubstr("(nothing was deleted)"));
+  EXPECT_EQ(StoredCount(), 3);
+  EXPECT_EQ(Capture(&RunDelete, common_, {}).code, 2);
+}
+
+// An id with a quote, a backslash and a newline in it comes out of every
+// --json line escaped, and reads back as itself.
+TEST_F(CommandsTest, JsonEscapesIdsAndPaths) {
+  const std::string stem = "odd \"name\" \\ two\nlines";
+  const std::string mesh = WriteFile("odd/" + stem + ".obj",
+                                     testing::WriteObj(testing::Icosphere(1)));
+  CommonOptions json = common_;
+  json.json = true;
+  Result r = Capture(&RunDescribe, json, {mesh});
+  ASSERT_EQ(r.code, 0) << r.err;
+  ASSERT_EQ(JsonLines(r.out).size(), 1u) << r.out;  // the newline escaped
+  EXPECT_THAT(r.out,
+              StartsWith("{\"id\": \"odd \\\"name\\\" \\\\ two\\nlines\", "));
+  const Json described = JsonLines(r.out).at(0);
+  EXPECT_EQ(described["id"], stem);
+  EXPECT_EQ(described["triangles"], 80);
+  EXPECT_FALSE(described["global"].empty());
+
+  r = Capture(&RunIngest, Ingest(), {mesh});
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  std::vector<Json> lines = JsonLines(r.out);
+  ASSERT_EQ(lines.size(), 2u) << r.out;
+  EXPECT_EQ(lines[0]["id"], stem);
+  EXPECT_EQ(lines[0]["path"], mesh);
+
+  QueryOptions by_id = Query();
+  by_id.id = stem;
+  r = Capture(&RunQuery, by_id, {});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(JsonLines(r.out).at(0)["id"], stem);
+}
+
+TEST_F(CommandsTest, DescribeReportsAnUnreadableMeshAndGoesOn) {
+  const std::string bad = WriteFile("bad.off", "OFF\n3 1 0\n0 0 0\n");
+  const std::string good =
+      WriteFile("box.obj", testing::WriteObj(testing::Box({1, 2, 3})));
+  const Result r = Capture(&RunDescribe, common_,
+                           {bad, good, (root_ / "missing.obj").string()});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.out, StartsWith("box "));
+  EXPECT_THAT(r.out, HasSubstr("12 triangles"));
+  EXPECT_THAT(r.err, HasSubstr(bad + ": "));
+  EXPECT_THAT(r.err, HasSubstr("missing.obj: no such file"));
+  EXPECT_EQ(Capture(&RunDescribe, common_, {}).code, 2);
+}
+
+TEST_F(CommandsTest, AnUnreachableIndexNamesTheAddress) {
+  CommonOptions gone = common_;
+  gone.services.index = "127.0.0.1:1";
+  gone.services.deadline_s = 3;
+  for (const auto& [name, code] : {std::pair<const char*, int>{
+           "stats", Capture(&RunStats, gone, {}).code}}) {
+    EXPECT_EQ(code, 1) << name;
+  }
+  const Result stats = Capture(&RunStats, gone, {});
+  EXPECT_EQ(stats.code, 1);
+  EXPECT_THAT(stats.err, HasSubstr("radish stats: cannot reach radish-index at "
+                                   "127.0.0.1:1"));
+  EXPECT_THAT(stats.err, HasSubstr("radish-index --listen 127.0.0.1:1"));
+  IngestOptions ingest = Ingest();
+  ingest.common = gone;
+  const Result r = Capture(&RunIngest, ingest, {MeshFolder()});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("radish ingest: cannot reach radish-index"));
+}
+
+}  // namespace
+}  // namespace radish::cli
