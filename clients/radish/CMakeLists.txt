@@ -17,6 +17,14 @@ target_link_libraries(radish_cli PUBLIC radish_proto radish_service_common
   absl::status absl::statusor absl::strings absl::str_format
   absl::flat_hash_map absl::synchronization radish_eval radish_cli_json)
 
-# radish: the thin command-line client: flags (cli_flags.cc) and dispatch.
-add_executable(radish main.cc cli_flags.cc)
-target_link_libraries(radish PRIVATE radish_cli absl::flags absl::flags_parse)
+# radish_cli_flags: every flag of the CLI (cli_flags.cc) and the help that
+# shows them (help.cc). OBJECT, so every flag registers in whatever links it
+# (a static archive would drop cli_flags.o from a test that calls only help).
+add_library(radish_cli_flags OBJECT cli_flags.cc help.cc)
+target_link_libraries(radish_cli_flags PUBLIC radish_cli radish_program_flags
+  absl::flags absl::strings)
+
+# radish: the thin command-line client: flags, help and dispatch.
+add_executable(radish main.cc)
+target_link_libraries(radish PRIVATE radish_cli_flags absl::flags
+  absl::flags_parse)

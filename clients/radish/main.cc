@@ -4,16 +4,16 @@
 // (commands.h) on stdout and stderr. Each command is listed in kCommands.
 #include <unistd.h>
 
-#include <cstdio>
 #include <iostream>
 #include <string>
 #include <vector>
 
 #include "absl/flags/parse.h"
-#include "absl/strings/str_cat.h"
 #include "clients/radish/cli_flags.h"
 #include "clients/radish/commands.h"
+#include "clients/radish/help.h"
 #include "services/common/log_level.h"
+#include "services/common/program_flags.h"
 #include "services/common/server_main.h"
 
 namespace radish::cli {
@@ -21,7 +21,6 @@ namespace {
 
 struct Command {
   const char* name;
-  const char* synopsis;  // one line for the usage text
   int (*run)(const Args& args, const CommandIo& io);
 };
 
@@ -40,110 +39,95 @@ int Eval(const Args& args, const CommandIo& io) {
   return RunEval(EvalOptionsFromFlags(), args, io);
 }
 
+// The commands; their help is in help.cc, under the same names.
 constexpr Command kCommands[] = {
-    {"ingest",
-     "ingest PATH... [--force]   describe and store meshes and folders",
-     &Ingest},
-    {"query",
-     "query MESH | --id ID [-k 10] the nearest stored models, streamed",
-     &Query},
-    {"eval",
-     "eval --cla F.cla ...        retrieval metrics (NN FT ST E DCG AP, PR)",
-     &Eval},
-    {"plot",
-     "plot A.json... --out F      PR curves of several results, one SVG",
-     &WithCommonOptions<&RunPlot>},
-    {"render", "render MESH --out DIR       the 13 views as PNG files",
-     &WithCommonOptions<&RunRender>},
-    {"stats", "stats [--json]              what radish-index holds",
-     &WithCommonOptions<&RunStats>},
-    {"delete", "delete ID...                remove stored models",
-     &WithCommonOptions<&RunDelete>},
-    {"describe", "describe MESH...            each mesh's descriptor",
-     &WithCommonOptions<&RunDescribe>},
+    {"ingest", &Ingest},
+    {"query", &Query},
+    {"eval", &Eval},
+    {"plot", &WithCommonOptions<&RunPlot>},
+    {"render", &WithCommonOptions<&RunRender>},
+    {"stats", &WithCommonOptions<&RunStats>},
+    {"delete", &WithCommonOptions<&RunDelete>},
+    {"describe", &WithCommonOptions<&RunDescribe>},
 };
 
-std::string Usage() {
-  std::string s = "find 3D models by their shape.\n\nCommands:\n";
-  for (const Command& c : kCommands)
-    absl::StrAppend(&s, "  radish ", c.synopsis, "\n");
-  absl::StrAppend(
-      &s,
-      "\nExamples:\n"
-      "  radish ingest meshes/                  # resumable; --force redoes "
-      "all\n"
-      "  radish query chair.obj -k 10           # or: radish query --id m42 "
-      "--json\n"
-      "  radish query --id m42 --exact --component local --normalisation "
-      "per-query\n"
-      "  radish ingest meshes/ --profile paper  # SPEC's paper-exact "
-      "descriptor\n"
-      "  radish ingest ShapeNetCore/ --id_from relpath --id_prefix sn/\n"
-      "  radish query chair.obj --profile paper --poses 48  # 48 cube poses\n"
-      "  radish eval --cla shapes-dev.cla --matrix radish.f32 --json\n"
-      "  radish eval --cla shapes-dev.cla --models models.txt \\\n"
-      "      --from_matrix lf.f32 --out lf.json --plot pr.svg\n"
-      "  radish plot lf.json sph.json --out pr.svg\n"
-      "  radish render chair.obj --out views/\n"
-      "  radish stats --json\n"
-      "  radish delete m42 m43\n"
-      "  radish describe chair.obj --json\n"
-      "  radish ingest meshes/ --descriptor d2 --index ADDR  # a baseline, "
-      "own index\n"
-      "  radish eval --descriptor d2 --cla shapes-dev.cla --index ADDR\n"
-      "\nServices: --extractor ADDR [127.0.0.1:50051], --index ADDR "
-      "[127.0.0.1:50052];\n"
-      "start them with `radish-extractor` and `radish-index --data DIR`.\n"
-      "Profile: --profile radish [default] describes in the frames none and "
-      "cpca with\nsquare-rooted values and ranks with w_local 0.8 and "
-      "context_k 20 (the measured\nbest, docs/retrieval.md); --profile paper "
-      "is SPEC's paper-exact descriptor.\nIngest and query one index with one "
-      "profile.\n"
-      "radish --help lists every flag.\n");
-  return s;
+// argv without the help flags (--help, -h, --helpfull, --helpshort), which
+// absl would answer with its own list and exit code 1.
+std::vector<char*> WithoutHelpFlags(int argc, char** argv) {
+  std::vector<char*> kept;
+  bool positional_only = false;
+  for (int i = 0; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--") positional_only = true;
+    if (!positional_only && i > 0 &&
+        (a == "--help" || a == "-h" || a == "--helpfull" ||
+         a == "--helpshort" || a == "-help")) {
+      continue;
+    }
+    kept.push_back(argv[i]);
+  }
+  return kept;
+}
+
+// `radish help [TOPIC]` and `radish CMD --help`: to stdout, exit 0; an
+// unknown topic is a usage error.
+int PrintHelp(const std::string& topic) {
+  if (topic.empty()) {
+    std::cout << OverviewHelp();
+    return 0;
+  }
+  const std::string help = TopicHelp(topic);
+  if (help.empty()) {
+    std::cerr << "radish: no command or help topic '" << topic << "'\n\n"
+              << OverviewHelp();
+    return 2;
+  }
+  std::cout << help;
+  return 0;
 }
 
 }  // namespace
 }  // namespace radish::cli
 
-namespace {
-
-// SPEC §3 spells flags with dashes (--from-matrix); absl names them with
-// underscores. Rewrites the name part of every --flag[=value] argument.
-void AcceptDashedFlagNames(int argc, char** argv) {
-  for (int i = 1; i < argc; ++i) {
-    char* a = argv[i];
-    if (a[0] != '-' || a[1] != '-') continue;
-    for (char* c = a + 2; *c && *c != '='; ++c) {
-      if (*c == '-') *c = '_';
-    }
-  }
-}
-
-}  // namespace
-
 int main(int argc, char** argv) {
-  AcceptDashedFlagNames(argc, argv);
-  const std::string usage = radish::cli::Usage();
-  radish::SetUsage(usage);
-  std::vector<char*> positional = absl::ParseCommandLine(argc, argv);
+  radish::AcceptDashedFlagNames(argc, argv);
+  if (radish::AsksForVersion(argc, argv)) {
+    std::cout << radish::VersionLine("radish") << "\n";
+    return 0;
+  }
+  const bool help = radish::AsksForHelp(argc, argv);
+  std::vector<char*> kept = radish::cli::WithoutHelpFlags(argc, argv);
+  const int kept_argc = static_cast<int>(kept.size());
+  if (absl::Status s = radish::CheckFlagArguments(kept_argc, kept.data());
+      !s.ok()) {
+    std::cerr << "radish: " << s.message()
+              << " (radish help COMMAND lists its flags)\n";
+    return 2;
+  }
+  radish::SetUsage(radish::cli::OverviewHelp());
+  std::vector<char*> positional =
+      absl::ParseCommandLine(kept_argc, kept.data());
   if (!radish::ApplyLogLevelFlag()) return 2;
+  const std::string name = positional.size() >= 2 ? positional[1] : "";
+  if (name == "help") {
+    return radish::cli::PrintHelp(positional.size() >= 3 ? positional[2] : "");
+  }
+  if (help) return radish::cli::PrintHelp(name);
+  if (name.empty()) {
+    std::cerr << radish::cli::OverviewHelp();
+    return 2;
+  }
   if (absl::Status s = radish::cli::LoadChannelSecurityFlags(); !s.ok()) {
-    std::fprintf(stderr, "radish: %s\n", std::string(s.message()).c_str());
+    std::cerr << "radish: " << s.message() << "\n";
     return 2;
   }
-  if (positional.size() < 2) {
-    std::fprintf(stderr, "radish: %s", usage.c_str());
-    return 2;
-  }
-  const std::string name = positional[1];
   const radish::cli::Args args(positional.begin() + 2, positional.end());
   const radish::cli::CommandIo io{std::cout, std::cerr,
                                   isatty(STDOUT_FILENO) == 1};
   for (const radish::cli::Command& c : radish::cli::kCommands) {
     if (name == c.name) return c.run(args, io);
   }
-  std::fprintf(stderr, "radish: unknown command '%s'\n\n%s", name.c_str(),
-               usage.c_str());
+  std::cerr << "radish: unknown command '" << name << "'\n\n"
+            << radish::cli::OverviewHelp();
   return 2;
 }

@@ -28,3 +28,23 @@ add_library(radish_service_metrics STATIC metrics.cc observability.cc
 target_link_libraries(radish_service_metrics
   PUBLIC radish_service_common prometheus-cpp::core prometheus-cpp::pull
   PRIVATE absl::strings spdlog::spdlog)
+
+# radish_program_flags: --help, --version and dashed flag names for the
+# three programs. The version header is written at every build (only when
+# `git describe` changes), so --version names the commit built.
+set(RADISH_VERSION_HEADER
+    ${PROJECT_BINARY_DIR}/generated/services/common/radish_version.h)
+add_custom_target(radish_version_header
+  COMMAND ${CMAKE_COMMAND} -DOUT=${RADISH_VERSION_HEADER}
+    -DVERSION=${PROJECT_VERSION} -DBUILD_TYPE=${CMAKE_BUILD_TYPE}
+    -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/version_header.cmake
+  BYPRODUCTS ${RADISH_VERSION_HEADER}
+  COMMENT "radish version header")
+add_library(radish_program_flags STATIC program_flags.cc)
+add_dependencies(radish_program_flags radish_version_header)
+target_include_directories(radish_program_flags PRIVATE
+  ${PROJECT_BINARY_DIR}/generated)
+target_link_libraries(radish_program_flags
+  PUBLIC absl::status absl::strings
+  PRIVATE absl::flags absl::flags_reflection)

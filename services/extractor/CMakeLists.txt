@@ -6,5 +6,5 @@ target_link_libraries(radish_extractor_service
   radish_service_metrics)
 
 add_executable(radish-extractor main.cc)
-target_link_libraries(radish-extractor PRIVATE radish_extractor_service radish_server_flags
+target_link_libraries(radish-extractor PRIVATE radish_extractor_service radish_server_flags radish_program_flags
   absl::flags_parse spdlog::spdlog)

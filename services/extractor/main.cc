@@ -1,4 +1,6 @@
 // radish-extractor: the stateless mesh -> descriptor service (SPEC §2).
+#include <iostream>
+#include <optional>
 #include <thread>
 
 #include "absl/flags/flag.h"
@@ -7,6 +9,7 @@
 #include "services/common/log_level.h"
 #include "services/common/metrics.h"
 #include "services/common/observability.h"
+#include "services/common/program_flags.h"
 #include "services/common/server_flags.h"
 #include "services/common/server_main.h"
 #include "services/extractor/describer_pool.h"
@@ -35,9 +38,15 @@ ABSL_FLAG(std::string, metrics_listen, "127.0.0.1:9151",
 
 int main(int argc, char** argv) {
   radish::BlockTerminationSignals();
-  radish::SetUsage(
+  static constexpr char kUsage[] =
       "radish-extractor: turns meshes into radish descriptors over gRPC.\n"
-      "Example: radish-extractor --listen 127.0.0.1:50051 --workers 2");
+      "Example: radish-extractor --listen 127.0.0.1:50051 --workers 2";
+  radish::SetUsage(kUsage);
+  radish::AcceptDashedFlagNames(argc, argv);
+  if (std::optional<int> code = radish::HandleServerHelpAndVersion(
+          argc, argv, "radish-extractor", kUsage, std::cout)) {
+    return *code;
+  }
   absl::ParseCommandLine(argc, argv);
   if (!radish::ApplyLogLevelFlag()) return 2;
 

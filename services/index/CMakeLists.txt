@@ -9,5 +9,5 @@ target_link_libraries(radish_index_service
   PRIVATE absl::flat_hash_map absl::flat_hash_set absl::strings)
 
 add_executable(radish-index main.cc)
-target_link_libraries(radish-index PRIVATE radish_index_service radish_server_flags
+target_link_libraries(radish-index PRIVATE radish_index_service radish_server_flags radish_program_flags
   absl::flags_parse spdlog::spdlog)

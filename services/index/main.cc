@@ -1,6 +1,8 @@
 // radish-index: durable descriptors and streamed top-K search (SPEC §2).
 #include <cstdio>
+#include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "absl/flags/flag.h"
@@ -12,6 +14,7 @@
 #include "services/common/log_level.h"
 #include "services/common/metrics.h"
 #include "services/common/observability.h"
+#include "services/common/program_flags.h"
 #include "services/common/server_flags.h"
 #include "services/common/server_main.h"
 #include "services/index/index_metrics.h"
@@ -53,11 +56,17 @@ ABSL_FLAG(int, max_message_bytes, 4 << 20,
 
 int main(int argc, char** argv) {
   radish::BlockTerminationSignals();
-  radish::SetUsage(
+  static constexpr char kUsage[] =
       "radish-index: stores radish descriptors durably and searches them "
       "over gRPC.\n"
       "Example: radish-index --listen 127.0.0.1:50052 --data ./radish-data "
-      "--prefilter flann-hc:branching=32,trees=4,leaf=100,checks=1024");
+      "--prefilter flann-hc:branching=32,trees=4,leaf=100,checks=1024";
+  radish::SetUsage(kUsage);
+  radish::AcceptDashedFlagNames(argc, argv);
+  if (std::optional<int> code = radish::HandleServerHelpAndVersion(
+          argc, argv, "radish-index", kUsage, std::cout)) {
+    return *code;
+  }
   absl::ParseCommandLine(argc, argv);
   if (!radish::ApplyLogLevelFlag()) return 2;
 

@@ -36,14 +36,11 @@ class ServiceFacts:
     def __init__(self, name, help_text):
         self.name = name
         self.defaults = {}  # flag name -> default, as --help prints it
-        # absl prints each flag as `--name (help...); default: VALUE;`,
-        # wrapped over several lines.
-        for block in re.split(r"\n(?=\s*--\w+ \()", help_text):
-            m = re.match(r"\s*--(\w+) \(", block)
-            if m:
-                # The last one: a help text may say "default" too.
-                d = re.findall(r'default: (?:"([^"]*)"|([^;\s"]*));', block)
-                self.defaults[m.group(1)] = (d[-1][0] or d[-1][1]) if d else None
+        # --help prints each flag as `  --name=DEFAULT` (or `  --name` when
+        # the default is empty) on a line of its own, its help indented below
+        # (services/common/program_flags.h).
+        for m in re.finditer(r"^  --(\w+)(?:=(.*))?$", help_text, re.M):
+            self.defaults[m.group(1)] = m.group(2) or ""
         self.flags = set(self.defaults)
         listen = self.defaults.get("listen", "")
         self.port = int(listen.rsplit(":", 1)[1]) if ":" in listen else None

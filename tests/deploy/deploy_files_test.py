@@ -36,8 +36,9 @@ def service_facts(env_var, name):
         raise unittest.SkipTest("%s is not set to a built %s" % (env_var, name))
     if not os.access(binary, os.X_OK):
         raise AssertionError("%s=%s is not executable" % (env_var, binary))
-    # absl's --help exits non-zero; only the text matters.
     out = subprocess.run([binary, "--help"], capture_output=True, text=True, timeout=30)
+    if out.returncode != 0:
+        raise AssertionError("%s --help exits %d" % (binary, out.returncode))
     facts = checks.ServiceFacts(name, out.stdout + out.stderr)
     if facts.port is None or "listen" not in facts.flags:
         raise AssertionError("%s --help shows no --listen default:\n%s" % (binary, out.stdout))

@@ -61,3 +61,12 @@ target_compile_definitions(hostile_clients_test PRIVATE
   RADISH_EXTRACTOR_BIN="$<TARGET_FILE:radish-extractor>"
   RADISH_INDEX_BIN="$<TARGET_FILE:radish-index>")
 add_dependencies(hostile_clients_test radish-extractor radish-index)
+
+# --help, --version, dashed names and usage errors of the three programs.
+radish_add_test(program_flags_e2e_test SOURCES program_flags_e2e_test.cc
+  LIBS radish_testing_grpc)
+target_compile_definitions(program_flags_e2e_test PRIVATE
+  RADISH_EXTRACTOR_BIN="$<TARGET_FILE:radish-extractor>"
+  RADISH_INDEX_BIN="$<TARGET_FILE:radish-index>"
+  RADISH_CLI_BIN="$<TARGET_FILE:radish>")
+add_dependencies(program_flags_e2e_test radish-extractor radish-index radish)

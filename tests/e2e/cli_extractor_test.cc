@@ -155,7 +155,8 @@ TEST_F(CliExtractorTest, DescribeFramesAndSqrtValuesFlags) {
       1);
   EXPECT_THAT(out, HasSubstr("twice"));
   std::string help;
-  testing::RunCommand({RADISH_CLI_BIN, "--help"}, &help);
+  EXPECT_EQ(testing::RunCommand({RADISH_CLI_BIN, "help", "describe"}, &help),
+            0);
   for (const char* flag :
        {"--frames", "--values", "--grid", "--offset", "--profile"})
     EXPECT_THAT(help, HasSubstr(flag));
@@ -186,20 +187,19 @@ TEST_F(CliExtractorTest, AFileOverTheMeshLimitIsRefusedBeforeItIsRead) {
   const std::string good =
       WriteFile("small.obj", testing::WriteObj(testing::Box({1, 2, 3})));
   std::string out;
-  EXPECT_EQ(
-      testing::RunCommand({RADISH_CLI_BIN, "describe", "--extractor=" + *addr_,
-                           huge, good},
-                          &out),
-      1);
+  EXPECT_EQ(testing::RunCommand({RADISH_CLI_BIN, "describe",
+                                 "--extractor=" + *addr_, huge, good},
+                                &out),
+            1);
   EXPECT_THAT(out, HasSubstr("huge.obj: 303.0 MiB"));
   EXPECT_THAT(out, HasSubstr("--max_mesh_bytes"));
   EXPECT_THAT(out, HasSubstr("small"));  // the rest goes on
   // The client's limit follows the flag.
-  EXPECT_EQ(testing::RunCommand({RADISH_CLI_BIN, "describe",
-                                 "--extractor=" + *addr_,
-                                 "--max_mesh_bytes=100", good},
-                                &out),
-            1);
+  EXPECT_EQ(
+      testing::RunCommand({RADISH_CLI_BIN, "describe", "--extractor=" + *addr_,
+                           "--max_mesh_bytes=100", good},
+                          &out),
+      1);
   EXPECT_THAT(out, HasSubstr("over the 0.0 MiB the extractor accepts"));
   std::filesystem::remove(huge);
 }
@@ -272,7 +272,7 @@ TEST(CliErrors, QueryPoseFlagsAreCheckedBeforeAnyCall) {
     EXPECT_THAT(out, HasSubstr(message)) << args[1];
   }
   std::string help;
-  testing::RunCommand({RADISH_CLI_BIN, "--help"}, &help);
+  EXPECT_EQ(testing::RunCommand({RADISH_CLI_BIN, "query", "--help"}, &help), 0);
   EXPECT_THAT(help, HasSubstr("--poses"));
   EXPECT_THAT(help, HasSubstr("--weight_local"));
 }

@@ -633,7 +633,8 @@ TEST_F(MalformedRequestsTest, IndexGetAndDeleteRefuseBadIds) {
     grpc::Status s = index_->Get(&get_ctx, get, &got);
     EXPECT_EQ(s.error_code(), want) << s.error_message();
     EXPECT_LT(s.error_message().size(), 300u) << s.error_message();
-    EXPECT_THAT(s.error_message(), HasSubstr(absl::StrCat(id.size(), " bytes")));
+    EXPECT_THAT(s.error_message(),
+                HasSubstr(absl::StrCat(id.size(), " bytes")));
 
     grpc::ClientContext del_ctx;
     WithDeadline(&del_ctx);

@@ -436,7 +436,7 @@ TEST(SecurityFlags, HelpListsTheSecurityAndLimitFlags) {
     EXPECT_THAT(out, Not(HasSubstr("--token_file"))) << bin;
   }
   std::string out;
-  testing::RunCommand({RADISH_CLI_BIN, "--help"}, &out);
+  EXPECT_EQ(testing::RunCommand({RADISH_CLI_BIN, "help", "services"}, &out), 0);
   for (const char* flag : {"--tls_ca", "--tls_cert", "--tls_key",
                            "--tls_server_name", "--token_file"}) {
     EXPECT_THAT(out, HasSubstr(flag));

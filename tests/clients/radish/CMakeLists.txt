@@ -28,3 +28,6 @@ radish_add_test(radish_json_line_test SOURCES json_line_test.cc LIBS radish_cli_
 # The commands of radish_cli against the real services, in process.
 radish_add_test(radish_commands_test SOURCES commands_test.cc
   LIBS radish_cli radish_extractor_service radish_index_service)
+
+# The CLI's help: short overview, per-command flags, every flag covered.
+radish_add_test(radish_help_test SOURCES help_test.cc LIBS radish_cli_flags)

@@ -143,8 +143,9 @@ TEST_F(EvalErrors, BadInputsExitOneWithTheReason) {
 
 TEST(EvalCommand, HelpShowsAnExample) {
   std::string out;
-  Radish({"--help"}, &out);
+  EXPECT_EQ(Radish({"help", "eval"}, &out), 0);
   EXPECT_THAT(out, HasSubstr("radish eval --cla shapes-dev.cla"));
+  EXPECT_EQ(Radish({"plot", "--help"}, &out), 0);
   EXPECT_THAT(out, HasSubstr("radish plot"));
 }
 

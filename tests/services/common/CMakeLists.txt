@@ -30,3 +30,10 @@ radish_add_test(request_id_test SOURCES request_id_test.cc
   LIBS radish_service_common)
 radish_add_test(service_metrics_test SOURCES metrics_test.cc
   LIBS radish_service_metrics radish_testing_http radish_testing_grpc)
+
+# --help, --version, dashed names and usage errors of the three programs.
+radish_add_test(program_flags_test SOURCES program_flags_test.cc
+  LIBS radish_program_flags absl::flags)
+target_compile_definitions(program_flags_test PRIVATE
+  RADISH_TEST_PROJECT_VERSION="${PROJECT_VERSION}"
+  RADISH_TEST_BUILD_TYPE="${CMAKE_BUILD_TYPE}")

@@ -254,7 +254,11 @@ TEST_F(ListenerServerTest, RunningOutOfDescriptorsShedsAndKeepsListening) {
     low.rlim_cur = static_cast<rlim_t>(in_use + 40);
     ASSERT_EQ(setrlimit(RLIMIT_NOFILE, &low), 0);
     fds = Connect(30);  // 30 client ends, then the server's accepts fail
-    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    // Until the listener has met the limit (under load its thread may take
+    // a while to try an accept), with a generous bound.
+    for (int i = 0; i < 200 && listener_->shed() == 0; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
     for (int fd : fds) close(fd);
     ASSERT_EQ(setrlimit(RLIMIT_NOFILE, &limit), 0);
   }

@@ -20,8 +20,8 @@ using ::testing::HasSubstr;
 
 TEST(ExtractorBinary, HelpDescribesTheFlags) {
   std::string out;
-  EXPECT_EQ(testing::RunCommand({RADISH_EXTRACTOR_BIN, "--help"}, &out), 1)
-      << out;  // absl exits 1 after --help
+  EXPECT_EQ(testing::RunCommand({RADISH_EXTRACTOR_BIN, "--help"}, &out), 0)
+      << out;
   EXPECT_THAT(out, HasSubstr("--listen"));
   EXPECT_THAT(out, HasSubstr("--workers"));
   EXPECT_THAT(out, HasSubstr("Example"));

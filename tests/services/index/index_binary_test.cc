@@ -111,8 +111,7 @@ uint64_t Count(v1::Index::Stub* stub) {
 
 TEST(IndexBinary, HelpDescribesTheFlags) {
   std::string out;
-  EXPECT_EQ(testing::RunCommand({RADISH_INDEX_BIN, "--help"}, &out), 1)
-      << out;  // absl exits 1 after --help
+  EXPECT_EQ(testing::RunCommand({RADISH_INDEX_BIN, "--help"}, &out), 0) << out;
   for (const char* flag : {"--listen", "--data", "--prefilter", "--max_k"}) {
     EXPECT_THAT(out, HasSubstr(flag));
   }
