@@ -65,3 +65,7 @@ add_dependencies(load_gen radish-index)
 # (docs/retrieval.md).
 add_executable(feature_dump feature_dump.cc)
 target_link_libraries(feature_dump PRIVATE radish_descriptor absl::flags_parse absl::strings)
+
+# mesh_read_bench: OFF read time over a folder of meshes (issue 22).
+add_executable(mesh_read_bench mesh_read_bench.cc)
+target_link_libraries(mesh_read_bench PRIVATE radish_testing absl::flags_parse)
