@@ -1,16 +1,13 @@
-// Fuzzes the OFF path of the OpenMesh-based reader (openmesh_reader.h):
-// radish's header rewrite, OpenMesh's OFF reader and radish's importer.
+// Fuzzes radish's OFF reader (off_reader.h).
 #include <cstddef>
 #include <cstdint>
 
-#include "services/extractor/descriptor/mesh/openmesh_reader.h"
+#include "services/extractor/descriptor/mesh/off_reader.h"
 #include "tests/fuzz/fuzz_checks.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace radish;
-  fuzz::CheckReaderResult(
-      ReadMeshWithOpenMesh(fuzz::AsBytes(data, size), MeshFormat::kOff,
-                           fuzz::kFuzzLimits),
-      fuzz::kFuzzLimits);
+  fuzz::CheckReaderResult(ReadOff(fuzz::AsBytes(data, size), fuzz::kFuzzLimits),
+                          fuzz::kFuzzLimits);
   return 0;
 }

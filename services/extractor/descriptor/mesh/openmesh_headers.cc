@@ -13,68 +13,6 @@
 
 namespace radish {
 
-absl::StatusOr<OffHeader> ParseOffHeader(std::string_view bytes,
-                                         const MeshLimits& limits) {
-  const size_t start = SkipBlankAndCommentLines(bytes);
-  const OffKeyword keyword = ParseOffKeyword(bytes.substr(start));
-  if (!keyword.valid) {
-    return absl::InvalidArgumentError(
-        "OFF file does not start with an OFF header keyword ([ST][C][N]OFF)");
-  }
-  if (keyword.binary) {
-    return absl::InvalidArgumentError(
-        "binary OFF is not supported (OpenMesh cannot read it from memory); "
-        "convert it to ASCII OFF, PLY or STL");
-  }
-  if (keyword.four_d || keyword.n_dim) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "OFF variant \"", AsAbsl(bytes.substr(start, keyword.length)),
-        "\" is not supported: only 3-D coordinates"));
-  }
-  // Counts: vertices and faces, then edges (ignored) if on the same line.
-  size_t pos = start + keyword.length;
-  uint64_t counts[3] = {0, 0, 0};
-  static constexpr const char* kCountNames[3] = {"vertex", "face", "edge"};
-  for (int i = 0; i < 3; ++i) {
-    if (i < 2) {
-      pos = SkipBlankAndCommentLines(bytes, pos);
-    } else {
-      while (pos < bytes.size() && (bytes[pos] == ' ' || bytes[pos] == '\t')) {
-        ++pos;
-      }
-      if (pos >= bytes.size() || !absl::ascii_isdigit(bytes[pos])) break;
-    }
-    const char* first = bytes.data() + pos;
-    const char* last = bytes.data() + bytes.size();
-    const auto [end, ec] = std::from_chars(first, last, counts[i]);
-    if (ec != std::errc() || (end != last && !IsBlank(*end))) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          "OFF header: expected the ", kCountNames[i], " count, found \"",
-          TokenAt(bytes, pos), "\" on line ", LineOf(bytes, pos)));
-    }
-    pos = end - bytes.data();
-  }
-  const uint64_t vertices = counts[0];
-  const uint64_t faces = counts[1];
-  if (faces > limits.max_faces) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "OFF header announces ", faces, " faces, over the limit of ",
-        limits.max_faces, " triangles"));
-  }
-  // "0 0 0\n" and "3 0 0 0\n" are the shortest vertex and face lines.
-  const uint64_t remaining = bytes.size() - pos;
-  if (vertices > remaining || faces > remaining ||
-      6 * vertices + 8 * faces > remaining + 1) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("OFF header announces ", vertices, " vertices and ", faces,
-                     " faces, more than the remaining ", remaining,
-                     " bytes can hold (truncated?)"));
-  }
-  // The edge count means nothing to a reader; 0 keeps OpenMesh's unsigned
-  // parse from failing on a huge one.
-  return OffHeader{absl::StrCat("OFF\n", vertices, " ", faces, " 0\n"), pos};
-}
-
 absl::StatusOr<bool> CheckPlyHeader(std::string_view bytes) {
   const size_t end = bytes.find("end_header");
   if (end == std::string_view::npos) {

@@ -37,8 +37,9 @@ using OpenMesh::IO::BaseImporter;
 // to be stopped. Caught in ReadMeshWithOpenMesh; never leaves this file.
 struct AbortRead {};
 
-// Serves `head` and then `body` as one read-only stream, so a rewritten OFF
-// header can precede the original bytes without copying them. Positions are
+// Serves `head` and then `body` as one read-only stream, so a rewritten
+// header could precede the original bytes without copying them (PLY needs
+// none: its head is empty). Positions are
 // absolute over head + body.
 class TwoPartStreambuf final : public std::streambuf {
  public:
@@ -376,23 +377,16 @@ absl::StatusOr<Mesh> ReadMeshWithOpenMesh(std::string_view bytes,
   bool check_trailing = true;
   absl::string_view name;
   std::string extension;
-  if (format == MeshFormat::kOff) {
-    absl::StatusOr<OffHeader> header = ParseOffHeader(bytes, limits);
-    if (!header.ok()) return header.status();
-    head = std::move(header->head);
-    body_start = header->body_start;
-    name = "OFF";
-    extension = ".off";
-  } else if (format == MeshFormat::kPly) {
+  if (format == MeshFormat::kPly) {
     absl::StatusOr<bool> face_is_last = CheckPlyHeader(bytes);
     if (!face_is_last.ok()) return face_is_last.status();
     check_trailing = *face_is_last;
     name = "PLY";
     extension = ".ply";
   } else {
-    return absl::InternalError(
-        absl::StrCat("ReadMeshWithOpenMesh reads OFF and PLY, not ",
-                     AsAbsl(MeshFormatName(format))));
+    return absl::InternalError(absl::StrCat(
+        "ReadMeshWithOpenMesh reads PLY (OFF is off_reader.h), not ",
+        AsAbsl(MeshFormatName(format))));
   }
 
   TwoPartStreambuf buf(head, bytes.substr(body_start));

@@ -1,4 +1,4 @@
-// Reads OFF and PLY through OpenMesh's IO layer into radish's triangle soup.
+// Reads PLY through OpenMesh's IO layer into radish's triangle soup.
 //
 // The target is an OpenMesh::IO::BaseImporter of radish's own that only
 // collects a face list: it never builds a half-edge mesh, so the faces such a
@@ -31,14 +31,9 @@
 
 namespace radish {
 
-// `format` is kOff or kPly. Errors are InvalidArgumentError; the message
+// `format` is kPly (OFF has radish's own reader, off_reader.h; anything
+// else is an InternalError). Errors are InvalidArgumentError; the message
 // does not name the file (the caller adds that).
-//
-// OFF: ASCII, header keyword [ST][C][N]OFF (extra per-vertex values such as
-// colours or normals are skipped), '#' lines before the counts, counts on the
-// keyword line ("OFF 8 12 0", "OFF8 12 0") or the next one. Refused: OFF
-// BINARY, 4OFF and nOFF (OpenMesh cannot read them from memory), comments
-// among the vertices and faces, values after a face's indices (face colours).
 //
 // PLY: ASCII and binary, either byte order. Refused: list properties other
 // than the face's vertex_indices/vertex_index in the elements up to the faces

@@ -17,6 +17,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "services/extractor/descriptor/mesh/obj_reader.h"
+#include "services/extractor/descriptor/mesh/off_reader.h"
 #include "services/extractor/descriptor/mesh/openmesh_reader.h"
 #include "services/extractor/descriptor/mesh/sniff.h"
 #include "services/extractor/descriptor/mesh/stl_reader.h"
@@ -25,7 +26,9 @@
 namespace radish {
 namespace {
 
-using ReaderFn = absl::StatusOr<Mesh> (*)(std::string_view, const MeshLimits&);
+// bytes, limits, and how messages and warnings name the input.
+using ReaderFn = absl::StatusOr<Mesh> (*)(std::string_view, const MeshLimits&,
+                                          std::string_view);
 
 // The one format table: names, extensions and readers. Hint and extension
 // are looked up here; content goes through SniffMeshFormat.
@@ -38,16 +41,19 @@ struct FormatEntry {
 };
 
 constexpr FormatEntry kFormats[] = {
-    {MeshFormat::kOff, "off", "OFF", "OpenMesh",
-     [](std::string_view b, const MeshLimits& l) {
-       return ReadMeshWithOpenMesh(b, MeshFormat::kOff, l);
+    {MeshFormat::kOff, "off", "OFF", "radish", &ReadOff},
+    {MeshFormat::kObj, "obj", "OBJ", "radish",
+     [](std::string_view b, const MeshLimits& l, std::string_view) {
+       return ReadObj(b, l);
      }},
-    {MeshFormat::kObj, "obj", "OBJ", "radish", &ReadObj},
     {MeshFormat::kPly, "ply", "PLY", "OpenMesh",
-     [](std::string_view b, const MeshLimits& l) {
+     [](std::string_view b, const MeshLimits& l, std::string_view) {
        return ReadMeshWithOpenMesh(b, MeshFormat::kPly, l);
      }},
-    {MeshFormat::kStl, "stl", "STL", "radish", &ReadStl},
+    {MeshFormat::kStl, "stl", "STL", "radish",
+     [](std::string_view b, const MeshLimits& l, std::string_view) {
+       return ReadStl(b, l);
+     }},
 };
 
 const FormatEntry* Find(MeshFormat format) {
@@ -174,7 +180,8 @@ absl::StatusOr<Mesh> ReadMesh(std::string_view bytes,
   const std::string prefix =
       absl::StrCat(Subject(options), " read as ", entry.label, " by ",
                    entry.reader, " (", decision->rule, ")");
-  absl::StatusOr<Mesh> mesh = entry.read(bytes, options.limits);
+  absl::StatusOr<Mesh> mesh =
+      entry.read(bytes, options.limits, Subject(options));
   if (!mesh.ok()) return Prefixed(mesh.status(), prefix);
   if (absl::Status s = ValidateMesh(*mesh, options.limits); !s.ok()) {
     return Prefixed(s, prefix);

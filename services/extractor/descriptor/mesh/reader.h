@@ -3,16 +3,17 @@
 // One format table (reader.cc) picks the reader: ReadOptions::format_hint,
 // else the file name's extension, else the content (sniff.h); DecideMeshFormat
 // says which rule chose, and every error message names format and rule.
-// OFF and PLY are parsed by OpenMesh's IO layer into an importer of radish's
-// own (openmesh_reader.h), so every face of the file is kept (OpenMesh's
-// half-edge mesh would drop "complex edge" faces); their coordinates arrive as
-// float32. OBJ and STL have readers of radish's own (obj_reader.h,
-// stl_reader.h) because OpenMesh's drop faces; they read double.
+// PLY is parsed by OpenMesh's IO layer into an importer of radish's own
+// (openmesh_reader.h), so every face of the file is kept (OpenMesh's
+// half-edge mesh would drop "complex edge" faces); its coordinates arrive as
+// float32. OBJ, OFF and STL have readers of radish's own (obj_reader.h,
+// off_reader.h, stl_reader.h) because OpenMesh's drop faces or refuse what
+// users write; they read double.
 // SPEC §1.1's checks (ValidateMesh) run right after the read. Every failure
 // caused by the data is InvalidArgumentError with a reason a person can act
 // on, prefixed with the file name (or "mesh"), the format and the rule.
 // Thread-safe: OpenMesh reads are serialised internally, nothing else is
-// shared.
+// shared. Readers may log a warning (spdlog) for data they ignore.
 #ifndef RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_MESH_READER_H_
 #define RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_MESH_READER_H_
 

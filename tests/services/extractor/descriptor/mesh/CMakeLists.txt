@@ -2,3 +2,4 @@
 radish_add_test(mesh_reader_test SOURCES reader_test.cc LIBS radish_descriptor)
 radish_add_test(mesh_sniff_test SOURCES sniff_test.cc LIBS radish_descriptor)
 radish_add_test(mesh_real_data_test SOURCES real_data_test.cc LIBS radish_descriptor)
+radish_add_test(mesh_off_reader_test SOURCES off_reader_test.cc LIBS radish_descriptor spdlog::spdlog)

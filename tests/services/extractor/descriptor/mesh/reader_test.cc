@@ -848,7 +848,7 @@ TEST(ReadMesh, FormatHintBeatsExtensionBeatsContent) {
   options.filename = "cube.off";  // lies
   // Extension beats content: read as OFF, which fails.
   EXPECT_INVALID(StatusOf(obj, options),
-                 "read as OFF by OpenMesh (extension of \"cube.off\")");
+                 "read as OFF by radish (extension of \"cube.off\")");
   // Hint beats extension.
   options.format_hint = "OBJ";
   EXPECT_TRUE(ReadMesh(obj, options).ok());
