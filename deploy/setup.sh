@@ -16,6 +16,8 @@ PACKAGES=(
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
   # libraries
   libabsl-dev libspdlog-dev libfmt-dev libflann-dev liblz4-dev libopenmesh-dev
+  # glTF input: tinygltf (header-only) and the JSON library it uses
+  libtinygltf-dev nlohmann-json3-dev
   libeigen3-dev libpng-dev zlib1g-dev
   # metrics: Prometheus registry and the /metrics HTTP exposer
   prometheus-cpp-dev

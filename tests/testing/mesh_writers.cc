@@ -1,9 +1,15 @@
 #include "tests/testing/mesh_writers.h"
 
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
+#include <string>
+#include <vector>
 
+#include "absl/strings/escaping.h"
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
 
 namespace radish::testing {
 namespace {
@@ -121,6 +127,159 @@ Mesh RoundToFloat(Mesh m) {
   };
   for (Vec3& v : m.vertices) v = {round(v.x), round(v.y), round(v.z)};
   return m;
+}
+
+// --- glTF 2.0 ---
+
+namespace {
+
+std::string Numbers(const std::vector<double>& v) {
+  return absl::StrCat("[",
+                      absl::StrJoin(v, ",",
+                                    [](std::string* out, double x) {
+                                      absl::StrAppendFormat(out, "%.17g", x);
+                                    }),
+                      "]");
+}
+
+// Byte offsets of each mesh's positions and indices in the buffer.
+struct Layout {
+  std::vector<size_t> positions, indices;
+  size_t size = 0;
+};
+
+Layout LayoutOf(const GltfScene& scene) {
+  Layout l;
+  for (const GltfMesh& m : scene.meshes) {
+    l.positions.push_back(l.size);
+    l.size += 12 * m.mesh.vertices.size();
+  }
+  for (const GltfMesh& m : scene.meshes) {
+    l.indices.push_back(l.size);
+    if (m.indexed) l.size += 12 * m.mesh.triangles.size();
+  }
+  return l;
+}
+
+}  // namespace
+
+std::string GltfBufferOf(const GltfScene& scene) {
+  std::string out;
+  for (const GltfMesh& m : scene.meshes) {
+    for (const Vec3& v : m.mesh.vertices) {
+      for (int i = 0; i < 3; ++i) Append(out, static_cast<float>(v[i]));
+    }
+  }
+  for (const GltfMesh& m : scene.meshes) {
+    if (!m.indexed) continue;
+    for (const Triangle& t : m.mesh.triangles) {
+      for (uint32_t i : t) Append(out, i);
+    }
+  }
+  return out;
+}
+
+std::string GltfJson(const GltfScene& scene, const std::string& uri) {
+  const Layout l = LayoutOf(scene);
+  std::vector<std::string> views, accessors, meshes, nodes;
+  for (size_t i = 0; i < scene.meshes.size(); ++i) {
+    const GltfMesh& m = scene.meshes[i];
+    Vec3 lo = m.mesh.vertices.empty() ? Vec3{} : m.mesh.vertices[0], hi = lo;
+    for (const Vec3& v : m.mesh.vertices) {
+      for (int k = 0; k < 3; ++k) {
+        lo[k] = std::min(lo[k], v[k]);
+        hi[k] = std::max(hi[k], v[k]);
+      }
+    }
+    const size_t position = accessors.size();
+    views.push_back(
+        absl::StrCat("{\"buffer\":0,\"byteOffset\":", l.positions[i],
+                     ",\"byteLength\":", 12 * m.mesh.vertices.size(), "}"));
+    accessors.push_back(absl::StrCat(
+        "{\"bufferView\":", views.size() - 1,
+        ",\"componentType\":5126,\"count\":", m.mesh.vertices.size(),
+        ",\"type\":\"VEC3\",\"min\":[", lo.x, ",", lo.y, ",", lo.z,
+        "],\"max\":[", hi.x, ",", hi.y, ",", hi.z, "]}"));
+    std::string primitive =
+        absl::StrCat("{\"attributes\":{\"POSITION\":", position, "}");
+    if (m.indexed) {
+      views.push_back(
+          absl::StrCat("{\"buffer\":0,\"byteOffset\":", l.indices[i],
+                       ",\"byteLength\":", 12 * m.mesh.triangles.size(), "}"));
+      accessors.push_back(absl::StrCat(
+          "{\"bufferView\":", views.size() - 1,
+          ",\"componentType\":5125,\"count\":", 3 * m.mesh.triangles.size(),
+          ",\"type\":\"SCALAR\"}"));
+      absl::StrAppend(&primitive, ",\"indices\":", accessors.size() - 1);
+    }
+    absl::StrAppend(&primitive, ",\"mode\":", m.mode, "}");
+    meshes.push_back(absl::StrCat("{\"primitives\":[", primitive, "]}"));
+  }
+  for (const GltfNode& n : scene.nodes) {
+    std::vector<std::string> members;
+    if (n.mesh >= 0) members.push_back(absl::StrCat("\"mesh\":", n.mesh));
+    if (!n.children.empty()) {
+      members.push_back(
+          absl::StrCat("\"children\":[", absl::StrJoin(n.children, ","), "]"));
+    }
+    if (!n.translation.empty()) {
+      members.push_back("\"translation\":" + Numbers(n.translation));
+    }
+    if (!n.rotation.empty()) {
+      members.push_back("\"rotation\":" + Numbers(n.rotation));
+    }
+    if (!n.scale.empty()) members.push_back("\"scale\":" + Numbers(n.scale));
+    if (!n.matrix.empty()) members.push_back("\"matrix\":" + Numbers(n.matrix));
+    nodes.push_back(absl::StrCat("{", absl::StrJoin(members, ","), "}"));
+  }
+  const std::string buffer =
+      uri.empty()
+          ? absl::StrCat("{\"byteLength\":", l.size, "}")
+          : absl::StrCat("{\"byteLength\":", l.size, ",\"uri\":\"", uri, "\"}");
+  return absl::StrCat(
+      "{\"asset\":{\"version\":\"2.0\",\"generator\":\"radish tests\"},"
+      "\"scene\":0,\"scenes\":[{\"nodes\":[",
+      absl::StrJoin(scene.roots, ","), "]}],\"nodes\":[",
+      absl::StrJoin(nodes, ","), "],\"meshes\":[", absl::StrJoin(meshes, ","),
+      "],\"accessors\":[", absl::StrJoin(accessors, ","), "],\"bufferViews\":[",
+      absl::StrJoin(views, ","), "],\"buffers\":[", buffer, "]}");
+}
+
+std::string WriteGlb(const GltfScene& scene) {
+  std::string json = GltfJson(scene, "");
+  std::string bin = GltfBufferOf(scene);
+  while (json.size() % 4 != 0) json.push_back(' ');
+  while (bin.size() % 4 != 0) bin.push_back('\0');
+  std::string out = "glTF";
+  Append(out, uint32_t{2});
+  Append(out, static_cast<uint32_t>(12 + 8 + json.size() + 8 + bin.size()));
+  Append(out, static_cast<uint32_t>(json.size()));
+  out += "JSON";
+  out += json;
+  Append(out, static_cast<uint32_t>(bin.size()));
+  out.append("BIN\0", 4);
+  out += bin;
+  return out;
+}
+
+std::string WriteGltfDataUri(const GltfScene& scene) {
+  return GltfJson(scene, "data:application/octet-stream;base64," +
+                             absl::Base64Escape(GltfBufferOf(scene)));
+}
+
+std::string WriteGltfExternal(const GltfScene& scene,
+                              const std::string& bin_uri, std::string* bin) {
+  *bin = GltfBufferOf(scene);
+  return GltfJson(scene, bin_uri);
+}
+
+GltfScene OneMeshScene(const Mesh& mesh) {
+  GltfScene scene;
+  scene.meshes.push_back({mesh});
+  scene.nodes.push_back({});
+  scene.nodes[0].mesh = 0;
+  scene.roots = {0};
+  return scene;
 }
 
 }  // namespace radish::testing

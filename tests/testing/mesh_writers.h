@@ -4,7 +4,9 @@
 #ifndef RADISH_TESTS_TESTING_MESH_WRITERS_H_
 #define RADISH_TESTS_TESTING_MESH_WRITERS_H_
 
+#include <array>
 #include <string>
+#include <vector>
 
 #include "services/extractor/descriptor/mesh/mesh.h"
 
@@ -16,6 +18,41 @@ std::string WritePlyAscii(const Mesh& mesh);
 std::string WritePlyBinary(const Mesh& mesh);  // little-endian, float32 coords
 std::string WriteStlAscii(const Mesh& mesh);
 std::string WriteStlBinary(const Mesh& mesh);  // float32 coords
+
+// glTF 2.0 (mesh_writers.cc): a scene of meshes and nodes, written with
+// one buffer of float32 positions and uint32 indices.
+struct GltfMesh {
+  Mesh mesh;
+  int mode = 4;         // TRIANGLES; 0 POINTS, 1 LINES, 5 strip, 6 fan
+  bool indexed = true;  // false: no indices accessor (positions in order)
+};
+struct GltfNode {
+  int mesh = -1;
+  std::vector<int> children;
+  std::vector<double> translation;  // 3 or none
+  std::vector<double> rotation;     // quaternion x, y, z, w, or none
+  std::vector<double> scale;        // 3 or none
+  std::vector<double> matrix;       // 16, column-major, or none
+};
+struct GltfScene {
+  std::vector<GltfMesh> meshes;
+  std::vector<GltfNode> nodes;
+  std::vector<int> roots;  // scene 0's nodes
+};
+// The buffer's bytes (positions of every mesh, then indices), and the JSON
+// with the buffer as `uri` ("" for a GLB's BIN chunk; WriteGltfDataUri
+// passes a data: URI).
+std::string GltfBufferOf(const GltfScene& scene);
+std::string GltfJson(const GltfScene& scene, const std::string& uri);
+// A .glb: header, JSON chunk, BIN chunk.
+std::string WriteGlb(const GltfScene& scene);
+// A .gltf whose buffer is a base64 data: URI.
+std::string WriteGltfDataUri(const GltfScene& scene);
+// A .gltf naming `bin_uri`; the bytes that file must hold go to *bin.
+std::string WriteGltfExternal(const GltfScene& scene,
+                              const std::string& bin_uri, std::string* bin);
+// One mesh under one node with no transform.
+GltfScene OneMeshScene(const Mesh& mesh);
 
 // Rounds every coordinate to float32 (what the binary formats can carry).
 Mesh RoundToFloat(Mesh mesh);

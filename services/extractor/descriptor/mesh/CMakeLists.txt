@@ -2,6 +2,8 @@
 # the OpenMesh importer for PLY and radish's own OBJ, OFF and STL readers.
 add_library(radish_mesh STATIC
   mesh.cc
+  gltf_reader.cc
+  gltf_scene.cc
   obj_reader.cc
   off_reader.cc
   openmesh_headers.cc
@@ -12,3 +14,14 @@ add_library(radish_mesh STATIC
 target_link_libraries(radish_mesh
   PUBLIC radish_record absl::status absl::statusor absl::strings absl::time
   PRIVATE OpenMeshCore absl::flat_hash_map absl::str_format spdlog::spdlog)
+# glTF: tinygltf 2.7 is header-only (Debian's libtinygltf-dev, with
+# nlohmann-json3-dev); gltf_reader.cc compiles its implementation, so the
+# shared library the package also ships is not linked.
+find_path(RADISH_TINYGLTF_INCLUDE_DIR tiny_gltf.h)
+find_path(RADISH_NLOHMANN_JSON_INCLUDE_DIR nlohmann/json.hpp)
+if(NOT RADISH_TINYGLTF_INCLUDE_DIR OR NOT RADISH_NLOHMANN_JSON_INCLUDE_DIR)
+  message(FATAL_ERROR "tiny_gltf.h or nlohmann/json.hpp not found: install "
+                      "libtinygltf-dev and nlohmann-json3-dev (deploy/setup.sh)")
+endif()
+target_include_directories(radish_mesh SYSTEM PRIVATE
+  ${RADISH_TINYGLTF_INCLUDE_DIR} ${RADISH_NLOHMANN_JSON_INCLUDE_DIR})

@@ -8,7 +8,9 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/status/status.h"
@@ -16,6 +18,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "services/extractor/descriptor/mesh/gltf_reader.h"
 #include "services/extractor/descriptor/mesh/obj_reader.h"
 #include "services/extractor/descriptor/mesh/off_reader.h"
 #include "services/extractor/descriptor/mesh/openmesh_reader.h"
@@ -26,8 +29,9 @@
 namespace radish {
 namespace {
 
-// bytes, limits, and how messages and warnings name the input.
-using ReaderFn = absl::StatusOr<Mesh> (*)(std::string_view, const MeshLimits&,
+// bytes, the options (limits, the resource resolver), and how warnings name
+// the input.
+using ReaderFn = absl::StatusOr<Mesh> (*)(std::string_view, const ReadOptions&,
                                           std::string_view);
 
 // The one format table: names, extensions and readers. Hint and extension
@@ -41,18 +45,31 @@ struct FormatEntry {
 };
 
 constexpr FormatEntry kFormats[] = {
-    {MeshFormat::kOff, "off", "OFF", "radish", &ReadOff},
+    {MeshFormat::kOff, "off", "OFF", "radish",
+     [](std::string_view b, const ReadOptions& o, std::string_view subject) {
+       return ReadOff(b, o.limits, subject);
+     }},
     {MeshFormat::kObj, "obj", "OBJ", "radish",
-     [](std::string_view b, const MeshLimits& l, std::string_view) {
-       return ReadObj(b, l);
+     [](std::string_view b, const ReadOptions& o, std::string_view) {
+       return ReadObj(b, o.limits);
      }},
     {MeshFormat::kPly, "ply", "PLY", "OpenMesh",
-     [](std::string_view b, const MeshLimits& l, std::string_view) {
-       return ReadMeshWithOpenMesh(b, MeshFormat::kPly, l);
+     [](std::string_view b, const ReadOptions& o, std::string_view) {
+       return ReadMeshWithOpenMesh(b, MeshFormat::kPly, o.limits);
      }},
     {MeshFormat::kStl, "stl", "STL", "radish",
-     [](std::string_view b, const MeshLimits& l, std::string_view) {
-       return ReadStl(b, l);
+     [](std::string_view b, const ReadOptions& o, std::string_view) {
+       return ReadStl(b, o.limits);
+     }},
+    {MeshFormat::kGltf, "gltf", "glTF", "tinygltf",
+     [](std::string_view b, const ReadOptions& o, std::string_view subject) {
+       return ReadGltf(b, GltfContainer::kJson, o.limits, o.resolve_resource,
+                       subject);
+     }},
+    {MeshFormat::kGlb, "glb", "GLB", "tinygltf",
+     [](std::string_view b, const ReadOptions& o, std::string_view subject) {
+       return ReadGltf(b, GltfContainer::kBinary, o.limits, o.resolve_resource,
+                       subject);
      }},
 };
 
@@ -118,6 +135,68 @@ class Fd {
   int fd_;
 };
 
+// The whole file at `path`, refused by size before a byte is read and again
+// if it grows past `limit` meanwhile. `what` names it in messages ("mesh"),
+// `subject` in the over-limit one.
+absl::StatusOr<std::string> ReadBoundedFile(const std::string& path,
+                                            uint64_t limit,
+                                            absl::string_view what,
+                                            absl::string_view subject) {
+  const auto over = [&](uint64_t size) {
+    return absl::InvalidArgumentError(absl::StrCat(subject, ": ", what, " is ",
+                                                   size, " bytes, over the ",
+                                                   limit, "-byte limit"));
+  };
+  const Fd fd(open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK));
+  if (fd.get() < 0) {
+    const int error = errno;
+    const std::string message = absl::StrCat(
+        "cannot open ", what, " file \"", path, "\": ", std::strerror(error));
+    if (error == ENOENT || error == ENOTDIR) {
+      return absl::NotFoundError(message);
+    }
+    if (error == EACCES || error == EPERM) {
+      return absl::PermissionDeniedError(message);
+    }
+    return absl::Status(absl::ErrnoToStatusCode(error), message);
+  }
+  struct stat st;
+  if (fstat(fd.get(), &st) != 0) {
+    return absl::Status(
+        absl::ErrnoToStatusCode(errno),
+        absl::StrCat("cannot stat ", what, " file \"", path, "\""));
+  }
+  // O_NONBLOCK above keeps a FIFO from blocking the open; it is refused here.
+  if (!S_ISREG(st.st_mode)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("\"", path, "\" is not a regular file"));
+  }
+  const uint64_t size = static_cast<uint64_t>(st.st_size);
+  if (size > limit) return over(size);
+  // One byte more than fstat said tells whether the file grew meanwhile; it
+  // may grow to the limit, and one byte past it is refused.
+  std::string bytes(size + 1, '\0');
+  size_t done = 0;
+  while (true) {
+    if (done == bytes.size()) {
+      if (done > limit) return over(done);
+      bytes.resize(std::min<uint64_t>(limit + 1, 2 * bytes.size()));
+    }
+    const ssize_t n = read(fd.get(), bytes.data() + done, bytes.size() - done);
+    if (n < 0) {
+      const int error = errno;
+      if (error == EINTR) continue;
+      return absl::Status(absl::ErrnoToStatusCode(error),
+                          absl::StrCat("cannot read ", what, " file \"", path,
+                                       "\": ", std::strerror(error)));
+    }
+    if (n == 0) break;
+    done += static_cast<size_t>(n);
+  }
+  bytes.resize(done);
+  return bytes;
+}
+
 }  // namespace
 
 std::string_view MeshFormatName(MeshFormat format) {
@@ -162,7 +241,8 @@ absl::StatusOr<FormatDecision> DecideMeshFormat(std::string_view bytes,
                                               "\" is not one of ", KnownNames("."));
   return absl::InvalidArgumentError(absl::StrCat(
       "cannot tell the format of ", Subject(options), ": no format hint, ",
-      why_not_name, ", and the content is none of OFF, OBJ, PLY, STL"));
+      why_not_name,
+      ", and the content is none of OFF, OBJ, PLY, STL, glTF, GLB"));
 }
 
 absl::StatusOr<Mesh> ReadMesh(std::string_view bytes,
@@ -180,8 +260,7 @@ absl::StatusOr<Mesh> ReadMesh(std::string_view bytes,
   const std::string prefix =
       absl::StrCat(Subject(options), " read as ", entry.label, " by ",
                    entry.reader, " (", decision->rule, ")");
-  absl::StatusOr<Mesh> mesh =
-      entry.read(bytes, options.limits, Subject(options));
+  absl::StatusOr<Mesh> mesh = entry.read(bytes, options, Subject(options));
   if (!mesh.ok()) return Prefixed(mesh.status(), prefix);
   if (absl::Status s = ValidateMesh(*mesh, options.limits); !s.ok()) {
     return Prefixed(s, prefix);
@@ -189,58 +268,43 @@ absl::StatusOr<Mesh> ReadMesh(std::string_view bytes,
   return mesh;
 }
 
+ResourceResolver ResolveInFolder(std::string folder, uint64_t max_bytes) {
+  return [folder = std::move(folder),
+          max_bytes](std::string_view uri) -> absl::StatusOr<std::string> {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    const fs::path base = fs::weakly_canonical(
+        fs::absolute(folder.empty() ? fs::path(".") : fs::path(folder)), ec);
+    const fs::path target =
+        fs::weakly_canonical(base / fs::path(std::string(uri)), ec);
+    const std::string base_text = base.string();
+    const std::string target_text = target.string();
+    if (ec || target_text.size() <= base_text.size() ||
+        target_text.compare(0, base_text.size(), base_text) != 0 ||
+        (base_text.back() != '/' && target_text[base_text.size()] != '/')) {
+      return absl::PermissionDeniedError(
+          absl::StrCat("\"", AsAbsl(uri), "\" resolves to \"", target_text,
+                       "\", outside the folder \"", base_text, "\""));
+    }
+    return ReadBoundedFile(target_text, max_bytes, "resource",
+                           absl::StrCat("\"", target_text, "\""));
+  };
+}
+
 absl::StatusOr<Mesh> ReadMeshFile(const std::string& path,
                                   ReadOptions options) {
   if (options.filename.empty()) options.filename = path;
-  const Fd fd(open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK));
-  if (fd.get() < 0) {
-    const int error = errno;
-    const std::string message = absl::StrCat("cannot open mesh file \"", path,
-                                             "\": ", std::strerror(error));
-    if (error == ENOENT || error == ENOTDIR) {
-      return absl::NotFoundError(message);
-    }
-    if (error == EACCES || error == EPERM) {
-      return absl::PermissionDeniedError(message);
-    }
-    return absl::Status(absl::ErrnoToStatusCode(error), message);
+  if (!options.resolve_resource) {
+    const size_t slash = path.find_last_of('/');
+    options.resolve_resource =
+        ResolveInFolder(slash == std::string::npos ? std::string(".")
+                                                   : path.substr(0, slash + 1),
+                        options.limits.max_bytes);
   }
-  struct stat st;
-  if (fstat(fd.get(), &st) != 0) {
-    return absl::Status(absl::ErrnoToStatusCode(errno),
-                        absl::StrCat("cannot stat mesh file \"", path, "\""));
-  }
-  // O_NONBLOCK above keeps a FIFO from blocking the open; it is refused here.
-  if (!S_ISREG(st.st_mode)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("\"", path, "\" is not a regular file"));
-  }
-  // Refuse by size before reading a byte.
-  const uint64_t limit = options.limits.max_bytes;
-  const uint64_t size = static_cast<uint64_t>(st.st_size);
-  if (size > limit) return OverByteLimit(size, options);
-  // One byte more than fstat said tells whether the file grew meanwhile; it
-  // may grow to the limit, and one byte past it is refused.
-  std::string bytes(size + 1, '\0');
-  size_t done = 0;
-  while (true) {
-    if (done == bytes.size()) {
-      if (done > limit) return OverByteLimit(done, options);
-      bytes.resize(std::min<uint64_t>(limit + 1, 2 * bytes.size()));
-    }
-    const ssize_t n = read(fd.get(), bytes.data() + done, bytes.size() - done);
-    if (n < 0) {
-      const int error = errno;
-      if (error == EINTR) continue;
-      return absl::Status(absl::ErrnoToStatusCode(error),
-                          absl::StrCat("cannot read mesh file \"", path,
-                                       "\": ", std::strerror(error)));
-    }
-    if (n == 0) break;
-    done += static_cast<size_t>(n);
-  }
-  bytes.resize(done);
-  return ReadMesh(bytes, options);
+  absl::StatusOr<std::string> bytes =
+      ReadBoundedFile(path, options.limits.max_bytes, "mesh", Subject(options));
+  if (!bytes.ok()) return bytes.status();
+  return ReadMesh(*bytes, options);
 }
 
 absl::Status ValidateMesh(const Mesh& mesh, const MeshLimits& limits) {

@@ -9,6 +9,10 @@
 // float32. OBJ, OFF and STL have readers of radish's own (obj_reader.h,
 // off_reader.h, stl_reader.h) because OpenMesh's drop faces or refuse what
 // users write; they read double.
+// glTF 2.0 (.gltf, .glb) is read with tinygltf (gltf_reader.h): the scene is
+// flattened, every node's transform applied. A .gltf may name external
+// buffers; they are read through ReadOptions::resolve_resource, which
+// ReadMeshFile sets to the file's folder (ResolveInFolder).
 // SPEC §1.1's checks (ValidateMesh) run right after the read. Every failure
 // caused by the data is InvalidArgumentError with a reason a person can act
 // on, prefixed with the file name (or "mesh"), the format and the rule.
@@ -18,6 +22,7 @@
 #define RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_MESH_READER_H_
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <string_view>
 
@@ -26,9 +31,9 @@
 
 namespace radish {
 
-enum class MeshFormat { kUnknown, kOff, kObj, kPly, kStl };
+enum class MeshFormat { kUnknown, kOff, kObj, kPly, kStl, kGltf, kGlb };
 
-// "off", "obj", "ply", "stl"; "" for kUnknown.
+// "off", "obj", "ply", "stl", "gltf", "glb"; "" for kUnknown.
 std::string_view MeshFormatName(MeshFormat format);
 // Parses "off", ".OFF", "obj", ... (case-insensitive); kUnknown otherwise.
 MeshFormat MeshFormatFromName(std::string_view name);
@@ -38,11 +43,27 @@ struct MeshLimits {
   uint64_t max_faces = 5'000'000;     // SPEC §1.1, counted after triangulation
 };
 
+// Returns the bytes of a resource a mesh file names (a glTF buffer's URI).
+// `uri` is percent-decoded and already checked to stay inside the mesh
+// file's folder: relative, no ".." segment, no scheme, no NUL. NotFoundError
+// and the like when it cannot be read; the reader reports it with the URI.
+using ResourceResolver =
+    std::function<absl::StatusOr<std::string>(std::string_view uri)>;
+
 struct ReadOptions {
-  std::string format_hint;  // "off", "obj", "ply", "stl" or empty
+  std::string format_hint;  // a MeshFormatName or empty
   std::string filename;     // used for the extension when there is no hint
   MeshLimits limits;
+  // External resources (glTF buffers that are neither in the GLB nor data:
+  // URIs). Empty: such a file is refused with a message saying so.
+  // ReadMeshFile sets ResolveInFolder(the file's folder) when empty.
+  ResourceResolver resolve_resource;
 };
+
+// Reads `uri` from `folder`, refusing (PermissionDeniedError) a path whose
+// canonical form leaves the folder (a symbolic link out of it) and
+// (InvalidArgumentError) one over `max_bytes`.
+ResourceResolver ResolveInFolder(std::string folder, uint64_t max_bytes);
 
 // Which reader ReadMesh uses and the rule of the table that chose it.
 struct FormatDecision {
@@ -63,7 +84,8 @@ absl::StatusOr<Mesh> ReadMesh(std::string_view bytes,
                               const ReadOptions& options);
 
 // Reads the file (refusing one over limits.max_bytes before loading it), then
-// ReadMesh with options.filename set to `path` when it is empty.
+// ReadMesh with options.filename set to `path` when it is empty and
+// options.resolve_resource set to ResolveInFolder(path's folder) when empty.
 // NotFoundError when the file does not exist, PermissionDeniedError when it
 // cannot be opened for that reason, InvalidArgumentError for a path that is
 // not a regular file and for everything ReadMesh refuses.

@@ -66,6 +66,17 @@ bool LooksLikeObj(std::string_view bytes) {
   return geometry;
 }
 
+// A JSON object whose first member (after blanks) is "asset", or that names
+// "asset" and "version" in its first kilobytes: what glTF writers produce.
+bool LooksLikeGltfJson(std::string_view bytes) {
+  size_t pos = absl::StartsWith(AsAbsl(bytes), "\xEF\xBB\xBF") ? 3 : 0;
+  while (pos < bytes.size() && IsBlank(bytes[pos])) ++pos;
+  if (pos >= bytes.size() || bytes[pos] != '{') return false;
+  const std::string_view head = bytes.substr(pos, 4096);
+  return head.find("\"asset\"") != std::string_view::npos &&
+         head.find("\"version\"") != std::string_view::npos;
+}
+
 }  // namespace
 
 size_t SkipBlankAndCommentLines(std::string_view bytes, size_t pos) {
@@ -139,6 +150,12 @@ bool HasBinaryStlSize(std::string_view bytes) {
 
 SniffResult SniffMeshFormat(std::string_view bytes) {
   if (bytes.empty()) return {};
+  if (absl::StartsWith(AsAbsl(bytes), "glTF")) {
+    return {MeshFormat::kGlb, "starts with the \"glTF\" magic (GLB)"};
+  }
+  if (LooksLikeGltfJson(bytes)) {
+    return {MeshFormat::kGltf, "a JSON object with an \"asset\" member (glTF)"};
+  }
   if (absl::StartsWith(AsAbsl(bytes), "ply\n") ||
       absl::StartsWith(AsAbsl(bytes), "ply\r\n")) {
     return {MeshFormat::kPly, "starts with the \"ply\" magic line"};

@@ -19,6 +19,8 @@ struct SniffResult {
 };
 
 // Rules, first match wins:
+//   GLB         "glTF" magic;
+//   glTF        a JSON object naming "asset" and "version" in its first 4 KiB;
 //   PLY         "ply" magic line;
 //   OFF         a [ST][C][N][4][n]OFF[ BINARY] keyword, after blank and '#'
 //               lines (counts may follow on the same line);

@@ -1,15 +1,12 @@
 // OFF as users write it (issue 20 item 2): comments anywhere, face colours,
 // text after the announced data (a warning), and the wrong-count error.
-#include <memory>
-#include <sstream>
 #include <string>
 
 #include "absl/status/status.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "services/extractor/descriptor/mesh/reader.h"
-#include "spdlog/sinks/ostream_sink.h"
-#include "spdlog/spdlog.h"
+#include "tests/services/extractor/descriptor/mesh/captured_log.h"
 
 namespace radish {
 namespace {
@@ -22,33 +19,7 @@ ReadOptions Named(std::string filename) {
   return o;
 }
 
-// Collects what spdlog's default logger says while it lives.
-class CapturedLog {
- public:
-  CapturedLog()
-      : previous_(spdlog::default_logger()),
-        sink_(std::make_shared<spdlog::sinks::ostream_sink_mt>(out_)) {
-    auto logger = std::make_shared<spdlog::logger>("capture", sink_);
-    logger->set_pattern("%l %v");
-    spdlog::set_default_logger(logger);
-  }
-  ~CapturedLog() { spdlog::set_default_logger(previous_); }
-  std::string text() const { return out_.str(); }
-  int Count(const std::string& part) const {
-    const std::string all = out_.str();
-    int n = 0;
-    for (size_t p = all.find(part); p != std::string::npos;
-         p = all.find(part, p + 1)) {
-      ++n;
-    }
-    return n;
-  }
-
- private:
-  std::shared_ptr<spdlog::logger> previous_;
-  std::ostringstream out_;
-  std::shared_ptr<spdlog::sinks::ostream_sink_mt> sink_;
-};
+using testing::CapturedLog;
 
 // A tetrahedron: 4 vertices, 4 faces.
 constexpr char kVertices[] = "0 0 0\n1 0 0\n0 1 0\n0 0 1\n";

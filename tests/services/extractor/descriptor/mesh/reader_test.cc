@@ -768,7 +768,7 @@ TEST(ReadMesh, RejectsBinaryGarbage) {
   EXPECT_INVALID(
       StatusOf(garbage, Named("x.bin")),
       "cannot tell the format of \"x.bin\": no format hint, extension \".bin\" "
-      "is not one of .off, .obj, .ply, .stl");
+      "is not one of .off, .obj, .ply, .stl, .gltf, .glb");
   // Forced through each reader: refused, never a crash or a mesh.
   for (const char* hint : {"off", "obj", "ply", "stl"}) {
     EXPECT_EQ(StatusOf(garbage, Hinted(hint)).code(),
@@ -886,11 +886,13 @@ TEST(ReadMesh, EveryFormatIsFoundFromContentAlone) {
 TEST(ReadMesh, UnknownHintOrFormatIsAClearError) {
   EXPECT_INVALID(
       StatusOf("v 0 0 0\n", Hinted("3ds")),
-      "unknown format hint \"3ds\" (expected one of off, obj, ply, stl)");
-  EXPECT_INVALID(StatusOf("hello", Named("notes")),
-                 "cannot tell the format of \"notes\": no format hint, the "
-                 "file name has no "
-                 "extension, and the content is none of OFF, OBJ, PLY, STL");
+      "unknown format hint \"3ds\" (expected one of off, obj, ply, stl, "
+      "gltf, glb)");
+  EXPECT_INVALID(
+      StatusOf("hello", Named("notes")),
+      "cannot tell the format of \"notes\": no format hint, the "
+      "file name has no "
+      "extension, and the content is none of OFF, OBJ, PLY, STL, glTF, GLB");
 }
 
 TEST(MeshFormat, NamesRoundTrip) {
