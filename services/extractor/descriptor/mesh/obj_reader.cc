@@ -19,18 +19,14 @@ namespace {
 using mesh_internal::ParseDouble;
 using mesh_internal::ParseInt64;
 
-bool IsSpace(char c) {
-  return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
-}
-
 // Splits one line into whitespace-separated tokens, lazily.
 class Tokens {
  public:
   explicit Tokens(std::string_view line) : line_(line) {}
   std::string_view Next() {
-    while (pos_ < line_.size() && IsSpace(line_[pos_])) ++pos_;
+    while (pos_ < line_.size() && IsSpaceInLine(line_[pos_])) ++pos_;
     const size_t begin = pos_;
-    while (pos_ < line_.size() && !IsSpace(line_[pos_])) ++pos_;
+    while (pos_ < line_.size() && !IsSpaceInLine(line_[pos_])) ++pos_;
     return line_.substr(begin, pos_ - begin);
   }
 

@@ -22,10 +22,6 @@ namespace {
 using mesh_internal::ParseDouble;
 using mesh_internal::ParseInt64;
 
-bool IsSpace(char c) {
-  return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
-}
-
 struct Counts {
   uint64_t vertices = 0;
   uint64_t faces = 0;
@@ -58,7 +54,7 @@ absl::StatusOr<Counts> ParseHeader(std::string_view bytes,
     if (i < 2) {
       pos = SkipBlankAndCommentLines(bytes, pos);
     } else {
-      while (pos < bytes.size() && IsSpace(bytes[pos])) ++pos;
+      while (pos < bytes.size() && IsSpaceInLine(bytes[pos])) ++pos;
       if (pos >= bytes.size() || !absl::ascii_isdigit(bytes[pos])) break;
     }
     const char* first = bytes.data() + pos;
@@ -110,7 +106,7 @@ class Lines {
         line = line.substr(0, hash);
       }
       size_t b = 0;
-      while (b < line.size() && IsSpace(line[b])) ++b;
+      while (b < line.size() && IsSpaceInLine(line[b])) ++b;
       if (b == line.size()) continue;
       line_ = line.substr(b);
       token_ = 0;
@@ -125,9 +121,9 @@ class Lines {
   }
   // The next token of the current line; empty at its end.
   std::string_view Token() {
-    while (token_ < line_.size() && IsSpace(line_[token_])) ++token_;
+    while (token_ < line_.size() && IsSpaceInLine(line_[token_])) ++token_;
     const size_t begin = token_;
-    while (token_ < line_.size() && !IsSpace(line_[token_])) ++token_;
+    while (token_ < line_.size() && !IsSpaceInLine(line_[token_])) ++token_;
     return line_.substr(begin, token_ - begin);
   }
   size_t number() const { return number_; }

@@ -24,6 +24,11 @@ inline bool IsBlank(char c) {
   return c == ' ' || c == '\t' || c == '\r' || c == '\n';
 }
 
+// White space inside a line: space, tab, CR, VT and FF (not '\n').
+inline bool IsSpaceInLine(char c) {
+  return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
+}
+
 // 1-based line of byte `offset`, for messages.
 inline size_t LineOf(std::string_view bytes, size_t offset) {
   offset = std::min(offset, bytes.size());

@@ -15,7 +15,7 @@
 #include "gtest/gtest.h"
 #include "services/extractor/descriptor/mesh/reader.h"
 #include "services/extractor/descriptor/mesh/sniff.h"
-#include "tests/services/extractor/descriptor/mesh/captured_log.h"
+#include "tests/services/extractor/descriptor/mesh/mesh_test_util.h"
 #include "tests/testing/mesh_factory.h"
 #include "tests/testing/mesh_writers.h"
 
@@ -26,11 +26,7 @@ using testing::GltfNode;
 using testing::GltfScene;
 using ::testing::HasSubstr;
 
-ReadOptions Named(std::string filename) {
-  ReadOptions o;
-  o.filename = std::move(filename);
-  return o;
-}
+using testing::Named;
 
 std::string MessageOf(const absl::StatusOr<Mesh>& m) {
   return std::string(m.status().message());

@@ -6,18 +6,14 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "services/extractor/descriptor/mesh/reader.h"
-#include "tests/services/extractor/descriptor/mesh/captured_log.h"
+#include "tests/services/extractor/descriptor/mesh/mesh_test_util.h"
 
 namespace radish {
 namespace {
 
 using ::testing::HasSubstr;
 
-ReadOptions Named(std::string filename) {
-  ReadOptions o;
-  o.filename = std::move(filename);
-  return o;
-}
+using testing::Named;
 
 using testing::CapturedLog;
 

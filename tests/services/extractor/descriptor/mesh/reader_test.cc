@@ -21,6 +21,7 @@
 #include "absl/strings/str_format.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "tests/services/extractor/descriptor/mesh/mesh_test_util.h"
 #include "tests/testing/mesh_factory.h"
 #include "tests/testing/mesh_writers.h"
 
@@ -28,14 +29,9 @@ namespace radish {
 namespace {
 
 using ::testing::HasSubstr;
+using testing::Named;
 
 // --- Helpers -----------------------------------------------------------------
-
-ReadOptions Named(std::string filename) {
-  ReadOptions o;
-  o.filename = std::move(filename);
-  return o;
-}
 
 ReadOptions Hinted(std::string hint) {
   ReadOptions o;

@@ -1,17 +1,27 @@
-// Collects what spdlog's default logger says while it lives, for the mesh
-// reader tests that check a warning.
-#ifndef RADISH_TESTS_SERVICES_EXTRACTOR_DESCRIPTOR_MESH_CAPTURED_LOG_H_
-#define RADISH_TESTS_SERVICES_EXTRACTOR_DESCRIPTOR_MESH_CAPTURED_LOG_H_
+// Helpers the mesh reader tests share: read options naming a file, and a
+// capture of what spdlog's default logger says (for tests of a warning).
+#ifndef RADISH_TESTS_SERVICES_EXTRACTOR_DESCRIPTOR_MESH_MESH_TEST_UTIL_H_
+#define RADISH_TESTS_SERVICES_EXTRACTOR_DESCRIPTOR_MESH_MESH_TEST_UTIL_H_
 
 #include <memory>
 #include <sstream>
 #include <string>
+#include <utility>
 
+#include "services/extractor/descriptor/mesh/reader.h"
 #include "spdlog/sinks/ostream_sink.h"
 #include "spdlog/spdlog.h"
 
 namespace radish::testing {
 
+// Options whose file name (and so its extension) picks the reader.
+inline ReadOptions Named(std::string filename) {
+  ReadOptions o;
+  o.filename = std::move(filename);
+  return o;
+}
+
+// Collects what spdlog's default logger says while it lives.
 class CapturedLog {
  public:
   CapturedLog()
@@ -45,4 +55,4 @@ class CapturedLog {
 
 }  // namespace radish::testing
 
-#endif  // RADISH_TESTS_SERVICES_EXTRACTOR_DESCRIPTOR_MESH_CAPTURED_LOG_H_
+#endif  // RADISH_TESTS_SERVICES_EXTRACTOR_DESCRIPTOR_MESH_MESH_TEST_UTIL_H_
