@@ -51,7 +51,10 @@ void InstallSigint() {
 
 bool HasMeshExtension(const fs::path& p) {
   const std::string ext = absl::AsciiStrToLower(p.extension().string());
-  return ext == ".off" || ext == ".obj" || ext == ".ply" || ext == ".stl";
+  // A .gltf whose buffers are files of their own is refused by the
+  // extractor, which gets one file's bytes, with a message naming the fix.
+  return ext == ".off" || ext == ".obj" || ext == ".ply" || ext == ".stl" ||
+         ext == ".glb" || ext == ".gltf";
 }
 
 // How ids are made from paths (--id_from, --id_prefix).
@@ -180,7 +183,8 @@ int RunIngest(const IngestOptions& options, const Args& paths,
     todo.push_back(i);
   }
   if (items.empty() && report.failed() == 0) {
-    return Fail(io, "ingest", "no mesh files (.off .obj .ply .stl) found", 1);
+    return Fail(io, "ingest",
+                "no mesh files (.off .obj .ply .stl .glb .gltf) found", 1);
   }
 
   report.Start(&items, static_cast<int>(todo.size()));

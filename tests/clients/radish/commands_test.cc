@@ -216,6 +216,24 @@ TEST_F(CommandsTest, IngestStoresAGeneratedFolderAndARerunSkipsIt) {
   EXPECT_EQ(StoredCount(), 3);
 }
 
+TEST_F(CommandsTest, IngestReadsGlbAndGltfAndNamesAnExternalBuffer) {
+  const testing::GltfScene box = testing::OneMeshScene(testing::Box({1, 2, 3}));
+  WriteFile("gltf/box.glb", testing::WriteGlb(box));
+  WriteFile("gltf/inline.gltf", testing::WriteGltfDataUri(box));
+  std::string bin;
+  WriteFile("gltf/external.gltf",
+            testing::WriteGltfExternal(box, "external.bin", &bin));
+  WriteFile("gltf/external.bin", bin);
+  const Result r = Capture(&RunIngest, Ingest(), {(root_ / "gltf").string()});
+  EXPECT_EQ(r.code, 1) << r.out << r.err;  // one item failed
+  const Json summary = JsonLines(r.out).back();
+  EXPECT_EQ(summary["ingested"], 2) << summary;
+  EXPECT_EQ(summary["failed"], 1) << summary;
+  EXPECT_EQ(summary["not_meshes"], Json({{".bin", 1}})) << summary;
+  EXPECT_THAT(r.out, HasSubstr("external file")) << r.out;
+  EXPECT_EQ(StoredCount(), 2);
+}
+
 TEST_F(CommandsTest, IngestForceReplacesAndRelpathIdsKeepTheFolders) {
   const std::string folder = MeshFolder();
   ASSERT_EQ(Capture(&RunIngest, Ingest(), {folder}).code, 0);
@@ -294,8 +312,9 @@ TEST_F(CommandsTest, IngestReportsBadInputAndGoesOn) {
   fs::create_directories(root_ / "empty");
   r = Capture(&RunIngest, Ingest(), {(root_ / "empty").string()});
   EXPECT_EQ(r.code, 1);
-  EXPECT_EQ(r.err,
-            "radish ingest: no mesh files (.off .obj .ply .stl) found\n");
+  EXPECT_EQ(
+      r.err,
+      "radish ingest: no mesh files (.off .obj .ply .stl .glb .gltf) found\n");
 
   // Usage errors, before any call.
   r = Capture(&RunIngest, Ingest(), {});
