@@ -10,6 +10,9 @@ add_library(radish_index STATIC
   storage/log_reader.cc
   storage/log_salvage.cc
   storage/log_store.cc
+  storage/log_store_compaction.cc
+  storage/log_store_recovery.cc
+  storage/log_store_write.cc
   storage/log_verify.cc
   storage/mem_file_env.cc
   storage/memory_store.cc

@@ -50,6 +50,9 @@
 // Thread-safe. Writers serialise on one lock; Get, Scan and Stats only wait
 // for the in-memory apply step, never for an fsync. Get preads outside the
 // store's locks.
+//
+// Sources: log_store.cc (opening, the map, reads), log_store_write.cc,
+// log_store_recovery.cc and log_store_compaction.cc.
 #ifndef RADISH_INDEX_STORAGE_LOG_STORE_H_
 #define RADISH_INDEX_STORAGE_LOG_STORE_H_
 
@@ -63,18 +66,11 @@
 #include "absl/strings/string_view.h"
 #include "index/storage/file_env.h"
 #include "index/storage/log_reader.h"
+#include "index/storage/log_store_options.h"
 #include "index/storage/store.h"
 #include "index/sync.h"
 
 namespace radish::index {
-
-struct LogStoreOptions {
-  // File access; nullptr means FileEnv::Posix(). Not owned.
-  FileEnv* env = nullptr;
-  // Background compaction once the log exceeds this many bytes and the last
-  // snapshot; 0 = only on explicit Compact().
-  uint64_t compact_log_bytes = uint64_t{256} << 20;
-};
 
 // Where a LogStore item's bytes lie: the file with key `file` (LogKey or
 // SnapKey of a generation), `length` bytes at `offset`, whose CRC-32C is
