@@ -89,27 +89,26 @@ absl::StatusOr<std::vector<SearchResult>> Rank(const RankInputs& in,
   const Ranking ranking = RankingOf(options);
 
   if (ranking == Ranking::kPerQuery) {
+    const ScoreParams p{g, l, metric, options.component, {}};
     if (one_row && w == 0.5) {
-      Normalisers used;
-      const std::vector<ScoredRow> ranked = ExhaustivePerQueryTopK(
-          query.rows[0], rows, g, l, options.component, k, &used, metric);
-      return ToResults(query.rows[0], rows, g, l, ranked, metric);
+      const std::vector<ScoredRow> ranked =
+          ExhaustivePerQueryTopK(query.rows[0], rows, p, k);
+      return ToResults(query.rows[0], rows, p, ranked);
     }
     const Normalisers used =
-        PosesMaxima(PosedQuery(in.group, query.rows, g, l, options.component,
-                               {}, metric),
-                    rows);
-    const PosedQuery posed(in.group, query.rows, g, l, options.component,
-                           WeightedNormalisers(used, w), metric);
-    return PosesToResults(
-        posed, rows, WithRowKeys(view, in.group, [&](const RowKeys* keys) {
-          return PosesTopK(posed, rows, nullptr, k, keys);
-        }));
+        PosesMaxima(PosedQuery(in.group, query.rows, p), rows);
+    const PosedQuery posed(
+        in.group, query.rows,
+        {g, l, metric, options.component, WeightedNormalisers(used, w)});
+    return PosesToResults(posed, rows,
+                          WithRowKeys(view, in.group, [&](const RowKeys* keys) {
+                            return PosesTopK(posed, rows, nullptr, k, keys);
+                          }));
   }
 
   const Normalisers m = WeightedNormalisers(view.normalisers(), w);
-  const PosedQuery posed(in.group, query.rows, g, l, options.component, m,
-                         metric);
+  const ScoreParams params{g, l, metric, options.component, m};
+  const PosedQuery posed(in.group, query.rows, params);
   std::optional<std::vector<size_t>> candidates;
   if (!options.exact && options.component == Component::kHybrid) {
     absl::StatusOr<std::optional<std::vector<size_t>>> proposed = ProposeFor(
@@ -159,16 +158,14 @@ absl::StatusOr<std::vector<SearchResult>> Rank(const RankInputs& in,
   if (one_row) {
     const float* q = query.rows[0];
     std::vector<ScoredRow> ranked =
-        candidates ? RerankTopK(q, rows, g, l, *std::move(candidates),
-                                options.component, m, k, metric)
-                   : ExhaustiveTopK(q, rows, g, l, options.component, m, k,
-                                    metric);
-    return ToResults(q, rows, g, l, ranked, metric);
+        candidates ? RerankTopK(q, rows, *std::move(candidates), params, k)
+                   : ExhaustiveTopK(q, rows, params, k);
+    return ToResults(q, rows, params, ranked);
   }
-  return PosesToResults(
-      posed, rows, WithRowKeys(view, in.group, [&](const RowKeys* keys) {
-        return PosesTopK(posed, rows, among, k, keys);
-      }));
+  return PosesToResults(posed, rows,
+                        WithRowKeys(view, in.group, [&](const RowKeys* keys) {
+                          return PosesTopK(posed, rows, among, k, keys);
+                        }));
 }
 
 absl::StatusOr<double> ContextRadiusOf(const BackendView& view,
@@ -178,8 +175,9 @@ absl::StatusOr<double> ContextRadiusOf(const BackendView& view,
   const DescriptorIdentity& identity = *view.identity();
   const float* q = rows.row(row);
   const absl::Span<const float* const> query_rows = absl::MakeConstSpan(&q, 1);
-  const PosedQuery posed(group, query_rows, identity.g_size, identity.l_size,
-                         Component::kHybrid, m, identity.metric);
+  const PosedQuery posed(group, query_rows,
+                         {identity.g_size, identity.l_size, identity.metric,
+                          Component::kHybrid, m});
   const size_t count = k + 1;  // the row itself is among its nearest
   absl::StatusOr<std::optional<std::vector<size_t>>> candidates = ProposeFor(
       view, posed, query_rows,

@@ -35,16 +35,23 @@ std::vector<ScoredRow> TopK::Take() {
   return out;
 }
 
+double ScoreRow(const ScoreParams& p, const float* q, const float* row) {
+  double score;
+  ScoreRowsDispatch(p.component, q, row, 1, p.dim(), p.g_size, p.l_size, p.m,
+                    &score, p.metric);
+  return score;
+}
+
 namespace {
 
 template <Component C, DistanceMetric M>
-std::vector<ScoredRow> Scan(const float* q, const RowSet& rows, size_t g_size,
-                            size_t l_size, const Normalisers& m, size_t k) {
+std::vector<ScoredRow> Scan(const float* q, const RowSet& rows,
+                            const ScoreParams& p, size_t k) {
   TopK top(k, rows);
-  const size_t dim = g_size + l_size;
   double score;
   for (size_t i = 0; i < rows.size(); ++i) {
-    ScoreRows<C, M>(q, rows.row(i), 1, dim, g_size, l_size, m, &score);
+    ScoreRows<C, M>(q, rows.row(i), 1, p.dim(), p.g_size, p.l_size, p.m,
+                    &score);
     top.Push(score, i);
   }
   return top.Take();
@@ -52,55 +59,47 @@ std::vector<ScoredRow> Scan(const float* q, const RowSet& rows, size_t g_size,
 
 template <DistanceMetric M>
 std::vector<ScoredRow> ScanFor(const float* q, const RowSet& rows,
-                               size_t g_size, size_t l_size,
-                               Component component, const Normalisers& m,
-                               size_t k) {
-  switch (component) {
+                               const ScoreParams& p, size_t k) {
+  switch (p.component) {
     case Component::kGlobal:
-      return Scan<Component::kGlobal, M>(q, rows, g_size, l_size, m, k);
+      return Scan<Component::kGlobal, M>(q, rows, p, k);
     case Component::kLocal:
-      return Scan<Component::kLocal, M>(q, rows, g_size, l_size, m, k);
+      return Scan<Component::kLocal, M>(q, rows, p, k);
     case Component::kHybrid:
       break;
   }
-  return Scan<Component::kHybrid, M>(q, rows, g_size, l_size, m, k);
+  return Scan<Component::kHybrid, M>(q, rows, p, k);
 }
 
 }  // namespace
 
 std::vector<ScoredRow> ExhaustiveTopK(const float* q, const RowSet& rows,
-                                      size_t g_size, size_t l_size,
-                                      Component component, const Normalisers& m,
-                                      size_t k, DistanceMetric metric) {
-  if (metric == DistanceMetric::kL2) {
-    return ScanFor<DistanceMetric::kL2>(q, rows, g_size, l_size, component, m,
-                                        k);
+                                      const ScoreParams& p, size_t k) {
+  if (p.metric == DistanceMetric::kL2) {
+    return ScanFor<DistanceMetric::kL2>(q, rows, p, k);
   }
-  return ScanFor<DistanceMetric::kMeanL1>(q, rows, g_size, l_size, component, m,
-                                          k);
+  return ScanFor<DistanceMetric::kMeanL1>(q, rows, p, k);
 }
 
-std::vector<ScoredRow> ExhaustivePerQueryTopK(
-    const float* q, const RowSet& rows, size_t g_size, size_t l_size,
-    Component component, size_t k, Normalisers* used, DistanceMetric metric) {
-  PerQueryResult pq = PerQueryScan(q, rows, g_size, l_size, metric);
-  *used = pq.normalisers;
+std::vector<ScoredRow> ExhaustivePerQueryTopK(const float* q,
+                                              const RowSet& rows,
+                                              const ScoreParams& p, size_t k) {
+  PerQueryResult pq = PerQueryScan(q, rows, p.g_size, p.l_size, p.metric);
   TopK top(k, rows);
   for (size_t i = 0; i < rows.size(); ++i) {
-    top.Push(Score(component, pq.distances[i], pq.normalisers), i);
+    top.Push(Score(p.component, pq.distances[i], pq.normalisers), i);
   }
   return top.Take();
 }
 
 std::vector<SearchResult> ToResults(const float* q, const RowSet& rows,
-                                    size_t g_size, size_t l_size,
-                                    absl::Span<const ScoredRow> ranked,
-                                    DistanceMetric metric) {
+                                    const ScoreParams& p,
+                                    absl::Span<const ScoredRow> ranked) {
   std::vector<SearchResult> out;
   out.reserve(ranked.size());
   for (const ScoredRow& s : ranked) {
     ComponentDistances d =
-        RowDistances(q, rows.row(s.row), g_size, l_size, metric);
+        RowDistances(q, rows.row(s.row), p.g_size, p.l_size, p.metric);
     out.push_back({std::string(rows.id(s.row)), s.score, d.d_g, d.d_l});
   }
   return out;

@@ -14,29 +14,22 @@ constexpr double kSlack = 1e-4;
 }  // namespace
 
 PosedQuery::PosedQuery(const PoseGroup* group,
-                       absl::Span<const float* const> queries, size_t g_size,
-                       size_t l_size, Component component, const Normalisers& m,
-                       DistanceMetric metric)
-    : group_(group),
-      g_size_(g_size),
-      l_size_(l_size),
-      component_(component),
-      m_(m),
-      metric_(metric),
-      query_count_(queries.size()) {
+                       absl::Span<const float* const> queries,
+                       const ScoreParams& params)
+    : group_(group), params_(params), query_count_(queries.size()) {
   auto per_value = [](double scale, size_t size) {
     return size == 0 ? 0.0 : scale / static_cast<double>(size);
   };
-  switch (component) {
+  switch (params.component) {
     case Component::kHybrid:
-      w_g_ = per_value(InverseOrZero(m.m_g), g_size);
-      w_l_ = per_value(InverseOrZero(m.m_l), l_size);
+      w_g_ = per_value(InverseOrZero(params.m.m_g), params.g_size);
+      w_l_ = per_value(InverseOrZero(params.m.m_l), params.l_size);
       break;
     case Component::kGlobal:
-      w_g_ = per_value(1, g_size);
+      w_g_ = per_value(1, params.g_size);
       break;
     case Component::kLocal:
-      w_l_ = per_value(1, l_size);
+      w_l_ = per_value(1, params.l_size);
       break;
   }
   if (group_ == nullptr) {
@@ -50,18 +43,11 @@ PosedQuery::PosedQuery(const PoseGroup* group,
   }
 }
 
-double PosedQuery::PoseScore(size_t pose, const float* row) const {
-  double score;
-  ScoreRowsDispatch(component_, poses_[pose], row, 1, dim(), g_size_, l_size_,
-                    m_, &score, metric_);
-  return score;
-}
-
 double PosedQuery::Score(const float* row, double bound) const {
-  if (group_ == nullptr || metric_ != DistanceMetric::kMeanL1) {
+  if (group_ == nullptr || params_.metric != DistanceMetric::kMeanL1) {
     double best = kInfinity;
-    for (size_t p = 0; p < poses_.size(); ++p) {
-      best = std::min(best, PoseScore(p, row));
+    for (const float* pose : poses_) {
+      best = std::min(best, ScoreRow(params_, pose, row));
     }
     return best;
   }
@@ -97,7 +83,7 @@ double PosedQuery::Score(const float* row, double bound) const {
         }
         if (over) continue;
       }
-      best = std::min(best, PoseScore(pose, row));
+      best = std::min(best, ScoreRow(params_, poses_[pose], row));
     }
   }
   return best;
@@ -107,7 +93,7 @@ size_t PosedQuery::BestPose(const float* row) const {
   size_t best_pose = 0;
   double best = kInfinity;
   for (size_t p = 0; p < poses_.size(); ++p) {
-    const double score = PoseScore(p, row);
+    const double score = ScoreRow(params_, poses_[p], row);
     if (p == 0 || score < best) {
       best = score;
       best_pose = p;
@@ -119,10 +105,8 @@ size_t PosedQuery::BestPose(const float* row) const {
 double PosedQuery::LowerBound(const float* key) const {
   double bound = kInfinity;
   for (size_t qi = 0; qi < query_count_; ++qi) {
-    double score;
-    ScoreRowsDispatch(component_, key_storage_.data() + qi * dim(), key, 1,
-                      dim(), g_size_, l_size_, m_, &score, metric_);
-    bound = std::min(bound, score);
+    bound = std::min(bound,
+                     ScoreRow(params_, key_storage_.data() + qi * dim(), key));
   }
   return bound;
 }
@@ -208,11 +192,11 @@ Normalisers PosesMaxima(const PosedQuery& q, const RowSet& rows) {
   // Two passes (maxima, then scores) keep memory O(1) per row whatever the
   // number of poses.
   Normalisers maxima{0, 0};
-  const size_t g = q.g_size(), l = q.dim() - q.g_size();
+  const ScoreParams& p = q.params();
   for (const float* pose : q.poses()) {
     for (size_t r = 0; r < rows.size(); ++r) {
       const ComponentDistances d =
-          RowDistances(pose, rows.row(r), g, l, q.metric());
+          RowDistances(pose, rows.row(r), p.g_size, p.l_size, p.metric);
       maxima.m_g = std::max(maxima.m_g, d.d_g);
       maxima.m_l = std::max(maxima.m_l, d.d_l);
     }
@@ -225,11 +209,11 @@ std::vector<SearchResult> PosesToResults(const PosedQuery& q,
                                          absl::Span<const ScoredRow> ranked) {
   std::vector<SearchResult> out;
   out.reserve(ranked.size());
-  const size_t g = q.g_size(), l = q.dim() - q.g_size();
+  const ScoreParams& p = q.params();
   for (const ScoredRow& s : ranked) {
     const float* row = rows.row(s.row);
-    const ComponentDistances d =
-        RowDistances(q.poses()[q.BestPose(row)], row, g, l, q.metric());
+    const ComponentDistances d = RowDistances(q.poses()[q.BestPose(row)], row,
+                                              p.g_size, p.l_size, p.metric);
     out.push_back({std::string(rows.id(s.row)), s.score, d.d_g, d.d_l});
   }
   return out;

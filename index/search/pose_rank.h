@@ -27,23 +27,21 @@
 
 namespace radish::index {
 
-// A query in every pose, scored under one component, normalisers and
-// metric. Without a group the poses are the query rows as given (the
-// caller's own poses); with one, every query row in every pose of the group
-// (query-major), and each query row's key. Built once per search; the const
-// methods only read, so threads may share one.
+// A query in every pose, scored under one ScoreParams (rank.h). Without a
+// group the poses are the query rows as given (the caller's own poses);
+// with one, every query row in every pose of the group (query-major), and
+// each query row's key. Built once per search; the const methods only read,
+// so threads may share one.
 class PosedQuery {
  public:
   PosedQuery(const PoseGroup* group, absl::Span<const float* const> queries,
-             size_t g_size, size_t l_size, Component component,
-             const Normalisers& m, DistanceMetric metric);
+             const ScoreParams& params);
 
   absl::Span<const float* const> poses() const { return poses_; }
   // Whether LowerBound() is available (a group: keys exist).
   bool bounded() const { return group_ != nullptr; }
-  size_t dim() const { return g_size_ + l_size_; }
-  size_t g_size() const { return g_size_; }
-  DistanceMetric metric() const { return metric_; }
+  const ScoreParams& params() const { return params_; }
+  size_t dim() const { return params_.dim(); }
 
   // The minimum over the poses of the row's score. When that minimum
   // exceeds `bound`, any value above `bound` may be returned instead (the
@@ -56,13 +54,8 @@ class PosedQuery {
   double LowerBound(const float* key) const;
 
  private:
-  double PoseScore(size_t pose, const float* row) const;
-
   const PoseGroup* group_;
-  size_t g_size_, l_size_;
-  Component component_;
-  Normalisers m_;
-  DistanceMetric metric_;
+  ScoreParams params_;
   size_t query_count_;
   // Weights of one coordinate's |difference| in the score, per component.
   double w_g_ = 0, w_l_ = 0;

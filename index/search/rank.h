@@ -1,8 +1,8 @@
 // Exact ranking: the exhaustive scan (exhaustive.cc) and re-ranking of
 // pre-filter candidates (rerank.cc). Both score with metric.h's ScoreRows /
 // Score, so for the same rows they agree bit for bit, and both order by
-// ascending score, ties by id (SPEC §1.7). `metric` is the index identity's
-// (mean L1 unless the records say L2).
+// ascending score, ties by id (SPEC §1.7). What they score with is one
+// ScoreParams, the index identity's layout and metric among it.
 #ifndef RADISH_INDEX_SEARCH_RANK_H_
 #define RADISH_INDEX_SEARCH_RANK_H_
 
@@ -21,30 +21,41 @@ struct ScoredRow {
   size_t row;
 };
 
-// The k best rows of `rows` by Score(component, ., m), sorted.
-std::vector<ScoredRow> ExhaustiveTopK(
-    const float* q, const RowSet& rows, size_t g_size, size_t l_size,
-    Component component, const Normalisers& m, size_t k,
-    DistanceMetric metric = DistanceMetric::kMeanL1);
+// How a kernel scores rows [G | L] against a query: the record layout and
+// metric (the index identity's), the component that ranks and, for the
+// hybrid one, the normalisers it divides by.
+struct ScoreParams {
+  size_t g_size = 0;
+  size_t l_size = 0;
+  DistanceMetric metric = DistanceMetric::kMeanL1;
+  Component component = Component::kHybrid;
+  Normalisers m;
+
+  size_t dim() const { return g_size + l_size; }
+};
+
+// Score(p.component, ., p.m) of one row against `q`.
+double ScoreRow(const ScoreParams& p, const float* q, const float* row);
+
+// The k best rows of `rows` by ScoreRow, sorted.
+std::vector<ScoredRow> ExhaustiveTopK(const float* q, const RowSet& rows,
+                                      const ScoreParams& p, size_t k);
 
 // The same under per-query normalisation (SPEC §1.7): one pass gives each
-// row's d_g, d_l and their maxima, a second ranks.
-std::vector<ScoredRow> ExhaustivePerQueryTopK(
-    const float* q, const RowSet& rows, size_t g_size, size_t l_size,
-    Component component, size_t k, Normalisers* used,
-    DistanceMetric metric = DistanceMetric::kMeanL1);
+// row's d_g, d_l and their maxima, which replace p.m, a second ranks.
+std::vector<ScoredRow> ExhaustivePerQueryTopK(const float* q,
+                                              const RowSet& rows,
+                                              const ScoreParams& p, size_t k);
 
 // The k best among `candidates` (row numbers, duplicates allowed).
-std::vector<ScoredRow> RerankTopK(
-    const float* q, const RowSet& rows, size_t g_size, size_t l_size,
-    std::vector<size_t> candidates, Component component, const Normalisers& m,
-    size_t k, DistanceMetric metric = DistanceMetric::kMeanL1);
+std::vector<ScoredRow> RerankTopK(const float* q, const RowSet& rows,
+                                  std::vector<size_t> candidates,
+                                  const ScoreParams& p, size_t k);
 
-// Results with ids and both raw distances.
-std::vector<SearchResult> ToResults(
-    const float* q, const RowSet& rows, size_t g_size, size_t l_size,
-    absl::Span<const ScoredRow> ranked,
-    DistanceMetric metric = DistanceMetric::kMeanL1);
+// Results with ids and both raw distances (p's layout and metric).
+std::vector<SearchResult> ToResults(const float* q, const RowSet& rows,
+                                    const ScoreParams& p,
+                                    absl::Span<const ScoredRow> ranked);
 
 // Keeps the k best (score, id) seen so far.
 class TopK {

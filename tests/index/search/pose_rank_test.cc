@@ -2,7 +2,7 @@
 // bounds, abandoned poses) returns exactly what scoring every candidate in
 // every pose returns, bit for bit, for every component, with candidates
 // (duplicates included), divisors and exact ties; Score with a bound keeps
-// its contract.
+// its contract; and rank.h's one-row kernels give what a PosedQuery gives.
 #include "index/search/pose_rank.h"
 
 #include <cmath>
@@ -13,6 +13,7 @@
 #include "absl/strings/str_cat.h"
 #include "gtest/gtest.h"
 #include "index/search/pose_group.h"
+#include "index/search/rank.h"
 
 namespace radish::index {
 namespace {
@@ -61,6 +62,11 @@ class Rows final : public RowSet {
   std::vector<std::string> ids_;
 };
 
+ScoreParams Params(Component c, const Normalisers& m,
+                   DistanceMetric metric = DistanceMetric::kMeanL1) {
+  return {kG, kL, metric, c, m};
+}
+
 void ExpectSame(const std::vector<ScoredRow>& got,
                 const std::vector<ScoredRow>& want, const std::string& what) {
   ASSERT_EQ(got.size(), want.size()) << what;
@@ -94,8 +100,8 @@ TEST(PoseRankTest, PrunedRankingIsTheFullRankingBitForBit) {
        {Component::kHybrid, Component::kGlobal, Component::kLocal}) {
     for (size_t qi : {0, 1, 18, 250}) {
       const float* q = rows.row(qi);  // stored rows: ties and zeros too
-      const PosedQuery posed(group->get(), absl::MakeConstSpan(&q, 1), kG, kL,
-                             c, {0.4, 0.17}, DistanceMetric::kMeanL1);
+      const PosedQuery posed(group->get(), absl::MakeConstSpan(&q, 1),
+                             Params(c, {0.4, 0.17}));
       ASSERT_EQ(posed.poses().size(), 12u);
       for (size_t k : {1, 10, 45}) {
         const std::string what =
@@ -127,16 +133,16 @@ TEST(PoseRankTest, ScoreIsTheMinimumOverPosesAndKeepsItsBound) {
   ASSERT_TRUE(group.ok()) << group.status();
   const Rows rows(17, 50);
   const float* queries[] = {rows.row(3), rows.row(4)};  // two query rows
-  const PosedQuery posed(group->get(), queries, kG, kL, Component::kHybrid,
-                         {0.3, 0.2}, DistanceMetric::kMeanL1);
+  const PosedQuery posed(group->get(), queries,
+                         Params(Component::kHybrid, {0.3, 0.2}));
   ASSERT_EQ(posed.poses().size(), 24u);
   std::vector<float> key(kDim);
   for (size_t r = 0; r < rows.size(); ++r) {
     double want = INFINITY;
     for (const float* p : posed.poses()) {
-      want = std::min(want, Score(Component::kHybrid,
-                                  RowDistances(p, rows.row(r), kG, kL),
-                                  {0.3, 0.2}));
+      want = std::min(
+          want, Score(Component::kHybrid, RowDistances(p, rows.row(r), kG, kL),
+                      {0.3, 0.2}));
     }
     EXPECT_EQ(posed.Score(rows.row(r)), want) << r;
     EXPECT_EQ(posed.Score(rows.row(r), want), want) << r;
@@ -156,13 +162,48 @@ TEST(PoseRankTest, ScoreIsTheMinimumOverPosesAndKeepsItsBound) {
 TEST(PoseRankTest, WithoutAGroupThePosesAreTheQueryRows) {
   const Rows rows(19, 30);
   const float* queries[] = {rows.row(1), rows.row(2), rows.row(3)};
-  const PosedQuery posed(nullptr, queries, kG, kL, Component::kHybrid,
-                         {1, 1}, DistanceMetric::kMeanL1);
+  const PosedQuery posed(nullptr, queries, Params(Component::kHybrid, {1, 1}));
   EXPECT_FALSE(posed.bounded());
   ASSERT_EQ(posed.poses().size(), 3u);
-  const std::vector<ScoredRow> top = PosesTopK(posed, rows, nullptr, 3, nullptr);
+  const std::vector<ScoredRow> top =
+      PosesTopK(posed, rows, nullptr, 3, nullptr);
   ASSERT_EQ(top.size(), 3u);
   for (const ScoredRow& s : top) EXPECT_EQ(s.score, 0);  // each query itself
+}
+
+// The ranker scores one query row compared as it is with rank.h's kernels
+// rather than a PosedQuery (ranker.cc): they must agree bit for bit.
+TEST(PoseRankTest, OneRowKernelsAreThePosedRankingBitForBit) {
+  const Rows rows(23, 400);
+  std::mt19937_64 rng(29);
+  std::vector<size_t> candidates;
+  for (int i = 0; i < 150; ++i) candidates.push_back(rng() % rows.size());
+  for (DistanceMetric metric : {DistanceMetric::kMeanL1, DistanceMetric::kL2}) {
+    for (Component c :
+         {Component::kHybrid, Component::kGlobal, Component::kLocal}) {
+      const ScoreParams p = Params(c, {0.4, 0.17}, metric);
+      for (size_t qi : {0, 9, 77}) {
+        const float* q = rows.row(qi);
+        const PosedQuery posed(nullptr, absl::MakeConstSpan(&q, 1), p);
+        const std::string what = absl::StrCat(DistanceMetricName(metric), " ",
+                                              ComponentName(c), " q ", qi);
+        const std::vector<ScoredRow> all = ExhaustiveTopK(q, rows, p, 25);
+        ExpectSame(all, PosesTopK(posed, rows, nullptr, 25, nullptr), what);
+        ExpectSame(RerankTopK(q, rows, candidates, p, 25),
+                   PosesTopK(posed, rows, &candidates, 25, nullptr),
+                   what + " candidates");
+        const std::vector<SearchResult> got = ToResults(q, rows, p, all);
+        const std::vector<SearchResult> want = PosesToResults(posed, rows, all);
+        ASSERT_EQ(got.size(), want.size()) << what;
+        for (size_t i = 0; i < got.size(); ++i) {
+          EXPECT_EQ(got[i].id, want[i].id) << what << " rank " << i;
+          EXPECT_EQ(got[i].d, want[i].d) << what << " rank " << i;
+          EXPECT_EQ(got[i].d_g, want[i].d_g) << what << " rank " << i;
+          EXPECT_EQ(got[i].d_l, want[i].d_l) << what << " rank " << i;
+        }
+      }
+    }
+  }
 }
 
 }  // namespace
