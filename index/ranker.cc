@@ -10,14 +10,6 @@
 namespace radish::index {
 namespace {
 
-// The three rankings; Rank() picks one from the options.
-enum class Ranking { kPerQuery, kContextual, kPlain };
-
-Ranking RankingOf(const SearchOptions& o) {
-  if (o.normalisation == Normalisation::kPerQuery) return Ranking::kPerQuery;
-  return o.context_k > 0 ? Ranking::kContextual : Ranking::kPlain;
-}
-
 // The union of every row's proposal of `count` items (duplicates kept);
 // nullopt when the backend has no candidate source, so everything is
 // scanned.
@@ -49,6 +41,12 @@ absl::StatusOr<std::optional<std::vector<size_t>>> ProposeFor(
                         checks);
 }
 
+// Candidates as PosesTopK takes them: null for every row.
+const std::vector<size_t>* Among(
+    const std::optional<std::vector<size_t>>& candidates) {
+  return candidates ? &*candidates : nullptr;
+}
+
 // Runs `rank` with the stored rows' keys under `group` (the backend's copy,
 // or computed from the row), or with none when there is no group.
 template <typename RankFn>
@@ -64,108 +62,152 @@ std::vector<ScoredRow> WithRowKeys(const BackendView& view,
   return rank(&keys);
 }
 
+// One search as every ranking sees it.
+struct RankJob {
+  const RankInputs& in;
+  const RankQuery& query;
+  const SearchOptions& options;
+  // The identity's layout and metric, the component, and the global
+  // normalisers weighted by `w`.
+  ScoreParams params;
+  size_t k;
+  double w;  // the local weight, 0.5 for a one-component record
+  // One row compared as it is ranks by rank.h's kernels (bit for bit what
+  // PosesTopK gives it, and faster).
+  bool one_row;
+
+  const RowSet& rows() const { return in.view.rows(); }
+  PosedQuery Posed(const ScoreParams& p) const {
+    return PosedQuery(in.group, query.rows, p);
+  }
+  // The k best of `among` (every row when null) by the posed query.
+  std::vector<ScoredRow> PosesTop(const PosedQuery& posed,
+                                  const std::vector<size_t>* among) const {
+    return WithRowKeys(in.view, in.group, [&](const RowKeys* keys) {
+      return PosesTopK(posed, rows(), among, k, keys);
+    });
+  }
+  // The pre-filter's candidates for the hybrid component unless `exact`;
+  // nullopt: every row.
+  absl::StatusOr<std::optional<std::vector<size_t>>> Candidates(
+      const PosedQuery& posed) const {
+    if (options.exact || options.component != Component::kHybrid) {
+      return std::nullopt;
+    }
+    return ProposeFor(in.view, posed, query.rows,
+                      k * static_cast<size_t>(options.candidate_factor),
+                      options.checks);
+  }
+};
+
+using Ranker = absl::StatusOr<std::vector<SearchResult>> (*)(const RankJob&);
+
+// Per-query normalisation: M_c is the maximum of d_c over every pose and
+// row, so every row is scored.
+absl::StatusOr<std::vector<SearchResult>> RankPerQuery(const RankJob& job) {
+  if (job.one_row && job.w == 0.5) {
+    const float* q = job.query.rows[0];
+    return ToResults(q, job.rows(), job.params,
+                     ExhaustivePerQueryTopK(q, job.rows(), job.params, job.k));
+  }
+  ScoreParams p = job.params;
+  p.m = WeightedNormalisers(PosesMaxima(job.Posed(p), job.rows()), job.w);
+  const PosedQuery posed = job.Posed(p);
+  return PosesToResults(posed, job.rows(), job.PosesTop(posed, nullptr));
+}
+
+// The plain exact hybrid (or one-component) distance over the candidates.
+absl::StatusOr<std::vector<SearchResult>> RankPlain(const RankJob& job) {
+  const PosedQuery posed = job.Posed(job.params);
+  absl::StatusOr<std::optional<std::vector<size_t>>> candidates =
+      job.Candidates(posed);
+  if (!candidates.ok()) return candidates.status();
+  if (job.one_row) {
+    const float* q = job.query.rows[0];
+    std::vector<ScoredRow> ranked =
+        candidates->has_value()
+            ? RerankTopK(q, job.rows(), **std::move(candidates), job.params,
+                         job.k)
+            : ExhaustiveTopK(q, job.rows(), job.params, job.k);
+    return ToResults(q, job.rows(), job.params, ranked);
+  }
+  return PosesToResults(posed, job.rows(),
+                        job.PosesTop(posed, Among(*candidates)));
+}
+
+// Contextual ranking (search/context.h): the query's radius is the mean of
+// its nearest candidates' distances (one more: search by id leaves the
+// query itself out); then every candidate's distance is divided by the
+// context scale.
+absl::StatusOr<std::vector<SearchResult>> RankContextual(const RankJob& job) {
+  const BackendView& view = job.in.view;
+  const RowSet& rows = job.rows();
+  const PosedQuery posed = job.Posed(job.params);
+  absl::StatusOr<std::optional<std::vector<size_t>>> candidates =
+      job.Candidates(posed);
+  if (!candidates.ok()) return candidates.status();
+  const std::vector<size_t>* among = Among(*candidates);
+  const ContextKey key{static_cast<size_t>(job.options.context_k), job.w};
+  absl::StatusOr<std::shared_ptr<const ContextRadii>> radii =
+      job.in.context_radii(key, job.params.m);
+  if (!radii.ok()) return radii.status();
+  return PosesToResults(
+      posed, rows, WithRowKeys(view, job.in.group, [&](const RowKeys* keys) {
+        // The candidates' bounds serve both rankings below.
+        std::optional<std::vector<ScoredRow>> bounds;
+        if (keys != nullptr) {
+          bounds = PoseLowerBounds(posed, rows, among, *keys);
+        }
+        auto top = [&](size_t n, absl::FunctionRef<double(size_t)> divisor) {
+          return bounds ? PrunedPosesTopK(posed, rows, *bounds, n, divisor)
+                        : PosesTopK(posed, rows, among, n, nullptr, divisor);
+        };
+        const double query_radius =
+            NeighbourhoodRadius(top(key.k + 1, [](size_t) { return 1.0; }),
+                                key.k, job.query.self_row);
+        return top(job.k, [&](size_t row) {
+          auto it = (*radii)->by_id.find(rows.id(row));
+          // Written since the radii were computed: its own, or 1 (no
+          // rescaling) if the backend cannot propose for it now.
+          const double radius = it != (*radii)->by_id.end()
+                                    ? it->second
+                                    : ContextRadiusOf(view, job.in.group, row,
+                                                      key.k, job.params.m)
+                                          .value_or(1.0);
+          return ContextDivisor(query_radius, radius);
+        });
+      }));
+}
+
+Ranker RankerFor(const SearchOptions& o) {
+  if (o.normalisation == Normalisation::kPerQuery) return RankPerQuery;
+  return o.context_k > 0 ? RankContextual : RankPlain;
+}
+
 }  // namespace
 
 absl::StatusOr<std::vector<SearchResult>> Rank(const RankInputs& in,
                                                const RankQuery& query,
                                                const SearchOptions& options) {
-  const BackendView& view = in.view;
-  const DescriptorIdentity& identity = *view.identity();
-  const size_t g = identity.g_size, l = identity.l_size;
-  const DistanceMetric metric = identity.metric;
-  const size_t k = static_cast<size_t>(options.k);
-  const RowSet& rows = view.rows();
-  if (l == 0 && options.component == Component::kLocal) {
+  const DescriptorIdentity& identity = *in.view.identity();
+  if (identity.l_size == 0 && options.component == Component::kLocal) {
     return absl::InvalidArgumentError(absl::StrCat(
         "the index holds one-component descriptors (", identity.ToString(),
         "): there is no local component; use the hybrid or global one"));
   }
   // A one-component record has no local share to weigh: its hybrid distance
   // is d_g / M_g whatever weight_local says.
-  const double w = l == 0 ? 0.5 : options.weight_local;
-  // One row compared as it is ranks by rank.h's kernels (bit for bit what
-  // PosesTopK gives it, and faster).
-  const bool one_row = in.group == nullptr && query.rows.size() == 1;
-  const Ranking ranking = RankingOf(options);
-
-  if (ranking == Ranking::kPerQuery) {
-    const ScoreParams p{g, l, metric, options.component, {}};
-    if (one_row && w == 0.5) {
-      const std::vector<ScoredRow> ranked =
-          ExhaustivePerQueryTopK(query.rows[0], rows, p, k);
-      return ToResults(query.rows[0], rows, p, ranked);
-    }
-    const Normalisers used =
-        PosesMaxima(PosedQuery(in.group, query.rows, p), rows);
-    const PosedQuery posed(
-        in.group, query.rows,
-        {g, l, metric, options.component, WeightedNormalisers(used, w)});
-    return PosesToResults(posed, rows,
-                          WithRowKeys(view, in.group, [&](const RowKeys* keys) {
-                            return PosesTopK(posed, rows, nullptr, k, keys);
-                          }));
-  }
-
-  const Normalisers m = WeightedNormalisers(view.normalisers(), w);
-  const ScoreParams params{g, l, metric, options.component, m};
-  const PosedQuery posed(in.group, query.rows, params);
-  std::optional<std::vector<size_t>> candidates;
-  if (!options.exact && options.component == Component::kHybrid) {
-    absl::StatusOr<std::optional<std::vector<size_t>>> proposed = ProposeFor(
-        view, posed, query.rows,
-        k * static_cast<size_t>(options.candidate_factor), options.checks);
-    if (!proposed.ok()) return proposed.status();
-    candidates = *std::move(proposed);
-  }
-  const std::vector<size_t>* among = candidates ? &*candidates : nullptr;
-
-  if (ranking == Ranking::kContextual) {
-    // The query's radius is the mean of its nearest candidates' distances
-    // (one more: search by id leaves the query itself out); then every
-    // candidate's distance is divided by the context scale.
-    const ContextKey key{static_cast<size_t>(options.context_k), w};
-    absl::StatusOr<std::shared_ptr<const ContextRadii>> radii =
-        in.context_radii(key, m);
-    if (!radii.ok()) return radii.status();
-    return PosesToResults(
-        posed, rows, WithRowKeys(view, in.group, [&](const RowKeys* keys) {
-          // The candidates' bounds serve both rankings below.
-          std::optional<std::vector<ScoredRow>> bounds;
-          if (keys != nullptr) {
-            bounds = PoseLowerBounds(posed, rows, among, *keys);
-          }
-          auto top = [&](size_t n, absl::FunctionRef<double(size_t)> divisor) {
-            return bounds ? PrunedPosesTopK(posed, rows, *bounds, n, divisor)
-                          : PosesTopK(posed, rows, among, n, nullptr, divisor);
-          };
-          const double query_radius =
-              NeighbourhoodRadius(top(key.k + 1, [](size_t) { return 1.0; }),
-                                  key.k, query.self_row);
-          return top(k, [&](size_t row) {
-            auto it = (*radii)->by_id.find(rows.id(row));
-            // Written since the radii were computed: its own, or 1 (no
-            // rescaling) if the backend cannot propose for it now.
-            const double radius =
-                it != (*radii)->by_id.end()
-                    ? it->second
-                    : ContextRadiusOf(view, in.group, row, key.k, m)
-                          .value_or(1.0);
-            return ContextDivisor(query_radius, radius);
-          });
-        }));
-  }
-
-  if (one_row) {
-    const float* q = query.rows[0];
-    std::vector<ScoredRow> ranked =
-        candidates ? RerankTopK(q, rows, *std::move(candidates), params, k)
-                   : ExhaustiveTopK(q, rows, params, k);
-    return ToResults(q, rows, params, ranked);
-  }
-  return PosesToResults(posed, rows,
-                        WithRowKeys(view, in.group, [&](const RowKeys* keys) {
-                          return PosesTopK(posed, rows, among, k, keys);
-                        }));
+  const double w = identity.l_size == 0 ? 0.5 : options.weight_local;
+  const RankJob job{in,
+                    query,
+                    options,
+                    ScoreParams{identity.g_size, identity.l_size,
+                                identity.metric, options.component,
+                                WeightedNormalisers(in.view.normalisers(), w)},
+                    static_cast<size_t>(options.k),
+                    w,
+                    in.group == nullptr && query.rows.size() == 1};
+  return RankerFor(options)(job);
 }
 
 absl::StatusOr<double> ContextRadiusOf(const BackendView& view,
@@ -176,8 +218,8 @@ absl::StatusOr<double> ContextRadiusOf(const BackendView& view,
   const float* q = rows.row(row);
   const absl::Span<const float* const> query_rows = absl::MakeConstSpan(&q, 1);
   const PosedQuery posed(group, query_rows,
-                         {identity.g_size, identity.l_size, identity.metric,
-                          Component::kHybrid, m});
+                         ScoreParams{identity.g_size, identity.l_size,
+                                     identity.metric, Component::kHybrid, m});
   const size_t count = k + 1;  // the row itself is among its nearest
   absl::StatusOr<std::optional<std::vector<size_t>>> candidates = ProposeFor(
       view, posed, query_rows,
@@ -185,9 +227,7 @@ absl::StatusOr<double> ContextRadiusOf(const BackendView& view,
   if (!candidates.ok()) return candidates.status();
   const std::vector<ScoredRow> near =
       WithRowKeys(view, group, [&](const RowKeys* keys) {
-        return PosesTopK(posed, rows,
-                         candidates->has_value() ? &**candidates : nullptr,
-                         count, keys);
+        return PosesTopK(posed, rows, Among(*candidates), count, keys);
       });
   return NeighbourhoodRadius(near, k, row);
 }
