@@ -26,16 +26,6 @@ std::vector<float> RowOf(const Descriptor& d) {
   return row;
 }
 
-LocalBackendOptions LocalOptionsOf(const IndexOptions& o) {
-  LocalBackendOptions l;
-  l.prefilter = o.prefilter;
-  l.prefilter_min_items = o.prefilter_min_items;
-  l.rebuild_min_pending = o.rebuild_min_pending;
-  l.rebuild_fraction = o.rebuild_fraction;
-  l.background_rebuild = o.background_rebuild;
-  return l;
-}
-
 }  // namespace
 
 // A T made from the last identity asked for (the locked one: an index holds
@@ -103,7 +93,7 @@ Index::Index(std::unique_ptr<VectorBackend> backend,
       pose_groups_(std::move(pose_groups)),
       bounds_(MakeBounds(options)),
       context_(std::make_unique<ContextCache>(
-          options.context_sync_max_items, options.background_rebuild,
+          options.context_sync_max_items, options.backend.background_rebuild,
           [this](ContextKey key, const std::atomic<bool>& stop) {
             return ComputeContextInChunks(key, stop);
           })) {}
@@ -184,12 +174,11 @@ absl::StatusOr<std::unique_ptr<Index>> Index::Open(
 absl::StatusOr<std::unique_ptr<Index>> Index::Create(
     std::unique_ptr<DescriptorStore> store, const IndexOptions& options) {
   std::shared_ptr<PoseGroups> pose_groups = MakePoseGroups(options);
-  LocalBackendOptions local = LocalOptionsOf(options);
-  local.pose_group = [pose_groups](const DescriptorIdentity& identity) {
-    return pose_groups->Get(identity);
-  };
   absl::StatusOr<std::unique_ptr<LocalBackend>> backend =
-      LocalBackend::Create(std::move(store), local);
+      LocalBackend::Create(std::move(store), options.backend,
+                           [pose_groups](const DescriptorIdentity& identity) {
+                             return pose_groups->Get(identity);
+                           });
   if (!backend.ok()) return backend.status();
   return CreateWith(*std::move(backend), options, std::move(pose_groups));
 }
@@ -544,14 +533,7 @@ void IndexTesting::WaitForContext(const Index& index) {
 
 IndexStats Index::Stats() const {
   IndexStats s;
-  const BackendStats b = backend_->Stats();
-  s.store = b.store;
-  s.prefilter = b.prefilter;
-  s.prefilter_items = b.prefilter_items;
-  s.pending_items = b.pending_items;
-  s.prefilter_builds = b.prefilter_builds;
-  s.last_build_seconds = b.last_build_seconds;
-  s.memory_bytes = b.memory_bytes;
+  s.backend = backend_->Stats();
   s.context_radii = context_->size();
   backend_
       ->Read([&](const BackendView& view) {

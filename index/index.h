@@ -37,6 +37,7 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 #include "absl/types/span.h"
+#include "index/backend/local_backend_options.h"
 #include "index/backend/vector_backend.h"
 #include "index/descriptor_record.h"
 #include "index/distance/normaliser.h"
@@ -52,20 +53,10 @@
 namespace radish::index {
 
 struct IndexOptions {
-  // prefilter .. background_rebuild configure the LocalBackend of Open and
-  // Create (backend/local_backend.h).
-  // Pre-filter factory string (search/factory.h). Hierarchical clustering
-  // reached recall@10 0.994 at 1M descriptors with p50 1.3 ms, where the
-  // kd-tree stayed near 0.92 (docs/performance.md).
-  std::string prefilter = "flann-hc:branching=32,trees=4,leaf=100,checks=1024";
-  // Below this many items every search scans exactly (cheaper than FLANN).
-  size_t prefilter_min_items = 2000;
-  // Rebuild once this many items (at least rebuild_min_pending, and this
-  // fraction of the set) were written or deleted since the last build.
-  size_t rebuild_min_pending = 1024;
-  double rebuild_fraction = 0.02;
-  // Rebuild on a background thread (false: inside the write call, for tests).
-  bool background_rebuild = true;
+  // The LocalBackend's options, which Open and Create hand it as they are.
+  // background_rebuild also refreshes context radii in the background, over
+  // any backend.
+  LocalBackendOptions backend;
   GlobalNormaliserOptions normaliser;
   // Request limits.
   int max_k = 10000;
@@ -112,14 +103,8 @@ struct IndexStats {
   bool normaliser_approximate = false;
   bool normaliser_stale = false;
   size_t normaliser_anchors = 0;
-  std::string prefilter;         // the factory string
-  uint64_t prefilter_items = 0;  // points in the current pre-filter
-  uint64_t pending_items = 0;    // written since it was built, scanned exactly
-  uint64_t prefilter_builds = 0;
-  double last_build_seconds = 0;
-  uint64_t memory_bytes = 0;   // rows, ids, maps and pre-filter, estimated
   uint64_t context_radii = 0;  // items with a cached context radius
-  StoreStats store;
+  BackendStats backend;        // the pre-filter, memory and the store
 };
 
 class Index {
@@ -131,8 +116,8 @@ class Index {
   // with a LocalBackend.
   static absl::StatusOr<std::unique_ptr<Index>> Create(
       std::unique_ptr<DescriptorStore> store, const IndexOptions& options = {});
-  // An index over any backend. The pre-filter and store fields of `options`
-  // are the LocalBackend's and are not used here.
+  // An index over any backend. Of `options.backend` only background_rebuild
+  // is read (for the context radii); `options.store` is not used.
   static absl::StatusOr<std::unique_ptr<Index>> CreateWithBackend(
       std::unique_ptr<VectorBackend> backend, const IndexOptions& options = {});
   ~Index();

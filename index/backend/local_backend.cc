@@ -94,8 +94,11 @@ class LocalBackend::View final : public BackendView {
 
 LocalBackend::LocalBackend(std::unique_ptr<DescriptorStore> store,
                            const LocalBackendOptions& options,
-                           PrefilterSpec spec)
-    : options_(options), spec_(spec), store_(std::move(store)) {}
+                           PoseGroupOf pose_group, PrefilterSpec spec)
+    : options_(options),
+      pose_group_(std::move(pose_group)),
+      spec_(spec),
+      store_(std::move(store)) {}
 
 LocalBackend::~LocalBackend() {
   {
@@ -107,12 +110,12 @@ LocalBackend::~LocalBackend() {
 }
 
 absl::StatusOr<std::unique_ptr<LocalBackend>> LocalBackend::Create(
-    std::unique_ptr<DescriptorStore> store,
-    const LocalBackendOptions& options) {
+    std::unique_ptr<DescriptorStore> store, const LocalBackendOptions& options,
+    PoseGroupOf pose_group) {
   absl::StatusOr<PrefilterSpec> spec = ParsePrefilterSpec(options.prefilter);
   if (!spec.ok()) return spec.status();
-  std::unique_ptr<LocalBackend> backend(
-      new LocalBackend(std::move(store), options, *std::move(spec)));
+  std::unique_ptr<LocalBackend> backend(new LocalBackend(
+      std::move(store), options, std::move(pose_group), *std::move(spec)));
   if (absl::Status s = backend->Load(); !s.ok()) return s;
   if (options.background_rebuild) {
     backend->background_ =
@@ -123,8 +126,8 @@ absl::StatusOr<std::unique_ptr<LocalBackend>> LocalBackend::Create(
 
 std::shared_ptr<const PoseGroup> LocalBackend::GroupOf(
     const DescriptorIdentity& identity) const {
-  if (!options_.pose_group) return nullptr;
-  std::shared_ptr<const PoseGroup> group = options_.pose_group(identity);
+  if (!pose_group_) return nullptr;
+  std::shared_ptr<const PoseGroup> group = pose_group_(identity);
   return group != nullptr && group->dim() == identity.g_size + identity.l_size
              ? group
              : nullptr;

@@ -41,6 +41,7 @@
 
 #include "absl/base/thread_annotations.h"
 #include "absl/status/statusor.h"
+#include "index/backend/local_backend_options.h"
 #include "index/backend/vector_backend.h"
 #include "index/search/candidate_source.h"
 #include "index/search/factory.h"
@@ -51,29 +52,18 @@
 
 namespace radish::index {
 
-struct LocalBackendOptions {
-  // Pre-filter factory string (search/factory.h).
-  std::string prefilter = "flann-hc:branching=32,trees=4,leaf=100,checks=1024";
-  // Below this many items no proposal is made (an exact scan is cheaper).
-  size_t prefilter_min_items = 2000;
-  // Rebuild once this many items (at least rebuild_min_pending, and this
-  // fraction of the set) were written or deleted since the last build.
-  size_t rebuild_min_pending = 1024;
-  double rebuild_fraction = 0.02;
-  // Rebuild on a background thread (false: inside the write call, for tests).
-  bool background_rebuild = true;
-  // The pose group of an identity's records, or null (none, the default).
-  std::function<std::shared_ptr<const PoseGroup>(const DescriptorIdentity&)>
-      pose_group;
-};
+// The pose group of an identity's records, or null (none).
+using PoseGroupOf =
+    std::function<std::shared_ptr<const PoseGroup>(const DescriptorIdentity&)>;
 
 class LocalBackend final : public VectorBackend {
  public:
   // Loads every record `store` holds. No pre-filter is built before the
   // first Rescale or Write says which normalisers scale its space.
+  // `pose_group` may be null: records compare as they are.
   static absl::StatusOr<std::unique_ptr<LocalBackend>> Create(
       std::unique_ptr<DescriptorStore> store,
-      const LocalBackendOptions& options);
+      const LocalBackendOptions& options, PoseGroupOf pose_group);
   ~LocalBackend() override;
 
   std::optional<std::string> GetMeta(absl::string_view key) const override {
@@ -95,13 +85,14 @@ class LocalBackend final : public VectorBackend {
   class View;
 
   LocalBackend(std::unique_ptr<DescriptorStore> store,
-               const LocalBackendOptions& options, PrefilterSpec spec);
+               const LocalBackendOptions& options, PoseGroupOf pose_group,
+               PrefilterSpec spec);
   absl::Status Load();
   // Locks the identity: the table's layout and the pose group.
   void SetIdentity(const DescriptorIdentity& identity)
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
-  // options_.pose_group's group for `identity`; null when none or not of
-  // the identity's row length.
+  // pose_group_'s group for `identity`; null when none or not of the
+  // identity's row length.
   std::shared_ptr<const PoseGroup> GroupOf(
       const DescriptorIdentity& identity) const;
   bool RebuildWanted() const ABSL_SHARED_LOCKS_REQUIRED(mu_);
@@ -113,6 +104,7 @@ class LocalBackend final : public VectorBackend {
   void BackgroundLoop();
 
   const LocalBackendOptions options_;
+  const PoseGroupOf pose_group_;
   const PrefilterSpec spec_;
   const std::unique_ptr<DescriptorStore> store_;
 

@@ -283,16 +283,16 @@ void StatsToProto(const index::IndexStats& stats, const std::string& data_dir,
   }
   proto->set_normalisers_approximate(stats.normaliser_approximate);
   proto->set_normalisers_stale(stats.normaliser_stale);
-  proto->set_prefilter(stats.prefilter);
-  proto->set_prefilter_items(stats.prefilter_items);
-  proto->set_pending_items(stats.pending_items);
+  proto->set_prefilter(stats.backend.prefilter);
+  proto->set_prefilter_items(stats.backend.prefilter_items);
+  proto->set_pending_items(stats.backend.pending_items);
   proto->set_context_radii(stats.context_radii);
-  proto->set_memory_bytes(stats.memory_bytes);
+  proto->set_memory_bytes(stats.backend.memory_bytes);
   proto->set_data_dir(data_dir);
-  proto->set_log_bytes(stats.store.log_bytes);
-  proto->set_snapshot_bytes(stats.store.snapshot_bytes);
+  proto->set_log_bytes(stats.backend.store.log_bytes);
+  proto->set_snapshot_bytes(stats.backend.store.snapshot_bytes);
   proto->set_max_k(static_cast<uint32_t>(max_k));
-  proto->set_recovery(RecoveryText(stats.store.recovery));
+  proto->set_recovery(RecoveryText(stats.backend.store.recovery));
 }
 
 }  // namespace radish

@@ -6,14 +6,14 @@
 namespace radish {
 std::vector<prometheus::MetricFamily> IndexMetricFamilies(
     const index::IndexStats& s) {
-  const index::StoreStats& store = s.store;
+  const index::StoreStats& store = s.backend.store;
   const index::RecoveryReport& rec = store.recovery;
   std::vector<prometheus::MetricFamily> f;
   f.push_back(GaugeFamily("radish_index_descriptors", "descriptors stored",
                           static_cast<double>(s.count)));
   f.push_back(GaugeFamily("radish_index_memory_bytes",
                           "estimated memory of rows, ids, maps and pre-filter",
-                          static_cast<double>(s.memory_bytes)));
+                          static_cast<double>(s.backend.memory_bytes)));
 
   prometheus::MetricFamily norm;
   norm.name = "radish_index_normaliser";
@@ -40,20 +40,20 @@ std::vector<prometheus::MetricFamily> IndexMetricFamilies(
 
   f.push_back(GaugeFamily("radish_index_prefilter_items",
                           "descriptors in the current pre-filter",
-                          static_cast<double>(s.prefilter_items)));
+                          static_cast<double>(s.backend.prefilter_items)));
   f.push_back(GaugeFamily("radish_index_prefilter_pending_items",
                           "descriptors written since the pre-filter was built, "
                           "scanned exactly",
-                          static_cast<double>(s.pending_items)));
+                          static_cast<double>(s.backend.pending_items)));
   f.push_back(GaugeFamily("radish_index_context_radii",
                           "descriptors with a cached contextual-ranking radius",
                           static_cast<double>(s.context_radii)));
   f.push_back(CounterFamily("radish_index_prefilter_builds_total",
                             "pre-filter builds since the index opened",
-                            static_cast<double>(s.prefilter_builds)));
+                            static_cast<double>(s.backend.prefilter_builds)));
   f.push_back(GaugeFamily("radish_index_prefilter_last_build_seconds",
                           "time the latest pre-filter build took",
-                          s.last_build_seconds));
+                          s.backend.last_build_seconds));
 
   f.push_back(GaugeFamily("radish_index_wal_bytes",
                           "bytes in the current write-ahead log file",

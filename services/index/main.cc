@@ -81,7 +81,7 @@ int main(int argc, char** argv) {
   radish::CallGate gate(radish::BearerTokenChecker(common->auth_tokens),
                         common->gate_options());
   radish::index::IndexOptions options;
-  options.prefilter = absl::GetFlag(FLAGS_prefilter);
+  options.backend.prefilter = absl::GetFlag(FLAGS_prefilter);
   options.pose_permutations = radish::RecordPoses;
   options.value_bounds = radish::RecordBounds;
   options.max_k = max_k;
@@ -129,10 +129,11 @@ int main(int argc, char** argv) {
     return index.status().code() == absl::StatusCode::kInvalidArgument ? 2 : 1;
   }
   const radish::index::IndexStats stats = (*index)->Stats();
-  const radish::index::RecoveryReport& rec = stats.store.recovery;
+  const radish::index::RecoveryReport& rec = stats.backend.store.recovery;
   spdlog::info("opened {}: {} items, {} log batches replayed{}, pre-filter {}",
                data, stats.count, rec.batches_replayed,
-               rec.snapshot_loaded ? " after a snapshot" : "", stats.prefilter);
+               rec.snapshot_loaded ? " after a snapshot" : "",
+               stats.backend.prefilter);
   if (rec.tail_dropped) {
     spdlog::warn("dropped a torn tail of {} bytes at byte {} of {}: {}",
                  rec.tail_dropped_bytes, rec.tail_offset, rec.tail_file,

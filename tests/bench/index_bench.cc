@@ -441,9 +441,10 @@ int Run() {
 
   index::IndexOptions options;
   if (!absl::GetFlag(FLAGS_prefilter).empty()) {
-    options.prefilter = absl::GetFlag(FLAGS_prefilter);
+    options.backend.prefilter = absl::GetFlag(FLAGS_prefilter);
   }
-  options.background_rebuild = false;  // Create builds once, synchronously
+  options.backend.background_rebuild =
+      false;  // Create builds once, synchronously
   // The index service's pose groups (services/index/record_poses.h).
   options.pose_permutations = [](const index::DescriptorIdentity&) {
     return RecordPosePermutations(BenchParams());
@@ -519,12 +520,13 @@ int Run() {
       "n %lld, dim %zu, store %s; fill %.1f s, index build %.1f s "
       "(pre-filter %.1f s)\n",
       static_cast<long long>(n), dim, store_kind.c_str(), fill_s, build_s,
-      stats.last_build_seconds);
+      stats.backend.last_build_seconds);
   std::printf(
       "resident per descriptor: index %.0f B (%.2fx raw %.0f B), store %.0f "
       "B, total %.0f B (%.2fx); Stats().memory_bytes/n %.0f B\n",
       index_bpd, index_bpd / raw_bpd, raw_bpd, store_bpd, index_bpd + store_bpd,
-      (index_bpd + store_bpd) / raw_bpd, double(stats.memory_bytes) / n);
+      (index_bpd + store_bpd) / raw_bpd,
+      double(stats.backend.memory_bytes) / n);
 
   // With a pose group each query comes in a random pose of it, as a mesh
   // aligned by PCA may: the index must find its neighbours in any pose.
@@ -564,7 +566,7 @@ int Run() {
   std::printf("%-44s %8.4f %8.3f %8.3f %9.1f\n", "exact", 1.0, ex.p50_ms,
               ex.p99_ms, ex.qps);
   const std::string pf_name =
-      absl::StrCat(stats.prefilter, " cf=", so.candidate_factor,
+      absl::StrCat(stats.backend.prefilter, " cf=", so.candidate_factor,
                    so.checks > 0 ? absl::StrCat(" checks=", so.checks) : "");
   std::printf("%-44s %8.4f %8.3f %8.3f %9.1f\n", pf_name.c_str(), pf.recall,
               pf.p50_ms, pf.p99_ms, pf.qps);
@@ -640,8 +642,8 @@ int Run() {
         queries, &truth, threads, 1.0,
         [&](const index::Descriptor& q) { return Ids(idx->Search(q, sw)); });
     std::printf("%-44s %8.4f %8.3f %8.3f %9.1f\n",
-                absl::StrCat(stats.prefilter, " cf=", sw.candidate_factor,
-                             " checks=", sw.checks)
+                absl::StrCat(stats.backend.prefilter,
+                             " cf=", sw.candidate_factor, " checks=", sw.checks)
                     .c_str(),
                 f.recall, f.p50_ms, f.p99_ms, f.qps);
     sweep_json.push_back(absl::StrFormat(
@@ -762,10 +764,10 @@ int Run() {
         "\"faiss_p99_ms\": %s, \"faiss_qps\": %s, \"faiss\": %s, "
         "\"sweep\": [%s], \"faiss_rows\": [%s], \"context\": %s, "
         "\"machine\": {\"cpu\": \"%s\", \"cores\": %u}}\n",
-        static_cast<long long>(n), k, nq, threads, stats.prefilter,
+        static_cast<long long>(n), k, nq, threads, stats.backend.prefilter,
         so.candidate_factor, so.checks, store_kind, pf.recall, pf.p50_ms,
         pf.p99_ms, pf.qps, ex.p50_ms, ex.p99_ms, ex.qps, ex.p50_ms / pf.p50_ms,
-        build_s, stats.last_build_seconds, index_bpd, store_bpd,
+        build_s, stats.backend.last_build_seconds, index_bpd, store_bpd,
         index_bpd + store_bpd, raw_bpd,
         chosen ? absl::StrFormat("%.4f", chosen->f.recall) : "null",
         chosen ? absl::StrFormat("%.4f", chosen->f.p50_ms) : "null",

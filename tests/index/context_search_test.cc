@@ -20,8 +20,8 @@ using testing::DescriptorGenerator;
 
 IndexOptions TestOptions(size_t prefilter_min_items = 100000) {
   IndexOptions o;
-  o.background_rebuild = false;
-  o.prefilter_min_items = prefilter_min_items;
+  o.backend.background_rebuild = false;
+  o.backend.prefilter_min_items = prefilter_min_items;
   o.normaliser.exact_limit = 3000;
   return o;
 }
@@ -256,7 +256,7 @@ TEST(ContextSearchTest, WithThePrefilterFindsTheExactTopResults) {
   ASSERT_TRUE(index.ok());
   ASSERT_TRUE((*index)->Upsert(items).ok());
   IndexTesting::WaitForPrefilter(**index);
-  ASSERT_GT((*index)->Stats().prefilter_items, 0u);
+  ASSERT_GT((*index)->Stats().backend.prefilter_items, 0u);
   size_t hits = 0, total = 0;
   for (size_t i = 0; i < items.size(); i += 150) {
     SearchOptions o;
@@ -279,7 +279,7 @@ TEST(ContextSearchTest, LargeSetsRefreshInTheBackground) {
   DescriptorGenerator gen(13, /*clusters=*/4);
   std::vector<DescriptorRecord> items = gen.Records(0, 150);
   IndexOptions options = TestOptions();
-  options.background_rebuild = true;
+  options.backend.background_rebuild = true;
   options.context_sync_max_items = 50;  // 150 items refresh in the background
   auto index = Index::Create(NewMemoryStore(), options);
   ASSERT_TRUE(index.ok());
@@ -304,7 +304,7 @@ TEST(ContextSearchTest, LargeSetsRefreshInTheBackground) {
 TEST(ContextSearchTest, ClosingDuringARefreshIsClean) {
   DescriptorGenerator gen(14, /*clusters=*/4);
   IndexOptions options = TestOptions();
-  options.background_rebuild = true;
+  options.backend.background_rebuild = true;
   options.context_sync_max_items = 10;
   auto index = Index::Create(NewMemoryStore(), options);
   ASSERT_TRUE(index.ok());

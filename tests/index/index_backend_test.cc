@@ -39,8 +39,8 @@ std::string KindName(const ::testing::TestParamInfo<BackendKind>& info) {
 
 IndexOptions TestOptions() {
   IndexOptions o;
-  o.background_rebuild = false;
-  o.prefilter_min_items = 500;
+  o.backend.background_rebuild = false;
+  o.backend.prefilter_min_items = 500;
   o.normaliser.exact_limit = 300;
   return o;
 }
@@ -234,10 +234,10 @@ TEST_P(IndexBackendTest, DeletedAndReplacedItemsAreSeenAtOnce) {
   ASSERT_NE(index, nullptr);
   DescriptorGenerator gen(64, 8);
   ASSERT_TRUE(index->Upsert(gen.Records(0, 700)).ok());
-  const uint64_t sequence = index->Stats().store.last_sequence;
+  const uint64_t sequence = index->Stats().backend.store.last_sequence;
   EXPECT_EQ(index->Delete({testing::IdOf(3), "nope"}).code(),
             absl::StatusCode::kNotFound);
-  EXPECT_EQ(index->Stats().store.last_sequence, sequence);
+  EXPECT_EQ(index->Stats().backend.store.last_sequence, sequence);
   EXPECT_TRUE(index->Get(testing::IdOf(3)).ok());  // nothing was deleted
   std::vector<std::string> gone;
   for (size_t i = 0; i < 700; i += 14) gone.push_back(testing::IdOf(i));

@@ -19,9 +19,9 @@ using testing::DescriptorGenerator;
 
 TEST(IndexConcurrency, SearchesStayConsistentDuringWrites) {
   IndexOptions o;
-  o.prefilter = "flann-kdtree:trees=2,checks=64";
-  o.prefilter_min_items = 300;
-  o.rebuild_min_pending = 200;
+  o.backend.prefilter = "flann-kdtree:trees=2,checks=64";
+  o.backend.prefilter_min_items = 300;
+  o.backend.rebuild_min_pending = 200;
   o.normaliser.exact_limit = 200;
   auto index = *Index::Create(NewMemoryStore(), o);
   DescriptorGenerator gen(41, 8);
@@ -92,7 +92,7 @@ TEST(IndexConcurrency, SearchesStayConsistentDuringWrites) {
   EXPECT_GE(searches.load(), 40);
   const IndexStats s = index->Stats();
   EXPECT_EQ(s.count, 400u + 30 * 40 - 6);
-  EXPECT_GE(s.prefilter_builds, 1u);
+  EXPECT_GE(s.backend.prefilter_builds, 1u);
 }
 
 }  // namespace

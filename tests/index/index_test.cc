@@ -18,8 +18,8 @@ using testing::kL;
 
 IndexOptions TestOptions() {
   IndexOptions o;
-  o.background_rebuild = false;
-  o.prefilter_min_items = 500;
+  o.backend.background_rebuild = false;
+  o.backend.prefilter_min_items = 500;
   o.normaliser.exact_limit = 300;
   return o;
 }
@@ -185,7 +185,8 @@ TEST(Index, BadRequestsGetPreciseStatusesAndChangeNothing) {
   EXPECT_EQ(after.count, before.count);
   EXPECT_EQ(after.normalisers.m_g, before.normalisers.m_g);
   EXPECT_EQ(after.normalisers.m_l, before.normalisers.m_l);
-  EXPECT_EQ(after.store.last_sequence, before.store.last_sequence);
+  EXPECT_EQ(after.backend.store.last_sequence,
+            before.backend.store.last_sequence);
   EXPECT_TRUE(index->Get(testing::IdOf(1)).ok());
   EXPECT_EQ(code(index->Get(testing::IdOf(100))), absl::StatusCode::kNotFound);
 }
@@ -221,14 +222,15 @@ TEST(Index, UpsertReplacesAndDeleteRemoves) {
 
 TEST(Index, PrefilteredSearchReturnsItemsWrittenAfterTheBuild) {
   IndexOptions o = TestOptions();
-  o.rebuild_min_pending = 1000000;  // never rebuild after the first build
+  o.backend.rebuild_min_pending =
+      1000000;  // never rebuild after the first build
   auto index = MemoryIndex(o);
   DescriptorGenerator gen(25, 10);
   ASSERT_TRUE(index->Upsert(gen.Records(0, 1000)).ok());
-  ASSERT_EQ(index->Stats().prefilter_items, 1000u);
+  ASSERT_EQ(index->Stats().backend.prefilter_items, 1000u);
   auto late = gen.Records(5000, 30);
   ASSERT_TRUE(index->Upsert(late).ok());
-  EXPECT_EQ(index->Stats().pending_items, 30u);
+  EXPECT_EQ(index->Stats().backend.pending_items, 30u);
   SearchOptions so;
   so.k = 1;
   for (const auto& r : late) {

@@ -72,8 +72,8 @@ double BruteMax(const std::vector<DescriptorRecord>& items) {
 
 IndexOptions Options() {
   IndexOptions o;
-  o.background_rebuild = false;
-  o.prefilter_min_items = 500;
+  o.backend.background_rebuild = false;
+  o.backend.prefilter_min_items = 500;
   return o;
 }
 
@@ -219,7 +219,7 @@ TEST(L2Index, ThePrefilterDoesNotProposeSoSearchesAreExact) {
       Records(6, 1000, DistanceMetric::kL2);
   ASSERT_TRUE(index->Upsert(items).ok());
   IndexTesting::WaitForPrefilter(*index);
-  EXPECT_EQ(index->Stats().prefilter_items, 0u);
+  EXPECT_EQ(index->Stats().backend.prefilter_items, 0u);
   for (int i = 0; i < 20; ++i) {
     const std::string& id = items[i * 37].id;
     auto fast = index->SearchById(id, {.k = 10});

@@ -53,8 +53,8 @@ double MeanL1Of(const std::vector<float>& a, const std::vector<float>& b) {
 
 IndexOptions Options() {
   IndexOptions o;
-  o.background_rebuild = false;
-  o.prefilter_min_items = 500;
+  o.backend.background_rebuild = false;
+  o.backend.prefilter_min_items = 500;
   return o;
 }
 
@@ -159,7 +159,7 @@ TEST(OneComponentIndex, ThePrefilterProposesOverG) {
   auto index = MemoryIndex();
   const std::vector<DescriptorRecord> items = Records(5, 1000);
   ASSERT_TRUE(index->Upsert(items).ok());
-  ASSERT_EQ(index->Stats().prefilter_items, items.size());
+  ASSERT_EQ(index->Stats().backend.prefilter_items, items.size());
   constexpr int kK = 10;
   double recall = 0;
   const int queries = 50;

@@ -121,8 +121,8 @@ struct PoseCalls {
 
 IndexOptions Options(size_t prefilter_min_items = 100000) {
   IndexOptions o;
-  o.background_rebuild = false;
-  o.prefilter_min_items = prefilter_min_items;
+  o.backend.background_rebuild = false;
+  o.backend.prefilter_min_items = prefilter_min_items;
   o.normaliser.exact_limit = 3000;  // exact global normalisers
   return o;
 }
@@ -330,7 +330,7 @@ TEST(PoseGroupTest, PosedCopyOfAStoredRecordIsFoundAtZero) {
   const std::set<size_t> copies = CopyIndices(items);
   auto grouped = Filled(WithGroup(Options(/*prefilter_min_items=*/50)), items);
   auto plain = Filled(Options(/*prefilter_min_items=*/50), items);
-  ASSERT_GT(grouped->Stats().prefilter_items, 0u);
+  ASSERT_GT(grouped->Stats().backend.prefilter_items, 0u);
   const Perms perms = BlockShifts();
   std::mt19937_64 rng(202);
   size_t checked = 0;
@@ -419,8 +419,8 @@ TEST(PoseGroupTest, PrefilterInKeySpaceFindsTheExactTop10InAnyPose) {
   const std::vector<DescriptorRecord> items = RandomRecords(4, 200);
   const std::set<size_t> copies = CopyIndices(items);
   auto index = Filled(WithGroup(Options(/*prefilter_min_items=*/50)), items);
-  ASSERT_GT(index->Stats().prefilter_items, 0u);
-  ASSERT_EQ(index->Stats().pending_items, 0u);
+  ASSERT_GT(index->Stats().backend.prefilter_items, 0u);
+  ASSERT_EQ(index->Stats().backend.pending_items, 0u);
   const Perms perms = BlockShifts();
   std::mt19937_64 rng(404);
   std::vector<std::vector<Descriptor>> queries;
@@ -632,7 +632,7 @@ TEST(PoseGroupTest, UnusablePermutationsAreIgnored) {
 // every answer is complete, sorted, finite and free of repeats.
 TEST(PoseGroupTest, ConcurrentSearchesDuringWrites) {
   IndexOptions options = WithGroup(Options(/*prefilter_min_items=*/50));
-  options.rebuild_min_pending = 20;  // rebuilds inside the writes too
+  options.backend.rebuild_min_pending = 20;  // rebuilds inside the writes too
   auto index = Filled(options, RandomRecords(7, 200));
   std::atomic<bool> stop{false};
   std::atomic<int> bad{0};

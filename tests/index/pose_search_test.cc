@@ -21,8 +21,8 @@ using testing::kL;
 
 IndexOptions TestOptions() {
   IndexOptions o;
-  o.background_rebuild = false;
-  o.prefilter_min_items = 500;
+  o.backend.background_rebuild = false;
+  o.backend.prefilter_min_items = 500;
   o.normaliser.exact_limit = 3000;  // exact global normalisers
   return o;
 }
@@ -147,7 +147,8 @@ TEST(PoseSearchTest, OnePoseIsTodaysSearchBitForBit) {
   DescriptorGenerator gen(12, /*clusters=*/10);
   const std::vector<DescriptorRecord> items = gen.Records(0, 800);
   auto index = Filled(items);
-  ASSERT_GT(index->Stats().prefilter_items, 0u);  // the pre-filter path too
+  ASSERT_GT(index->Stats().backend.prefilter_items,
+            0u);  // the pre-filter path too
   const Descriptor q = gen.Next();
   for (bool exact : {false, true}) {
     for (Normalisation n : {Normalisation::kGlobal, Normalisation::kPerQuery}) {
@@ -179,7 +180,7 @@ TEST(PoseSearchTest, PermutedCopyIsFoundAtZeroOnlyWithItsPose) {
   DescriptorGenerator gen(13, /*clusters=*/10);
   const std::vector<DescriptorRecord> items = gen.Records(0, 800);
   auto index = Filled(items);
-  ASSERT_GT(index->Stats().prefilter_items, 0u);
+  ASSERT_GT(index->Stats().backend.prefilter_items, 0u);
   const DescriptorRecord& target = items[123];
   // The query is the target seen in another pose; undoing the permutation
   // (it is its own inverse) is one of the query's poses.

@@ -22,7 +22,7 @@ using testing::kL;
 
 IndexOptions Bounded(size_t length = kG + kL) {
   IndexOptions o;
-  o.background_rebuild = false;
+  o.backend.background_rebuild = false;
   o.value_bounds = [length](const DescriptorIdentity& id)
       -> std::optional<ValueBounds> {
     if (id.params != testing::kParams) return std::nullopt;
@@ -98,7 +98,7 @@ TEST(ValueBoundsTest, OutOfRangeQueriesAreRefused) {
 TEST(ValueBoundsTest, UnboundedIdentitiesAndUnusableBoundsAcceptFiniteValues) {
   testing::DescriptorGenerator gen(4);
   for (IndexOptions o : {IndexOptions{}, Bounded(/*length=*/5)}) {
-    o.background_rebuild = false;
+    o.backend.background_rebuild = false;
     auto index = Index::Create(NewMemoryStore(), o);
     ASSERT_TRUE(index.ok());
     std::vector<DescriptorRecord> batch = gen.Records(0, 2);

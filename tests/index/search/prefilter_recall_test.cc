@@ -45,14 +45,14 @@ TEST(PrefilterRecall, MeetsMeasuredFloorsOnClusteredData) {
        {Case{"flann-kdtree:trees=4,checks=128", 8, 0.93},
         Case{"flann-kmeans:branching=32,iterations=5,checks=128", 8, 0.97}}) {
     IndexOptions o;
-    o.prefilter = c.prefilter;
-    o.background_rebuild = false;
+    o.backend.prefilter = c.prefilter;
+    o.backend.background_rebuild = false;
     auto index = *Index::Create(NewMemoryStore(), o);
     DescriptorGenerator gen(31, 200, 0.1f);
     for (int b = 0; b < 10; ++b) {
       ASSERT_TRUE(index->Upsert(gen.Records(b * 2000, 2000)).ok());
     }
-    ASSERT_GT(index->Stats().prefilter_items, 0u);
+    ASSERT_GT(index->Stats().backend.prefilter_items, 0u);
     DescriptorGenerator queries(31, 200, 0.1f);  // same centres
     queries.Records(0, 20000);                   // skip the stored ones
     SearchOptions so;

@@ -30,24 +30,24 @@ std::map<std::string, double> Flatten(
 TEST(IndexMetrics, PublishesEveryFigureOfStats) {
   index::IndexStats s;
   s.count = 1234;
-  s.memory_bytes = 99'000;
+  s.backend.memory_bytes = 99'000;
   s.normalisers = {.m_g = 0.25, .m_l = 3.5};
   s.normaliser_approximate = true;
   s.normaliser_stale = false;
   s.normaliser_anchors = 64;
-  s.prefilter_items = 1000;
-  s.pending_items = 234;
-  s.prefilter_builds = 3;
+  s.backend.prefilter_items = 1000;
+  s.backend.pending_items = 234;
+  s.backend.prefilter_builds = 3;
   s.context_radii = 777;
-  s.last_build_seconds = 0.75;
-  s.store.log_bytes = 4096;
-  s.store.last_sequence = 17;
-  s.store.generation = 5;
-  s.store.snapshot_bytes = 8192;
-  s.store.compactions = 2;
-  s.store.recovery.snapshot_loaded = true;
-  s.store.recovery.batches_replayed = 9;
-  s.store.recovery.tail_dropped_bytes = 13;
+  s.backend.last_build_seconds = 0.75;
+  s.backend.store.log_bytes = 4096;
+  s.backend.store.last_sequence = 17;
+  s.backend.store.generation = 5;
+  s.backend.store.snapshot_bytes = 8192;
+  s.backend.store.compactions = 2;
+  s.backend.store.recovery.snapshot_loaded = true;
+  s.backend.store.recovery.batches_replayed = 9;
+  s.backend.store.recovery.tail_dropped_bytes = 13;
 
   const std::map<std::string, double> got = Flatten(IndexMetricFamilies(s));
   const std::map<std::string, double> want = {
