@@ -29,6 +29,8 @@ add_library(radish_index STATIC
   search/row_table.cc
   search/weighting.cc
   index.cc
+  index_impl.cc
+  index_search.cc
   ranker.cc
 )
 # -fopenmp-simd honours `omp simd` reductions (distance kernels) without

@@ -22,10 +22,12 @@
 //
 // Thread-safe: any number of searches, reads and writers at once (writers
 // run one at a time).
+//
+// This header is the API only; the work is Index::Impl's (index_impl.h),
+// the ranking ranker.h's, and test hooks are in index_testing.h.
 #ifndef RADISH_INDEX_INDEX_H_
 #define RADISH_INDEX_INDEX_H_
 
-#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -33,22 +35,17 @@
 #include <string>
 #include <vector>
 
-#include "absl/base/thread_annotations.h"
+#include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
-#include "absl/types/span.h"
 #include "index/backend/local_backend_options.h"
 #include "index/backend/vector_backend.h"
 #include "index/descriptor_record.h"
+#include "index/distance/metric.h"
 #include "index/distance/normaliser.h"
-#include "index/search/context.h"
-#include "index/search/context_cache.h"
-#include "index/search/pose_group.h"
-#include "index/search/rank.h"
 #include "index/search/search_options.h"
-#include "index/storage/log_store.h"
+#include "index/storage/log_store_options.h"
 #include "index/storage/store.h"
-#include "index/sync.h"
 
 namespace radish::index {
 
@@ -146,87 +143,16 @@ class Index {
 
   // Recomputes the global normalisers from scratch (clears `stale`).
   absl::Status RecomputeNormalisers();
-  absl::Status Compact() { return backend_->Compact(); }
+  absl::Status Compact();
   IndexStats Stats() const;
 
  private:
   friend class IndexTesting;
+  class Impl;  // index_impl.h
 
-  // What depends on the locked identity alone, made once (index.cc): its
-  // pose group (shared with the backend, which keys its rows by it) and its
-  // value bounds.
-  template <typename T>
-  class PerIdentity;
-  using PoseGroups = PerIdentity<PoseGroup>;
-  using Bounds = PerIdentity<ValueBounds>;
-  // The pose group IndexOptions::pose_permutations gives an identity; null
-  // when there are none or PoseGroup::Create refuses them.
-  static std::shared_ptr<PoseGroups> MakePoseGroups(const IndexOptions& o);
-  // IndexOptions::value_bounds of an identity; null when there are none or
-  // they do not have the row's length.
-  static std::unique_ptr<Bounds> MakeBounds(const IndexOptions& o);
-  // The bounds of the locked identity `identity`, if any.
-  absl::Status CheckValues(const DescriptorIdentity& identity,
-                           const Descriptor& d, absl::string_view what) const;
+  explicit Index(std::unique_ptr<Impl> impl);
 
-  Index(std::unique_ptr<VectorBackend> backend, const IndexOptions& options,
-        std::shared_ptr<PoseGroups> pose_groups);
-  static absl::StatusOr<std::unique_ptr<Index>> CreateWith(
-      std::unique_ptr<VectorBackend> backend, const IndexOptions& options,
-      std::shared_ptr<PoseGroups> pose_groups);
-  // The background refresh of context radii: every stored item's radius,
-  // reading the backend a chunk of items at a time so writers are not held
-  // up for the whole pass.
-  absl::StatusOr<ContextRadii> ComputeContextInChunks(
-      ContextKey key, const std::atomic<bool>& stop) const;
-  absl::Status Load();
-  absl::Status ValidateSearch(const SearchOptions& o) const;
-  // Ranks against query rows [G | L], one per pose (at least one).
-  // `self_row`: the query is that stored row (SearchById), which its own
-  // neighbourhood radius leaves out.
-  absl::StatusOr<std::vector<SearchResult>> SearchPoses(
-      const BackendView& view, absl::Span<const float* const> poses,
-      const SearchOptions& options,
-      std::optional<size_t> self_row = std::nullopt) const;
-  // The context radii of `view`'s rows for `key` under the weighted
-  // normalisers `m` (search/context_cache.h).
-  absl::StatusOr<std::shared_ptr<const ContextRadii>> ContextFor(
-      const BackendView& view, ContextKey key, const Normalisers& m) const;
-  // Stored row `row`'s context radius over its k nearest other rows under
-  // the weighted normalisers `m` (search/context.h); the neighbours are
-  // proposed by the backend when it can, scanned otherwise.
-  absl::StatusOr<double> RadiusOf(const BackendView& view, size_t row, size_t k,
-                                  const Normalisers& m) const;
-  // The poses of `identity`'s rows (IndexOptions::pose_permutations), made
-  // once; null when its records compare as they are.
-  std::shared_ptr<const PoseGroup> PosesOf(
-      const DescriptorIdentity& identity) const;
-  // Writes `batch` with the normaliser state `next` (only what changed of
-  // it) and makes `next` the current state.
-  absl::Status Commit(WriteBatch batch, GlobalNormaliser next)
-      ABSL_EXCLUSIVE_LOCKS_REQUIRED(write_mu_);
-  // A copy of the normaliser state (nullopt before the first item).
-  std::optional<GlobalNormaliser> NormaliserCopy() const;
-
-  const IndexOptions options_;
-  const std::unique_ptr<VectorBackend> backend_;
-
-  // Lock order: write_mu_, then the backend's locks; norm_mu_ is a leaf.
-  Mutex write_mu_;
-  uint64_t persisted_anchors_generation_ ABSL_GUARDED_BY(write_mu_) = 0;
-
-  // Written only with write_mu_ held too. Searches take the normalisers
-  // from the backend's view, published with its rows.
-  mutable Mutex norm_mu_;
-  std::optional<GlobalNormaliser> norm_ ABSL_GUARDED_BY(norm_mu_);
-
-  const std::shared_ptr<PoseGroups> pose_groups_;
-  const std::unique_ptr<Bounds> bounds_;
-
-  // Bumped after every write; context radii computed before are stale.
-  std::atomic<uint64_t> generation_{0};
-  // Declared after backend_: destroyed (its thread joined) first.
-  std::unique_ptr<ContextCache> context_;
+  const std::unique_ptr<Impl> impl_;
 };
 
 }  // namespace radish::index

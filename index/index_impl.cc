@@ -1,0 +1,324 @@
+// Index::Impl (index_impl.h): creation, writes and what they share with
+// searches; the searches are in index_search.cc.
+#include "index/index_impl.h"
+
+#include <algorithm>
+#include <functional>
+#include <utility>
+
+#include "absl/container/flat_hash_set.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/string_view.h"
+#include "index/backend/local_backend.h"
+
+namespace radish::index {
+namespace {
+
+constexpr absl::string_view kMaximaKey = "normaliser.maxima";
+constexpr absl::string_view kAnchorsKey = "normaliser.anchors";
+
+}  // namespace
+
+// A T made from the last identity asked for (the locked one: an index holds
+// one), at most once per identity; null where `make` gives none.
+template <typename T>
+class Index::Impl::PerIdentity {
+ public:
+  using Make =
+      std::function<std::shared_ptr<const T>(const DescriptorIdentity&)>;
+  explicit PerIdentity(Make make) : make_(std::move(make)) {}
+
+  std::shared_ptr<const T> Get(const DescriptorIdentity& identity) {
+    {
+      // Every search asks; the identity changes at most when the index is
+      // first filled, so readers share the lock.
+      ReaderMutexLock lock(&mu_);
+      if (identity_ == identity) return value_;
+    }
+    MutexLock lock(&mu_);
+    if (identity_ != identity) {
+      value_ = make_(identity);
+      identity_ = identity;
+    }
+    return value_;
+  }
+
+ private:
+  const Make make_;
+  Mutex mu_;
+  std::optional<DescriptorIdentity> identity_ ABSL_GUARDED_BY(mu_);
+  std::shared_ptr<const T> value_ ABSL_GUARDED_BY(mu_);
+};
+
+std::shared_ptr<Index::Impl::PoseGroups> Index::Impl::MakePoseGroups(
+    const IndexOptions& o) {
+  return std::make_shared<PoseGroups>(
+      [f = o.pose_permutations](const DescriptorIdentity& identity)
+          -> std::shared_ptr<const PoseGroup> {
+        if (!f) return nullptr;
+        absl::StatusOr<std::shared_ptr<const PoseGroup>> group =
+            PoseGroup::Create(f(identity), identity.g_size, identity.l_size);
+        return group.ok() ? *std::move(group) : nullptr;
+      });
+}
+
+std::unique_ptr<Index::Impl::Bounds> Index::Impl::MakeBounds(
+    const IndexOptions& o) {
+  return std::make_unique<Bounds>([f = o.value_bounds](
+                                      const DescriptorIdentity& identity)
+                                      -> std::shared_ptr<const ValueBounds> {
+    if (!f) return nullptr;
+    std::optional<ValueBounds> bounds = f(identity);
+    if (!bounds || bounds->upper.size() != identity.g_size + identity.l_size) {
+      return nullptr;
+    }
+    return std::make_shared<const ValueBounds>(*std::move(bounds));
+  });
+}
+
+Index::Impl::Impl(std::unique_ptr<VectorBackend> backend,
+                  const IndexOptions& options,
+                  std::shared_ptr<PoseGroups> pose_groups)
+    : options_(options),
+      backend_(std::move(backend)),
+      pose_groups_(std::move(pose_groups)),
+      bounds_(MakeBounds(options)),
+      context_(std::make_unique<ContextCache>(
+          options.context_sync_max_items, options.backend.background_rebuild,
+          [this](ContextKey key, const std::atomic<bool>& stop) {
+            return ComputeContextInChunks(key, stop);
+          })) {}
+
+absl::StatusOr<std::unique_ptr<Index::Impl>> Index::Impl::Create(
+    std::unique_ptr<DescriptorStore> store, const IndexOptions& options) {
+  std::shared_ptr<PoseGroups> pose_groups = MakePoseGroups(options);
+  absl::StatusOr<std::unique_ptr<LocalBackend>> backend =
+      LocalBackend::Create(std::move(store), options.backend,
+                           [pose_groups](const DescriptorIdentity& identity) {
+                             return pose_groups->Get(identity);
+                           });
+  if (!backend.ok()) return backend.status();
+  return CreateWith(*std::move(backend), options, std::move(pose_groups));
+}
+
+absl::StatusOr<std::unique_ptr<Index::Impl>> Index::Impl::CreateWithBackend(
+    std::unique_ptr<VectorBackend> backend, const IndexOptions& options) {
+  return CreateWith(std::move(backend), options, MakePoseGroups(options));
+}
+
+absl::StatusOr<std::unique_ptr<Index::Impl>> Index::Impl::CreateWith(
+    std::unique_ptr<VectorBackend> backend, const IndexOptions& options,
+    std::shared_ptr<PoseGroups> pose_groups) {
+  if (backend == nullptr) return absl::InvalidArgumentError("no backend");
+  std::unique_ptr<Impl> impl(
+      new Impl(std::move(backend), options, std::move(pose_groups)));
+  if (absl::Status s = impl->Load(); !s.ok()) return s;
+  return impl;
+}
+
+// The backend's destructor stops its own background work.
+Index::Impl::~Impl() = default;
+
+absl::Status Index::Impl::Load() {
+  MutexLock w(&write_mu_);
+  std::optional<GlobalNormaliser> norm;
+  absl::Status s = backend_->Read([&](const BackendView& view) {
+    if (!view.identity()) return absl::OkStatus();
+    norm.emplace(options_.normaliser, view.identity()->g_size,
+                 view.identity()->l_size, view.identity()->metric);
+    std::optional<std::string> maxima = backend_->GetMeta(kMaximaKey);
+    if (!maxima) {
+      norm->Recompute(view.rows());
+      return absl::OkStatus();
+    }
+    std::optional<std::string> anchors = backend_->GetMeta(kAnchorsKey);
+    return norm->Decode(*maxima, anchors.value_or(""));
+  });
+  if (!s.ok()) return s;
+  if (!norm) return absl::OkStatus();
+  persisted_anchors_generation_ = norm->anchors_generation();
+  const Normalisers m = norm->value();
+  {
+    MutexLock l(&norm_mu_);
+    norm_ = std::move(norm);
+  }
+  // The backend's candidate space follows the loaded normalisers.
+  backend_->Rescale(m);
+  return absl::OkStatus();
+}
+
+std::optional<GlobalNormaliser> Index::Impl::NormaliserCopy() const {
+  ReaderMutexLock r(&norm_mu_);
+  return norm_;
+}
+
+absl::Status Index::Impl::Commit(WriteBatch batch, GlobalNormaliser next) {
+  batch.meta.emplace_back(kMaximaKey, next.EncodeMaxima());
+  if (next.anchors_generation() != persisted_anchors_generation_) {
+    batch.meta.emplace_back(kAnchorsKey, next.EncodeAnchors());
+  }
+  if (absl::Status s = backend_->Write(std::move(batch), next.value());
+      !s.ok()) {
+    return s;
+  }
+  persisted_anchors_generation_ = next.anchors_generation();
+  {
+    MutexLock l(&norm_mu_);
+    norm_ = std::move(next);
+  }
+  generation_.fetch_add(1, std::memory_order_release);
+  return absl::OkStatus();
+}
+
+absl::Status Index::Impl::Upsert(std::vector<DescriptorRecord> batch) {
+  if (batch.empty()) return absl::OkStatus();
+  if (batch.size() > options_.max_batch) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("a batch of ", batch.size(),
+                     " items exceeds the limit of ", options_.max_batch));
+  }
+  MutexLock w(&write_mu_);
+  std::optional<GlobalNormaliser> next = NormaliserCopy();
+  // Writers run one at a time, so the rows this reads stay as they are
+  // until Commit applies the batch.
+  absl::Status s = backend_->Read([&](const BackendView& view) {
+    const std::optional<DescriptorIdentity>& identity = view.identity();
+    if (absl::Status v =
+            ValidateBatch(batch, identity.has_value() ? &*identity : nullptr);
+        !v.ok()) {
+      return v;
+    }
+    const DescriptorIdentity ident =
+        identity.value_or(batch.front().descriptor.identity());
+    for (const DescriptorRecord& rec : batch) {
+      if (absl::Status v = CheckValues(ident, rec.descriptor,
+                                       absl::StrCat("item ", QuoteId(rec.id)));
+          !v.ok()) {
+        return v;
+      }
+    }
+    const size_t dim = ident.g_size + ident.l_size;
+    DenseRowSet added(dim);
+    for (const DescriptorRecord& rec : batch) {
+      added.Add(rec.id, RowOf(rec.descriptor).data());
+    }
+    if (!next) {
+      next.emplace(options_.normaliser, ident.g_size, ident.l_size,
+                   ident.metric);
+    }
+    for (const DescriptorRecord& rec : batch) {
+      if (view.FindId(rec.id)) {
+        next->NoteRemoval();
+        break;
+      }
+    }
+    // Existing rows include the old versions of replaced items: the result
+    // is an upper bound, marked stale above.
+    if (identity) {
+      next->Add(view.rows(), added);
+    } else {
+      next->Add(DenseRowSet(dim), added);
+    }
+    return absl::OkStatus();
+  });
+  if (!s.ok()) return s;
+  WriteBatch wb;
+  wb.puts = std::move(batch);
+  return Commit(std::move(wb), *std::move(next));
+}
+
+absl::Status Index::Impl::Delete(std::vector<std::string> ids) {
+  if (ids.empty()) return absl::OkStatus();
+  MutexLock w(&write_mu_);
+  absl::Status s = backend_->Read([&](const BackendView& view) {
+    absl::flat_hash_set<absl::string_view> seen;
+    for (const std::string& id : ids) {
+      if (id.empty()) {
+        return absl::InvalidArgumentError("cannot delete an empty id");
+      }
+      if (absl::Status v = ValidateId(id, "the id to delete"); !v.ok()) {
+        return v;
+      }
+      if (!seen.insert(id).second) {
+        return absl::InvalidArgumentError(absl::StrCat(
+            "id ", QuoteId(id), " appears more than once in one batch"));
+      }
+      if (!view.FindId(id)) {
+        return absl::NotFoundError(
+            absl::StrCat("cannot delete ", QuoteId(id), ": no such id"));
+      }
+    }
+    return absl::OkStatus();
+  });
+  if (!s.ok()) return s;
+  // Every id was found, so an identity is locked and the normalisers exist.
+  std::optional<GlobalNormaliser> next = NormaliserCopy();
+  next->NoteRemoval();
+  WriteBatch wb;
+  wb.deletes = std::move(ids);
+  return Commit(std::move(wb), *std::move(next));
+}
+
+absl::Status Index::Impl::RecomputeNormalisers() {
+  MutexLock w(&write_mu_);
+  std::optional<GlobalNormaliser> next = NormaliserCopy();
+  if (!next) return absl::OkStatus();
+  absl::Status s = backend_->Read([&](const BackendView& view) {
+    next->Recompute(view.rows());
+    return absl::OkStatus();
+  });
+  if (!s.ok()) return s;
+  return Commit(WriteBatch{}, *std::move(next));
+}
+
+absl::StatusOr<DescriptorRecord> Index::Impl::Get(absl::string_view id) const {
+  if (absl::Status s = ValidateId(id, "the id"); !s.ok()) return s;
+  absl::StatusOr<DescriptorRecord> record = backend_->Get(id);
+  if (absl::IsNotFound(record.status())) {
+    return absl::NotFoundError(absl::StrCat("no item with id ", QuoteId(id)));
+  }
+  return record;
+}
+
+absl::Status Index::Impl::CheckValues(const DescriptorIdentity& identity,
+                                      const Descriptor& d,
+                                      absl::string_view what) const {
+  std::shared_ptr<const ValueBounds> bounds = bounds_->Get(identity);
+  return bounds ? CheckValueBounds(d, *bounds, what) : absl::OkStatus();
+}
+
+std::shared_ptr<const PoseGroup> Index::Impl::PosesOf(
+    const DescriptorIdentity& identity) const {
+  return pose_groups_->Get(identity);
+}
+
+std::vector<float> Index::Impl::RowOf(const Descriptor& d) {
+  std::vector<float> row;
+  row.reserve(d.g.size() + d.l.size());
+  row.insert(row.end(), d.g.begin(), d.g.end());
+  row.insert(row.end(), d.l.begin(), d.l.end());
+  return row;
+}
+
+IndexStats Index::Impl::Stats() const {
+  IndexStats s;
+  s.backend = backend_->Stats();
+  s.context_radii = context_->size();
+  backend_
+      ->Read([&](const BackendView& view) {
+        s.count = view.rows().size();
+        s.identity = view.identity();
+        return absl::OkStatus();
+      })
+      .IgnoreError();
+  ReaderMutexLock r(&norm_mu_);
+  if (norm_) {
+    s.normalisers = norm_->value();
+    s.normaliser_approximate = norm_->approximate();
+    s.normaliser_stale = norm_->stale();
+    s.normaliser_anchors = norm_->anchor_count();
+  }
+  return s;
+}
+
+}  // namespace radish::index
