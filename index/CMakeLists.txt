@@ -2,6 +2,7 @@
 # no protobuf: services/index wraps it.
 add_library(radish_index STATIC
   backend/local_backend.cc
+  background_task.cc
   descriptor_record.cc
   distance/metric.cc
   distance/normaliser.cc

@@ -101,12 +101,7 @@ LocalBackend::LocalBackend(std::unique_ptr<DescriptorStore> store,
       store_(std::move(store)) {}
 
 LocalBackend::~LocalBackend() {
-  {
-    MutexLock l(&bg_mu_);
-    stop_ = true;
-  }
-  bg_cv_.notify_all();
-  if (background_.joinable()) background_.join();
+  rebuilds_.reset();  // a build in progress finishes first
 }
 
 absl::StatusOr<std::unique_ptr<LocalBackend>> LocalBackend::Create(
@@ -118,8 +113,8 @@ absl::StatusOr<std::unique_ptr<LocalBackend>> LocalBackend::Create(
       std::move(store), options, std::move(pose_group), *std::move(spec)));
   if (absl::Status s = backend->Load(); !s.ok()) return s;
   if (options.background_rebuild) {
-    backend->background_ =
-        std::thread([p = backend.get()] { p->BackgroundLoop(); });
+    backend->rebuilds_ = std::make_unique<BackgroundTask>(
+        [p = backend.get()] { return p->RebuildAndAskAgain(); });
   }
   return backend;
 }
@@ -262,15 +257,11 @@ void LocalBackend::MaybeRebuild() {
     ReaderMutexLock r(&mu_);
     if (!RebuildWanted()) return;
   }
-  if (!options_.background_rebuild) {
+  if (rebuilds_ == nullptr) {
     Rebuild();
     return;
   }
-  {
-    MutexLock l(&bg_mu_);
-    rebuild_requested_ = true;
-  }
-  bg_cv_.notify_all();
+  rebuilds_->Request();
 }
 
 void LocalBackend::Rebuild() {
@@ -322,35 +313,15 @@ void LocalBackend::Rebuild() {
   last_build_status_ = absl::OkStatus();
 }
 
-void LocalBackend::BackgroundLoop() {
-  MutexLock l(&bg_mu_);
-  for (;;) {
-    bg_cv_.wait(bg_mu_, [this]() ABSL_NO_THREAD_SAFETY_ANALYSIS {
-      return stop_ || rebuild_requested_;
-    });
-    if (stop_) return;
-    rebuild_requested_ = false;
-    rebuilding_ = true;
-    bg_mu_.Unlock();
-    Rebuild();
-    bool again;
-    {
-      ReaderMutexLock r(&mu_);
-      // Writes during the build may already call for the next one.
-      again = RebuildWanted() && last_build_status_.ok();
-    }
-    bg_mu_.Lock();
-    rebuilding_ = false;
-    if (again) rebuild_requested_ = true;
-    bg_cv_.notify_all();
-  }
+bool LocalBackend::RebuildAndAskAgain() {
+  Rebuild();
+  ReaderMutexLock r(&mu_);
+  // Writes during the build may already call for the next one.
+  return RebuildWanted() && last_build_status_.ok();
 }
 
 void LocalBackend::WaitForIdleForTesting() {
-  MutexLock l(&bg_mu_);
-  bg_cv_.wait(bg_mu_, [this]() ABSL_NO_THREAD_SAFETY_ANALYSIS {
-    return stop_ || (!rebuild_requested_ && !rebuilding_);
-  });
+  if (rebuilds_ != nullptr) rebuilds_->WaitForIdle();
 }
 
 BackendStats LocalBackend::Stats() const {

@@ -36,13 +36,13 @@
 #include <memory>
 #include <optional>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "absl/base/thread_annotations.h"
 #include "absl/status/statusor.h"
 #include "index/backend/local_backend_options.h"
 #include "index/backend/vector_backend.h"
+#include "index/background_task.h"
 #include "index/search/candidate_source.h"
 #include "index/search/factory.h"
 #include "index/search/pose_group.h"
@@ -101,14 +101,15 @@ class LocalBackend final : public VectorBackend {
   // Queues a rebuild (or runs it, without background_rebuild) if wanted.
   void MaybeRebuild() ABSL_LOCKS_EXCLUDED(mu_);
   void Rebuild() ABSL_LOCKS_EXCLUDED(mu_);
-  void BackgroundLoop();
+  // Rebuild(), then whether writes during it already call for the next one.
+  bool RebuildAndAskAgain() ABSL_LOCKS_EXCLUDED(mu_);
 
   const LocalBackendOptions options_;
   const PoseGroupOf pose_group_;
   const PrefilterSpec spec_;
   const std::unique_ptr<DescriptorStore> store_;
 
-  // Lock order: write_mu_, then mu_; bg_mu_ is a leaf.
+  // Lock order: write_mu_, then mu_.
   Mutex write_mu_ ABSL_ACQUIRED_BEFORE(mu_);
 
   mutable Mutex mu_;
@@ -131,12 +132,8 @@ class LocalBackend final : public VectorBackend {
   double last_build_seconds_ ABSL_GUARDED_BY(mu_) = 0;
   absl::Status last_build_status_ ABSL_GUARDED_BY(mu_);
 
-  Mutex bg_mu_;
-  CondVar bg_cv_;
-  bool stop_ ABSL_GUARDED_BY(bg_mu_) = false;
-  bool rebuild_requested_ ABSL_GUARDED_BY(bg_mu_) = false;
-  bool rebuilding_ ABSL_GUARDED_BY(bg_mu_) = false;
-  std::thread background_;
+  // Runs the rebuilds; null without background_rebuild.
+  std::unique_ptr<BackgroundTask> rebuilds_;
 };
 
 }  // namespace radish::index

@@ -14,12 +14,7 @@ LogStore::LogStore(std::string dir, const LogStoreOptions& options)
       compact_log_bytes_(options.compact_log_bytes) {}
 
 LogStore::~LogStore() {
-  {
-    MutexLock l(&bg_mu_);
-    stop_ = true;
-  }
-  bg_cv_.notify_all();
-  if (background_.joinable()) background_.join();
+  compaction_.reset();  // a compaction in progress finishes first
   MutexLock w(&write_mu_);
   if (log_ != nullptr) log_->Close().IgnoreError();
 }
@@ -36,8 +31,11 @@ absl::StatusOr<std::unique_ptr<LogStore>> LogStore::Open(
   std::unique_ptr<LogStore> store(new LogStore(dir, options));
   if (absl::Status s = store->Recover(); !s.ok()) return s;
   if (store->compact_log_bytes_ > 0) {
-    store->background_ =
-        std::thread([s = store.get()] { s->BackgroundLoop(); });
+    store->compaction_ = std::make_unique<BackgroundTask>([s = store.get()] {
+      // A failure leaves the old files valid; the next trigger retries.
+      s->Compact().IgnoreError();
+      return false;
+    });
   }
   return store;
 }

@@ -59,11 +59,11 @@
 #include <map>
 #include <memory>
 #include <string>
-#include <thread>
 
 #include "absl/base/thread_annotations.h"
 #include "absl/container/btree_map.h"
 #include "absl/strings/string_view.h"
+#include "index/background_task.h"
 #include "index/storage/file_env.h"
 #include "index/storage/log_reader.h"
 #include "index/storage/log_store_options.h"
@@ -139,7 +139,6 @@ class LogStore final : public DescriptorStore {
                              const MetaMap& meta, uint64_t last_seq,
                              uint64_t* bytes, std::vector<Location>* placed);
   void DeleteGenerationsBelow(uint64_t gen);
-  void BackgroundLoop();
   std::string LogPath(uint64_t gen) const;
   std::string SnapPath(uint64_t gen) const;
 
@@ -149,7 +148,7 @@ class LogStore final : public DescriptorStore {
   // The directory's lock; released last, after the log is closed.
   std::unique_ptr<FileLock> lock_;
 
-  // Lock order: compact_mu_, then write_mu_, then mu_; bg_mu_ is a leaf.
+  // Lock order: compact_mu_, then write_mu_, then mu_.
   Mutex compact_mu_ ABSL_ACQUIRED_BEFORE(write_mu_);
   Mutex write_mu_ ABSL_ACQUIRED_BEFORE(mu_);
   std::unique_ptr<WritableFile> log_ ABSL_GUARDED_BY(write_mu_);
@@ -169,12 +168,9 @@ class LogStore final : public DescriptorStore {
   FileMap files_ ABSL_GUARDED_BY(mu_);
   StoreStats stats_ ABSL_GUARDED_BY(mu_);
 
-  Mutex bg_mu_;
-  CondVar bg_cv_;
-  bool stop_ ABSL_GUARDED_BY(bg_mu_) = false;
-  bool compact_requested_ ABSL_GUARDED_BY(bg_mu_) = false;
-  bool compacting_ ABSL_GUARDED_BY(bg_mu_) = false;
-  std::thread background_;
+  // Compact() when a write finds the log outgrown; null when
+  // compact_log_bytes is 0.
+  std::unique_ptr<BackgroundTask> compaction_;
 };
 
 }  // namespace radish::index

@@ -1,6 +1,6 @@
 // LogStore's compaction (log_store.h, Compact()): a new log, a snapshot
 // of every live item copied from the old files, then older generations
-// deleted; and the background thread that starts it.
+// deleted.
 #include "absl/strings/str_cat.h"
 #include "absl/strings/string_view.h"
 #include "index/storage/log_format.h"
@@ -172,29 +172,8 @@ void LogStore::DeleteGenerationsBelow(uint64_t gen) {
   env_->SyncDir(dir_).IgnoreError();
 }
 
-void LogStore::BackgroundLoop() {
-  MutexLock l(&bg_mu_);
-  for (;;) {
-    bg_cv_.wait(bg_mu_, [this]() ABSL_NO_THREAD_SAFETY_ANALYSIS {
-      return stop_ || compact_requested_;
-    });
-    if (stop_) return;
-    compact_requested_ = false;
-    compacting_ = true;
-    bg_mu_.Unlock();
-    // A failure leaves the old files valid; the next trigger retries.
-    Compact().IgnoreError();
-    bg_mu_.Lock();
-    compacting_ = false;
-    bg_cv_.notify_all();
-  }
-}
-
 void LogStore::WaitForCompactionForTesting() {
-  MutexLock l(&bg_mu_);
-  bg_cv_.wait(bg_mu_, [this]() ABSL_NO_THREAD_SAFETY_ANALYSIS {
-    return !compact_requested_ && !compacting_;
-  });
+  if (compaction_ != nullptr) compaction_->WaitForIdle();
 }
 
 }  // namespace radish::index

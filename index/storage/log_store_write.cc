@@ -86,13 +86,9 @@ absl::Status LogStore::Write(WriteBatch batch) {
     stats_.last_sequence = last_seq_;
     stats_.log_bytes = log_bytes_;
   }
-  if (compact_log_bytes_ > 0 && log_bytes_ > compact_log_bytes_ &&
+  if (compaction_ != nullptr && log_bytes_ > compact_log_bytes_ &&
       log_bytes_ > snapshot_bytes_) {
-    {
-      MutexLock l(&bg_mu_);
-      compact_requested_ = true;
-    }
-    bg_cv_.notify_all();
+    compaction_->Request();
   }
   return absl::OkStatus();
 }
