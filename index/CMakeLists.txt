@@ -2,6 +2,7 @@
 # no protobuf: services/index wraps it.
 add_library(radish_index STATIC
   backend/local_backend.cc
+  background_task.cc
   descriptor_record.cc
   distance/metric.cc
   distance/normaliser.cc
@@ -10,6 +11,9 @@ add_library(radish_index STATIC
   storage/log_reader.cc
   storage/log_salvage.cc
   storage/log_store.cc
+  storage/log_store_compaction.cc
+  storage/log_store_recovery.cc
+  storage/log_store_write.cc
   storage/log_verify.cc
   storage/mem_file_env.cc
   storage/memory_store.cc
@@ -26,6 +30,8 @@ add_library(radish_index STATIC
   search/row_table.cc
   search/weighting.cc
   index.cc
+  index_impl.cc
+  index_search.cc
   ranker.cc
 )
 # -fopenmp-simd honours `omp simd` reductions (distance kernels) without

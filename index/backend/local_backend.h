@@ -36,12 +36,13 @@
 #include <memory>
 #include <optional>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "absl/base/thread_annotations.h"
 #include "absl/status/statusor.h"
+#include "index/backend/local_backend_options.h"
 #include "index/backend/vector_backend.h"
+#include "index/background_task.h"
 #include "index/search/candidate_source.h"
 #include "index/search/factory.h"
 #include "index/search/pose_group.h"
@@ -51,29 +52,18 @@
 
 namespace radish::index {
 
-struct LocalBackendOptions {
-  // Pre-filter factory string (search/factory.h).
-  std::string prefilter = "flann-hc:branching=32,trees=4,leaf=100,checks=1024";
-  // Below this many items no proposal is made (an exact scan is cheaper).
-  size_t prefilter_min_items = 2000;
-  // Rebuild once this many items (at least rebuild_min_pending, and this
-  // fraction of the set) were written or deleted since the last build.
-  size_t rebuild_min_pending = 1024;
-  double rebuild_fraction = 0.02;
-  // Rebuild on a background thread (false: inside the write call, for tests).
-  bool background_rebuild = true;
-  // The pose group of an identity's records, or null (none, the default).
-  std::function<std::shared_ptr<const PoseGroup>(const DescriptorIdentity&)>
-      pose_group;
-};
+// The pose group of an identity's records, or null (none).
+using PoseGroupOf =
+    std::function<std::shared_ptr<const PoseGroup>(const DescriptorIdentity&)>;
 
 class LocalBackend final : public VectorBackend {
  public:
   // Loads every record `store` holds. No pre-filter is built before the
   // first Rescale or Write says which normalisers scale its space.
+  // `pose_group` may be null: records compare as they are.
   static absl::StatusOr<std::unique_ptr<LocalBackend>> Create(
       std::unique_ptr<DescriptorStore> store,
-      const LocalBackendOptions& options);
+      const LocalBackendOptions& options, PoseGroupOf pose_group);
   ~LocalBackend() override;
 
   std::optional<std::string> GetMeta(absl::string_view key) const override {
@@ -95,13 +85,14 @@ class LocalBackend final : public VectorBackend {
   class View;
 
   LocalBackend(std::unique_ptr<DescriptorStore> store,
-               const LocalBackendOptions& options, PrefilterSpec spec);
+               const LocalBackendOptions& options, PoseGroupOf pose_group,
+               PrefilterSpec spec);
   absl::Status Load();
   // Locks the identity: the table's layout and the pose group.
   void SetIdentity(const DescriptorIdentity& identity)
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
-  // options_.pose_group's group for `identity`; null when none or not of
-  // the identity's row length.
+  // pose_group_'s group for `identity`; null when none or not of the
+  // identity's row length.
   std::shared_ptr<const PoseGroup> GroupOf(
       const DescriptorIdentity& identity) const;
   bool RebuildWanted() const ABSL_SHARED_LOCKS_REQUIRED(mu_);
@@ -110,13 +101,15 @@ class LocalBackend final : public VectorBackend {
   // Queues a rebuild (or runs it, without background_rebuild) if wanted.
   void MaybeRebuild() ABSL_LOCKS_EXCLUDED(mu_);
   void Rebuild() ABSL_LOCKS_EXCLUDED(mu_);
-  void BackgroundLoop();
+  // Rebuild(), then whether writes during it already call for the next one.
+  bool RebuildAndAskAgain() ABSL_LOCKS_EXCLUDED(mu_);
 
   const LocalBackendOptions options_;
+  const PoseGroupOf pose_group_;
   const PrefilterSpec spec_;
   const std::unique_ptr<DescriptorStore> store_;
 
-  // Lock order: write_mu_, then mu_; bg_mu_ is a leaf.
+  // Lock order: write_mu_, then mu_.
   Mutex write_mu_ ABSL_ACQUIRED_BEFORE(mu_);
 
   mutable Mutex mu_;
@@ -139,12 +132,8 @@ class LocalBackend final : public VectorBackend {
   double last_build_seconds_ ABSL_GUARDED_BY(mu_) = 0;
   absl::Status last_build_status_ ABSL_GUARDED_BY(mu_);
 
-  Mutex bg_mu_;
-  CondVar bg_cv_;
-  bool stop_ ABSL_GUARDED_BY(bg_mu_) = false;
-  bool rebuild_requested_ ABSL_GUARDED_BY(bg_mu_) = false;
-  bool rebuilding_ ABSL_GUARDED_BY(bg_mu_) = false;
-  std::thread background_;
+  // Runs the rebuilds; null without background_rebuild.
+  std::unique_ptr<BackgroundTask> rebuilds_;
 };
 
 }  // namespace radish::index

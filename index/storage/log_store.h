@@ -50,31 +50,27 @@
 // Thread-safe. Writers serialise on one lock; Get, Scan and Stats only wait
 // for the in-memory apply step, never for an fsync. Get preads outside the
 // store's locks.
+//
+// Sources: log_store.cc (opening, the map, reads), log_store_write.cc,
+// log_store_recovery.cc and log_store_compaction.cc.
 #ifndef RADISH_INDEX_STORAGE_LOG_STORE_H_
 #define RADISH_INDEX_STORAGE_LOG_STORE_H_
 
 #include <map>
 #include <memory>
 #include <string>
-#include <thread>
 
 #include "absl/base/thread_annotations.h"
 #include "absl/container/btree_map.h"
 #include "absl/strings/string_view.h"
+#include "index/background_task.h"
 #include "index/storage/file_env.h"
 #include "index/storage/log_reader.h"
+#include "index/storage/log_store_options.h"
 #include "index/storage/store.h"
 #include "index/sync.h"
 
 namespace radish::index {
-
-struct LogStoreOptions {
-  // File access; nullptr means FileEnv::Posix(). Not owned.
-  FileEnv* env = nullptr;
-  // Background compaction once the log exceeds this many bytes and the last
-  // snapshot; 0 = only on explicit Compact().
-  uint64_t compact_log_bytes = uint64_t{256} << 20;
-};
 
 // Where a LogStore item's bytes lie: the file with key `file` (LogKey or
 // SnapKey of a generation), `length` bytes at `offset`, whose CRC-32C is
@@ -143,7 +139,6 @@ class LogStore final : public DescriptorStore {
                              const MetaMap& meta, uint64_t last_seq,
                              uint64_t* bytes, std::vector<Location>* placed);
   void DeleteGenerationsBelow(uint64_t gen);
-  void BackgroundLoop();
   std::string LogPath(uint64_t gen) const;
   std::string SnapPath(uint64_t gen) const;
 
@@ -153,7 +148,7 @@ class LogStore final : public DescriptorStore {
   // The directory's lock; released last, after the log is closed.
   std::unique_ptr<FileLock> lock_;
 
-  // Lock order: compact_mu_, then write_mu_, then mu_; bg_mu_ is a leaf.
+  // Lock order: compact_mu_, then write_mu_, then mu_.
   Mutex compact_mu_ ABSL_ACQUIRED_BEFORE(write_mu_);
   Mutex write_mu_ ABSL_ACQUIRED_BEFORE(mu_);
   std::unique_ptr<WritableFile> log_ ABSL_GUARDED_BY(write_mu_);
@@ -173,12 +168,9 @@ class LogStore final : public DescriptorStore {
   FileMap files_ ABSL_GUARDED_BY(mu_);
   StoreStats stats_ ABSL_GUARDED_BY(mu_);
 
-  Mutex bg_mu_;
-  CondVar bg_cv_;
-  bool stop_ ABSL_GUARDED_BY(bg_mu_) = false;
-  bool compact_requested_ ABSL_GUARDED_BY(bg_mu_) = false;
-  bool compacting_ ABSL_GUARDED_BY(bg_mu_) = false;
-  std::thread background_;
+  // Compact() when a write finds the log outgrown; null when
+  // compact_log_bytes is 0.
+  std::unique_ptr<BackgroundTask> compaction_;
 };
 
 }  // namespace radish::index
