@@ -36,7 +36,6 @@ class StoreContent {
   void Apply(std::vector<DescriptorRecord> puts,
              const std::vector<std::string>& deletes,
              std::vector<std::pair<std::string, std::string>> meta);
-  void LockIdentity(const DescriptorIdentity& id) { identity_ = id; }
 
   absl::StatusOr<DescriptorRecord> Get(absl::string_view id) const;
   // A record with the identity filled in.
