@@ -8,6 +8,7 @@
 #include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/string_view.h"
+#include "index/error_reason.h"
 
 namespace radish::index {
 namespace {
@@ -28,13 +29,15 @@ absl::Status CheckFinite(absl::Span<const float> v, absl::string_view what,
 
 absl::Status ValidateId(absl::string_view id, absl::string_view what) {
   if (id.empty()) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(what, " is empty (an empty id names no item)"));
+    return WithErrorReason(ErrorReason::kInvalidId,
+                           absl::InvalidArgumentError(absl::StrCat(
+                               what, " is empty (an empty id names no item)")));
   }
   if (id.size() > kMaxIdBytes) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(what, " ", QuoteId(id), " has ", id.size(),
-                     " bytes; the limit is ", kMaxIdBytes));
+    return WithErrorReason(ErrorReason::kInvalidId,
+                           absl::InvalidArgumentError(absl::StrCat(
+                               what, " ", QuoteId(id), " has ", id.size(),
+                               " bytes; the limit is ", kMaxIdBytes)));
   }
   return absl::OkStatus();
 }
@@ -77,10 +80,12 @@ absl::Status CheckValueBounds(const Descriptor& d, const ValueBounds& bounds,
     const bool global = i < d.g.size();
     const float v = global ? d.g[i] : d.l[i - d.g.size()];
     if (v >= 0 && v <= bounds.upper[i]) continue;
-    return absl::InvalidArgumentError(absl::StrCat(
-        what, ": ", global ? "G" : "L", "[", global ? i : i - d.g.size(),
-        "] is ", v, ", outside [0, ", bounds.upper[i], "], the range ",
-        d.version, " records hold there; no extractor produces it"));
+    return WithErrorReason(
+        ErrorReason::kValueOutOfRange,
+        absl::InvalidArgumentError(absl::StrCat(
+            what, ": ", global ? "G" : "L", "[", global ? i : i - d.g.size(),
+            "] is ", v, ", outside [0, ", bounds.upper[i], "], the range ",
+            d.version, " records hold there; no extractor produces it")));
   }
   return absl::OkStatus();
 }
@@ -88,19 +93,23 @@ absl::Status CheckValueBounds(const Descriptor& d, const ValueBounds& bounds,
 absl::Status CheckIdentity(const DescriptorIdentity& locked,
                            const Descriptor& d, absl::string_view what) {
   if (d.version != locked.version || d.params != locked.params) {
-    return absl::FailedPreconditionError(absl::StrCat(
-        what, " has descriptor ", d.version, " [", d.params,
-        "] but the index holds ", locked.version, " [", locked.params,
-        "]; descriptors of different versions or parameters are never "
-        "compared"));
+    return WithErrorReason(
+        ErrorReason::kIdentityMismatch,
+        absl::FailedPreconditionError(absl::StrCat(
+            what, " has descriptor ", d.version, " [", d.params,
+            "] but the index holds ", locked.version, " [", locked.params,
+            "]; descriptors of different versions or parameters are never "
+            "compared")));
   }
   if (d.metric != locked.metric) {
-    return absl::FailedPreconditionError(absl::StrCat(
-        what, " has descriptor ", d.version, " [", d.params, "] compared by ",
-        DistanceMetricName(d.metric), " but the index holds ", locked.version,
-        " [", locked.params, "] compared by ",
-        DistanceMetricName(locked.metric),
-        "; descriptors of different metrics are never compared"));
+    return WithErrorReason(
+        ErrorReason::kIdentityMismatch,
+        absl::FailedPreconditionError(absl::StrCat(
+            what, " has descriptor ", d.version, " [", d.params,
+            "] compared by ", DistanceMetricName(d.metric),
+            " but the index holds ", locked.version, " [", locked.params,
+            "] compared by ", DistanceMetricName(locked.metric),
+            "; descriptors of different metrics are never compared")));
   }
   if (d.g.size() != locked.g_size || d.l.size() != locked.l_size) {
     return absl::InvalidArgumentError(absl::StrCat(
@@ -124,8 +133,10 @@ absl::Status ValidateBatch(absl::Span<const DescriptorRecord> batch,
       return s;
     }
     if (!seen.insert(r.id).second) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          "id ", QuoteId(r.id), " appears more than once in one batch"));
+      return WithErrorReason(
+          ErrorReason::kDuplicateId,
+          absl::InvalidArgumentError(absl::StrCat(
+              "id ", QuoteId(r.id), " appears more than once in one batch")));
     }
     const std::string what = absl::StrCat("item ", QuoteId(r.id));
     if (absl::Status s = ValidateDescriptor(r.descriptor, what); !s.ok()) {

@@ -10,6 +10,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/string_view.h"
 #include "index/backend/local_backend.h"
+#include "index/error_reason.h"
 
 namespace radish::index {
 namespace {
@@ -234,14 +235,18 @@ absl::Status Index::Impl::Delete(std::vector<std::string> ids) {
     absl::flat_hash_set<absl::string_view> seen;
     for (const std::string& id : ids) {
       if (id.empty()) {
-        return absl::InvalidArgumentError("cannot delete an empty id");
+        return WithErrorReason(
+            ErrorReason::kInvalidId,
+            absl::InvalidArgumentError("cannot delete an empty id"));
       }
       if (absl::Status v = ValidateId(id, "the id to delete"); !v.ok()) {
         return v;
       }
       if (!seen.insert(id).second) {
-        return absl::InvalidArgumentError(absl::StrCat(
-            "id ", QuoteId(id), " appears more than once in one batch"));
+        return WithErrorReason(
+            ErrorReason::kDuplicateId,
+            absl::InvalidArgumentError(absl::StrCat(
+                "id ", QuoteId(id), " appears more than once in one batch")));
       }
       if (!view.FindId(id)) {
         return absl::NotFoundError(
