@@ -1,6 +1,7 @@
 # radish_proto: the wire types (radish.v1), for services and clients only.
 set(RADISH_PROTOS
   ${CMAKE_CURRENT_SOURCE_DIR}/radish/v1/descriptor.proto
+  ${CMAKE_CURRENT_SOURCE_DIR}/radish/v1/error_reason.proto
   ${CMAKE_CURRENT_SOURCE_DIR}/radish/v1/item_error.proto
   ${CMAKE_CURRENT_SOURCE_DIR}/radish/v1/extractor.proto
   ${CMAKE_CURRENT_SOURCE_DIR}/radish/v1/index.proto)

@@ -3,8 +3,9 @@ find_package(OpenSSL REQUIRED)
 add_library(radish_service_common STATIC status_to_grpc.cc server_main.cc
   worker_pool.cc log_level.cc request_log_interceptor.cc server_security.cc
   bearer_tokens.cc call_gate.cc listener.cc idle_watch.cc)
+# radish_proto for the error reason on the wire (status_to_grpc.h).
 target_link_libraries(radish_service_common
-  PUBLIC gRPC::grpc++ absl::status absl::flags absl::flags_usage absl::time
+  PUBLIC gRPC::grpc++ radish_proto absl::status absl::flags absl::flags_usage absl::time
     absl::flat_hash_map absl::flat_hash_set absl::synchronization spdlog::spdlog
   PRIVATE gRPC::grpc++_reflection absl::strings absl::str_format
     OpenSSL::Crypto)

@@ -24,8 +24,9 @@ import sys
 import tempfile
 
 _PROTO_ROOT = os.path.join(os.path.dirname(__file__), "..", "..", "..", "proto")
-_PROTOS = ["radish/v1/descriptor.proto", "radish/v1/item_error.proto",
-           "radish/v1/extractor.proto", "radish/v1/index.proto"]
+_PROTOS = ["radish/v1/descriptor.proto", "radish/v1/error_reason.proto",
+           "radish/v1/item_error.proto", "radish/v1/extractor.proto",
+           "radish/v1/index.proto"]
 
 
 def _generated_dir():

@@ -4,6 +4,10 @@
 radish_add_test(descriptor_convert_test SOURCES descriptor_convert_test.cc
   LIBS radish_descriptor_convert)
 
+# absl::Status <-> grpc::Status and ItemError, error reasons included.
+radish_add_test(status_to_grpc_test SOURCES status_to_grpc_test.cc
+  LIBS radish_service_common)
+
 # Security and limits.
 radish_add_test(bearer_tokens_test SOURCES bearer_tokens_test.cc
   LIBS radish_service_common)
