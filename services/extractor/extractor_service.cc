@@ -40,8 +40,7 @@ grpc::ServerUnaryReactor* RunUnary(
 void SetItemError(const absl::Status& s, StreamResponse* response) {
   response->clear_record();
   response->clear_poses();
-  response->mutable_error()->set_code(static_cast<int>(s.code()));
-  response->mutable_error()->set_message(std::string(s.message()));
+  ToItemError(s, response->mutable_error());
 }
 
 // One DescribeStream item, on a pool worker: its descriptor, or its error.

@@ -12,6 +12,7 @@
 #include "absl/container/flat_hash_map.h"
 #include "absl/strings/str_cat.h"
 #include "absl/synchronization/mutex.h"
+#include "index/error_reason.h"
 #include "services/common/rejected_reactor.h"
 #include "services/common/status_to_grpc.h"
 #include "services/index/convert.h"
@@ -33,11 +34,6 @@ absl::Status CheckCallAlive(grpc::CallbackServerContext* context,
   return absl::OkStatus();
 }
 
-void SetItemError(const absl::Status& s, v1::InsertResponse* response) {
-  response->mutable_error()->set_code(static_cast<int>(s.code()));
-  response->mutable_error()->set_message(std::string(s.message()));
-}
-
 using InsertStreamReactor =
     BoundedStreamReactor<v1::InsertRequest, v1::InsertResponse>;
 
@@ -56,7 +52,7 @@ class InsertItems {
     response.set_id(request.id());
     absl::StatusOr<InsertCommitter::Item> item = Prepare(seq, request);
     if (!item.ok()) {
-      SetItemError(item.status(), &response);
+      ToItemError(item.status(), response.mutable_error());
       reply(std::move(response));
       return;
     }
@@ -65,7 +61,7 @@ class InsertItems {
     item->done = [this, seq, response = std::move(response),
                   reply = std::move(reply)](absl::Status s) mutable {
       if (!s.ok()) {
-        SetItemError(s, &response);
+        ToItemError(s, response.mutable_error());
         Forget(response.id(), seq);
       }
       reply(std::move(response));
@@ -106,10 +102,12 @@ class InsertItems {
   absl::Status CheckNotSent(const std::string& id) ABSL_LOCKS_EXCLUDED(mu_) {
     absl::MutexLock lock(&mu_);
     if (auto it = ids_.find(id); it != ids_.end()) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("id ", index::QuoteId(id),
-                       " was already sent on this stream (request ",
-                       it->second + 1, "); send each id once per stream"));
+      return index::WithErrorReason(
+          index::ErrorReason::kDuplicateId,
+          absl::InvalidArgumentError(
+              absl::StrCat("id ", index::QuoteId(id),
+                           " was already sent on this stream (request ",
+                           it->second + 1, "); send each id once per stream")));
     }
     return absl::OkStatus();
   }
@@ -191,7 +189,9 @@ class SearchReactor final
       }
       case v1::SearchRequest::kId:
         if (request.id().empty()) {
-          return absl::InvalidArgumentError("the query id is empty");
+          return index::WithErrorReason(
+              index::ErrorReason::kInvalidId,
+              absl::InvalidArgumentError("the query id is empty"));
         }
         if (request.poses_size() > 0) {
           return absl::InvalidArgumentError(

@@ -25,3 +25,6 @@ foreach(t index_crash_test index_disk_full_test index_data_dir_test)
     RADISH_INDEX_BIN="$<TARGET_FILE:radish-index>")
   add_dependencies(${t} radish-index)
 endforeach()
+# Error reasons (ItemError.reason, status details) through the real gRPC path.
+radish_add_test(index_error_reason_test SOURCES index_error_reason_test.cc
+  LIBS radish_index_service)
