@@ -182,6 +182,8 @@ class IndexClientTest(unittest.TestCase):
             list(self.index.search(record=self.extractor.describe(
                 os.path.join(self.tmp, "cube.obj")), k=3))
         self.assertEqual(caught.exception.code(), grpc.StatusCode.FAILED_PRECONDITION)
+        self.assertEqual(radish_client.error_reason(caught.exception),
+                         radish_client.error_reason_pb2.IDENTITY_MISMATCH)
         self.assertEqual(radish_client.profile("paper")[1], {})
         with self.assertRaises(ValueError):
             radish_client.profile("fast")
@@ -198,12 +200,18 @@ class IndexClientTest(unittest.TestCase):
                                         grpc.StatusCode.ALREADY_EXISTS.value[0]]))
         by_id = dict(answers)
         self.assertEqual(by_id[""].code, grpc.StatusCode.INVALID_ARGUMENT.value[0])
+        self.assertEqual(radish_client.error_reason(by_id[""]),
+                         radish_client.error_reason_pb2.INVALID_ID)
         self.assertEqual(by_id["cube"].code, grpc.StatusCode.ALREADY_EXISTS.value[0])
+        self.assertEqual(radish_client.error_reason(by_id["cube"]),
+                         radish_client.error_reason_pb2.REASON_UNSPECIFIED)
         self.assertEqual(self.index.stats().count, len(MESHES))
 
         with self.assertRaises(grpc.RpcError) as caught:
             self.index.get("no-such-model")
         self.assertEqual(caught.exception.code(), grpc.StatusCode.NOT_FOUND)
+        self.assertEqual(radish_client.error_reason(caught.exception),
+                         radish_client.error_reason_pb2.REASON_UNSPECIFIED)
 
 
 if __name__ == "__main__":

@@ -58,6 +58,7 @@ def _generated_dir():
 
 sys.path.insert(0, _generated_dir())
 from radish.v1 import descriptor_pb2, extractor_pb2, extractor_pb2_grpc  # noqa: E402
+from radish.v1 import error_reason_pb2  # noqa: E402
 from radish.v1 import index_pb2, index_pb2_grpc  # noqa: E402
 import grpc  # noqa: E402  Debian: python3-grpcio
 
@@ -244,6 +245,29 @@ class Index(_Client):
         for response in self._stub.Search(request, timeout=self._timeout):
             for result in response.results:
                 yield result
+
+
+def error_reason(error):
+    """The radish.v1.ErrorReason of a failed call or of an item's error.
+
+    error: a grpc.RpcError (the reason is in its grpc-status-details-bin
+    trailer, a RpcStatus holding an ErrorDetail) or an ItemError. Returns
+    error_reason_pb2.REASON_UNSPECIFIED when it has none. Act on the reason
+    (e.g. IDENTITY_MISMATCH: the index holds descriptors of other
+    parameters), never on the message:
+
+        if error_reason(e) == error_reason_pb2.IDENTITY_MISMATCH: ...
+    """
+    if not isinstance(error, grpc.RpcError):
+        return error.reason
+    for key, value in error.trailing_metadata() or ():
+        if key != "grpc-status-details-bin":
+            continue
+        for packed in error_reason_pb2.RpcStatus.FromString(value).details:
+            detail = error_reason_pb2.ErrorDetail()
+            if packed.Unpack(detail):
+                return detail.reason
+    return error_reason_pb2.REASON_UNSPECIFIED
 
 
 def _stem(path):
