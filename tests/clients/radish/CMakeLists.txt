@@ -31,3 +31,7 @@ radish_add_test(radish_commands_test SOURCES commands_test.cc
 
 # The CLI's help: short overview, per-command flags, every flag covered.
 radish_add_test(radish_help_test SOURCES help_test.cc LIBS radish_cli_flags)
+
+# IndexClient against the real IndexService, in process: error reasons.
+radish_add_test(radish_index_client_test SOURCES index_client_test.cc
+  LIBS radish_cli radish_index_service)

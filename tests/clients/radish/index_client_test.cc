@@ -1,0 +1,121 @@
+// The CLI's IndexClient reads the index's error reasons: a Search or an
+// Insert of another descriptor identity is IDENTITY_MISMATCH through
+// ErrorReasonOf (services/common/status_to_grpc.h), its status as the CLI
+// prints it (ExplainRpcError) and its item error alike; the message is the
+// server's.
+#include "clients/radish/index_client.h"
+
+#include <grpcpp/grpcpp.h>
+
+#include <chrono>
+#include <memory>
+#include <random>
+#include <string>
+
+#include "absl/strings/str_cat.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "index/index.h"
+#include "index/storage/memory_store.h"
+#include "services/common/status_to_grpc.h"
+#include "services/index/index_service.h"
+#include "tests/services/index/index_test_util.h"
+
+namespace radish::cli {
+namespace {
+
+using index::ErrorReason;
+using ::testing::HasSubstr;
+using testing::InsertOf;
+using testing::RandomDescriptor;
+
+class IndexClientTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    index::IndexOptions options;
+    options.backend.background_rebuild = false;
+    auto index = index::Index::Create(index::NewMemoryStore(), options);
+    ASSERT_TRUE(index.ok()) << index.status();
+    index_ = *std::move(index);
+    service_ = std::make_unique<IndexService>(
+        index_.get(), IndexServiceOptions{.workers = 2});
+    grpc::ServerBuilder builder;
+    int port = 0;
+    builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(),
+                             &port);
+    builder.RegisterService(service_.get());
+    server_ = builder.BuildAndStart();
+    ASSERT_NE(server_, nullptr);
+    client_ = std::make_unique<IndexClient>(absl::StrCat("127.0.0.1:", port),
+                                            std::chrono::seconds(30));
+    // The first item locks the index to the default parameters.
+    auto insert = client_->OpenInsert(std::chrono::seconds(30));
+    ASSERT_TRUE(insert->Write(InsertOf("first", RandomDescriptor(rng_))));
+    insert->WritesDone();
+    v1::InsertResponse ack;
+    ASSERT_TRUE(insert->Read(&ack));
+    ASSERT_FALSE(ack.has_error()) << ack.error().message();
+    while (insert->Read(&ack)) {
+    }
+    ASSERT_TRUE(insert->Finish().ok());
+  }
+
+  void TearDown() override {
+    if (server_) server_->Shutdown(std::chrono::system_clock::now());
+    if (service_) service_->Shutdown();
+  }
+
+  v1::Descriptor OtherParams() {
+    DescriptorParams other;
+    other.grid = 4;  // another identity, the same vector sizes
+    return RandomDescriptor(rng_, other);
+  }
+
+  std::mt19937 rng_{5};
+  std::unique_ptr<index::Index> index_;
+  std::unique_ptr<IndexService> service_;
+  std::unique_ptr<grpc::Server> server_;
+  std::unique_ptr<IndexClient> client_;
+};
+
+TEST_F(IndexClientTest, SearchOfOtherParamsIsIdentityMismatch) {
+  v1::SearchRequest request;
+  request.set_k(3);
+  *request.mutable_record() = OtherParams();
+  const absl::Status s =
+      client_->Search(request, [](const v1::SearchResult&) {});
+  EXPECT_EQ(s.code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_THAT(s.message(), HasSubstr("grid=4"));
+  EXPECT_EQ(ErrorReasonOf(s), ErrorReason::kIdentityMismatch);
+
+  // Other refusals have none, but an id too long has its own.
+  request.set_k(0);
+  EXPECT_EQ(
+      ErrorReasonOf(client_->Search(request, [](const v1::SearchResult&) {})),
+      ErrorReason::kUnspecified);
+  EXPECT_EQ(ErrorReasonOf(client_->Get("missing").status()),
+            ErrorReason::kUnspecified);
+  EXPECT_EQ(ErrorReasonOf(client_->Get(std::string(5000, 'x')).status()),
+            ErrorReason::kInvalidId);
+}
+
+TEST_F(IndexClientTest, InsertOfOtherParamsIsIdentityMismatch) {
+  auto insert = client_->OpenInsert(std::chrono::seconds(30));
+  ASSERT_TRUE(insert->Write(InsertOf("other", OtherParams())));
+  ASSERT_TRUE(insert->Write(InsertOf("first", RandomDescriptor(rng_))));
+  insert->WritesDone();
+  v1::InsertResponse other, first, none;
+  ASSERT_TRUE(insert->Read(&other));
+  ASSERT_TRUE(insert->Read(&first));
+  EXPECT_FALSE(insert->Read(&none));
+  EXPECT_TRUE(insert->Finish().ok());
+  EXPECT_EQ(ErrorReasonOf(other.error()), ErrorReason::kIdentityMismatch);
+  EXPECT_EQ(ErrorReasonOf(FromItemError(other.error())),
+            ErrorReason::kIdentityMismatch);
+  EXPECT_EQ(first.error().code(),
+            static_cast<int>(absl::StatusCode::kAlreadyExists));
+  EXPECT_EQ(ErrorReasonOf(first.error()), ErrorReason::kUnspecified);
+}
+
+}  // namespace
+}  // namespace radish::cli
