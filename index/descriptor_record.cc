@@ -127,8 +127,8 @@ absl::Status ValidateBatch(absl::Span<const DescriptorRecord> batch,
   std::optional<DescriptorIdentity> first;
   for (size_t i = 0; i < batch.size(); ++i) {
     const DescriptorRecord& r = batch[i];
-    if (absl::Status s =
-            ValidateId(r.id, absl::StrCat("the id of item ", i, " of the batch"));
+    if (absl::Status s = ValidateId(
+            r.id, absl::StrCat("the id of item ", i, " of the batch"));
         !s.ok()) {
       return s;
     }

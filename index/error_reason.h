@@ -1,7 +1,7 @@
 // Why the index refused something, in a form a client acts on: the reason,
 // never the message (which is for people and may be reworded). It rides on
 // the absl::Status as a payload; services/common/status_to_grpc.h carries it
-// over the wire as radish.v1.ErrorReason (item_error.proto), in an
+// over the wire as radish.v1.ErrorReason (error_reason.proto), in an
 // ItemError's `reason` or in a call status's error details.
 //
 // Header-only (absl alone), so the services and the CLI read reasons without
@@ -28,7 +28,8 @@ enum class ErrorReason : int {
   kValueOutOfRange = 2,
   // An id that is empty or longer than kMaxIdBytes.
   kInvalidId = 3,
-  // An id sent twice on one Insert stream (or twice in one batch).
+  // An id sent twice on one Insert stream, or twice in one batch (a
+  // Delete's ids).
   kDuplicateId = 4,
 };
 

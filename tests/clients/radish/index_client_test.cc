@@ -12,7 +12,6 @@
 #include <random>
 #include <string>
 
-#include "absl/strings/str_cat.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "index/index.h"
@@ -39,15 +38,10 @@ class IndexClientTest : public ::testing::Test {
     index_ = *std::move(index);
     service_ = std::make_unique<IndexService>(
         index_.get(), IndexServiceOptions{.workers = 2});
-    grpc::ServerBuilder builder;
-    int port = 0;
-    builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(),
-                             &port);
-    builder.RegisterService(service_.get());
-    server_ = builder.BuildAndStart();
+    std::string address;
+    server_ = testing::ServeOnLoopback(service_.get(), &address);
     ASSERT_NE(server_, nullptr);
-    client_ = std::make_unique<IndexClient>(absl::StrCat("127.0.0.1:", port),
-                                            std::chrono::seconds(30));
+    client_ = std::make_unique<IndexClient>(address, std::chrono::seconds(30));
     // The first item locks the index to the default parameters.
     auto insert = client_->OpenInsert(std::chrono::seconds(30));
     ASSERT_TRUE(insert->Write(InsertOf("first", RandomDescriptor(rng_))));
@@ -65,11 +59,7 @@ class IndexClientTest : public ::testing::Test {
     if (service_) service_->Shutdown();
   }
 
-  v1::Descriptor OtherParams() {
-    DescriptorParams other;
-    other.grid = 4;  // another identity, the same vector sizes
-    return RandomDescriptor(rng_, other);
-  }
+  v1::Descriptor OtherParams() { return testing::OtherParamsDescriptor(rng_); }
 
   std::mt19937 rng_{5};
   std::unique_ptr<index::Index> index_;

@@ -11,7 +11,6 @@
 #include <string>
 #include <vector>
 
-#include "absl/strings/str_cat.h"
 #include "gtest/gtest.h"
 #include "index/descriptor_record.h"
 #include "index/error_reason.h"
@@ -42,15 +41,11 @@ class IndexErrorReasonTest : public ::testing::Test {
     IndexServiceOptions service_options;
     service_options.workers = 2;
     service_ = std::make_unique<IndexService>(index_.get(), service_options);
-    grpc::ServerBuilder builder;
-    int port = 0;
-    builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(),
-                             &port);
-    builder.RegisterService(service_.get());
-    server_ = builder.BuildAndStart();
+    std::string address;
+    server_ = testing::ServeOnLoopback(service_.get(), &address);
     ASSERT_NE(server_, nullptr);
-    stub_ = v1::Index::NewStub(grpc::CreateChannel(
-        absl::StrCat("127.0.0.1:", port), grpc::InsecureChannelCredentials()));
+    stub_ = v1::Index::NewStub(
+        grpc::CreateChannel(address, grpc::InsecureChannelCredentials()));
     // The first item locks the index to the default parameters.
     std::vector<v1::InsertResponse> acks;
     ASSERT_TRUE(
@@ -90,11 +85,7 @@ class IndexErrorReasonTest : public ::testing::Test {
     return r;
   }
 
-  v1::Descriptor OtherParams() {
-    DescriptorParams other;
-    other.grid = 4;  // another identity, the same vector sizes
-    return RandomDescriptor(rng_, other);
-  }
+  v1::Descriptor OtherParams() { return testing::OtherParamsDescriptor(rng_); }
 
   std::mt19937 rng_{11};
   std::unique_ptr<index::Index> index_;

@@ -1,5 +1,6 @@
 // Helpers shared by the index service tests: random-but-valid descriptor
-// messages, a blocking Insert stream and a collected Search stream.
+// messages, an in-process server, a blocking Insert stream and a collected
+// Search stream.
 #ifndef RADISH_TESTS_SERVICES_INDEX_INDEX_TEST_UTIL_H_
 #define RADISH_TESTS_SERVICES_INDEX_INDEX_TEST_UTIL_H_
 
@@ -7,6 +8,7 @@
 
 #include <chrono>
 #include <cstring>
+#include <memory>
 #include <random>
 #include <string>
 #include <thread>
@@ -29,6 +31,29 @@ inline v1::Descriptor RandomDescriptor(std::mt19937& rng,
   for (int i = 0; i < params.global_size(); ++i) d.add_global(g(rng));
   for (int i = 0; i < params.local_size(); ++i) d.add_local(l(rng));
   return d;
+}
+
+// A descriptor of another identity than RandomDescriptor's defaults (grid 4
+// for 3) with the same vector sizes: what an index of the defaults refuses
+// with IDENTITY_MISMATCH.
+inline v1::Descriptor OtherParamsDescriptor(std::mt19937& rng) {
+  DescriptorParams other;
+  other.grid = 4;
+  return RandomDescriptor(rng, other);
+}
+
+// `service` served in process on a free loopback port, plaintext; its
+// "127.0.0.1:PORT" in *address. Null if it could not start.
+inline std::unique_ptr<grpc::Server> ServeOnLoopback(grpc::Service* service,
+                                                     std::string* address) {
+  grpc::ServerBuilder builder;
+  int port = 0;
+  builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(),
+                           &port);
+  builder.RegisterService(service);
+  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  *address = "127.0.0.1:" + std::to_string(port);
+  return server;
 }
 
 inline v1::InsertRequest InsertOf(const std::string& id,
