@@ -15,7 +15,7 @@
 
 namespace radish::index {
 
-// The identity an index is locked to (STYLE L6): descriptors with another
+// The identity an index is locked to (style L6): descriptors with another
 // version, parameter key, metric or vector sizes are never compared.
 struct DescriptorIdentity {
   std::string version;  // e.g. "radish-rd/1"
@@ -33,7 +33,7 @@ struct DescriptorIdentity {
   std::string ToString() const;
 };
 
-// One descriptor: SPEC §1.8's 540-float record without the mesh facts.
+// One descriptor: spec §1.8's 540-float record without the mesh facts.
 struct Descriptor {
   std::string version;
   std::string params;

@@ -49,7 +49,7 @@ ABSL_FLAG(std::vector<std::string>, frames, {},
           "Default: the --profile's (radish: none,cpca; paper: the server's "
           "single frame); --align alone asks for that single frame");
 ABSL_FLAG(std::string, values, "",
-          "descriptor values: raw (SPEC's) or sqrt (every value replaced by "
+          "descriptor values: raw (spec's) or sqrt (every value replaced by "
           "its square root, so L1 distances compare square roots); default: "
           "the --profile's (sqrt for radish, raw for paper)");
 ABSL_FLAG(std::string, tls_ca, "",
@@ -69,7 +69,7 @@ ABSL_FLAG(
     "the configuration to describe and search with: radish (the "
     "measured default: align cpca, 26 views, cube-map G and harmonic "
     "shell energies, the minimum over the 48 cube poses, sqrt values, "
-    "grid 2, offset 0.25, weight_local 0.6, context_k 20) or paper (SPEC's "
+    "grid 2, offset 0.25, weight_local 0.6, context_k 20) or paper (spec's "
     "paper-exact descriptor and distance). Flags given override it; "
     "ingest and query an index with one profile (docs/retrieval.md)");
 ABSL_FLAG(double, weight_local, 0,
@@ -80,7 +80,7 @@ ABSL_FLAG(std::optional<int>, context_k, std::nullopt,
           "the mean distance to the k nearest stored items; 0: off "
           "(default: the profile's, 20 for radish, off for paper)");
 ABSL_FLAG(std::string, descriptor, radish::cli::ProfileOptions().descriptor,
-          "ingest, query, describe, eval: the descriptor. hybrid (SPEC's "
+          "ingest, query, describe, eval: the descriptor. hybrid (spec's "
           "global + local, the default); eval also takes global or local (the "
           "hybrid index ranked by one component); or a baseline of the paper: "
           "d2, shell, sector, spider, ingested into an index of its own "
@@ -111,7 +111,7 @@ ABSL_FLAG(int, poses, 0,
           "minimum over them (docs/retrieval.md). 0 or 1: the mesh as it is. "
           "Not with --id");
 ABSL_FLAG(std::string, cla, "",
-          "eval: the PSB class file, e.g. --cla shapes-dev.cla (SPEC §4)");
+          "eval: the PSB class file, e.g. --cla shapes-dev.cla (spec §4)");
 ABSL_FLAG(std::string, models, "",
           "eval: the models list (one id a line) giving the matrix's row and "
           "column order; "

@@ -1,4 +1,4 @@
-// radish delete ID...: removes stored models from radish-index (SPEC §3).
+// radish delete ID...: removes stored models from radish-index (spec §3).
 // All or nothing: an unknown id fails the call and nothing is deleted.
 //
 // Exit status: 0 done; 1 refused or unreachable; 2 bad usage.

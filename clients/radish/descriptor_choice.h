@@ -1,6 +1,6 @@
 // --descriptor (ProfileOptions::descriptor): which descriptor ingest, query and
 // describe ask the extractor for, and what eval ranks by (docs/baselines.md).
-//   hybrid   SPEC's global + local descriptor (the default)
+//   hybrid   spec's global + local descriptor (the default)
 //   global   eval: the hybrid index ranked by its G component alone
 //   local    eval: ... by its L component alone
 //   d2, shell, sector, spider, ...  a baseline, in an index of its own

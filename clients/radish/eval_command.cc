@@ -1,5 +1,5 @@
 // radish eval: retrieval metrics of a distance matrix under the Princeton
-// Shape Benchmark conventions (SPEC §4). The maths is in eval/ (radish_eval);
+// Shape Benchmark conventions (spec §4). The maths is in eval/ (radish_eval);
 // this file reads the inputs, calls Evaluate() and prints. The matrix comes
 // from --from_matrix, or else from radish-index: one exact Search by id per
 // model of the class file (k = every stored model), so the index computes

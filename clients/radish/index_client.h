@@ -1,5 +1,5 @@
 // A blocking client of radish-index for the CLI: one channel, a deadline on
-// every call, errors that name the address and what to start (SPEC §2, §3).
+// every call, errors that name the address and what to start (spec §2, §3).
 //
 // Unary calls and Search block until done. Insert is a bidirectional stream:
 // OpenInsert() returns an InsertStream whose Write() may be called from one

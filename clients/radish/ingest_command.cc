@@ -1,5 +1,5 @@
 // radish ingest PATH...: describes every mesh file under PATH... through
-// radish-extractor and stores the descriptors in radish-index (SPEC §3).
+// radish-extractor and stores the descriptors in radish-index (spec §3).
 //
 // Walks the paths, skips what the index holds, then streams the rest
 // through both services at once (IngestPipeline, ingest_pipeline.h) and

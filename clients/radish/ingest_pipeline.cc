@@ -9,6 +9,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/time/time.h"
 #include "clients/radish/profile.h"
+#include "services/common/status_to_grpc.h"
 
 namespace radish::cli {
 
@@ -135,8 +136,7 @@ void IngestPipeline::Acknowledge() {
       report_->FailedAt(it->second, ack.error().message());
       // Printed once, however many items it explains.
       if (hint_.empty()) {
-        hint_ = IdentityMismatchHint(
-            static_cast<absl::StatusCode>(ack.error().code()));
+        hint_ = IdentityMismatchHint(ErrorReasonOf(ack.error()));
       }
     }
   }

@@ -71,8 +71,8 @@ absl::Status SetRanking(const ProfileOptions& options,
   return absl::OkStatus();
 }
 
-std::string IdentityMismatchHint(absl::StatusCode code) {
-  if (code != absl::StatusCode::kFailedPrecondition) return "";
+std::string IdentityMismatchHint(index::ErrorReason reason) {
+  if (reason != index::ErrorReason::kIdentityMismatch) return "";
   return "hint: this index was filled with other descriptor parameters. "
          "Use the --profile (and flags) it was ingested with (indexes made "
          "before the profiles existed hold --profile paper descriptors), or "

@@ -5,7 +5,7 @@
 //           local grid N = 2, gray offset o = 0.25, compared by the minimum
 //           over the 48 cube poses; search with local weight w = 0.6 and
 //           contextual ranking over k = 20 neighbours.
-//   paper   the paper-exact configuration of SPEC §1: the servers' own
+//   paper   the paper-exact configuration of spec §1: the servers' own
 //           defaults (align none, N = 3, o = 0, raw values), w = 0.5, no
 //           contextual ranking.
 // A flag given on the command line (--grid, --frames, --values,
@@ -21,6 +21,7 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 #include "clients/radish/options.h"
+#include "index/error_reason.h"
 #include "radish/v1/descriptor.pb.h"
 #include "radish/v1/index.pb.h"
 
@@ -56,16 +57,11 @@ absl::StatusOr<Profile> ProfileNamed(absl::string_view name);
 absl::Status SetRanking(const ProfileOptions& options,
                         v1::SearchRequest* request);
 
-// What to do about a refusal by radish-index with status `code`, one line
-// starting "hint: "; empty when the code says nothing about descriptors.
-// The index answers FAILED_PRECONDITION to an insert or search whose
-// descriptor identity (version, parameters, metric) is not the one it is
-// locked to, and for nothing else it can be asked by the CLI
-// (index/descriptor_record.cc CheckIdentity).
-// TODO(issue 19): match a structured detail (e.g. a google.rpc.ErrorInfo
-// reason such as DESCRIPTOR_IDENTITY_MISMATCH) once radish-index sends one,
-// so another FAILED_PRECONDITION cannot be mistaken for this.
-std::string IdentityMismatchHint(absl::StatusCode code);
+// What to do about a refusal by radish-index whose reason
+// (ErrorReasonOf, services/common/status_to_grpc.h) is `reason`, one line
+// starting "hint: "; empty unless the index refused a descriptor identity
+// (version, parameters, metric) other than the one it is locked to.
+std::string IdentityMismatchHint(index::ErrorReason reason);
 
 }  // namespace radish::cli
 

@@ -1,7 +1,7 @@
 // radish query MESH | --id ID [-k 10]: the stored models nearest to a mesh
 // (described through radish-extractor, in --poses poses when asked) or to a
 // stored model, printed as each result arrives from radish-index's Search
-// stream (SPEC §3).
+// stream (spec §3).
 //
 // Exit status: 0 done; 1 a service failed or refused the query; 2 bad usage.
 #include <cstdint>
@@ -13,6 +13,7 @@
 #include "clients/radish/commands.h"
 #include "clients/radish/json_line.h"
 #include "clients/radish/profile.h"
+#include "services/common/status_to_grpc.h"
 
 namespace radish::cli {
 namespace {
@@ -98,7 +99,7 @@ int RunQuery(const QueryOptions& options, const Args& args,
       return Fail(io, "query",
                   "--poses is not needed: the profile's records are compared "
                   "over the 48 cube poses by the index itself (pose group); "
-                  "--poses is for SPEC's 13-view records (--profile paper)",
+                  "--poses is for spec's 13-view records (--profile paper)",
                   2);
     }
     if (*poses > 1 && params->frames_size() > 1) {
@@ -146,7 +147,7 @@ int RunQuery(const QueryOptions& options, const Args& args,
     io.out.flush();
   });
   if (!s.ok()) {
-    const std::string hint = IdentityMismatchHint(s.code());
+    const std::string hint = IdentityMismatchHint(ErrorReasonOf(s));
     return Fail(io, "query",
                 absl::StrCat(s.message(), hint.empty() ? "" : "\n", hint), 1);
   }

@@ -1,4 +1,4 @@
-// radish stats [--json]: what radish-index holds (SPEC §3).
+// radish stats [--json]: what radish-index holds (spec §3).
 //
 // Exit status: 0 done; 1 the index could not be reached; 2 bad usage.
 #include <string>

@@ -1,5 +1,5 @@
 // VectorBackend: where the index's vectors live and how candidates for a query
-// are proposed (STYLE §5 seams). The Index (index.h) keeps what is radish's
+// are proposed (style §5 seams). The Index (index.h) keeps what is radish's
 // own above it: the API, request and batch validation, the identity lock
 // check, the global normalisers (their state machine and its persistence as
 // batch meta) and the exact ranking. A backend keeps the records durably, the

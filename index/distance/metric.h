@@ -1,4 +1,4 @@
-// SPEC §1.7 distances. d_g = mean over G's entries of |ΔG|, d_l = mean over
+// spec §1.7 distances. d_g = mean over G's entries of |ΔG|, d_l = mean over
 // L's entries of |ΔL|, hybrid d = d_g / M_g + d_l / M_l. The one place these
 // formulas live; index, eval and tests share it.
 //
@@ -22,13 +22,13 @@
 
 namespace radish::index {
 
-// How a component's two vectors compare. kMeanL1 is SPEC's (and the default
+// How a component's two vectors compare. kMeanL1 is spec's (and the default
 // of every function taking a metric); kL2 is ‖a − b‖₂.
 enum class DistanceMetric { kMeanL1, kL2 };
 // "mean-l1", "l2".
 absl::string_view DistanceMetricName(DistanceMetric m);
 
-// Which distance ranks results (SPEC §1.7 "components").
+// Which distance ranks results (spec §1.7 "components").
 enum class Component { kHybrid, kGlobal, kLocal };
 absl::string_view ComponentName(Component c);
 std::optional<Component> ParseComponent(absl::string_view s);
@@ -58,7 +58,7 @@ inline double ComponentDistance(const float* a, const float* b, size_t n) {
   }
 }
 
-// The pair of SPEC distances between two descriptors laid out as one row
+// The pair of spec distances between two descriptors laid out as one row
 // [G | L] of g_size + l_size floats.
 struct ComponentDistances {
   double d_g = 0;

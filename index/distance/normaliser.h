@@ -1,4 +1,4 @@
-// SPEC §1.7 normalisers M_g, M_l.
+// spec §1.7 normalisers M_g, M_l.
 //
 // `global`: GlobalNormaliser keeps M_c (c = g, l) for the stored set.
 // - Exact mode (n <= exact_limit, default 2048): M_c is the exact largest

@@ -1,5 +1,5 @@
 // CandidateSource: a pre-filter that proposes items near a query for exact
-// re-ranking (STYLE F2: the shape of faiss's IndexRefine). It indexes points
+// re-ranking (style F2: the shape of faiss's IndexRefine). It indexes points
 // numbered 0..size()-1 in the scaled L1 space [G / (n_G M_g), L / (n_L M_l)],
 // where plain L1 is the hybrid distance under fixed normalisers; the index's
 // sources hold raw rows [G | L] and weigh the components instead of scaling

@@ -1,4 +1,4 @@
-// The one place a pre-filter string is parsed and printed (STYLE F3):
+// The one place a pre-filter string is parsed and printed (style F3):
 //   "exact"                                   no pre-filter: scan everything
 //   "flann-kdtree:trees=4,checks=128"         FLANN randomized kd-trees
 //   "flann-kmeans:branching=32,iterations=5,checks=128"

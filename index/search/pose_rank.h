@@ -91,7 +91,7 @@ std::vector<ScoredRow> PrunedPosesTopK(
     size_t k,
     absl::FunctionRef<double(size_t)> divisor = [](size_t) { return 1.0; });
 
-// Per-query normalisation over several poses (SPEC §1.7): M_c is the
+// Per-query normalisation over several poses (spec §1.7): M_c is the
 // maximum of d_c over every pose of `q` and every row (q's own normalisers
 // are not used).
 Normalisers PosesMaxima(const PosedQuery& q, const RowSet& rows);

@@ -1,7 +1,7 @@
 // Exact ranking: the exhaustive scan (exhaustive.cc) and re-ranking of
 // pre-filter candidates (rerank.cc). Both score with metric.h's ScoreRows /
 // Score, so for the same rows they agree bit for bit, and both order by
-// ascending score, ties by id (SPEC §1.7). What they score with is one
+// ascending score, ties by id (spec §1.7). What they score with is one
 // ScoreParams, the index identity's layout and metric among it.
 #ifndef RADISH_INDEX_SEARCH_RANK_H_
 #define RADISH_INDEX_SEARCH_RANK_H_
@@ -41,7 +41,7 @@ double ScoreRow(const ScoreParams& p, const float* q, const float* row);
 std::vector<ScoredRow> ExhaustiveTopK(const float* q, const RowSet& rows,
                                       const ScoreParams& p, size_t k);
 
-// The same under per-query normalisation (SPEC §1.7): one pass gives each
+// The same under per-query normalisation (spec §1.7): one pass gives each
 // row's d_g, d_l and their maxima, which replace p.m, a second ranks.
 std::vector<ScoredRow> ExhaustivePerQueryTopK(const float* q,
                                               const RowSet& rows,

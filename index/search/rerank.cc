@@ -1,4 +1,4 @@
-// Exact re-ranking of pre-filter candidates (STYLE F2).
+// Exact re-ranking of pre-filter candidates (style F2).
 #include <algorithm>
 
 #include "index/search/rank.h"

@@ -1,4 +1,4 @@
-// Per-call search knobs (STYLE F5) and the result type.
+// Per-call search knobs (style F5) and the result type.
 #ifndef RADISH_INDEX_SEARCH_SEARCH_OPTIONS_H_
 #define RADISH_INDEX_SEARCH_SEARCH_OPTIONS_H_
 
@@ -10,7 +10,7 @@
 
 namespace radish::index {
 
-// SPEC §1.7: which normalisers the hybrid distance divides by.
+// spec §1.7: which normalisers the hybrid distance divides by.
 enum class Normalisation { kGlobal, kPerQuery };
 
 struct SearchOptions {
@@ -35,13 +35,13 @@ struct SearchOptions {
   // Pre-filter effort override (FLANN `checks`); 0 keeps the index's value.
   int checks = 0;
   // Contextual ranking (search/context.h) over neighbourhoods of this many
-  // items; 0: off (SPEC's plain distance). Hybrid component and global
+  // items; 0: off (spec's plain distance). Hybrid component and global
   // normalisation only. 1..IndexOptions::max_context_k.
   int context_k = 0;
 };
 
 // One ranked result: d ranks (the chosen component, normalised for hybrid);
-// d_g and d_l are always the raw SPEC distances.
+// d_g and d_l are always the raw spec distances.
 struct SearchResult {
   std::string id;
   double d = 0;

@@ -1,4 +1,4 @@
-// The I/O seam of the log store (STYLE L4): every file access goes through a
+// The I/O seam of the log store (style L4): every file access goes through a
 // FileEnv so tests can keep files in memory and fake crashes (MemFileEnv)
 // while production uses POSIX (FileEnv::Posix()).
 //

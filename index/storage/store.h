@@ -1,4 +1,4 @@
-// DescriptorStore: where the index's records live durably (STYLE §5 seams).
+// DescriptorStore: where the index's records live durably (style §5 seams).
 // Nothing above this header knows which implementation it has: LogStore
 // (log_store.h, the default) or MemoryStore (memory_store.h, for tests).
 //
@@ -7,7 +7,7 @@
 //   or none of it is there, and it is durable once Write returns OK (one
 //   fsync covers the whole batch: group commit).
 // - A batch that fails validation changes nothing.
-// - Identity lock (STYLE L6): the first put records its descriptor version,
+// - Identity lock (style L6): the first put records its descriptor version,
 //   parameter key and vector sizes; a later put with another identity fails
 //   with FailedPrecondition naming both. The lock survives deleting every
 //   record.

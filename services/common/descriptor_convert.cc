@@ -178,7 +178,7 @@ absl::StatusOr<Descriptor> DescriptorFromProto(const v1::Descriptor& proto) {
       if (d.params_key.empty()) {
         return absl::InvalidArgumentError(
             absl::StrCat("a ", kDescriptorVersion,
-                         " descriptor is compared by mean L1 (SPEC 1.7); "
+                         " descriptor is compared by mean L1 (spec §1.7); "
                          "metric METRIC_L2 is for other descriptor kinds"));
       }
       d.metric = DescriptorMetric::kL2;

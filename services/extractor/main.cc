@@ -1,4 +1,4 @@
-// radish-extractor: the stateless mesh -> descriptor service (SPEC §2).
+// radish-extractor: the stateless mesh -> descriptor service (spec §2).
 #include <iostream>
 #include <optional>
 #include <thread>

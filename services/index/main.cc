@@ -1,4 +1,4 @@
-// radish-index: durable descriptors and streamed top-K search (SPEC §2).
+// radish-index: durable descriptors and streamed top-K search (spec §2).
 #include <cstdio>
 #include <iostream>
 #include <memory>

@@ -1,4 +1,4 @@
-# Benchmarks: separate programs, outside ctest (STYLE: L7, F7).
+# Benchmarks: separate programs, outside ctest (style L7, F7).
 add_library(radish_bench_util STATIC bench_util.cc)
 
 add_executable(extract_bench extract_bench.cc)

@@ -7,11 +7,11 @@
 //
 // Describes every mesh of the class file (in its order) with each baseline,
 // fills the all-pairs matrix with the baseline's distance and scores it with
-// radish_eval (SPEC §4). SECTOR and SPIDER depend on the pose and are run once
+// radish_eval (spec §4). SECTOR and SPIDER depend on the pose and are run once
 // per --align value; D2 and SHELL are rotation invariant and run once.
 // --sigmas adds rows that score the histogram features with the quadratic
 // form at other σ (the registered distance uses kQuadraticFormSigma).
-// --matrix_dir writes each matrix as DIR/<row>.f32 (SPEC §4 format; `radish
+// --matrix_dir writes each matrix as DIR/<row>.f32 (spec §4 format; `radish
 // eval --from-matrix` reads it). --json prints one JSON object last.
 #include <algorithm>
 #include <chrono>

@@ -37,7 +37,7 @@ ABSL_FLAG(int, jobs, 1, "meshes described in parallel, one thread each");
 ABSL_FLAG(std::string, renderer, "auto", "auto, egl or cpu");
 ABSL_FLAG(std::string, profile, "radish",
           "radish (the CLI's default record: cpca, cube-map G + harmonic "
-          "shells, 26 views, sqrt, grid 2, offset 0.25) or paper (SPEC's)");
+          "shells, 26 views, sqrt, grid 2, offset 0.25) or paper (spec's)");
 ABSL_FLAG(std::string, align, "",
           "none, pca or cpca (default: the profile's, cpca / none)");
 ABSL_FLAG(int, width, 256, "rendered view width W");

@@ -124,7 +124,7 @@ ABSL_FLAG(bool, posed_queries, true,
           "with a pose group (--profile radish): each held-out query in a "
           "random pose of the group");
 ABSL_FLAG(std::string, profile, "paper",
-          "the record: paper (SPEC's 540 floats) or radish (the CLI's "
+          "the record: paper (spec's 540 floats) or radish (the CLI's "
           "default, 1,246 floats compared over the 48 cube poses; use "
           "--faiss=false, FAISS has no poses)");
 

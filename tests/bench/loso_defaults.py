@@ -8,7 +8,7 @@ DUMP_DIR holds <set>.rec.f32 and <set>.perm.i32 for dev, rot and dev2, written b
 (the rotated meshes from shapes-dev-rotated/make_rotated.py). For every (harmonic
 scale s, local weight w, context k) of a grid it scores the default's distance
 (minimum over the 48 cube poses of 2((1-w) d_g/M_g + w d_l/M_l), contextual
-ranking over k) on each set by SPEC §4, then, for each set held out, picks the
+ranking over k) on each set by spec §4, then, for each set held out, picks the
 setting with the best mean DCG on the other two and scores it on the held-out
 one. Needs python3-numpy. The metrics equal radish eval's (checked against the
 baselines' metrics.json).
@@ -39,7 +39,7 @@ def labels(shared, s):
 
 
 def metrics(D, lab):
-    """NN, FT, ST, E, DCG, AP (SPEC §4; ties by list order)."""
+    """NN, FT, ST, E, DCG, AP (spec §4; ties by list order)."""
     out = []
     for i in range(len(lab)):
         C = (lab == lab[i]).sum()

@@ -1,12 +1,12 @@
 // ranking_compare: how the hybrid distance ranks the dev set under `global`
-// and `per-query` normalisation (SPEC §1.7), and under each component alone.
+// and `per-query` normalisation (spec §1.7), and under each component alone.
 //
 //   ranking_compare --dev ../shared/data/shapes-dev [--align none] [--width 256]
 //       [--grid 3] [--offset 0] [--bin 30] [--weight_local 0.3,0.5,0.7] [--json]
 //
 // Describes every mesh, stores them in an index, ranks every model against
 // all others with an exact search in each configuration, and reports the
-// retrieval metrics of each (radish_eval, SPEC §4) and how far the per-query
+// retrieval metrics of each (radish_eval, spec §4) and how far the per-query
 // rankings move from the global ones: mean overlap of the top 10, and the
 // share of queries whose first result changes. The descriptor parameters
 // (DescriptorParams) can be set by flag; their defaults are the library's.
@@ -34,12 +34,12 @@
 
 ABSL_FLAG(std::string, dev, "../shared/data/shapes-dev", "the shapes-dev folder");
 ABSL_FLAG(std::string, align, "none", "none, pca or cpca");
-ABSL_FLAG(int, width, radish::DescriptorParams{}.image_size, "image size W (SPEC 1.6)");
-ABSL_FLAG(int, grid, radish::DescriptorParams{}.grid, "local grid N (SPEC 1.5)");
+ABSL_FLAG(int, width, radish::DescriptorParams{}.image_size, "image size W (spec §1.6)");
+ABSL_FLAG(int, grid, radish::DescriptorParams{}.grid, "local grid N (spec §1.5)");
 ABSL_FLAG(double, offset, radish::DescriptorParams{}.gray_offset,
-          "gray offset o (SPEC 1.5)");
+          "gray offset o (spec §1.5)");
 ABSL_FLAG(double, bin, radish::DescriptorParams{}.bin_degrees,
-          "global bin size in degrees (SPEC 1.4)");
+          "global bin size in degrees (spec §1.4)");
 ABSL_FLAG(std::string, weight_local, "",
           "comma-separated local weights w for fused rows (1-w) d_g/M_g + w d_l/M_l");
 ABSL_FLAG(bool, json, false, "print one JSON object as the last line");

@@ -18,13 +18,13 @@
 // (alignment a, group element R) of the fused distance to t's canonical
 // record under the same alignment a:
 //   d(q, t) = min_P (1-w) d_g(P q, t_a)/M_g,a + w d_l(P q, t_a)/M_l,a
-// with d_g, d_l the mean L1 of SPEC §1.7 (`l1`), or the mean L1 of the
+// with d_g, d_l the mean L1 of spec §1.7 (`l1`), or the mean L1 of the
 // entries' square roots (`sqrt-l1`, Hellinger-like: small entries, such as
-// the high Zernike orders, count more), or the Canberra distance (SPEC §1.7's
+// the high Zernike orders, count more), or the Canberra distance (spec §1.7's
 // options), and M the global normalisers of
 // the canonical set (the largest pair distance). Rows are printed for each
 // alignment alone and, with two or more, for the minimum over all of them.
-// Each row's metrics follow SPEC §4 (clients/radish/eval).
+// Each row's metrics follow spec §4 (clients/radish/eval).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -53,7 +53,7 @@ ABSL_FLAG(std::string, align, "none,cpca",
           "alignments whose poses are tried (none, pca, cpca; comma-separated)");
 ABSL_FLAG(int, group, 48, "poses per alignment: 1, 24 (cube rotations) or 48 (with mirrors)");
 ABSL_FLAG(std::string, distance, "sqrt-l1",
-          "per-component distance: l1 (SPEC), sqrt-l1 (L1 of square roots) or canberra");
+          "per-component distance: l1 (spec), sqrt-l1 (L1 of square roots) or canberra");
 ABSL_FLAG(std::string, weight_local, "0.5,0.7,0.8", "local weights w");
 ABSL_FLAG(int, width, radish::DescriptorParams{}.image_size, "image size W");
 ABSL_FLAG(int, grid, radish::DescriptorParams{}.grid, "local grid N");
@@ -63,7 +63,7 @@ ABSL_FLAG(std::string, cache, "/tmp/radish-tolerant",
           "folder for the described poses (reused when the parameters match; empty: none)");
 ABSL_FLAG(std::string, matrix, "",
           "write the matrix of the first weight, all alignments, every pose "
-          "(SPEC §4 format, models in the class file's order)");
+          "(spec §4 format, models in the class file's order)");
 ABSL_FLAG(std::string, pose_method, "permuted",
           "rendered (every pose rendered) or permuted (26 views rendered once)");
 ABSL_FLAG(bool, json, false, "print one JSON object as the last line");

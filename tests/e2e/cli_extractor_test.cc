@@ -104,7 +104,7 @@ TEST_F(CliExtractorTest, DescribeFramesAndSqrtValuesFlags) {
   EXPECT_EQ(JsonArrayLength(out, "local"), 2 * 26 * 36);
   // The default profile (radish) describes in the cpca frame: cube-map G
   // and harmonics, 26 views; --align alone changes the frame only;
-  // --profile paper is the server's SPEC record.
+  // --profile paper is the server's spec record.
   ASSERT_EQ(testing::RunCommand({RADISH_CLI_BIN, "describe",
                                  "--extractor=" + *addr_, "--json", mesh},
                                 &out),

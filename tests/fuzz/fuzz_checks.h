@@ -1,6 +1,6 @@
 // What every fuzz target asserts about a reader's answer. A mesh reader must
 // either return a mesh whose triangles all name existing vertices, within the
-// face limit, or InvalidArgumentError with a reason (SPEC §1.1); anything else
+// face limit, or InvalidArgumentError with a reason (spec §1.1); anything else
 // aborts, which libFuzzer and corpus_driver both report as a failure.
 #ifndef RADISH_TESTS_FUZZ_FUZZ_CHECKS_H_
 #define RADISH_TESTS_FUZZ_FUZZ_CHECKS_H_

@@ -281,7 +281,7 @@ def profile(name="radish"):
     26 views, a cube-map G (3 x 3 cells a face) with harmonic shell energies
     (16 x 16, scale 4), compared by the minimum over the 48 cube poses,
     square-rooted values, grid 2, gray offset 0.25; searches with
-    weight_local 0.6 and context_k 20. paper: SPEC's paper-exact record (the
+    weight_local 0.6 and context_k 20. paper: spec's paper-exact record (the
     servers' defaults) and distance. Pass the params to describe / ingest
     and the knobs to Index.search, and use one profile per index:
 

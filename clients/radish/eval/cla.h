@@ -1,5 +1,5 @@
 // The Princeton Shape Benchmark class file (.cla) and the models list
-// (SPEC §4).
+// (spec §4).
 //
 // A .cla file is
 //

@@ -1,4 +1,4 @@
-// An N × N matrix of distances and its file format (SPEC §4): N·N float32,
+// An N × N matrix of distances and its file format (spec §4): N·N float32,
 // little-endian, row-major; row i holds the distances from model i (the query)
 // to every model, in the order of the models list. No header: the size comes
 // from the models list, and reading checks that the file holds exactly N·N·4

@@ -1,4 +1,4 @@
-// Retrieval metrics under the Princeton Shape Benchmark conventions (SPEC §4).
+// Retrieval metrics under the Princeton Shape Benchmark conventions (spec §4).
 //
 // Every model of the models list is a query. Its ranked list is every OTHER
 // model of the list by ascending distance (row `query` of the matrix), ties

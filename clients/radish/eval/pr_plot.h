@@ -1,5 +1,5 @@
 // Precision–recall plots as SVG, for papers: one or more interpolated PR
-// curves (SPEC §4's 20 recall levels) on shared axes from 0 to 1, with ticks,
+// curves (spec §4's 20 recall levels) on shared axes from 0 to 1, with ticks,
 // tick labels, axis titles, a grid, and a legend. Each curve gets its own
 // colour (a colour-blind-safe palette), dash pattern and marker, so the plot
 // still reads in grey-scale print.

@@ -30,7 +30,7 @@ double MsSince(Clock::time_point start) {
       .count();
 }
 
-// SPEC's values replaced by sqrt(max(v, 0)): L1 over the result is the L1 of
+// spec's values replaced by sqrt(max(v, 0)): L1 over the result is the L1 of
 // square roots, which weighs small differences more.
 void TakeSquareRoots(std::vector<float>& values) {
   for (float& v : values) v = std::sqrt(std::max(v, 0.0f));
@@ -211,7 +211,7 @@ absl::StatusOr<std::vector<Descriptor>> Describer::DescribePoses(
   if (params.views != kViewCount || params.cube_cells > 0 ||
       params.harmonic_shells > 0 || params.pose_group > 1) {
     return absl::InvalidArgumentError(
-        "poses are described for SPEC's 13-view record only; a record of "
+        "poses are described for spec's 13-view record only; a record of "
         "26 views and a cube-map G is posed by permuting it "
         "(RecordPosePermutations)");
   }

@@ -1,5 +1,5 @@
 // Describe(): mesh -> the hybrid global + local radial distance descriptor
-// (SPEC §1): normalise into the unit ball, align, G from the triangles, gray
+// (spec §1): normalise into the unit ball, align, G from the triangles, gray
 // per vertex, 13 rendered views, 36 Zernike magnitudes per view.
 //
 // A Describer owns one Renderer and its scratch buffers: use one per worker

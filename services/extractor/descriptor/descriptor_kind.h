@@ -1,4 +1,4 @@
-// Descriptor kinds: the hybrid descriptor (SPEC §1) and the paper's baselines
+// Descriptor kinds: the hybrid descriptor (spec §1) and the paper's baselines
 // (baselines/baseline.h) behind one interface, so that the extractor, the
 // CLI and the index handle every kind the same way. A kind turns a mesh into
 // a Descriptor record with its own version ("radish-rd/1", "radish-d2/1")

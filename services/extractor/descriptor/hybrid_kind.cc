@@ -1,4 +1,4 @@
-// The hybrid global + local radial distance descriptor (SPEC §1) as a
+// The hybrid global + local radial distance descriptor (spec §1) as a
 // descriptor kind: Describer::Describe.
 #include "services/extractor/descriptor/descriptor_kind.h"
 

@@ -118,7 +118,7 @@ class IndexServiceTest : public ::testing::Test {
   std::unique_ptr<v1::Index::Stub> stub_;
 };
 
-// SPEC §1.7 computed independently: mean absolute differences in double.
+// spec §1.7 computed independently: mean absolute differences in double.
 struct Pair {
   double d_g, d_l;
 };

@@ -9,7 +9,7 @@
 //   spider   120   6 shells × 20 sectors                 quadratic form
 //
 // DescribeBaseline normalises the mesh as Describe() does for the hybrid
-// (SPEC §1.1-1.3): ValidateMesh, the minimum enclosing ball of the referenced
+// (spec §1.1-1.3): ValidateMesh, the minimum enclosing ball of the referenced
 // vertices moved to the unit ball, then the alignment. D2 and SHELL are
 // rotation invariant, so only SECTOR and SPIDER see the alignment; a stored
 // feature is comparable only with one of the same name, version and
@@ -65,7 +65,7 @@ struct BaselineOptions {
 // pose-dependent baseline ",align=<name>" ("...,qf-sigma=10,align=cpca").
 std::string BaselineParamsKey(const BaselineSpec& spec, Alignment align);
 
-// Validates and normalises `mesh` in place: SPEC §1.1's checks, the unit
+// Validates and normalises `mesh` in place: spec §1.1's checks, the unit
 // ball, the alignment. InvalidArgumentError for everything ValidateMesh
 // refuses and for a mesh whose surface has zero area. `facts`, when given,
 // receives the mesh as read (as Describe() reports it for the hybrid).

@@ -1,4 +1,4 @@
-// SPEC §1.4's bin value, shared by the (phi, theta) histogram
+// spec §1.4's bin value, shared by the (phi, theta) histogram
 // (radial_histogram.h) and the cube map (cube_radial_histogram.h): per bin,
 // the area-weighted mean distance of triangle centroids from the origin.
 #ifndef RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_GEOMETRY_CENTROID_DISTANCES_H_
@@ -12,7 +12,7 @@
 
 namespace radish {
 
-// A centroid nearer the origin than this has no direction (SPEC §1.4): bin 0.
+// A centroid nearer the origin than this has no direction (spec §1.4): bin 0.
 inline constexpr double kOriginRadius = 1e-12;
 
 // Σ ‖c‖ a / Σ a over the triangles of area a > 0 whose centroid c falls into

@@ -1,8 +1,8 @@
-// The global radial distance G over a cube map instead of SPEC's
+// The global radial distance G over a cube map instead of spec's
 // (phi, theta) bins: the direction sphere is split into the 6 faces of the
 // cube [-1, 1]^3, each into cells x cells squares of its face plane, and a
 // cell holds the area-weighted mean distance of the triangle centroids seen
-// through it (SPEC §1.4's value, zero-area triangles weighing nothing, an
+// through it (spec §1.4's value, zero-area triangles weighing nothing, an
 // empty cell 0).
 //
 // Why: a signed permutation of the axes (the cube group that PCA leaves

@@ -1,4 +1,4 @@
-// Local centres and per-vertex gray values (SPEC §1.5).
+// Local centres and per-vertex gray values (spec §1.5).
 //
 // The grid N must be >= 1; for N < 1 there is no centre: LocalCentres and
 // VertexGray return empty vectors and DistanceToNearestCentre returns

@@ -1,4 +1,4 @@
-// Exact minimum enclosing ball of a point set (SPEC §1.2): Welzl's algorithm
+// Exact minimum enclosing ball of a point set (spec §1.2): Welzl's algorithm
 // with Gärtner's move-to-front and pivoting heuristics ("Fast and robust
 // smallest enclosing balls", ESA 1999), computed in double precision.
 //

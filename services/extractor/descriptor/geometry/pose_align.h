@@ -1,4 +1,4 @@
-// Pose alignment about the origin (SPEC §1.3): none, PCA of the referenced
+// Pose alignment about the origin (spec §1.3): none, PCA of the referenced
 // vertices, or continuous PCA (Vranić: the area-weighted covariance of the
 // surface, integrated exactly over each triangle). The result is a proper
 // rotation (det +1) whose rows are the new x, y, z axes: the aligned point is

@@ -1,4 +1,4 @@
-// Global radial distance G (SPEC §1.4): per (phi, theta) bin, the
+// Global radial distance G (spec §1.4): per (phi, theta) bin, the
 // area-weighted mean distance of triangle centroids from the origin.
 //
 // For triangle k with centroid c and area a: phi = angle between c and +y in

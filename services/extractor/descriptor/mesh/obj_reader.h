@@ -1,5 +1,5 @@
 // Reads Wavefront OBJ into radish's triangle soup, with a parser of radish's
-// own (SPEC §1.1 allows one where OpenMesh cannot read a format correctly).
+// own (spec §1.1 allows one where OpenMesh cannot read a format correctly).
 //
 // OpenMesh 9's OBJ reader loses data without a word: it removes repeated
 // vertices from a face and then drops the face ("f 7 7 7" occurs 405 times in

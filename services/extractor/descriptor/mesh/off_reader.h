@@ -1,5 +1,5 @@
 // Reads ASCII OFF into radish's triangle soup, with a parser of radish's own
-// (SPEC §1.1 allows one where OpenMesh cannot read a format as users write
+// (spec §1.1 allows one where OpenMesh cannot read a format as users write
 // it; it is also several times faster than OpenMesh's stream reader).
 //
 // OFF as users meet it: header keyword [ST][C][N]OFF, '#' comments anywhere

@@ -372,7 +372,7 @@ absl::Status ValidateMesh(const Mesh& mesh, const MeshLimits& limits) {
         "normalise",
         span, kMinSpan));
   }
-  // Zero-area triangles weigh nothing (SPEC §1.1); with no other there is no
+  // Zero-area triangles weigh nothing (spec §1.1); with no other there is no
   // surface, and the descriptor would be all zeros.
   bool any_area = false;
   for (const auto& t : mesh.triangles) {

@@ -13,7 +13,7 @@
 // flattened, every node's transform applied. A .gltf may name external
 // buffers; they are read through ReadOptions::resolve_resource, which
 // ReadMeshFile sets to the file's folder (ResolveInFolder).
-// SPEC §1.1's checks (ValidateMesh) run right after the read. Every failure
+// spec §1.1's checks (ValidateMesh) run right after the read. Every failure
 // caused by the data is InvalidArgumentError with a reason a person can act
 // on, prefixed with the file name (or "mesh"), the format and the rule.
 // Thread-safe: OpenMesh reads are serialised internally, nothing else is
@@ -39,8 +39,8 @@ std::string_view MeshFormatName(MeshFormat format);
 MeshFormat MeshFormatFromName(std::string_view name);
 
 struct MeshLimits {
-  uint64_t max_bytes = 256ull << 20;  // SPEC §1.1: 256 MiB
-  uint64_t max_faces = 5'000'000;     // SPEC §1.1, counted after triangulation
+  uint64_t max_bytes = 256ull << 20;  // spec §1.1: 256 MiB
+  uint64_t max_faces = 5'000'000;     // spec §1.1, counted after triangulation
 };
 
 // Returns the bytes of a resource a mesh file names (a glTF buffer's URI).
@@ -92,14 +92,14 @@ absl::StatusOr<Mesh> ReadMesh(std::string_view bytes,
 absl::StatusOr<Mesh> ReadMeshFile(const std::string& path,
                                   ReadOptions options = {});
 
-// Runs SPEC §1.1's checks on an already built mesh (used by ReadMesh and by
+// Runs spec §1.1's checks on an already built mesh (used by ReadMesh and by
 // callers that build meshes in memory), in this order: at least one triangle,
 // at most limits.max_faces triangles, every index in range, no NaN or Inf
 // coordinate, none beyond +-1e100, not all the same point among the
 // referenced vertices, and a span (largest extent along an axis) of at least
 // 1e-100: outside that range the normalisation's squares overflow or vanish;
 // and at least one triangle of non-zero area.
-// Unreferenced vertices are ignored, NaN ones included (SPEC: "ignored
+// Unreferenced vertices are ignored, NaN ones included (spec: "ignored
 // everywhere"). limits.max_bytes plays no part. Messages count triangles and
 // vertices from 0: "triangle 812 refers to vertex 9001 of 640".
 absl::Status ValidateMesh(const Mesh& mesh, const MeshLimits& limits);

@@ -1,9 +1,9 @@
 // Reads STL (ASCII and binary) into radish's triangle soup, with a parser of
-// radish's own (SPEC §1.1 allows one where OpenMesh cannot read a format
+// radish's own (spec §1.1 allows one where OpenMesh cannot read a format
 // correctly).
 //
 // OpenMesh 9's STL reader drops degenerate facets (two equal corners), which
-// SPEC §1.1 keeps as zero-area triangles, maps a NaN corner onto an existing
+// spec §1.1 keeps as zero-area triangles, maps a NaN corner onto an existing
 // vertex (its vertex map cannot order NaN), so the NaN check never sees it,
 // reads a truncated ASCII file as if it were whole, and needs to be told
 // whether a stream is binary. This reader keeps every facet, reports NaN

@@ -1,5 +1,5 @@
 // Zernike moment magnitudes |A_nm| of a square image on its inscribed unit
-// disk (SPEC §1.6), n = 0..10, m = 0..n, n - m even: 36 values ordered by n,
+// disk (spec §1.6), n = 0..10, m = 0..n, n - m even: 36 values ordered by n,
 // then m (ZernikeIndex()).
 //
 // Pixel (r, c) of a W x W row-major image (row 0 at the top) has its centre at
@@ -22,7 +22,7 @@ namespace radish {
 
 class ZernikeMoments {
  public:
-  // width >= 1 (the SPEC uses 256; odd widths are supported too).
+  // width >= 1 (the spec uses 256; odd widths are supported too).
   explicit ZernikeMoments(int width);
 
   int width() const { return width_; }

@@ -108,7 +108,7 @@ absl::Status ValidateParams(const DescriptorParams& p) {
   }
   if (p.cube_cells < 0 || p.cube_cells > kMaxCubeCells) {
     return absl::InvalidArgumentError(
-        absl::StrCat("cube_cells is ", p.cube_cells, "; it must be 0 (SPEC's ",
+        absl::StrCat("cube_cells is ", p.cube_cells, "; it must be 0 (spec's ",
                      "bins) or 1..", kMaxCubeCells));
   }
   if (p.harmonic_shells < 0 || p.harmonic_shells > 64) {
@@ -170,7 +170,7 @@ absl::Status ValidateParams(const DescriptorParams& p) {
 }
 
 std::string ParamsKey(const DescriptorParams& p) {
-  // Fields beyond SPEC's appear only when set, so older keys are unchanged.
+  // Fields beyond spec's appear only when set, so older keys are unchanged.
   std::string extra;
   if (p.sqrt_values) extra += "values=sqrt,";
   if (p.cube_cells > 0) absl::StrAppend(&extra, "cube=", p.cube_cells, ",");
@@ -192,7 +192,7 @@ absl::StatusOr<DescriptorParams> ParseParamsKey(absl::string_view key) {
     return absl::InvalidArgumentError(
         absl::StrCat("parameter key '", key, "' does not parse: ", why));
   };
-  // The six fields SPEC's key always has, then the optional ones; each at
+  // The six fields spec's key always has, then the optional ones; each at
   // most once, so that a repeated field cannot stand in for a missing one.
   int required = 0;
   std::set<std::string> seen;

@@ -1,4 +1,4 @@
-// The descriptor record (SPEC §1.8) and its parameters: plain data, no
+// The descriptor record (spec §1.8) and its parameters: plain data, no
 // behaviour beyond validation and identity. Services convert it to and from
 // the radish.v1.Descriptor message.
 #ifndef RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_RECORD_DESCRIPTOR_H_
@@ -22,25 +22,25 @@ inline constexpr char kDescriptorVersion[] = "radish-rd/1";
 inline constexpr int kMaxFrames = 3;
 
 struct DescriptorParams {
-  double bin_degrees = 30;             // SPEC §1.4: must divide 180
-  int grid = 3;                        // SPEC §1.5: N, local centres N^3
-  double gray_offset = 0;              // SPEC §1.5: o in [0, 1)
-  int image_size = 256;                // SPEC §1.6: W
-  Alignment align = Alignment::kNone;  // SPEC §1.3 (paper-exact default)
-  // SPEC §1.6's 13 views, or 26: those and their opposites
+  double bin_degrees = 30;             // spec §1.4: must divide 180
+  int grid = 3;                        // spec §1.5: N, local centres N^3
+  double gray_offset = 0;              // spec §1.5: o in [0, 1)
+  int image_size = 256;                // spec §1.6: W
+  Alignment align = Alignment::kNone;  // spec §1.3 (paper-exact default)
+  // spec §1.6's 13 views, or 26: those and their opposites
   // (StandardAndOppositeViews), which every cube pose permutes (poses.h).
   int views = 13;
   // Frames (docs/descriptor.md): the alignments whose descriptors are
   // concatenated, G = [G_a1 | G_a2 ...] and L = [L_a1 | L_a2 ...]. Empty:
-  // the single frame `align`, as SPEC defines. Otherwise 1 to kMaxFrames
+  // the single frame `align`, as spec defines. Otherwise 1 to kMaxFrames
   // distinct alignments with frames[0] == align.
   std::vector<Alignment> frames;
   // Every value of G and L replaced by sqrt(max(v, 0)) at the end, so L1
-  // over the result is the L1 of square roots. Not in SPEC; off by default.
+  // over the result is the L1 of square roots. Not in spec; off by default.
   bool sqrt_values = false;
   // G over a cube map of cube_cells x cube_cells cells a face
-  // (geometry/cube_radial_histogram.h) instead of SPEC's (phi, theta) bins;
-  // 0: SPEC's bins.
+  // (geometry/cube_radial_histogram.h) instead of spec's (phi, theta) bins;
+  // 0: spec's bins.
   int cube_cells = 0;
   // Rotation-invariant spherical-harmonic shell energies
   // (geometry/harmonic_shells.h), harmonic_shells x harmonic_bands values
@@ -75,7 +75,7 @@ absl::Status ValidateParams(const DescriptorParams& params);
 // "bin=30,grid=3,offset=0,width=256,align=none,views=13": the identity two
 // descriptors must share to be compared. Several frames join their names
 // with '+' ("align=none+cpca") and sqrt values add "values=sqrt" before
-// views; single-frame raw keys are exactly those of SPEC's descriptor.
+// views; single-frame raw keys are exactly those of spec's descriptor.
 std::string ParamsKey(const DescriptorParams& params);
 
 // The inverse of ParamsKey. ParamsKey prints doubles with %g, so bin and
@@ -91,7 +91,7 @@ struct MeshFacts {
   Ball bounding_ball;      // minimum enclosing ball, in the file's units
 };
 
-// How the index compares two records' vectors (docs/baselines.md): SPEC's
+// How the index compares two records' vectors (docs/baselines.md): spec's
 // mean L1, or the Euclidean norm of the difference (the shape histograms,
 // whose stored vectors are Cholesky-transformed so that it equals their
 // quadratic form distance).

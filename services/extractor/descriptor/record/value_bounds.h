@@ -2,7 +2,7 @@
 // makes it, so that a store can refuse records no extractor produces (one
 // stored value of 3e38 would otherwise set M_g and flatten every global
 // distance). Every value is >= 0; the largest one of each entry is:
-//   G (SPEC's bins or the cube map): a mean distance of triangle centroids
+//   G (spec's bins or the cube map): a mean distance of triangle centroids
 //     from the centre of the unit enclosing ball: 1;
 //   harmonic energy of band l (geometry/harmonic_shells.h): the samples'
 //     weights add up to the area the energies are divided by, and

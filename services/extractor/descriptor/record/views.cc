@@ -15,7 +15,7 @@ const char* ComponentName(double v) {
 }
 
 // A standard lookAt toward the origin. The up hint is +y, except for the view
-// along +y itself, where it is -z (SPEC §1.6).
+// along +y itself, where it is -z (spec §1.6).
 ViewCamera MakeCamera(const Vec3& direction) {
   const Vec3 toward = Normalized(direction);
   const Vec3 up_hint =

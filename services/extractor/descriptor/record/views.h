@@ -1,4 +1,4 @@
-// The 13 view cameras of SPEC §1.6 and the image conventions every renderer
+// The 13 view cameras of spec §1.6 and the image conventions every renderer
 // shares, so that the EGL renderer and the CPU rasteriser agree exactly.
 //
 // Image layout: width x width floats, row-major, row 0 at the top.
@@ -18,7 +18,7 @@
 namespace radish {
 
 struct ViewCamera {
-  Vec3 direction;      // as listed in SPEC §1.6 (not normalised)
+  Vec3 direction;      // as listed in spec §1.6 (not normalised)
   Vec3 right;          // unit screen x axis
   Vec3 up;             // unit screen y axis
   Vec3 toward_camera;  // unit, = direction / |direction|
@@ -26,7 +26,7 @@ struct ViewCamera {
 
 inline constexpr int kViewCount = 13;
 
-// The 13 cameras in SPEC order, each a standard lookAt toward the origin:
+// The 13 cameras in spec order, each a standard lookAt toward the origin:
 // toward_camera = direction / |direction|, right = normalize(cross(up_hint,
 // toward_camera)), up = cross(toward_camera, right), with up_hint +y, and -z
 // for the view (0, 1, 0). So cross(right, up) = toward_camera.

@@ -1,6 +1,6 @@
 // CpuRasterizer: a purpose-built scan converter that draws the views the way
 // OpenGL does in the EGL renderer (measured against Mesa's llvmpipe), so that
-// its images can stand in for the EGL ones (SPEC §1.6 allows it where a test
+// its images can stand in for the EGL ones (spec §1.6 allows it where a test
 // shows they agree: renderer_agreement_test.cc states the tolerance).
 //
 // Conventions, all as GL with the EGL renderer's projection:

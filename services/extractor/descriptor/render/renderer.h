@@ -1,5 +1,5 @@
 // The renderer seam: draws a gray-coloured triangle soup from the standard
-// views (SPEC §1.6) into float images.
+// views (spec §1.6) into float images.
 //
 // Implementations: EglRenderer (EGL offscreen: a GPU driver where present,
 // Mesa's llvmpipe otherwise) and CpuRasterizer (purpose-built, for CPU-only

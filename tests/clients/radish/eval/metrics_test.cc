@@ -1,4 +1,4 @@
-// The metrics of SPEC §4 against examples worked out by hand (the expected
+// The metrics of spec §4 against examples worked out by hand (the expected
 // numbers below come from the arithmetic in the comments, not from the code).
 #include "clients/radish/eval/metrics.h"
 

@@ -332,7 +332,7 @@ TEST(ValidateParams, PosableParamsAndTheirLimits) {
   DescriptorParams p = PosableParams();
   p.pose_group = 24;
   EXPECT_TRUE(ValidateParams(p).ok());
-  // Each new field alone, with SPEC's record otherwise.
+  // Each new field alone, with spec's record otherwise.
   p = {};
   p.views = 26;
   EXPECT_TRUE(ValidateParams(p).ok());

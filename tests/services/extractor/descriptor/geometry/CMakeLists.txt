@@ -1,4 +1,4 @@
-# Geometry unit tests (SPEC §1.2-1.5).
+# Geometry unit tests (spec §1.2-1.5).
 radish_add_test(min_enclosing_ball_test SOURCES min_enclosing_ball_test.cc LIBS radish_descriptor)
 radish_add_test(pose_align_test SOURCES pose_align_test.cc LIBS radish_descriptor)
 radish_add_test(radial_histogram_test SOURCES radial_histogram_test.cc LIBS radish_descriptor)

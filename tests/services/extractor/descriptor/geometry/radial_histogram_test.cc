@@ -39,7 +39,7 @@ std::pair<int, int> OnlyBin(const Mesh& mesh, double bin) {
   return {found / cols, found % cols};
 }
 
-// The bins the SPEC's formulas give, in double, for directions nowhere near
+// The bins the spec's formulas give, in double, for directions nowhere near
 // an edge.
 std::pair<int, int> ReferenceBin(const Vec3& c, double bin) {
   const double phi = std::acos(c.y / Norm(c)) * 180 / std::numbers::pi;

@@ -1,4 +1,4 @@
-# Mesh input (SPEC §1.1): format table, sniffing, every reader, shapes-dev.
+# Mesh input (spec §1.1): format table, sniffing, every reader, shapes-dev.
 radish_add_test(mesh_reader_test SOURCES reader_test.cc LIBS radish_descriptor spdlog::spdlog)
 radish_add_test(mesh_reader_errors_test SOURCES reader_errors_test.cc LIBS radish_descriptor spdlog::spdlog)
 radish_add_test(mesh_sniff_test SOURCES sniff_test.cc LIBS radish_descriptor)

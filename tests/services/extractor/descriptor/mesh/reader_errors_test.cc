@@ -202,7 +202,7 @@ TEST(ReadMesh, RejectsNanAndInfCoordinates) {
 }
 
 TEST(ReadMesh, IgnoresNanInUnreferencedVertices) {
-  // SPEC §1.1: unreferenced vertices are ignored everywhere, checks included.
+  // spec §1.1: unreferenced vertices are ignored everywhere, checks included.
   absl::StatusOr<Mesh> m = ReadMesh(
       "v 0 0 0\nv 1 0 0\nv 0 1 0\nv nan nan nan\nf 1 2 3\n", Named("u.obj"));
   ASSERT_TRUE(m.ok()) << m.status();

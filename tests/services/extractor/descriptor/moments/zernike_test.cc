@@ -17,7 +17,7 @@ namespace {
 
 using Image = std::vector<float>;
 
-// Pixel centre of (r, c), exactly as SPEC §1.6 states it.
+// Pixel centre of (r, c), exactly as spec §1.6 states it.
 double PixelX(int c, int w) { return -1.0 + (2.0 * c + 1.0) / w; }
 double PixelY(int r, int w) { return 1.0 - (2.0 * r + 1.0) / w; }
 

@@ -1,4 +1,4 @@
-// The CPU rasteriser stands in for the EGL renderer (SPEC §1.6) because the
+// The CPU rasteriser stands in for the EGL renderer (spec §1.6) because the
 // two give the same images within the tolerances below, on Mesa's llvmpipe.
 //
 // Measured here (Mesa 22.3.6 llvmpipe, Debian 12) on the meshes below, 13

@@ -1,4 +1,4 @@
-// Conventions every renderer must follow (SPEC §1.6, views.h), checked on the
+// Conventions every renderer must follow (spec §1.6, views.h), checked on the
 // CPU rasteriser and the EGL renderer alike on meshes whose images are known
 // by hand.
 #include <cmath>
