@@ -51,24 +51,6 @@ constexpr Command kCommands[] = {
     {"describe", &WithCommonOptions<&RunDescribe>},
 };
 
-// argv without the help flags (--help, -h, --helpfull, --helpshort), which
-// absl would answer with its own list and exit code 1.
-std::vector<char*> WithoutHelpFlags(int argc, char** argv) {
-  std::vector<char*> kept;
-  bool positional_only = false;
-  for (int i = 0; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--") positional_only = true;
-    if (!positional_only && i > 0 &&
-        (a == "--help" || a == "-h" || a == "--helpfull" ||
-         a == "--helpshort" || a == "-help")) {
-      continue;
-    }
-    kept.push_back(argv[i]);
-  }
-  return kept;
-}
-
 // `radish help [TOPIC]` and `radish CMD --help`: to stdout, exit 0; an
 // unknown topic is a usage error.
 int PrintHelp(const std::string& topic) {
@@ -96,7 +78,7 @@ int main(int argc, char** argv) {
     return 0;
   }
   const bool help = radish::AsksForHelp(argc, argv);
-  std::vector<char*> kept = radish::cli::WithoutHelpFlags(argc, argv);
+  std::vector<char*> kept = radish::WithoutHelpArguments(argc, argv);
   const int kept_argc = static_cast<int>(kept.size());
   if (absl::Status s = radish::CheckFlagArguments(kept_argc, kept.data());
       !s.ok()) {

@@ -29,6 +29,14 @@ absl::string_view FlagName(const char* argument) {
   return a.substr(0, a.find('='));
 }
 
+// --help, -h, --helpfull or --helpshort (a value after '=' ignored).
+bool IsHelpArgument(const char* argument) {
+  if (argument[0] != '-') return false;
+  const absl::string_view name = FlagName(argument);
+  return name == "help" || name == "h" || name == "helpfull" ||
+         name == "helpshort";
+}
+
 // Help text wrapped to 72 columns, each line indented by six spaces.
 std::string Wrapped(absl::string_view text) {
   std::string out;
@@ -73,14 +81,20 @@ bool AsksForVersion(int argc, char** argv) {
 bool AsksForHelp(int argc, char** argv) {
   bool asks = false;
   ForEachFlagArgument(argc, argv, [&asks](const char* a) {
-    if (a[0] != '-') return;
-    const absl::string_view name = FlagName(a);
-    if (name == "help" || name == "h" || name == "helpfull" ||
-        name == "helpshort") {
-      asks = true;
-    }
+    if (IsHelpArgument(a)) asks = true;
   });
   return asks;
+}
+
+std::vector<char*> WithoutHelpArguments(int argc, char** argv) {
+  std::vector<char*> kept(argv, argv + std::min(argc, 1));
+  bool positional_only = false;
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--") == 0) positional_only = true;
+    if (!positional_only && IsHelpArgument(argv[i])) continue;
+    kept.push_back(argv[i]);
+  }
+  return kept;
 }
 
 absl::Status CheckFlagArguments(int argc, char** argv) {

@@ -27,6 +27,10 @@ void AcceptDashedFlagNames(int argc, char** argv);
 // --helpshort (anywhere before a bare "--").
 bool AsksForVersion(int argc, char** argv);
 bool AsksForHelp(int argc, char** argv);
+// argv without the help arguments AsksForHelp sees (argv[0] and everything
+// after a bare "--" kept), for a program that answers help itself after
+// absl has parsed the rest.
+std::vector<char*> WithoutHelpArguments(int argc, char** argv);
 
 // Every --flag of argv (up to a bare "--") names a defined flag and has a
 // value it accepts, so that a usage error gets exit code 2 and a message

@@ -27,6 +27,7 @@
 #include "services/extractor/describer_pool.h"
 #include "services/extractor/extractor_service.h"
 #include "services/index/index_service.h"
+#include "tests/testing/loopback_server.h"
 #include "tests/testing/mesh_factory.h"
 #include "tests/testing/mesh_writers.h"
 
@@ -97,19 +98,6 @@ class CommandsTest : public ::testing::Test {
     fs::remove_all(root_);
   }
 
-  // A server of `service` on a free loopback port; its address in *address.
-  static std::unique_ptr<grpc::Server> Serve(grpc::Service* service,
-                                             std::string* address) {
-    grpc::ServerBuilder builder;
-    int port = 0;
-    builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(),
-                             &port);
-    builder.RegisterService(service);
-    std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
-    *address = absl::StrCat("127.0.0.1:", port);
-    return server;
-  }
-
   void StartExtractor() {
     auto pool = DescriberPool::Create(
         {.workers = 2, .queue_depth = 0, .renderer = RendererKind::kCpu});
@@ -117,7 +105,8 @@ class CommandsTest : public ::testing::Test {
     pool_ = *std::move(pool);
     extractor_service_ = std::make_unique<ExtractorService>(
         pool_.get(), ExtractorServiceOptions{});
-    extractor_server_ = Serve(extractor_service_.get(), &extractor_address_);
+    extractor_server_ =
+        testing::ServeOnLoopback(extractor_service_.get(), &extractor_address_);
     ASSERT_NE(extractor_server_, nullptr);
   }
 
@@ -133,7 +122,8 @@ class CommandsTest : public ::testing::Test {
     service_options.workers = 2;
     index_service_ =
         std::make_unique<IndexService>(index_.get(), service_options);
-    index_server_ = Serve(index_service_.get(), &index_address_);
+    index_server_ =
+        testing::ServeOnLoopback(index_service_.get(), &index_address_);
     ASSERT_NE(index_server_, nullptr);
   }
 

@@ -22,6 +22,7 @@
 #include "radish/v1/index.grpc.pb.h"
 #include "services/common/call_gate.h"
 #include "services/common/idle_watch.h"
+#include "tests/testing/loopback_server.h"
 
 namespace radish {
 namespace {
@@ -145,15 +146,11 @@ class BoundedStreamReactorTest : public ::testing::Test {
   // Serves a StreamService behind `gate` on a loopback port.
   void Serve(CallGate* gate, BoundedStreamOptions options) {
     service_ = std::make_unique<StreamService>(&items_, gate, options);
-    int port = 0;
-    server_ = grpc::ServerBuilder()
-                  .AddListeningPort("127.0.0.1:0",
-                                    grpc::InsecureServerCredentials(), &port)
-                  .RegisterService(service_.get())
-                  .BuildAndStart();
+    std::string address;
+    server_ = testing::ServeOnLoopback(service_.get(), &address);
     ASSERT_NE(server_, nullptr);
-    stub_ = v1::Index::NewStub(grpc::CreateChannel(
-        absl::StrCat("127.0.0.1:", port), grpc::InsecureChannelCredentials()));
+    stub_ = v1::Index::NewStub(
+        grpc::CreateChannel(address, grpc::InsecureChannelCredentials()));
   }
 
   // Serves behind the open gate_ and opens stream_.

@@ -50,6 +50,14 @@ TEST(AsksFor, HelpAndVersionInAnyPositionBeforeADoubleDash) {
   EXPECT_FALSE(AsksForHelp(value.argc(), value.argv()));
 }
 
+TEST(WithoutHelpArguments, DropsWhatAsksForHelpSeesAndNothingElse) {
+  Argv a({"prog", "query", "--help", "-h", "--k=3", "--", "--help"});
+  std::vector<char*> kept = WithoutHelpArguments(a.argc(), a.argv());
+  EXPECT_THAT(std::vector<std::string>(kept.begin(), kept.end()),
+              ElementsAre("prog", "query", "--k=3", "--", "--help"));
+  EXPECT_FALSE(AsksForHelp(static_cast<int>(kept.size()), kept.data()));
+}
+
 TEST(CheckFlagArguments, AcceptsDefinedFlagsInEverySpelling) {
   Argv a({"prog", "pos", "--program_flags_test_count=4",
           "--program_flags_test_count", "5", "--program_flags_test_switch",

@@ -17,6 +17,7 @@
 #include "radish/v1/index.grpc.pb.h"
 #include "services/common/descriptor_convert.h"
 #include "services/extractor/descriptor/record/descriptor.h"
+#include "tests/testing/loopback_server.h"
 
 namespace radish::testing {
 
@@ -40,20 +41,6 @@ inline v1::Descriptor OtherParamsDescriptor(std::mt19937& rng) {
   DescriptorParams other;
   other.grid = 4;
   return RandomDescriptor(rng, other);
-}
-
-// `service` served in process on a free loopback port, plaintext; its
-// "127.0.0.1:PORT" in *address. Null if it could not start.
-inline std::unique_ptr<grpc::Server> ServeOnLoopback(grpc::Service* service,
-                                                     std::string* address) {
-  grpc::ServerBuilder builder;
-  int port = 0;
-  builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(),
-                           &port);
-  builder.RegisterService(service);
-  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
-  *address = "127.0.0.1:" + std::to_string(port);
-  return server;
 }
 
 inline v1::InsertRequest InsertOf(const std::string& id,
