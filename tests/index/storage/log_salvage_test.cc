@@ -13,45 +13,29 @@
 #include "index/storage/log_store.h"
 #include "index/storage/mem_file_env.h"
 #include "tests/index/storage/storage_test_files.h"
+#include "tests/index/storage/store_contents.h"
 #include "tests/index/test_descriptors.h"
 
 namespace radish::index {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::Content;
 using testing::DescriptorGenerator;
 using testing::DirFiles;
+using testing::ExpectSame;
 using ::testing::HasSubstr;
 using testing::LogName;
 using testing::SnapName;
 
-using Content = std::map<std::string, DescriptorRecord>;
 constexpr LogStoreOptions kNoCompaction = {.compact_log_bytes = 0};
 
+// What the store in `dir` holds.
 Content ContentOf(const std::string& dir) {
-  Content c;
   auto store = LogStore::Open(dir, kNoCompaction);
   EXPECT_TRUE(store.ok()) << store.status();
-  if (!store.ok()) return c;
-  EXPECT_TRUE((*store)
-                  ->Scan([&](const DescriptorRecord& r) {
-                    c[r.id] = r;
-                    return absl::OkStatus();
-                  })
-                  .ok());
-  return c;
-}
-
-void ExpectSame(const Content& got, const Content& want) {
-  ASSERT_EQ(got.size(), want.size());
-  for (const auto& [id, w] : want) {
-    auto it = got.find(id);
-    ASSERT_NE(it, got.end()) << id;
-    EXPECT_EQ(it->second.descriptor.g, w.descriptor.g) << id;
-    EXPECT_EQ(it->second.descriptor.l, w.descriptor.l) << id;
-    EXPECT_EQ(it->second.descriptor.params, w.descriptor.params) << id;
-    EXPECT_EQ(it->second.metadata, w.metadata) << id;
-  }
+  if (!store.ok()) return {};
+  return testing::ContentOf(**store);
 }
 
 class LogSalvageTest : public ::testing::Test {

@@ -11,6 +11,7 @@
 #include "gtest/gtest.h"
 #include "index/storage/mem_file_env.h"
 #include "index/storage/memory_store.h"
+#include "tests/index/storage/store_contents.h"
 #include "tests/index/test_descriptors.h"
 
 namespace radish::index {
@@ -19,32 +20,9 @@ namespace {
 namespace fs = std::filesystem;
 using testing::DescriptorGenerator;
 
-// What a store should hold: id -> (G, L, metadata).
-using Content = std::map<std::string, DescriptorRecord>;
-
-Content ContentOf(const DescriptorStore& store) {
-  Content c;
-  EXPECT_TRUE(store
-                  .Scan([&](const DescriptorRecord& r) {
-                    c[r.id] = r;
-                    return absl::OkStatus();
-                  })
-                  .ok());
-  return c;
-}
-
-void ExpectSame(const Content& got, const Content& want) {
-  ASSERT_EQ(got.size(), want.size());
-  for (const auto& [id, w] : want) {
-    auto it = got.find(id);
-    ASSERT_NE(it, got.end()) << id;
-    EXPECT_EQ(it->second.descriptor.g, w.descriptor.g) << id;
-    EXPECT_EQ(it->second.descriptor.l, w.descriptor.l) << id;
-    EXPECT_EQ(it->second.descriptor.version, w.descriptor.version) << id;
-    EXPECT_EQ(it->second.descriptor.params, w.descriptor.params) << id;
-    EXPECT_EQ(it->second.metadata, w.metadata) << id;
-  }
-}
+using testing::Content;
+using testing::ContentOf;
+using testing::ExpectSame;
 
 class LogStoreTest : public ::testing::Test {
  protected:
