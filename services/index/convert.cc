@@ -135,11 +135,10 @@ absl::Status RecordToGetResponse(const index::DescriptorRecord& record,
   d->set_version(record.descriptor.version);
   if (record.descriptor.version == kDescriptorVersion) {
     absl::StatusOr<DescriptorParams> params =
-        ParamsFromKey(record.descriptor.params);
+        ParseParamsKey(record.descriptor.params);
     if (!params.ok()) {
-      return absl::DataLossError(
-          absl::StrCat("item ", index::QuoteId(record.id), ": ",
-                       params.status().message()));
+      return absl::DataLossError(absl::StrCat(
+          "item ", index::QuoteId(record.id), ": ", params.status().message()));
     }
     ParamsToProto(*params, d->mutable_params());
   } else {
@@ -160,10 +159,6 @@ absl::Status RecordToGetResponse(const index::DescriptorRecord& record,
         absl::StrCat("item ", index::QuoteId(record.id), ": ", s.message()));
   }
   return absl::OkStatus();
-}
-
-absl::StatusOr<DescriptorParams> ParamsFromKey(absl::string_view key) {
-  return ParseParamsKey(key);
 }
 
 std::string EncodeItemExtras(
@@ -273,7 +268,7 @@ void StatsToProto(const index::IndexStats& stats, const std::string& data_dir,
   if (stats.identity) {
     proto->set_descriptor_version(stats.identity->version);
     proto->set_params_key(stats.identity->params);
-    absl::StatusOr<DescriptorParams> p = ParamsFromKey(stats.identity->params);
+    absl::StatusOr<DescriptorParams> p = ParseParamsKey(stats.identity->params);
     // A key this build cannot parse still shows as params_key.
     if (p.ok()) ParamsToProto(*p, proto->mutable_params());
     // Without an identity there are no normalisers (the struct's 1s are

@@ -37,13 +37,6 @@ absl::StatusOr<index::DescriptorRecord> RecordFromInsert(
 absl::Status RecordToGetResponse(const index::DescriptorRecord& record,
                                  v1::GetResponse* response);
 
-// The inverse of ParamsKey ("bin=30,grid=3,offset=0,width=256,align=none,
-// views=13"): the descriptor library's ParseParamsKey, which also reads the
-// frames ("align=none+cpca") and "values=sqrt". ParamsKey prints doubles with
-// %g, so bin and offset come back to 6 significant digits. InvalidArgument
-// for anything else.
-absl::StatusOr<DescriptorParams> ParamsFromKey(absl::string_view key);
-
 // The record's metadata bytes (docs/storage_format.md, "Item extras"):
 //   version:u8 (1)  facts: vertices:u64 triangles:u64 total_area:f64
 //   center_x:f64 center_y:f64 center_z:f64 radius:f64

@@ -12,25 +12,13 @@ namespace {
 
 using ::testing::HasSubstr;
 
-TEST(ParamsFromKey, InvertsParamsKey) {
-  DescriptorParams p;
-  p.bin_degrees = 15;
-  p.grid = 4;
-  p.gray_offset = 0.25;
-  p.image_size = 128;
-  p.align = Alignment::kCpca;
-  absl::StatusOr<DescriptorParams> back = ParamsFromKey(ParamsKey(p));
-  ASSERT_TRUE(back.ok()) << back.status();
-  EXPECT_TRUE(*back == p);
-  EXPECT_TRUE(*ParamsFromKey(ParamsKey(DescriptorParams{})) ==
-              DescriptorParams{});
-}
-
-TEST(ParamsFromKey, InvertsFramesAndSqrtValues) {
+// A stored key of several frames and sqrt values, as Stats and Get show it
+// (ParseParamsKey itself: record/descriptor_test.cc).
+TEST(ParamsToProto, ShowsTheFramesAndSqrtValuesOfAStoredKey) {
   const std::string key =
       "bin=30,grid=2,offset=0.25,width=256,align=none+cpca,values=sqrt,"
       "views=13";
-  absl::StatusOr<DescriptorParams> p = ParamsFromKey(key);
+  absl::StatusOr<DescriptorParams> p = ParseParamsKey(key);
   ASSERT_TRUE(p.ok()) << p.status();
   EXPECT_EQ(p->frame_count(), 2);
   EXPECT_EQ(p->align, Alignment::kNone);
@@ -43,20 +31,6 @@ TEST(ParamsFromKey, InvertsFramesAndSqrtValues) {
   EXPECT_EQ(proto.frames_size(), 2);
   EXPECT_EQ(proto.frames(1), v1::ALIGNMENT_CPCA);
   EXPECT_EQ(proto.values(), v1::VALUES_SQRT);
-}
-
-TEST(ParamsFromKey, RejectsMalformedKeys) {
-  for (const char* key : {"", "bin=30",
-                          "bin=x,grid=3,offset=0,width=256,"
-                          "align=none,views=13",
-                          "bin=30,grid=3,offset=0,width=256,align=sideways,"
-                          "views=13",
-                          "bin=30,grid=3,offset=0,width=256,align=none,"
-                          "views=13,colour=red"}) {
-    EXPECT_EQ(ParamsFromKey(key).status().code(),
-              absl::StatusCode::kInvalidArgument)
-        << key;
-  }
 }
 
 TEST(ItemExtras, RoundTripFactsAndMetadata) {

@@ -153,6 +153,8 @@ TEST(ParseParamsKey, InvertsParamsKey) {
 TEST(ParseParamsKey, RejectsMalformedKeys) {
   for (const char* key :
        {"", "bin=30", "bin=30,grid=3,offset=0,width=256,align=none+,views=13",
+        "bin=x,grid=3,offset=0,width=256,align=none,views=13",
+        "bin=30,grid=3,offset=0,width=256,align=sideways,views=13",
         "bin=30,grid=3,offset=0,width=256,align=none+sideways,views=13",
         "bin=30,grid=3,offset=0,width=256,align=none,values=cube,views=13",
         "bin=30,grid=3,offset=0,width=256,align=none,values=sqrt,"
