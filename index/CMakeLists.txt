@@ -31,6 +31,7 @@ add_library(radish_index STATIC
   search/weighting.cc
   index.cc
   index_impl.cc
+  index_profile.cc
   index_search.cc
   ranker.cc
 )

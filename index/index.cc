@@ -67,6 +67,10 @@ absl::StatusOr<std::vector<SearchResult>> Index::SearchById(
   return impl_->SearchById(id, options);
 }
 
+absl::Status Index::SetProfile(const IndexProfile& profile) {
+  return impl_->SetProfile(profile);
+}
+
 absl::Status Index::RecomputeNormalisers() {
   return impl_->RecomputeNormalisers();
 }
@@ -74,6 +78,10 @@ absl::Status Index::RecomputeNormalisers() {
 absl::Status Index::Compact() { return impl_->Compact(); }
 
 IndexStats Index::Stats() const { return impl_->Stats(); }
+
+std::optional<IndexProfile> Index::Profile() const {
+  return impl_->ProfileCopy();
+}
 
 void IndexTesting::WaitForPrefilter(const Index& index) {
   index.impl_->backend_->WaitForIdleForTesting();

@@ -43,6 +43,7 @@
 #include "index/descriptor_record.h"
 #include "index/distance/metric.h"
 #include "index/distance/normaliser.h"
+#include "index/index_profile.h"
 #include "index/search/search_options.h"
 #include "index/storage/log_store_options.h"
 #include "index/storage/store.h"
@@ -89,6 +90,12 @@ struct IndexOptions {
   // (HybridValueBounds).
   std::function<std::optional<ValueBounds>(const DescriptorIdentity&)>
       value_bounds;
+  // The profile (index_profile.h) an index without one takes from its first
+  // records' identity, stored in the same write. Unset, or nullopt: it has
+  // none until SetProfile. The index service supplies the named profile of
+  // that identity (record/profile.h), else a "custom" one.
+  std::function<std::optional<IndexProfile>(const DescriptorIdentity&)>
+      profile_of_records;
   // For Open(dir): the log store's options.
   LogStoreOptions store;
 };
@@ -101,6 +108,7 @@ struct IndexStats {
   bool normaliser_stale = false;
   size_t normaliser_anchors = 0;
   uint64_t context_radii = 0;  // items with a cached context radius
+  std::optional<IndexProfile> profile;  // nullopt until set or first filled
   BackendStats backend;        // the pre-filter, memory and the store
 };
 
@@ -141,10 +149,19 @@ class Index {
   absl::StatusOr<std::vector<SearchResult>> SearchById(
       absl::string_view id, const SearchOptions& options) const;
 
+  // Gives the index its profile, durably: OK when it has that one already,
+  // or none and holds no records of another identity; then only records the
+  // profile takes are accepted. FailedPrecondition (IDENTITY_MISMATCH)
+  // naming both when it has another profile or other records: a profile is
+  // the index's for life. InvalidArgument for an invalid profile.
+  absl::Status SetProfile(const IndexProfile& profile);
+
   // Recomputes the global normalisers from scratch (clears `stale`).
   absl::Status RecomputeNormalisers();
   absl::Status Compact();
   IndexStats Stats() const;
+  // Stats().profile alone, without gathering the rest.
+  std::optional<IndexProfile> Profile() const;
 
  private:
   friend class IndexTesting;

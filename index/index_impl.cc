@@ -17,6 +17,7 @@ namespace {
 
 constexpr absl::string_view kMaximaKey = "normaliser.maxima";
 constexpr absl::string_view kAnchorsKey = "normaliser.anchors";
+constexpr absl::string_view kProfileKey = "index.profile";
 
 }  // namespace
 
@@ -136,6 +137,23 @@ absl::Status Index::Impl::Load() {
     return norm->Decode(*maxima, anchors.value_or(""));
   });
   if (!s.ok()) return s;
+  std::optional<IndexProfile> profile;
+  if (std::optional<std::string> stored = backend_->GetMeta(kProfileKey)) {
+    absl::StatusOr<IndexProfile> decoded = DecodeProfile(*stored);
+    if (!decoded.ok()) return decoded.status();
+    profile = *std::move(decoded);
+    profile_persisted_ = true;
+  } else if (norm && options_.profile_of_records) {
+    // Filled before profiles existed: the profile of its records, written
+    // with the next write.
+    if (std::optional<DescriptorIdentity> identity = LockedIdentity()) {
+      profile = options_.profile_of_records(*identity);
+    }
+  }
+  {
+    MutexLock l(&profile_mu_);
+    profile_ = std::move(profile);
+  }
   if (!norm) return absl::OkStatus();
   persisted_anchors_generation_ = norm->anchors_generation();
   const Normalisers m = norm->value();
@@ -153,22 +171,99 @@ std::optional<GlobalNormaliser> Index::Impl::NormaliserCopy() const {
   return norm_;
 }
 
-absl::Status Index::Impl::Commit(WriteBatch batch, GlobalNormaliser next) {
-  batch.meta.emplace_back(kMaximaKey, next.EncodeMaxima());
-  if (next.anchors_generation() != persisted_anchors_generation_) {
-    batch.meta.emplace_back(kAnchorsKey, next.EncodeAnchors());
+std::optional<DescriptorIdentity> Index::Impl::LockedIdentity() const {
+  std::optional<DescriptorIdentity> identity;
+  backend_
+      ->Read([&](const BackendView& view) {
+        identity = view.identity();
+        return absl::OkStatus();
+      })
+      .IgnoreError();
+  return identity;
+}
+
+std::optional<IndexProfile> Index::Impl::ProfileCopy() const {
+  ReaderMutexLock r(&profile_mu_);
+  return profile_;
+}
+
+absl::Status Index::Impl::Commit(WriteBatch batch,
+                                 std::optional<GlobalNormaliser> next,
+                                 std::optional<IndexProfile> profile) {
+  if (next) {
+    batch.meta.emplace_back(kMaximaKey, next->EncodeMaxima());
+    if (next->anchors_generation() != persisted_anchors_generation_) {
+      batch.meta.emplace_back(kAnchorsKey, next->EncodeAnchors());
+    }
   }
-  if (absl::Status s = backend_->Write(std::move(batch), next.value());
+  if (!profile && !profile_persisted_) profile = ProfileCopy();
+  if (profile) batch.meta.emplace_back(kProfileKey, EncodeProfile(*profile));
+  if (absl::Status s = backend_->Write(
+          std::move(batch), next ? next->value() : Normalisers{});
       !s.ok()) {
     return s;
   }
-  persisted_anchors_generation_ = next.anchors_generation();
+  if (profile) {
+    profile_persisted_ = true;
+    MutexLock l(&profile_mu_);
+    profile_ = std::move(profile);
+  }
+  if (!next) return absl::OkStatus();
+  persisted_anchors_generation_ = next->anchors_generation();
   {
     MutexLock l(&norm_mu_);
     norm_ = std::move(next);
   }
   generation_.fetch_add(1, std::memory_order_release);
   return absl::OkStatus();
+}
+
+absl::Status Index::Impl::CheckProfileTakes(
+    absl::Span<const DescriptorRecord> batch) const {
+  std::optional<IndexProfile> profile = ProfileCopy();
+  if (!profile) return absl::OkStatus();
+  for (const DescriptorRecord& rec : batch) {
+    if (profile->Takes(rec.descriptor)) continue;
+    return WithErrorReason(
+        ErrorReason::kIdentityMismatch,
+        absl::FailedPreconditionError(absl::StrCat(
+            "item ", QuoteId(rec.id), " has descriptor ", rec.descriptor.version,
+            " [", rec.descriptor.params, "] but this index's profile is ",
+            profile->ToString(),
+            "; describe with the index's profile (the clients' default)")));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status Index::Impl::SetProfile(const IndexProfile& profile) {
+  if (absl::Status s = ValidateProfile(profile); !s.ok()) return s;
+  MutexLock w(&write_mu_);
+  const std::optional<IndexProfile> current = ProfileCopy();
+  if (current == profile) {
+    return profile_persisted_ ? absl::OkStatus()
+                              : Commit(WriteBatch{}, NormaliserCopy(), profile);
+  }
+  if (current) {
+    return WithErrorReason(
+        ErrorReason::kIdentityMismatch,
+        absl::FailedPreconditionError(absl::StrCat(
+            "this index's profile is ", current->ToString(),
+            ", not ", profile.ToString(),
+            "; an index keeps the profile it was created with (start it "
+            "without a profile, or give it another data directory)")));
+  }
+  const std::optional<DescriptorIdentity> identity = LockedIdentity();
+  if (identity && (identity->version != profile.version ||
+                   identity->params != profile.params)) {
+    return WithErrorReason(
+        ErrorReason::kIdentityMismatch,
+        absl::FailedPreconditionError(absl::StrCat(
+            "this index holds ", identity->version, " [", identity->params,
+            "] records; profile ", profile.ToString(),
+            " takes other ones (start it without a profile, or give it "
+            "another data directory)")));
+  }
+  return Commit(WriteBatch{}, NormaliserCopy(), profile);
 }
 
 absl::Status Index::Impl::Upsert(std::vector<DescriptorRecord> batch) {
@@ -188,6 +283,9 @@ absl::Status Index::Impl::Upsert(std::vector<DescriptorRecord> batch) {
             ValidateBatch(batch, identity.has_value() ? &*identity : nullptr);
         !v.ok()) {
       return v;
+    }
+    if (!identity) {
+      if (absl::Status v = CheckProfileTakes(batch); !v.ok()) return v;
     }
     const DescriptorIdentity ident =
         identity.value_or(batch.front().descriptor.identity());
@@ -223,9 +321,14 @@ absl::Status Index::Impl::Upsert(std::vector<DescriptorRecord> batch) {
     return absl::OkStatus();
   });
   if (!s.ok()) return s;
+  // The first records of an index without a profile give it theirs.
+  std::optional<IndexProfile> profile;
+  if (!profile_persisted_ && !ProfileCopy() && options_.profile_of_records) {
+    profile = options_.profile_of_records(batch.front().descriptor.identity());
+  }
   WriteBatch wb;
   wb.puts = std::move(batch);
-  return Commit(std::move(wb), *std::move(next));
+  return Commit(std::move(wb), *std::move(next), std::move(profile));
 }
 
 absl::Status Index::Impl::Delete(std::vector<std::string> ids) {
@@ -316,6 +419,7 @@ IndexStats Index::Impl::Stats() const {
         return absl::OkStatus();
       })
       .IgnoreError();
+  s.profile = ProfileCopy();
   ReaderMutexLock r(&norm_mu_);
   if (norm_) {
     s.normalisers = norm_->value();

@@ -39,6 +39,7 @@ class Index::Impl {
   absl::Status Upsert(std::vector<DescriptorRecord> batch);
   absl::Status Delete(std::vector<std::string> ids);
   absl::Status RecomputeNormalisers();
+  absl::Status SetProfile(const IndexProfile& profile);
   absl::StatusOr<DescriptorRecord> Get(absl::string_view id) const;
   // A query in one or more poses (one descriptor is a list of one), each
   // validated and identity-checked; ranked as Rank() does (ranker.h).
@@ -48,6 +49,9 @@ class Index::Impl {
       absl::string_view id, const SearchOptions& options) const;
   absl::Status Compact() { return backend_->Compact(); }
   IndexStats Stats() const;
+  std::optional<IndexProfile> ProfileCopy() const;
+  // The identity the backend's rows are locked to, if any.
+  std::optional<DescriptorIdentity> LockedIdentity() const;
 
  private:
   friend class IndexTesting;
@@ -108,9 +112,16 @@ class Index::Impl {
       const DescriptorIdentity& identity) const;
 
   // Writes `batch` with the normaliser state `next` (only what changed of
-  // it) and makes `next` the current state.
-  absl::Status Commit(WriteBatch batch, GlobalNormaliser next)
+  // it) and makes `next` the current state; with `profile`, that becomes the
+  // index's profile in the same write (and an unwritten one is written).
+  absl::Status Commit(WriteBatch batch, std::optional<GlobalNormaliser> next,
+                      std::optional<IndexProfile> profile = std::nullopt)
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(write_mu_);
+  // FailedPrecondition (IDENTITY_MISMATCH) unless the profile `profile_`
+  // takes every record of `batch`: before the identity is locked it is
+  // what the records must match.
+  absl::Status CheckProfileTakes(
+      absl::Span<const DescriptorRecord> batch) const;
   // A copy of the normaliser state (nullopt before the first item).
   std::optional<GlobalNormaliser> NormaliserCopy() const;
 
@@ -120,6 +131,13 @@ class Index::Impl {
   // Lock order: write_mu_, then the backend's locks; norm_mu_ is a leaf.
   Mutex write_mu_;
   uint64_t persisted_anchors_generation_ ABSL_GUARDED_BY(write_mu_) = 0;
+  // Whether profile_ is in the store's meta yet: one derived on loading an
+  // index filled before profiles existed is written with the next write.
+  bool profile_persisted_ ABSL_GUARDED_BY(write_mu_) = false;
+
+  // Written only with write_mu_ held too; a leaf.
+  mutable Mutex profile_mu_;
+  std::optional<IndexProfile> profile_ ABSL_GUARDED_BY(profile_mu_);
 
   // Written only with write_mu_ held too. Searches take the normalisers
   // from the backend's view, published with its rows.

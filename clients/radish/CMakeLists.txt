@@ -15,7 +15,8 @@ add_library(radish_cli STATIC
   plot_command.cc query_command.cc render_command.cc stats_command.cc)
 target_link_libraries(radish_cli PUBLIC radish_proto radish_service_common
   absl::status absl::statusor absl::strings absl::str_format
-  absl::flat_hash_map absl::synchronization radish_eval radish_cli_json)
+  absl::flat_hash_map absl::synchronization radish_eval radish_cli_json
+  radish_record radish_descriptor_convert)
 
 # radish_cli_flags: every flag of the CLI (cli_flags.cc) and the help that
 # shows them (help.cc). OBJECT, so every flag registers in whatever links it

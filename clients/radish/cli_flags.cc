@@ -29,29 +29,28 @@ ABSL_FLAG(int64_t, max_mesh_bytes, radish::cli::ServiceOptions().max_mesh_bytes,
           "largest mesh file sent, in bytes: the extractor's "
           "--max_mesh_bytes (a larger file is refused before it is read)");
 ABSL_FLAG(std::string, align, "",
-          "descriptor alignment: none, pca or cpca (default: the server's)");
+          "descriptor alignment: none, pca or cpca (default: the profile's: "
+          "cpca for radish, none for paper)");
 ABSL_FLAG(std::string, out, "",
           "where results go: render: a folder for the PNG files; eval: a "
           "results JSON file; plot: the SVG file");
-ABSL_FLAG(int, width, 0, "rendered view width W (default: the server's, 256)");
+ABSL_FLAG(int, width, 0, "rendered view width W (default: the profile's, 256)");
 ABSL_FLAG(int, grid, 0,
           "local centres per axis N, so N^3 centres give each vertex its gray "
-          "(default: the --profile's: 2 for radish; the server's, 3, for "
-          "paper)");
+          "(default: the profile's: 2 for radish, 3 for paper)");
 ABSL_FLAG(std::optional<double>, offset, std::nullopt,
           "gray offset o in [0, 1): grays span [o, 1] instead of [0, 1] "
-          "(default: the --profile's: 0.25 for radish; the server's, 0, for "
-          "paper)");
+          "(default: the profile's: 0.25 for radish, 0 for paper)");
 ABSL_FLAG(std::vector<std::string>, frames, {},
           "comma list of 2 or 3 distinct alignments (none, pca, cpca) whose "
           "descriptors are concatenated, e.g. none,cpca; the first is the "
           "alignment, so --align may be left out. One rendering per frame. "
-          "Default: the --profile's (radish: none,cpca; paper: the server's "
-          "single frame); --align alone asks for that single frame");
+          "Default: the profile's single frame (cpca for radish, none for "
+          "paper); --align alone asks for that single frame");
 ABSL_FLAG(std::string, values, "",
           "descriptor values: raw (spec's) or sqrt (every value replaced by "
           "its square root, so L1 distances compare square roots); default: "
-          "the --profile's (sqrt for radish, raw for paper)");
+          "the profile's (sqrt for radish, raw for paper)");
 ABSL_FLAG(std::string, tls_ca, "",
           "CA certificate of the services, PEM; enables TLS (default: "
           "plaintext)");
@@ -70,18 +69,20 @@ ABSL_FLAG(
     "measured default: align cpca, 26 views, cube-map G and harmonic "
     "shell energies, the minimum over the 48 cube poses, sqrt values, "
     "grid 2, offset 0.25, weight_local 0.6, context_k 20) or paper (spec's "
-    "paper-exact descriptor and distance). Flags given override it; "
-    "ingest and query an index with one profile (docs/retrieval.md)");
+    "paper-exact descriptor and distance). Default: the index's own profile "
+    "(radish stats shows it), or radish for a new index and for describe "
+    "and render. Flags given override it (docs/retrieval.md)");
 ABSL_FLAG(double, weight_local, 0,
           "query, eval: the local share w of the hybrid distance, in (0, 1]; "
-          "0: the profile's (0.6 for radish, 0.5 for paper)");
+          "0: the index's profile's (0.6 for radish, 0.5 for paper)");
 ABSL_FLAG(std::optional<int>, context_k, std::nullopt,
           "query, eval: contextual ranking, d / sqrt(r_query r_item) with r "
           "the mean distance to the k nearest stored items; 0: off "
-          "(default: the profile's, 20 for radish, off for paper)");
+          "(default: the index's profile's, 20 for radish, off for paper)");
 ABSL_FLAG(std::string, descriptor, radish::cli::ProfileOptions().descriptor,
-          "ingest, query, describe, eval: the descriptor. hybrid (spec's "
-          "global + local, the default); eval also takes global or local (the "
+          "ingest, query, describe, eval: the descriptor. Default: the "
+          "index's kind, else hybrid (spec's global + local); eval also "
+          "takes global or local (the "
           "hybrid index ranked by one component); or a baseline of the paper: "
           "d2, shell, sector, spider, ingested into an index of its own "
           "(docs/baselines.md). A baseline takes only --align (sector, "

@@ -17,10 +17,15 @@ int RunDescribe(const CommonOptions& options, const Args& paths,
                 const CommandIo& io) {
   if (paths.empty())
     return Fail(io, "describe", "name at least one mesh file", 2);
-  absl::StatusOr<v1::DescriptorParams> params = ParamsFrom(options.profile);
+  // No index to ask: --profile, or the default.
+  absl::StatusOr<ChosenProfile> chosen = ChooseProfile(options.profile, nullptr);
+  if (!chosen.ok())
+    return Fail(io, "describe", std::string(chosen.status().message()), 2);
+  absl::StatusOr<v1::DescriptorParams> params =
+      ParamsFrom(options.profile, *chosen);
   if (!params.ok())
     return Fail(io, "describe", std::string(params.status().message()), 2);
-  ExtractorClient client = MakeExtractorClient(options);
+  ExtractorClient client = MakeExtractorClient(options, *chosen);
   int failed = 0;
   for (const std::string& path : paths) {
     absl::StatusOr<v1::Descriptor> d = client.DescribeFile(path, *params);

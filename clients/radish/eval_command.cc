@@ -74,10 +74,15 @@ void PrintTable(const eval::Results& r, std::ostream& out) {
 // does all the maths (global normalisers included).
 absl::StatusOr<eval::DistanceMatrix> MatrixFromIndex(
     const EvalOptions& options, const std::vector<std::string>& models,
-    const DescriptorChoice& descriptor) {
+    std::string* label) {
   IndexClient index = MakeIndexClient(options.common.services);
   absl::StatusOr<v1::StatsResponse> stats = index.Stats();
   if (!stats.ok()) return stats.status();
+  absl::StatusOr<ChosenProfile> chosen =
+      ChooseProfile(options.common.profile, &*stats);
+  if (!chosen.ok()) return chosen.status();
+  const DescriptorChoice& descriptor = chosen->descriptor;
+  *label = descriptor.name == "hybrid" ? "radish" : descriptor.name;
   if (absl::Status s = CheckIndexHolds(descriptor, *stats); !s.ok()) {
     return absl::Status(
         s.code(),
@@ -100,7 +105,7 @@ absl::StatusOr<eval::DistanceMatrix> MatrixFromIndex(
     request.set_normalisation(v1::NORMALISATION_GLOBAL);
     // A baseline's hybrid distance is d_g / M_g: its one component.
     request.set_component(descriptor.component);
-    if (absl::Status r = SetRanking(options.common.profile, &request);
+    if (absl::Status r = SetRanking(options.common.profile, *chosen, &request);
         !r.ok()) {
       return r;
     }
@@ -189,14 +194,13 @@ int RunEval(const EvalOptions& options, const Args& args, const CommandIo& io) {
     }
   }
 
-  absl::StatusOr<DescriptorChoice> descriptor =
-      DescriptorNamed(options.common.profile.descriptor);
-  if (!descriptor.ok()) {
-    return Fail(io, "eval", std::string(descriptor.status().message()), 2);
+  if (absl::Status s = CheckProfileFlags(options.common.profile); !s.ok()) {
+    return Fail(io, "eval", std::string(s.message()), 2);
   }
+  std::string index_label;
   absl::StatusOr<eval::DistanceMatrix> matrix =
       matrix_in.empty()
-          ? MatrixFromIndex(options, models, *descriptor)
+          ? MatrixFromIndex(options, models, &index_label)
           : eval::ReadDistanceMatrixFile(matrix_in, models.size());
   if (!matrix.ok())
     return Fail(io, "eval", std::string(matrix.status().message()), 1);
@@ -216,7 +220,7 @@ int RunEval(const EvalOptions& options, const Args& args, const CommandIo& io) {
   std::string label = options.label;
   if (label.empty()) {
     label = matrix_in.empty()
-                ? (descriptor->name == "hybrid" ? "radish" : descriptor->name)
+                ? index_label
                 : std::filesystem::path(matrix_in).stem().string();
   }
   eval::Results results = eval::ResultsFrom(*ev, label);

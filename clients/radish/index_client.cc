@@ -58,13 +58,19 @@ absl::StatusOr<uint64_t> IndexClient::Delete(
 
 absl::Status IndexClient::Search(
     const v1::SearchRequest& request,
-    const std::function<void(const v1::SearchResult&)>& on_result) {
+    const std::function<void(const v1::SearchResult&)>& on_result,
+    const std::function<void(const v1::Ranking&)>& on_ranking) {
   grpc::ClientContext ctx;
   SetDeadline(&ctx);
   std::unique_ptr<grpc::ClientReader<v1::SearchResponse>> reader =
       stub_->Search(&ctx, request);
   v1::SearchResponse response;
+  bool first = true;
   while (reader->Read(&response)) {
+    if (first && on_ranking && response.has_ranking()) {
+      on_ranking(response.ranking());
+    }
+    first = false;
     for (const v1::SearchResult& r : response.results()) on_result(r);
   }
   grpc::Status s = reader->Finish();

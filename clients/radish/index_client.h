@@ -35,9 +35,12 @@ class IndexClient {
   absl::StatusOr<uint64_t> Delete(const std::vector<std::string>& ids);
   // Calls `on_result` for each result as it arrives, in rank order; returns
   // the stream's final status.
+  // `on_ranking`, when set, is called once with how the index ranks
+  // (SearchResponse.ranking), before the first result.
   absl::Status Search(
       const v1::SearchRequest& request,
-      const std::function<void(const v1::SearchResult&)>& on_result);
+      const std::function<void(const v1::SearchResult&)>& on_result,
+      const std::function<void(const v1::Ranking&)>& on_ranking = nullptr);
 
   // One Insert stream with its own deadline (ClientStream): one
   // acknowledgement per request, in request order.

@@ -151,9 +151,8 @@ int RunIngest(const IngestOptions& options, const Args& paths,
                 "meshes/",
                 2);
   }
-  absl::StatusOr<v1::DescriptorParams> params = ParamsFrom(common.profile);
-  if (!params.ok())
-    return Fail(io, "ingest", std::string(params.status().message()), 2);
+  if (absl::Status s = CheckProfileFlags(common.profile); !s.ok())
+    return Fail(io, "ingest", std::string(s.message()), 2);
   const bool force = options.force;
   const bool json = common.json;
   absl::StatusOr<IdRule> ids = IdRuleFrom(options);
@@ -166,6 +165,17 @@ int RunIngest(const IngestOptions& options, const Args& paths,
   absl::StatusOr<v1::StatsResponse> stats = index.Stats();
   if (!stats.ok())
     return Fail(io, "ingest", std::string(stats.status().message()), 1);
+  // The index's profile unless --profile says otherwise; a new index takes
+  // the default's with its first records.
+  absl::StatusOr<ChosenProfile> chosen = ChooseProfile(common.profile, &*stats);
+  if (!chosen.ok())
+    return Fail(io, "ingest", std::string(chosen.status().message()), 2);
+  absl::StatusOr<v1::DescriptorParams> params =
+      ParamsFrom(common.profile, *chosen);
+  if (!params.ok())
+    return Fail(io, "ingest", std::string(params.status().message()), 2);
+  if (absl::Status s = CheckIndexTakes(*chosen, *params, *stats); !s.ok())
+    return Fail(io, "ingest", std::string(s.message()), 1);
 
   // Resumable: ids already stored are skipped.
   std::vector<size_t> todo;
@@ -194,7 +204,7 @@ int RunIngest(const IngestOptions& options, const Args& paths,
   }
   g_interrupted.store(false);
   if (options.catch_sigint) InstallSigint();
-  ExtractorClient extractor = MakeExtractorClient(common);
+  ExtractorClient extractor = MakeExtractorClient(common, *chosen);
   IngestPipelineOptions pipeline_options;
   pipeline_options.params = *std::move(params);
   pipeline_options.upsert = force;

@@ -31,8 +31,9 @@ struct ServiceOptions {
 // cli_common.h) and the ranking (SetRanking in profile.h). Empty / 0 /
 // nullopt: the profile's value.
 struct ProfileOptions {
-  std::string profile = "radish";
-  std::string descriptor = "hybrid";
+  // Empty: the index's (profile.h), or the default for a new index.
+  std::string profile;
+  std::string descriptor;
   std::string align;                // none, pca or cpca
   std::vector<std::string> frames;  // --frames none,cpca
   int width = 0;

@@ -1,61 +1,73 @@
-// The configurations `--profile` names (docs/retrieval.md "Defaults"):
-//   radish  the measured default (docs/retrieval.md): align cpca, 26 views,
-//           a cube-map G with 3 x 3 cells a face plus rotation-invariant
-//           harmonic shell energies (16 x 16, scale 4), square-rooted values,
-//           local grid N = 2, gray offset o = 0.25, compared by the minimum
-//           over the 48 cube poses; search with local weight w = 0.6 and
-//           contextual ranking over k = 20 neighbours.
-//   paper   the paper-exact configuration of spec §1: the servers' own
-//           defaults (align none, N = 3, o = 0, raw values), w = 0.5, no
-//           contextual ranking.
-// A flag given on the command line (--grid, --frames, --values,
-// --weight_local, ...) overrides its profile's value.
+// Which configuration a command runs with (docs/retrieval.md "Defaults";
+// the profiles themselves are the record library's, record/profile.h):
+//   --profile NAME   that profile, when given;
+//   otherwise        the profile the index reports (Stats), so that an index
+//                    is described and searched as it was filled;
+//   for an index with none yet (empty), or a command without one,
+//                    kDefaultProfile (radish).
+// Flags (--grid, --frames, --values, --weight_local, ...) override the
+// chosen profile's values; the index refuses records of other parameters.
 #ifndef RADISH_CLIENTS_RADISH_PROFILE_H_
 #define RADISH_CLIENTS_RADISH_PROFILE_H_
 
-#include <cstdint>
 #include <string>
-#include <vector>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
-#include "absl/strings/string_view.h"
+#include "clients/radish/descriptor_choice.h"
 #include "clients/radish/options.h"
 #include "index/error_reason.h"
 #include "radish/v1/descriptor.pb.h"
 #include "radish/v1/index.pb.h"
+#include "services/extractor/descriptor/record/profile.h"
 
 namespace radish::cli {
 
-struct Profile {
-  std::string name;
-  // Descriptor parameters; 0 / empty leave the server's default.
-  std::vector<v1::Alignment> frames;
-  bool sqrt_values = false;
-  uint32_t grid = 0;
-  double gray_offset = 0;
-  uint32_t views = 0;
-  uint32_t cube_cells = 0;
-  uint32_t harmonic_shells = 0;
-  uint32_t harmonic_bands = 0;
-  double harmonic_scale = 0;
-  uint32_t pose_group = 0;
-  // Search; 0 weight leaves the index's default (0.5).
-  double weight_local = 0;
-  uint32_t context_k = 0;
+struct ChosenProfile {
+  Profile profile;
+  DescriptorChoice descriptor;  // --descriptor, or the index's kind
+  // The index's own (not --profile, not the default): searches then leave
+  // the ranking to the index, which fills in its profile's.
+  bool from_index = false;
 };
 
-// The profile called `name`; InvalidArgument naming the known ones.
-absl::StatusOr<Profile> ProfileNamed(absl::string_view name);
+// The profile and descriptor a command uses, given the index's Stats when
+// the command talks to an index (null otherwise). InvalidArgument for an
+// unknown --profile or --descriptor name.
+absl::StatusOr<ChosenProfile> ChooseProfile(const ProfileOptions& options,
+                                            const v1::StatsResponse* stats);
+
+// Usage errors in the profile flags (names, values), found before any
+// service is called: ChooseProfile and ParamsFrom without an index.
+absl::Status CheckProfileFlags(const ProfileOptions& options);
+
+// The DescribeRequest params: the chosen profile's, every field set, with
+// align, frames, width, grid, offset and values from the flags where given.
+// With a baseline descriptor (descriptor_choice.h): align alone, and
+// InvalidArgument naming the flag when one of the others is given.
+absl::StatusOr<v1::DescriptorParams> ParamsFrom(const ProfileOptions& options,
+                                                const ChosenProfile& chosen);
+
+// FailedPrecondition, before anything is described, when `params` describe
+// records other than those of the index's profile (`stats`), naming both
+// and what to do; OK for an index without a profile.
+absl::Status CheckIndexTakes(const ChosenProfile& chosen,
+                             const v1::DescriptorParams& params,
+                             const v1::StatsResponse& stats);
 
 // Sets SearchRequest.weight_local and context_k from options.weight_local
-// and context_k where given, else from options.profile. With a baseline
-// descriptor, or a request for the global or local component, no weight is
-// set (InvalidArgument for --weight_local); a component also drops the
-// profile's context_k (contextual ranking is the hybrid ranking's). Call
-// after setting request->component().
+// and context_k where given; else from a profile not the index's (which the
+// index applies itself). With a baseline descriptor, or a request for the
+// global or local component, no weight is set (InvalidArgument for
+// --weight_local) nor the profile's context_k. Call after setting
+// request->component().
 absl::Status SetRanking(const ProfileOptions& options,
+                        const ChosenProfile& chosen,
                         v1::SearchRequest* request);
+
+// One line saying how the results were ranked, and, for contextual ranking,
+// what that does to the distances.
+std::string DescribeRanking(const v1::Ranking& ranking);
 
 // What to do about a refusal by radish-index whose reason
 // (ErrorReasonOf, services/common/status_to_grpc.h) is `reason`, one line

@@ -26,6 +26,7 @@ constexpr char kQueryUsage[] =
     "                    [--profile radish|paper] [--weight_local W] "
     "[--context_k K] [--json]";
 
+// Everything but the ranking, which needs the index's profile.
 absl::Status FillOptions(const QueryOptions& options,
                          v1::SearchRequest* request) {
   const int k = options.k;
@@ -52,7 +53,7 @@ absl::Status FillOptions(const QueryOptions& options,
     return absl::InvalidArgumentError(
         "--component must be hybrid, global or local");
   }
-  return SetRanking(options.common.profile, request);
+  return CheckProfileFlags(options.common.profile);
 }
 
 // The --poses value as DescribeRequest.poses.
@@ -89,12 +90,24 @@ int RunQuery(const QueryOptions& options, const Args& args,
     return Fail(io, "query",
                 absl::StrCat(poses.status().message(), "\n", kQueryUsage), 2);
   }
+  IndexClient index = MakeIndexClient(common.services);
+  absl::StatusOr<v1::StatsResponse> stats = index.Stats();
+  if (!stats.ok())
+    return Fail(io, "query", std::string(stats.status().message()), 1);
+  absl::StatusOr<ChosenProfile> chosen = ChooseProfile(common.profile, &*stats);
+  if (!chosen.ok())
+    return Fail(io, "query", std::string(chosen.status().message()), 2);
+  if (absl::Status s = SetRanking(common.profile, *chosen, &request); !s.ok())
+    return Fail(io, "query", absl::StrCat(s.message(), "\n", kQueryUsage), 2);
   if (!id.empty()) {
     request.set_id(id);
   } else {
-    absl::StatusOr<v1::DescriptorParams> params = ParamsFrom(common.profile);
+    absl::StatusOr<v1::DescriptorParams> params =
+        ParamsFrom(common.profile, *chosen);
     if (!params.ok())
       return Fail(io, "query", std::string(params.status().message()), 2);
+    if (absl::Status s = CheckIndexTakes(*chosen, *params, *stats); !s.ok())
+      return Fail(io, "query", std::string(s.message()), 1);
     if (*poses > 1 && params->pose_group() > 1) {
       return Fail(io, "query",
                   "--poses is not needed: the profile's records are compared "
@@ -110,7 +123,8 @@ int RunQuery(const QueryOptions& options, const Args& args,
                   2);
     }
     absl::StatusOr<v1::DescribeResponse> d =
-        MakeExtractorClient(common).DescribeFilePoses(args[0], *params, *poses);
+        MakeExtractorClient(common, *chosen)
+            .DescribeFilePoses(args[0], *params, *poses);
     if (!d.ok()) {
       return Fail(io, "query",
                   absl::StrCat(args[0], ": ", d.status().message()), 1);
@@ -125,7 +139,6 @@ int RunQuery(const QueryOptions& options, const Args& args,
   // The header comes with the first result, so a refused search prints
   // only its error.
   bool header = json;
-  IndexClient index = MakeIndexClient(common.services);
   absl::Status s = index.Search(request, [&](const v1::SearchResult& r) {
     if (!header) {
       io.out << absl::StrFormat("%5s  %-24s %12s %12s %12s\n", "rank", "id",
@@ -145,6 +158,9 @@ int RunQuery(const QueryOptions& options, const Args& args,
                                 r.d_local());
     }
     io.out.flush();
+  }, [&](const v1::Ranking& ranking) {
+    // Before the table: distances read differently under contextual ranking.
+    if (!json) io.out << DescribeRanking(ranking) << "\n";
   });
   if (!s.ok()) {
     const std::string hint = IdentityMismatchHint(ErrorReasonOf(s));

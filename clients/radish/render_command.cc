@@ -17,10 +17,15 @@ int RunRender(const CommonOptions& options, const Args& paths,
   if (paths.size() != 1 || out.empty()) {
     return Fail(io, "render", "usage: radish render MESH --out DIR", 2);
   }
-  absl::StatusOr<v1::DescriptorParams> params = ParamsFrom(options.profile);
+  // No index to ask: --profile, or the default.
+  absl::StatusOr<ChosenProfile> chosen = ChooseProfile(options.profile, nullptr);
+  if (!chosen.ok())
+    return Fail(io, "render", std::string(chosen.status().message()), 2);
+  absl::StatusOr<v1::DescriptorParams> params =
+      ParamsFrom(options.profile, *chosen);
   if (!params.ok())
     return Fail(io, "render", std::string(params.status().message()), 2);
-  ExtractorClient client = MakeExtractorClient(options);
+  ExtractorClient client = MakeExtractorClient(options, *chosen);
   absl::StatusOr<v1::RenderViewsResponse> views =
       client.RenderFile(paths[0], *params);
   if (!views.ok()) {

@@ -23,7 +23,7 @@ int RunStats(const CommonOptions& options, const Args& args,
   absl::StatusOr<v1::StatsResponse> st = index.Stats();
   if (!st.ok()) return Fail(io, "stats", std::string(st.status().message()), 1);
   if (options.json) {
-    const Json stats = {
+    Json stats = {
         {"count", st->count()},
         {"descriptor_version", st->descriptor_version()},
         {"params", st->params_key()},
@@ -42,12 +42,29 @@ int RunStats(const CommonOptions& options, const Args& args,
         {"recovery", st->recovery()},
         {"context_radii", st->context_radii()},
         {"address", index.address()}};
+    if (st->has_profile()) {
+      const v1::IndexProfile& p = st->profile();
+      stats["profile"] = {{"name", p.name()},
+                          {"descriptor_kind", p.descriptor_kind()},
+                          {"weight_local", p.weight_local()},
+                          {"context_k", p.context_k()}};
+    }
     io.out << JsonLine(stats) << "\n";
     return 0;
   }
   std::ostream& out = io.out;
   out << "radish-index at " << index.address() << "\n";
   out << absl::StrFormat("  models       %lu\n", st->count());
+  if (st->has_profile()) {
+    const v1::IndexProfile& p = st->profile();
+    out << absl::StrFormat("  profile      %s (w %g, %s)\n", p.name(),
+                           p.weight_local(),
+                           p.context_k() > 0
+                               ? absl::StrCat("contextual k ", p.context_k())
+                               : std::string("no contextual ranking"));
+  } else {
+    out << "  profile      none yet (the first records give it one)\n";
+  }
   if (!st->descriptor_version().empty()) {
     out << absl::StrFormat("  descriptor   %s (%s)\n", st->descriptor_version(),
                            st->params_key());

@@ -39,12 +39,12 @@ absl::StatusOr<Alignment> AlignmentFromProto(int a, absl::string_view field) {
 absl::StatusOr<DescriptorParams> ParamsFromProto(
     const v1::DescriptorParams& proto, const DescriptorParams& defaults) {
   DescriptorParams p = defaults;
-  if (proto.bin_degrees() != 0) p.bin_degrees = proto.bin_degrees();
-  if (proto.grid() != 0) p.grid = static_cast<int>(proto.grid());
-  if (proto.gray_offset() != 0) p.gray_offset = proto.gray_offset();
-  if (proto.image_size() != 0)
+  if (proto.has_bin_degrees()) p.bin_degrees = proto.bin_degrees();
+  if (proto.has_grid()) p.grid = static_cast<int>(proto.grid());
+  if (proto.has_gray_offset()) p.gray_offset = proto.gray_offset();
+  if (proto.has_image_size())
     p.image_size = static_cast<int>(proto.image_size());
-  if (proto.views() != 0) p.views = static_cast<int>(proto.views());
+  if (proto.has_views()) p.views = static_cast<int>(proto.views());
   if (proto.align() != v1::ALIGNMENT_UNSPECIFIED) {
     absl::StatusOr<Alignment> a = AlignmentFromProto(proto.align(), "align");
     if (!a.ok()) return a.status();
@@ -65,14 +65,14 @@ absl::StatusOr<DescriptorParams> ParamsFromProto(
   }
   // As grid and views: an out-of-range value (a cast may make it negative)
   // is refused by ValidateParams below.
-  if (proto.cube_cells() != 0)
+  if (proto.has_cube_cells())
     p.cube_cells = static_cast<int>(proto.cube_cells());
-  if (proto.harmonic_shells() != 0)
+  if (proto.has_harmonic_shells())
     p.harmonic_shells = static_cast<int>(proto.harmonic_shells());
-  if (proto.harmonic_bands() != 0)
+  if (proto.has_harmonic_bands())
     p.harmonic_bands = static_cast<int>(proto.harmonic_bands());
-  if (proto.harmonic_scale() != 0) p.harmonic_scale = proto.harmonic_scale();
-  if (proto.pose_group() != 0)
+  if (proto.has_harmonic_scale()) p.harmonic_scale = proto.harmonic_scale();
+  if (proto.has_pose_group())
     p.pose_group = static_cast<int>(proto.pose_group());
   switch (proto.values()) {
     case v1::VALUES_UNSPECIFIED:

@@ -8,7 +8,8 @@
 
 namespace radish {
 
-// Fields left at 0 / UNSPECIFIED / empty take `defaults`; the result is
+// Fields left unset (UNSPECIFIED, frames empty) take `defaults`; a field
+// set is that value, 0 included. The result is
 // validated (InvalidArgumentError naming the field). frames without align
 // take align from frames[0]; align without frames is that single frame.
 absl::StatusOr<DescriptorParams> ParamsFromProto(

@@ -13,6 +13,7 @@
 #include "services/common/server_flags.h"
 #include "services/common/server_main.h"
 #include "services/extractor/describer_pool.h"
+#include "services/extractor/descriptor/record/profile.h"
 #include "services/extractor/extractor_metrics.h"
 #include "services/extractor/extractor_service.h"
 #include "spdlog/spdlog.h"
@@ -33,6 +34,9 @@ ABSL_FLAG(int64_t, max_faces, 5'000'000,
 ABSL_FLAG(int64_t, max_message_bytes, 0,
           "largest gRPC message received or sent, in bytes; 0: "
           "--max_mesh_bytes + 1 MiB (room for the largest mesh)");
+ABSL_FLAG(std::string, profile, radish::kDefaultProfile,
+          "the profile (radish or paper) whose descriptor parameters a "
+          "request's unset fields take");
 ABSL_FLAG(std::string, metrics_listen, "127.0.0.1:9151",
           "HOST:PORT serving Prometheus metrics at /metrics; empty: none");
 
@@ -54,6 +58,12 @@ int main(int argc, char** argv) {
   if (!radish::ParseRendererKind(absl::GetFlag(FLAGS_renderer), &kind)) {
     spdlog::error("--renderer must be auto, egl or cpu, not '{}'",
                   absl::GetFlag(FLAGS_renderer));
+    return 2;
+  }
+  absl::StatusOr<radish::Profile> profile =
+      radish::ProfileNamed(absl::GetFlag(FLAGS_profile));
+  if (!profile.ok()) {
+    spdlog::error("--profile: {}", std::string(profile.status().message()));
     return 2;
   }
   const int64_t max_bytes = absl::GetFlag(FLAGS_max_mesh_bytes);
@@ -109,6 +119,7 @@ int main(int argc, char** argv) {
   }
 
   radish::ExtractorServiceOptions options;
+  options.defaults = profile->params;
   options.mesh_limits.max_bytes = static_cast<uint64_t>(max_bytes);
   options.mesh_limits.max_faces = static_cast<uint64_t>(max_faces);
   options.max_stream_items = common->max_stream_items;

@@ -2,7 +2,9 @@
 add_library(radish_index_service STATIC
   convert.cc index_service.cc insert_committer.cc index_metrics.cc
   record_bounds.cc
-  record_poses.cc)
+  record_options.cc
+  record_poses.cc
+  record_profile.cc)
 target_link_libraries(radish_index_service
   PUBLIC radish_index radish_descriptor_convert radish_proto radish_service_common
   radish_service_metrics radish_record

@@ -8,6 +8,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "services/common/descriptor_convert.h"
+#include "services/index/record_profile.h"
 
 namespace radish {
 namespace {
@@ -223,7 +224,8 @@ absl::Status DecodeItemExtras(
 }
 
 absl::StatusOr<index::SearchOptions> SearchOptionsFromProto(
-    const v1::SearchRequest& request, int max_k) {
+    const v1::SearchRequest& request, int max_k,
+    const std::optional<index::IndexProfile>& profile) {
   if (request.k() == 0 || request.k() > static_cast<uint32_t>(max_k)) {
     return absl::InvalidArgumentError(
         absl::StrCat("k = ", request.k(), " is out of range; it must be 1..",
@@ -248,9 +250,38 @@ absl::StatusOr<index::SearchOptions> SearchOptionsFromProto(
   }
   o.checks = static_cast<int>(std::min(request.checks(), kIntMax));
   // 0 is proto3's unset; the library names any other bad value.
-  if (request.weight_local() != 0) o.weight_local = request.weight_local();
-  o.context_k = static_cast<int>(std::min(request.context_k(), kIntMax));
+  if (request.weight_local() != 0) {
+    o.weight_local = request.weight_local();
+  } else if (profile) {
+    o.weight_local = profile->weight_local;
+  }
+  if (request.has_context_k()) {
+    o.context_k = static_cast<int>(std::min(request.context_k(), kIntMax));
+  } else if (profile && o.component == index::Component::kHybrid &&
+             o.normalisation == index::Normalisation::kGlobal) {
+    o.context_k = profile->context_k;
+  }
   return o;
+}
+
+void RankingToProto(const index::SearchOptions& options, v1::Ranking* proto) {
+  switch (options.component) {
+    case index::Component::kHybrid:
+      proto->set_component(v1::COMPONENT_HYBRID);
+      break;
+    case index::Component::kGlobal:
+      proto->set_component(v1::COMPONENT_GLOBAL);
+      break;
+    case index::Component::kLocal:
+      proto->set_component(v1::COMPONENT_LOCAL);
+      break;
+  }
+  proto->set_normalisation(options.normalisation ==
+                                   index::Normalisation::kPerQuery
+                               ? v1::NORMALISATION_PER_QUERY
+                               : v1::NORMALISATION_GLOBAL);
+  proto->set_weight_local(options.weight_local);
+  proto->set_context_k(static_cast<uint32_t>(options.context_k));
 }
 
 void ResultToProto(const index::SearchResult& result, uint32_t rank,
@@ -288,6 +319,7 @@ void StatsToProto(const index::IndexStats& stats, const std::string& data_dir,
   proto->set_snapshot_bytes(stats.backend.store.snapshot_bytes);
   proto->set_max_k(static_cast<uint32_t>(max_k));
   proto->set_recovery(RecoveryText(stats.backend.store.recovery));
+  if (stats.profile) IndexProfileToProto(*stats.profile, proto->mutable_profile());
 }
 
 }  // namespace radish

@@ -6,6 +6,7 @@
 #define RADISH_SERVICES_INDEX_CONVERT_H_
 
 #include <cstdint>
+#include <optional>
 #include <string>
 
 #include "absl/status/status.h"
@@ -13,6 +14,7 @@
 #include "absl/strings/string_view.h"
 #include "index/descriptor_record.h"
 #include "index/index.h"
+#include "index/index_profile.h"
 #include "index/search/search_options.h"
 #include "radish/v1/index.pb.h"
 #include "services/extractor/descriptor/record/descriptor.h"
@@ -52,9 +54,15 @@ absl::Status DecodeItemExtras(
 
 // A search request's knobs as SearchOptions. InvalidArgument naming the
 // field and its range for k = 0, k > max_k and unknown enum values; 0 in
-// candidate_factor / checks keeps the library's default.
+// candidate_factor / checks keeps the library's default. weight_local 0 and
+// an unset context_k take `profile`'s (the index's), context_k only where
+// the search can have it (hybrid component, global normalisation).
 absl::StatusOr<index::SearchOptions> SearchOptionsFromProto(
-    const v1::SearchRequest& request, int max_k);
+    const v1::SearchRequest& request, int max_k,
+    const std::optional<index::IndexProfile>& profile);
+
+// How `options` rank, for SearchResponse.ranking.
+void RankingToProto(const index::SearchOptions& options, v1::Ranking* proto);
 
 // `rank` is 1-based.
 void ResultToProto(const index::SearchResult& result, uint32_t rank,

@@ -176,7 +176,7 @@ class SearchReactor final
  private:
   absl::Status Prepare(const v1::SearchRequest& request, int max_k) {
     absl::StatusOr<index::SearchOptions> options =
-        SearchOptionsFromProto(request, max_k);
+        SearchOptionsFromProto(request, max_k, index_->Profile());
     if (!options.ok()) return options.status();
     options_ = *options;
     switch (request.query_case()) {
@@ -240,8 +240,9 @@ class SearchReactor final
     WriteNext();
   }
 
+  // The first message carries the ranking, and goes even with no results.
   void WriteNext() {
-    if (next_ == results_.size()) {
+    if (next_ == results_.size() && ranking_sent_) {
       Finish(grpc::Status::OK);
       return;
     }
@@ -253,6 +254,10 @@ class SearchReactor final
       return;
     }
     chunk_.Clear();
+    if (!ranking_sent_) {
+      RankingToProto(options_, chunk_.mutable_ranking());
+      ranking_sent_ = true;
+    }
     const size_t end = std::min(results_.size(), next_ + per_message_);
     for (; next_ < end; ++next_) {
       ResultToProto(results_[next_], static_cast<uint32_t>(next_ + 1),
@@ -275,6 +280,7 @@ class SearchReactor final
   std::string query_id_;
   std::vector<index::SearchResult> results_;
   size_t next_ = 0;           // results already written
+  bool ranking_sent_ = false;
   v1::SearchResponse chunk_;  // the write in flight
 };
 

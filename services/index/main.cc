@@ -19,8 +19,8 @@
 #include "services/common/server_main.h"
 #include "services/index/index_metrics.h"
 #include "services/index/index_service.h"
-#include "services/index/record_bounds.h"
-#include "services/index/record_poses.h"
+#include "services/index/record_options.h"
+#include "services/index/record_profile.h"
 #include "spdlog/spdlog.h"
 
 ABSL_FLAG(std::string, listen, "127.0.0.1:50052",
@@ -33,6 +33,11 @@ ABSL_FLAG(std::string, prefilter,
           "flann-kmeans:branching=B,iterations=I,checks=C or "
           "flann-hc:branching=B,trees=T,leaf=L,checks=C");
 ABSL_FLAG(int, max_k, 10000, "largest k a search may ask for");
+ABSL_FLAG(std::string, profile, "",
+          "create the index with this profile (radish or paper): it then "
+          "takes only that profile's records, and clients describe and "
+          "search with it by default; empty: a new index takes its first "
+          "records' profile. An index keeps its profile for life");
 ABSL_FLAG(int, workers, 0, "search and delete workers; 0: one per core");
 ABSL_FLAG(uint64_t, compact_log_bytes, uint64_t{256} << 20,
           "compact (snapshot the live set, start a new log) once the log "
@@ -91,8 +96,17 @@ int main(int argc, char** argv) {
                         common->gate_options());
   radish::index::IndexOptions options;
   options.backend.prefilter = absl::GetFlag(FLAGS_prefilter);
-  options.pose_permutations = radish::RecordPoses;
-  options.value_bounds = radish::RecordBounds;
+  radish::UseRecordLibrary(&options);
+  std::optional<radish::index::IndexProfile> profile;
+  if (const std::string name = absl::GetFlag(FLAGS_profile); !name.empty()) {
+    absl::StatusOr<radish::index::IndexProfile> named =
+        radish::IndexProfileNamed(name);
+    if (!named.ok()) {
+      spdlog::error("--profile: {}", std::string(named.status().message()));
+      return 2;
+    }
+    profile = *std::move(named);
+  }
   options.max_k = max_k;
   options.store.compact_log_bytes = absl::GetFlag(FLAGS_compact_log_bytes);
   const std::string data = absl::GetFlag(FLAGS_data);
@@ -137,12 +151,21 @@ int main(int argc, char** argv) {
     // A bad flag is a usage error; anything else is the data's.
     return index.status().code() == absl::StatusCode::kInvalidArgument ? 2 : 1;
   }
+  if (profile) {
+    if (absl::Status s = (*index)->SetProfile(*profile); !s.ok()) {
+      spdlog::error("--profile {} for {}: {}", profile->name, data,
+                    std::string(s.message()));
+      return 2;
+    }
+  }
   const radish::index::IndexStats stats = (*index)->Stats();
   const radish::index::RecoveryReport& rec = stats.backend.store.recovery;
   spdlog::info("opened {}: {} items, {} log batches replayed{}, pre-filter {}",
                data, stats.count, rec.batches_replayed,
                rec.snapshot_loaded ? " after a snapshot" : "",
                stats.backend.prefilter);
+  spdlog::info("profile {}", stats.profile ? stats.profile->ToString()
+                                           : "none yet (the first records')");
   if (rec.tail_dropped) {
     spdlog::warn("dropped a torn tail of {} bytes at byte {} of {}: {}",
                  rec.tail_dropped_bytes, rec.tail_offset, rec.tail_file,

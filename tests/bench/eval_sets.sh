@@ -39,8 +39,8 @@ per set in the output folder.
   --ingest_args STR  extra flags for every \`radish ingest\`, split on spaces
   --eval_args STR    extra flags for radish's \`radish eval\` (not the
                      baselines', whose matrices are fixed), split on spaces;
-                     an index holds one profile, so a --profile given to
-                     ingest belongs in both
+                     eval reads the profile ingest gave the index, so only
+                     ranking flags (--weight_local, --context_k) go here
   --help             this text
 
 example: tests/bench/eval_sets.sh --sets dev --ingest_args "--grid 3" --eval_args "--context_k 0"

@@ -13,6 +13,7 @@ if(RADISH_SYSTEM_PYTHON)
   set(RADISH_PY_ENV
     "RADISH_EXTRACTOR_BIN=$<TARGET_FILE:radish-extractor>"
     "RADISH_INDEX_BIN=$<TARGET_FILE:radish-index>"
+    "RADISH_CLI_BIN=$<TARGET_FILE:radish>"
     "RADISH_PY_GEN_DIR=${CMAKE_BINARY_DIR}/python-gen")
   foreach(name extractor_client index_client security)
     add_test(NAME python_${name}_test

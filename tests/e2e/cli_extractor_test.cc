@@ -138,7 +138,8 @@ TEST_F(CliExtractorTest, DescribeFramesAndSqrtValuesFlags) {
                            "--profile=fast", mesh},
                           &out),
       2);
-  EXPECT_THAT(out, HasSubstr("--profile must be radish"));
+  EXPECT_THAT(out, HasSubstr("--profile: unknown profile 'fast'; the "
+                              "profiles are radish, paper"));
 
   // A name the CLI does not know fails before any call; a list the server
   // refuses fails with the server's reason.

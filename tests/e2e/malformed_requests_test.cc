@@ -78,7 +78,9 @@ class MalformedRequestsTest : public ::testing::Test {
         absl::StrCat("127.0.0.1:", testing::FreeLoopbackPort());
     extractor_process_ = new testing::Subprocess(
         {RADISH_EXTRACTOR_BIN, "--listen=" + extractor_addr, "--workers=1",
-         "--renderer=cpu", "--metrics_listen=", "--max_mesh_bytes=1048576"},
+         "--renderer=cpu", "--metrics_listen=", "--max_mesh_bytes=1048576",
+         // spec's record: the smallest, and what these cases are sized by.
+         "--profile=paper"},
         *root_ + "/extractor.log");
     index_process_ = new testing::Subprocess(
         {RADISH_INDEX_BIN, "--listen=" + index_addr,
@@ -362,13 +364,11 @@ TEST_F(MalformedRequestsTest, ExtractorRefusesAbsurdParams) {
   }
 }
 
-TEST_F(MalformedRequestsTest, ZeroParamsMeanTheServerDefaults) {
-  // proto3 cannot tell 0 from unset: image size 0 and grid 0 are "default".
+// Presence tells "the server's default" from a value: unset fields take
+// the defaults, and a field set to 0 is 0, refused where 0 is out of range.
+TEST_F(MalformedRequestsTest, UnsetParamsAreTheDefaultsAndZeroIsAValue) {
   v1::DescribeRequest request;
   *request.mutable_mesh() = GoodMesh();
-  request.mutable_params()->set_image_size(0);
-  request.mutable_params()->set_grid(0);
-  request.mutable_params()->set_bin_degrees(0);
   v1::DescribeResponse response;
   grpc::Status s = Describe(request, &response);
   ASSERT_TRUE(s.ok()) << s.error_message();
@@ -376,6 +376,17 @@ TEST_F(MalformedRequestsTest, ZeroParamsMeanTheServerDefaults) {
   EXPECT_EQ(response.record().params().grid(), 3u);
   EXPECT_EQ(response.record().params().bin_degrees(), 30);
   EXPECT_EQ(response.record().global_size(), 72);
+  for (const char* field : {"image_size", "grid", "bin_degrees"}) {
+    v1::DescribeRequest zero = request;
+    v1::DescriptorParams* p = zero.mutable_params();
+    if (std::string(field) == "image_size") p->set_image_size(0);
+    if (std::string(field) == "grid") p->set_grid(0);
+    if (std::string(field) == "bin_degrees") p->set_bin_degrees(0);
+    s = Describe(zero, &response);
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << field;
+    EXPECT_THAT(s.error_message(), HasSubstr(field));
+  }
+  ExpectExtractorServes();
 }
 
 TEST_F(MalformedRequestsTest, ExtractorStreamAnswersBadItemsAndGoesOn) {

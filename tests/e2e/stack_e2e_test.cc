@@ -364,11 +364,17 @@ TEST_F(StackE2eTest, RotatedCopiesUnderTheDefaultProfileAndWithPoses) {
   };
   ASSERT_EQ(paper({"ingest", "--json", root_ + "/meshes"}, &out), 0) << out;
   ASSERT_EQ(paper({"ingest", "--json", stored}, &out), 0) << out;
-  // The default profile's query against the paper index: refused, with
-  // what to do about it.
-  EXPECT_EQ(Cli({"query", query, "--index=" + paper_addr}, &out), 1) << out;
-  EXPECT_THAT(out, HasSubstr("hint:"));
-  EXPECT_THAT(out, HasSubstr("--profile"));
+  // The index keeps its profile: a query with no flags uses it (and says
+  // how it ranks); asking for another profile is refused, naming both.
+  EXPECT_EQ(Cli({"query", query, "--index=" + paper_addr, "-k", "3"}, &out), 0)
+      << out;
+  EXPECT_THAT(out, HasSubstr("distance is spec's d"));
+  EXPECT_EQ(Cli({"query", query, "--index=" + paper_addr, "--profile=radish"},
+                &out),
+            1)
+      << out;
+  EXPECT_THAT(out, HasSubstr("the index's profile is paper"));
+  EXPECT_THAT(out, HasSubstr("drop --profile"));
   ASSERT_EQ(paper({"query", query, "-k", "5", "--json"}, &out), 0) << out;
   std::vector<std::string> plain = results(out);
   ASSERT_EQ(plain.size(), 5u) << out;

@@ -23,3 +23,4 @@ radish_add_test(radish_index_log_damage_test SOURCES storage/log_damage_test.cc 
 radish_add_test(radish_index_log_store_lock_test SOURCES storage/log_store_lock_test.cc LIBS radish_index)
 radish_add_test(radish_index_log_salvage_test SOURCES storage/log_salvage_test.cc LIBS radish_index)
 radish_add_test(radish_index_error_reason_test SOURCES error_reason_test.cc LIBS radish_index)
+radish_add_test(radish_index_profile_test SOURCES index_profile_test.cc LIBS radish_index)

@@ -47,14 +47,28 @@ class ExtractorClientTest(unittest.TestCase):
         if code != 0:
             raise AssertionError("radish-extractor exited %d on SIGTERM" % code)
 
-    def test_describe_gives_the_spec_record(self):
+    def test_describe_gives_the_spec_record_when_asked(self):
+        params, _ = radish_client.profile("paper")
         with radish_client.Extractor(self.addr) as ex:
-            d = ex.describe(data=CUBE_OBJ, filename="cube.obj")
+            d = ex.describe(data=CUBE_OBJ, filename="cube.obj", params=params)
         self.assertEqual(d.version, "radish-rd/1")
         self.assertEqual(len(getattr(d, "global")), 72)
         self.assertEqual(len(d.local), 468)
         self.assertEqual(d.facts.triangles, 12)
         self.assertAlmostEqual(d.facts.bounding_ball.radius, 3 ** 0.5, places=6)
+
+    def test_the_default_is_the_radish_profile(self):
+        with radish_client.Extractor(self.addr) as ex:
+            d = ex.describe(data=CUBE_OBJ, filename="cube.obj")
+            # A field set to 0 is that value, not "the default": spec's bins.
+            bins = ex.describe(data=CUBE_OBJ, filename="cube.obj",
+                               params=radish_client.descriptor_pb2.DescriptorParams(
+                                   cube_cells=0, harmonic_shells=0, pose_group=1))
+        self.assertEqual(d.params.pose_group, 48)
+        self.assertEqual(d.params.align, radish_client.descriptor_pb2.ALIGNMENT_CPCA)
+        self.assertEqual((len(getattr(d, "global")), len(d.local)), (310, 936))
+        self.assertEqual(bins.params.cube_cells, 0)
+        self.assertEqual((len(getattr(bins, "global")), len(bins.local)), (72, 936))
 
     def test_bad_mesh_is_invalid_argument(self):
         with radish_client.Extractor(self.addr) as ex:

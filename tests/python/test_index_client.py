@@ -1,6 +1,6 @@
 """The Python client against real radish-extractor and radish-index processes.
 
-Run by CTest with RADISH_EXTRACTOR_BIN and RADISH_INDEX_BIN set; uses only
+Run by CTest with RADISH_EXTRACTOR_BIN, RADISH_INDEX_BIN and RADISH_CLI_BIN set; uses only
 Debian's python3-grpcio and python3-grpc-tools and radish's .proto files.
 """
 import os
@@ -150,7 +150,8 @@ class IndexClientTest(unittest.TestCase):
         self.assertEqual(stored.id, "brick")
         self.assertEqual(stored.metadata["path"], os.path.join(self.tmp, "brick.obj"))
 
-        query = self.extractor.describe(os.path.join(self.tmp, "brick.obj"))
+        query = self.extractor.describe(os.path.join(self.tmp, "brick.obj"),
+                                        params=self.index.describe_params())
         for exact in (True, False):
             with self.subTest(by="descriptor", exact=exact):
                 self.assert_ranked(list(self.index.search(record=query, k=10, exact=exact)),
@@ -163,28 +164,65 @@ class IndexClientTest(unittest.TestCase):
         self.assertEqual([r.rank for r in top], [1, 2])
         self.assertEqual(top[0].id, "cube")
 
-    def test_the_radish_profile_end_to_end(self):
-        params, knobs = radish_client.profile("radish")
+    def cli(self, *args):
+        """Runs the radish CLI against this test's services; (code, stdout)."""
+        proc = subprocess.run(
+            [os.environ["RADISH_CLI_BIN"], "--extractor", self.extractor_addr,
+             "--index", self.index_addr] + list(args),
+            stdout=subprocess.PIPE, stderr=subprocess.PIPE, timeout=120)
+        return proc.returncode, proc.stdout.decode() + proc.stderr.decode()
+
+    def test_an_index_filled_by_the_cli_defaults_needs_no_profile_anywhere(self):
+        code, out = self.cli("ingest", self.tmp)
+        self.assertEqual(code, 0, out)
+        profile = self.index.profile()
+        self.assertIsNotNone(profile)
+        self.assertEqual(profile.name, "radish")
+        self.assertEqual((profile.weight_local, profile.context_k), (0.6, 20))
+        self.assertIn("poses=48", profile.params_key)
+        stored = self.index.get("brick").record
+        self.assertEqual((len(getattr(stored, "global")), len(stored.local)), (310, 936))
+        # Python: no profile argument; the servers' default is the same.
+        for params in (self.index.describe_params(), None):
+            query = self.extractor.describe(os.path.join(self.tmp, "brick.obj"),
+                                            params=params)
+            self.assert_ranked(list(self.index.search(record=query, k=10)), "brick")
+        self.assert_ranked(list(self.index.search(id="cube", k=10)), "cube")
+        # The CLI: no flags, and it says how it ranked.
+        code, out = self.cli("query", os.path.join(self.tmp, "beam.obj"), "-k", "3")
+        self.assertEqual(code, 0, out)
+        self.assertIn("contextual over k = 20 neighbours", out)
+        self.assertIn("beam", out.splitlines()[2])
+
+    def test_a_paper_index_end_to_end(self):
+        params, knobs = radish_client.profile("paper")
+        self.assertEqual(knobs, {"weight_local": 0.5, "context_k": 0})
         outcome = radish_client.ingest(self.extractor, self.index, self.paths,
                                        params=params)
         self.assertEqual({p: e for p, e in outcome.items() if e is not None}, {})
-        stats = self.index.stats()
-        self.assertIn("align=cpca", stats.params_key)
-        self.assertIn("poses=48", stats.params_key)
-        self.assertIn("values=sqrt", stats.params_key)
+        self.assertEqual(self.index.profile().name, "paper")
+        self.assertEqual(self.index.stats().params_key,
+                         "bin=30,grid=3,offset=0,width=256,align=none,views=13")
         stored = self.index.get("brick").record
-        self.assertEqual((len(getattr(stored, "global")), len(stored.local)), (310, 936))
-        query = self.extractor.describe(os.path.join(self.tmp, "brick.obj"), params=params)
-        self.assert_ranked(list(self.index.search(record=query, k=10, **knobs)), "brick")
-        self.assert_ranked(list(self.index.search(id="cube", k=10, **knobs)), "cube")
-        # The servers' defaults (paper) are another identity: refused, named.
+        self.assertEqual((len(getattr(stored, "global")), len(stored.local)), (72, 468))
+        # Later ingests and queries take the index's profile unasked.
+        more = os.path.join(self.tmp, "more")
+        os.makedirs(more)
+        shutil.copy(os.path.join(self.tmp, "cube.obj"), os.path.join(more, "cube2.obj"))
+        outcome = radish_client.ingest(self.extractor, self.index,
+                                       [os.path.join(more, "cube2.obj")])
+        self.assertEqual(list(outcome.values()), [None])
+        query = self.extractor.describe(os.path.join(self.tmp, "brick.obj"),
+                                        params=self.index.describe_params())
+        results = list(self.index.search(record=query, k=10))
+        self.assertEqual(results[0].id, "brick")
+        # The servers' defaults (radish) are another identity: refused, named.
         with self.assertRaises(grpc.RpcError) as caught:
             list(self.index.search(record=self.extractor.describe(
                 os.path.join(self.tmp, "cube.obj")), k=3))
         self.assertEqual(caught.exception.code(), grpc.StatusCode.FAILED_PRECONDITION)
         self.assertEqual(radish_client.error_reason(caught.exception),
                          radish_client.error_reason_pb2.IDENTITY_MISMATCH)
-        self.assertEqual(radish_client.profile("paper")[1], {})
         with self.assertRaises(ValueError):
             radish_client.profile("fast")
 

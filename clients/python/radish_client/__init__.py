@@ -1,17 +1,24 @@
 """A minimal Python client for radish-extractor and radish-index.
 
-It uses only Debian's python3-grpcio and python3-grpc-tools and radish's
-.proto files: the stubs are generated from proto/ into a cache folder the
-first time they are needed, so nothing generated is committed and no radish
-code is shared with the C++ side.
+It uses only Debian's python3-grpcio and python3-protobuf, and radish's
+.proto files: the stubs are generated from proto/ (with protoc and
+grpc_python_plugin, Debian's protobuf-compiler-grpc, which the C++ build
+needs too) into a cache folder the first time they are needed, so nothing
+generated is committed and no radish code is shared with the C++ side.
 
     from radish_client import Extractor, Index, ingest
     with Extractor("127.0.0.1:50051") as ex, Index("127.0.0.1:50052") as ix:
-        d = ex.describe("chair.obj")
-        print(d.version, len(getattr(d, "global")), len(d.local))
         ingest(ex, ix, ["chair.obj", "table.obj"])   # ids "chair", "table"
+        d = ex.describe("chair.obj", params=ix.describe_params())
+        print(d.version, len(getattr(d, "global")), len(d.local))
         for r in ix.search(record=d, k=5):
             print(r.rank, r.id, r.distance)
+
+An index owns its profile (Index.profile(): the records it takes and its
+default ranking): ingest() describes with it, describe_params() gives it
+for Extractor.describe, and a search leaves the ranking to the index unless
+weight_local or context_k are passed. A new index takes its first records'
+profile; the servers' default is the `radish` profile, as the CLI's.
 
 Over TLS and with a bearer token (the token defaults to $RADISH_TOKEN):
 
@@ -31,8 +38,9 @@ _PROTOS = ["radish/v1/descriptor.proto", "radish/v1/error_reason.proto",
 
 def _generated_dir():
     """Generates the Python stubs once per proto content; returns the folder."""
-    from grpc_tools import protoc  # Debian: python3-grpc-tools
     import hashlib
+    import shutil
+    import subprocess
     root = os.path.abspath(_PROTO_ROOT)
     digest = hashlib.sha256()
     for p in _PROTOS:
@@ -43,14 +51,22 @@ def _generated_dir():
     out = os.path.join(os.environ.get("RADISH_PY_GEN_DIR") or tempfile.gettempdir(),
                        "radish-py-" + digest.hexdigest()[:16])
     if not os.path.exists(os.path.join(out, "radish", "v1", "extractor_pb2_grpc.py")):
+        # Debian's python3-grpc-tools bundles a protoc too old for proto3
+        # `optional`; the system's protoc (3.21) is not.
+        protoc = shutil.which("protoc")
+        plugin = shutil.which("grpc_python_plugin")
+        if protoc is None or plugin is None:
+            raise RuntimeError(
+                "radish_client needs protoc and grpc_python_plugin to generate "
+                "its stubs: apt-get install protobuf-compiler-grpc")
         os.makedirs(out, exist_ok=True)
-        import grpc_tools
-        well_known = os.path.join(os.path.dirname(grpc_tools.__file__), "_proto")
-        args = ["protoc", "-I" + root, "--python_out=" + out, "--grpc_python_out=" + out]
-        if os.path.isdir(well_known):
-            args.append("-I" + well_known)
-        if protoc.main(args + [os.path.join(root, p) for p in _PROTOS]) != 0:
-            raise RuntimeError("protoc failed on " + root)
+        args = [protoc, "-I" + root, "--python_out=" + out,
+                "--grpc_python_out=" + out,
+                "--plugin=protoc-gen-grpc_python=" + plugin]
+        done = subprocess.run(args + [os.path.join(root, p) for p in _PROTOS],
+                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+        if done.returncode != 0:
+            raise RuntimeError("protoc failed on %s:\n%s" % (root, done.stdout.decode()))
         for pkg in ("radish", os.path.join("radish", "v1")):
             open(os.path.join(out, pkg, "__init__.py"), "a").close()
     return out
@@ -169,20 +185,26 @@ class Extractor(_Client):
         return extractor_pb2.MeshData(
             data=data, filename=filename or os.path.basename(path or ""))
 
-    def describe(self, path=None, data=None, filename=None, params=None):
-        """The radish.v1.Descriptor of a mesh file (or of its bytes)."""
+    def describe(self, path=None, data=None, filename=None, params=None,
+                 descriptor_kind=""):
+        """The radish.v1.Descriptor of a mesh file (or of its bytes).
+
+        params: DescriptorParams (e.g. Index.describe_params()); fields left
+        unset take the server's defaults (the radish profile)."""
         request = extractor_pb2.DescribeRequest(
             mesh=self._mesh(path, data, filename),
-            params=params or descriptor_pb2.DescriptorParams())
+            params=params or descriptor_pb2.DescriptorParams(),
+            descriptor_kind=descriptor_kind or "")
         return self._stub.Describe(request, timeout=self._timeout).record
 
-    def describe_many(self, paths, params=None):
+    def describe_many(self, paths, params=None, descriptor_kind=""):
         """Yields (tag, descriptor or None, error or None) over one stream."""
         def requests():
             for p in paths:
                 yield extractor_pb2.DescribeStreamRequest(
                     tag=p, mesh=self._mesh(p),
-                    params=params or descriptor_pb2.DescriptorParams())
+                    params=params or descriptor_pb2.DescriptorParams(),
+                    descriptor_kind=descriptor_kind or "")
         for r in self._stub.DescribeStream(requests(), timeout=self._timeout * len(paths)):
             if r.HasField("error"):
                 yield r.tag, None, r.error
@@ -228,13 +250,31 @@ class Index(_Client):
     def stats(self):
         return self._stub.Stats(index_pb2.StatsRequest(), timeout=self._timeout)
 
+    def profile(self):
+        """The index's radish.v1.IndexProfile, or None while it has none."""
+        stats = self.stats()
+        return stats.profile if stats.HasField("profile") else None
+
+    def describe_params(self):
+        """(DescriptorParams) that describe this index's records, for
+        Extractor.describe; None for an index without a profile yet (the
+        extractor's defaults then make the first records)."""
+        p = self.profile()
+        return p.params if p is not None else None
+
+    def descriptor_kind(self):
+        """DescribeRequest.descriptor_kind of this index's records: "hybrid",
+        a baseline's name, or None for an index without a profile yet."""
+        p = self.profile()
+        return p.descriptor_kind if p is not None else None
+
     def search(self, record=None, id=None, k=10, exact=False, **knobs):
         """Yields radish.v1.SearchResult in rank order as they stream.
 
         Give exactly one of record (a Descriptor) or id (a stored model);
         knobs are further SearchRequest fields (normalisation, component,
-        candidate_factor, checks, weight_local, context_k; profile()
-        gives the CLI's).
+        candidate_factor, checks, weight_local, context_k); weight_local and
+        context_k left out take the index's profile's.
         """
         if (record is None) == (id is None):
             raise ValueError("search takes exactly one of record or id")
@@ -277,19 +317,18 @@ def _stem(path):
 def profile(name="radish"):
     """(DescriptorParams, search knobs) of the CLI's --profile NAME.
 
-    radish: the measured default of `radish` (docs/retrieval.md): align cpca,
-    26 views, a cube-map G (3 x 3 cells a face) with harmonic shell energies
-    (16 x 16, scale 4), compared by the minimum over the 48 cube poses,
-    square-rooted values, grid 2, gray offset 0.25; searches with
-    weight_local 0.6 and context_k 20. paper: spec's paper-exact record (the
-    servers' defaults) and distance. Pass the params to describe / ingest
-    and the knobs to Index.search, and use one profile per index:
+    Only for filling a new index with a profile other than its default
+    (an index then keeps it, and ingest / describe_params / search use it
+    without being told). radish: the measured default (docs/retrieval.md):
+    align cpca, 26 views, a cube-map G (3 x 3 cells a face) with harmonic
+    shell energies (16 x 16, scale 4), compared by the minimum over the 48
+    cube poses, square-rooted values, grid 2, gray offset 0.25; searches
+    with weight_local 0.6 and context_k 20. paper: spec's paper-exact
+    record and distance, every field set:
 
-        params, knobs = profile("radish")
-        ingest(ex, ix, paths, params=params)
-        ix.search(record=ex.describe("q.obj", params=params), k=5, **knobs)
-
-    Without them the client asks for the servers' defaults (paper).
+        params, knobs = profile("paper")
+        ingest(ex, ix, paths, params=params)     # a new index: paper's
+        ix.search(record=ex.describe("q.obj", params=ix.describe_params()), k=5)
     """
     if name == "radish":
         params = descriptor_pb2.DescriptorParams(
@@ -299,7 +338,12 @@ def profile(name="radish"):
             harmonic_scale=4, pose_group=48)
         return params, {"weight_local": 0.6, "context_k": 20}
     if name == "paper":
-        return descriptor_pb2.DescriptorParams(), {}
+        params = descriptor_pb2.DescriptorParams(
+            bin_degrees=30, grid=3, gray_offset=0, image_size=256,
+            align=descriptor_pb2.ALIGNMENT_NONE, views=13,
+            values=descriptor_pb2.VALUES_RAW, cube_cells=0, harmonic_shells=0,
+            pose_group=1)
+        return params, {"weight_local": 0.5, "context_k": 0}
     raise ValueError("profile must be radish or paper, not %r" % (name,))
 
 
@@ -307,8 +351,8 @@ def ingest(extractor, index, paths, id_of=_stem, upsert=False, params=None):
     """Describes paths over one DescribeStream and inserts them over one Insert.
 
     Ids are id_of(path) (the file name without its extension by default);
-    params (a DescriptorParams, e.g. profile("radish")[0]) go to the
-    extractor, None asking for its defaults.
+    params (a DescriptorParams) go to the extractor; None: the index's
+    profile's (describe_params), or the extractor's defaults for a new index.
     Returns {path: ItemError or None}: the extractor's error for a mesh it
     could not describe, else the index's answer for its id.
     """
@@ -316,7 +360,15 @@ def ingest(extractor, index, paths, id_of=_stem, upsert=False, params=None):
     ids = {p: id_of(p) for p in paths}
     outcome = {}
     items = []
-    for path, record, error in extractor.describe_many(paths, params=params):
+    kind = ""
+    if params is None:
+        stats = index.stats()
+        if stats.HasField("profile"):
+            params = stats.profile.params
+            kind = stats.profile.descriptor_kind
+    kind = "" if kind == "hybrid" else kind
+    for path, record, error in extractor.describe_many(
+            paths, params=params, descriptor_kind=kind):
         if error is not None:
             outcome[path] = error
         else:

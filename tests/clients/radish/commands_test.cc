@@ -27,6 +27,7 @@
 #include "services/extractor/describer_pool.h"
 #include "services/extractor/extractor_service.h"
 #include "services/index/index_service.h"
+#include "services/index/record_options.h"
 #include "tests/testing/loopback_server.h"
 #include "tests/testing/mesh_factory.h"
 #include "tests/testing/mesh_writers.h"
@@ -113,6 +114,7 @@ class CommandsTest : public ::testing::Test {
   void StartIndex() {
     index::IndexOptions options;
     options.max_k = 100;
+    UseRecordLibrary(&options);
     auto index = index::Index::Open((root_ / "data").string(), options);
     ASSERT_TRUE(index.ok()) << index.status();
     index_ = *std::move(index);
@@ -258,11 +260,14 @@ TEST_F(CommandsTest, AnInterruptedPipelineSendsNothingAndSaysSo) {
   std::ostringstream out;
   IngestReport report(out, /*json=*/false, /*terminal=*/false);
   report.Start(&items, 2);
-  ExtractorClient extractor = MakeExtractorClient(common_);
+  absl::StatusOr<ChosenProfile> chosen = ChooseProfile(common_.profile, nullptr);
+  ASSERT_TRUE(chosen.ok()) << chosen.status();
+  ExtractorClient extractor = MakeExtractorClient(common_, *chosen);
   IndexClient index = MakeIndexClient(common_.services);
   const std::atomic<bool> interrupted{true};
   IngestPipelineOptions options;
-  absl::StatusOr<v1::DescriptorParams> params = ParamsFrom(common_.profile);
+  absl::StatusOr<v1::DescriptorParams> params =
+      ParamsFrom(common_.profile, *chosen);
   ASSERT_TRUE(params.ok()) << params.status();
   options.params = *params;
   options.interrupted = &interrupted;
@@ -340,10 +345,12 @@ TEST_F(CommandsTest, QueryByMeshAndById) {
   ASSERT_EQ(r.code, 0) << r.err;
   const std::vector<std::string> table =
       absl::StrSplit(r.out, '\n', absl::SkipEmpty());
-  ASSERT_EQ(table.size(), 4u) << r.out;  // the header and three results
-  EXPECT_THAT(table[0], HasSubstr("rank  id"));
-  EXPECT_THAT(table[0], HasSubstr("d_global"));
-  EXPECT_THAT(table[1], StartsWith("    1  box "));
+  // The ranking, the header and three results.
+  ASSERT_EQ(table.size(), 5u) << r.out;
+  EXPECT_THAT(table[0], StartsWith("ranking: hybrid"));
+  EXPECT_THAT(table[1], HasSubstr("rank  id"));
+  EXPECT_THAT(table[1], HasSubstr("d_global"));
+  EXPECT_THAT(table[2], StartsWith("    1  box "));
 
   // Refusals: an unknown id (the index's NotFound), bad options (usage).
   by_id.id = "no-such-model";
@@ -363,15 +370,66 @@ TEST_F(CommandsTest, QueryByMeshAndById) {
 
 // Descriptors of other parameters are refused by the index, and the CLI
 // says what to do about it.
-TEST_F(CommandsTest, AQueryOfAnotherProfileGetsTheHint) {
+// Another profile than the index's is refused before anything is described,
+// naming both; the index's own takes no flags at all (next test).
+TEST_F(CommandsTest, AQueryOfAnotherProfileIsRefusedNamingBoth) {
   ASSERT_EQ(Capture(&RunIngest, Ingest(), {MeshFolder()}).code, 0);
   QueryOptions paper = Query();
   paper.common.profile.profile = "paper";
-  const Result r =
+  Result r =
       Capture(&RunQuery, paper, {(root_ / "meshes/sphere.obj").string()});
   EXPECT_EQ(r.code, 1) << r.out;
-  EXPECT_THAT(r.err, HasSubstr("never compared\nhint: this index was filled "
-                               "with other descriptor parameters"));
+  EXPECT_THAT(r.err, HasSubstr("the index's profile is custom"));
+  EXPECT_THAT(r.err, HasSubstr("align=none,views=13]; drop --profile"));
+  EXPECT_EQ(r.out, "");
+  IngestOptions ingest = Ingest();
+  ingest.common.profile.profile = "paper";
+  r = Capture(&RunIngest, ingest, {(root_ / "meshes").string()});
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_THAT(r.err, HasSubstr("the index's profile is custom"));
+  EXPECT_EQ(StoredCount(), 3);
+}
+
+// The index owns its configuration: created with a profile (as
+// radish-index --profile does), it is filled and searched by commands
+// given no descriptor or ranking flag at all, which take every parameter
+// (here a width no named profile has) and the ranking from it.
+TEST_F(CommandsTest, AnIndexsProfileIsWhatCommandsWithoutFlagsUse) {
+  DescriptorParams params;  // spec's, at a width of 64 for speed
+  params.image_size = 64;
+  ASSERT_TRUE(index_
+                  ->SetProfile({.name = "small",
+                                .version = kDescriptorVersion,
+                                .params = ParamsKey(params),
+                                .weight_local = 0.7,
+                                .context_k = 2})
+                  .ok());
+  common_.profile = ProfileOptions{};  // no flags
+  const std::string folder = MeshFolder();
+  Result r = Capture(&RunIngest, Ingest(), {folder});
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_EQ(StoredCount(), 3);
+  const index::IndexStats stats = index_->Stats();
+  ASSERT_TRUE(stats.identity.has_value());
+  EXPECT_EQ(stats.identity->params, ParamsKey(params));
+
+  QueryOptions query = Query();
+  query.common.json = false;
+  r = Capture(&RunQuery, query, {folder + "/box.off"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, StartsWith("ranking: hybrid, local weight w 0.7, global "
+                                "normalisation; contextual over k = 2 "
+                                "neighbours: distance is d / sqrt(r_query "
+                                "r_item)"));
+  EXPECT_THAT(r.out, HasSubstr("  box "));
+  // Flags still override the index's ranking, and the line says so.
+  query.common.profile.context_k = 0;
+  query.common.profile.weight_local = 0.5;
+  query.id = "box";
+  r = Capture(&RunQuery, query, {});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, StartsWith("ranking: hybrid, local weight w 0.5, global "
+                                "normalisation; distance is spec's d\n"));
 }
 
 TEST_F(CommandsTest, StatsAndDelete) {
@@ -389,6 +447,11 @@ TEST_F(CommandsTest, StatsAndDelete) {
   ASSERT_EQ(r.code, 0);
   EXPECT_THAT(r.out, StartsWith("radish-index at " + index_address_ + "\n"));
   EXPECT_THAT(r.out, HasSubstr("  models       3\n"));
+  // Filled with width 64, which no named profile has.
+  EXPECT_THAT(r.out, HasSubstr("  profile      custom (w 0.5, no contextual "
+                               "ranking)\n"));
+  EXPECT_EQ(stats["profile"]["name"], "custom");
+  EXPECT_EQ(stats["profile"]["descriptor_kind"], "hybrid");
   r = Capture(&RunStats, common_, {"extra"});
   EXPECT_EQ(r.code, 2);
   EXPECT_THAT(r.err, HasSubstr("unexpected argument 'extra'"));

@@ -83,6 +83,45 @@ TEST(ParamsProto, AlignWithoutFramesOverridesDefaultFrames) {
   EXPECT_FALSE(p->sqrt_values);
 }
 
+// Presence, not zero, tells "the server's default" from a value: against
+// defaults with a cube map, harmonics and poses, a request that sets them to
+// 0 / 1 gets spec's bins, no harmonics and no poses; one that leaves them
+// unset gets the defaults'.
+TEST(ParamsProto, AFieldSetToZeroIsZeroAndAnUnsetOneTheDefault) {
+  DescriptorParams defaults;
+  defaults.views = 26;
+  defaults.cube_cells = 3;
+  defaults.harmonic_shells = 16;
+  defaults.harmonic_scale = 4;
+  defaults.pose_group = 48;
+  defaults.grid = 2;
+  v1::DescriptorParams proto;
+  absl::StatusOr<DescriptorParams> p = ParamsFromProto(proto, defaults);
+  ASSERT_TRUE(p.ok()) << p.status();
+  EXPECT_TRUE(*p == defaults);
+  proto.set_cube_cells(0);
+  proto.set_harmonic_shells(0);
+  proto.set_pose_group(1);
+  proto.set_views(13);
+  p = ParamsFromProto(proto, defaults);
+  ASSERT_TRUE(p.ok()) << p.status();
+  EXPECT_EQ(p->cube_cells, 0);
+  EXPECT_EQ(p->harmonic_shells, 0);
+  EXPECT_EQ(p->pose_group, 1);
+  EXPECT_EQ(p->grid, 2);  // still unset: the default
+  // A grid set to 0 is that value, and refused, not read as "default".
+  proto.set_grid(0);
+  p = ParamsFromProto(proto, defaults);
+  EXPECT_EQ(p.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(p.status().message(), HasSubstr("grid"));
+  // What ParamsToProto writes reads back the same against any defaults.
+  v1::DescriptorParams spec;
+  ParamsToProto(DescriptorParams{}, &spec);
+  p = ParamsFromProto(spec, defaults);
+  ASSERT_TRUE(p.ok()) << p.status();
+  EXPECT_TRUE(*p == DescriptorParams{});
+}
+
 TEST(ParamsProto, BadFramesAndValuesAreNamed) {
   struct Case {
     const char* name;

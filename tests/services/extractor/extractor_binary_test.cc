@@ -70,7 +70,11 @@ TEST(ExtractorBinary, ServesThenStopsCleanlyOnSigterm) {
     grpc::ClientContext ctx;
     grpc::Status s = stub->Describe(&ctx, good, &response);
     EXPECT_TRUE(s.ok()) << s.error_message();
-    EXPECT_EQ(response.record().local_size(), 468);
+    // The binary's default is the radish profile: 26 views, cube-map G plus
+    // harmonic shell energies.
+    EXPECT_EQ(response.record().local_size(), 936);
+    EXPECT_EQ(response.record().global_size(), 310);
+    EXPECT_EQ(response.record().params().pose_group(), 48u);
   }
   server.Signal(SIGTERM);
   EXPECT_EQ(server.Wait(std::chrono::seconds(15)), 0);

@@ -92,7 +92,9 @@ class ExtractorProcess {
     std::vector<std::string> argv = {
         RADISH_EXTRACTOR_BIN, "--listen=" + addr_,
         "--metrics_listen=127.0.0.1:" + std::to_string(metrics_port_),
-        "--workers=1", "--renderer=cpu"};
+        "--workers=1", "--renderer=cpu",
+        // spec's 13-view record: quick, and posed describes need it.
+        "--profile=paper"};
     argv.insert(argv.end(), extra.begin(), extra.end());
     return argv;
   }

@@ -77,17 +77,17 @@ TEST(ItemExtras, TruncatedBytesAreDataLoss) {
 
 TEST(SearchOptionsFromProto, NamesTheLimitForBadK) {
   v1::SearchRequest r;
-  absl::StatusOr<index::SearchOptions> o = SearchOptionsFromProto(r, 500);
+  absl::StatusOr<index::SearchOptions> o = SearchOptionsFromProto(r, 500, std::nullopt);
   EXPECT_EQ(o.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_THAT(o.status().message(), HasSubstr("1..500"));
   r.set_k(501);
-  EXPECT_EQ(SearchOptionsFromProto(r, 500).status().code(),
+  EXPECT_EQ(SearchOptionsFromProto(r, 500, std::nullopt).status().code(),
             absl::StatusCode::kInvalidArgument);
   r.set_k(7);
   r.set_normalisation(v1::NORMALISATION_PER_QUERY);
   r.set_component(v1::COMPONENT_LOCAL);
   r.set_exact(true);
-  o = SearchOptionsFromProto(r, 500);
+  o = SearchOptionsFromProto(r, 500, std::nullopt);
   ASSERT_TRUE(o.ok());
   EXPECT_EQ(o->k, 7);
   EXPECT_EQ(o->normalisation, index::Normalisation::kPerQuery);
@@ -99,18 +99,73 @@ TEST(SearchOptionsFromProto, NamesTheLimitForBadK) {
 TEST(SearchOptionsFromProto, WeightLocalZeroMeansTheDefault) {
   v1::SearchRequest r;
   r.set_k(3);
-  absl::StatusOr<index::SearchOptions> o = SearchOptionsFromProto(r, 500);
+  absl::StatusOr<index::SearchOptions> o = SearchOptionsFromProto(r, 500, std::nullopt);
   ASSERT_TRUE(o.ok());
   EXPECT_EQ(o->weight_local, 0.5);
   r.set_weight_local(0.8);
-  o = SearchOptionsFromProto(r, 500);
+  o = SearchOptionsFromProto(r, 500, std::nullopt);
   ASSERT_TRUE(o.ok());
   EXPECT_EQ(o->weight_local, 0.8);
   // Out-of-range values pass through for the library to name.
   r.set_weight_local(-2);
-  o = SearchOptionsFromProto(r, 500);
+  o = SearchOptionsFromProto(r, 500, std::nullopt);
   ASSERT_TRUE(o.ok());
   EXPECT_EQ(o->weight_local, -2);
+}
+
+// Unset weight_local and context_k take the index profile's; context_k only
+// where the search can rank contextually; set values win, 0 included.
+TEST(SearchOptionsFromProto, UnsetRankingTakesTheIndexProfiles) {
+  const std::optional<index::IndexProfile> profile = index::IndexProfile{
+      .name = "radish", .version = "v", .params = "p",
+      .weight_local = 0.6, .context_k = 20};
+  v1::SearchRequest r;
+  r.set_k(3);
+  absl::StatusOr<index::SearchOptions> o =
+      SearchOptionsFromProto(r, 500, profile);
+  ASSERT_TRUE(o.ok());
+  EXPECT_EQ(o->weight_local, 0.6);
+  EXPECT_EQ(o->context_k, 20);
+  r.set_context_k(0);  // off, asked for
+  r.set_weight_local(0.5);
+  o = SearchOptionsFromProto(r, 500, profile);
+  ASSERT_TRUE(o.ok());
+  EXPECT_EQ(o->weight_local, 0.5);
+  EXPECT_EQ(o->context_k, 0);
+  r.clear_context_k();
+  for (auto [component, normalisation] :
+       {std::pair{v1::COMPONENT_GLOBAL, v1::NORMALISATION_GLOBAL},
+        std::pair{v1::COMPONENT_LOCAL, v1::NORMALISATION_GLOBAL},
+        std::pair{v1::COMPONENT_HYBRID, v1::NORMALISATION_PER_QUERY}}) {
+    r.set_component(component);
+    r.set_normalisation(normalisation);
+    o = SearchOptionsFromProto(r, 500, profile);
+    ASSERT_TRUE(o.ok());
+    EXPECT_EQ(o->context_k, 0) << component << " " << normalisation;
+  }
+  // Asked for where it cannot be: passed on for the library to refuse.
+  r.set_context_k(5);
+  o = SearchOptionsFromProto(r, 500, profile);
+  ASSERT_TRUE(o.ok());
+  EXPECT_EQ(o->context_k, 5);
+}
+
+TEST(RankingToProto, SaysWhatRanked) {
+  index::SearchOptions o;
+  o.component = index::Component::kHybrid;
+  o.weight_local = 0.6;
+  o.context_k = 20;
+  v1::Ranking r;
+  RankingToProto(o, &r);
+  EXPECT_EQ(r.component(), v1::COMPONENT_HYBRID);
+  EXPECT_EQ(r.normalisation(), v1::NORMALISATION_GLOBAL);
+  EXPECT_EQ(r.weight_local(), 0.6);
+  EXPECT_EQ(r.context_k(), 20u);
+  o.normalisation = index::Normalisation::kPerQuery;
+  o.component = index::Component::kLocal;
+  RankingToProto(o, &r);
+  EXPECT_EQ(r.component(), v1::COMPONENT_LOCAL);
+  EXPECT_EQ(r.normalisation(), v1::NORMALISATION_PER_QUERY);
 }
 
 }  // namespace

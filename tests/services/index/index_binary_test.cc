@@ -49,11 +49,10 @@ std::string ReadAll(const std::string& path) {
 // true.
 class IndexProcess {
  public:
-  IndexProcess(const std::string& data, const std::string& log)
+  IndexProcess(const std::string& data, const std::string& log,
+               const std::vector<std::string>& extra = {})
       : addr_(absl::StrCat("127.0.0.1:", testing::FreeLoopbackPort())),
-        process_({RADISH_INDEX_BIN, "--listen=" + addr_, "--data=" + data,
-                  "--workers=1"},
-                 log) {
+        process_(Argv(addr_, data, extra), log) {
     // Short reconnect backoff: the first health checks race the start-up,
     // and gRPC's default would wait a second after each refused connect.
     grpc::ChannelArguments args;
@@ -79,6 +78,15 @@ class IndexProcess {
   testing::Subprocess& process() { return process_; }
 
  private:
+  static std::vector<std::string> Argv(const std::string& addr,
+                                       const std::string& data,
+                                       const std::vector<std::string>& extra) {
+    std::vector<std::string> argv = {RADISH_INDEX_BIN, "--listen=" + addr,
+                                     "--data=" + data, "--workers=1"};
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    return argv;
+  }
+
   std::string addr_;
   testing::Subprocess process_;
   std::shared_ptr<grpc::Channel> channel_;
@@ -128,6 +136,76 @@ TEST(IndexBinary, RejectsABadPrefilterString) {
             2)
       << out;
   EXPECT_THAT(out, HasSubstr("annoy"));
+  std::filesystem::remove_all(data);
+}
+
+v1::StatsResponse StatsOf(v1::Index::Stub* stub) {
+  grpc::ClientContext ctx;
+  v1::StatsResponse stats;
+  EXPECT_TRUE(stub->Stats(&ctx, {}, &stats).ok());
+  return stats;
+}
+
+// --profile creates the index with a profile, which Stats reports, which
+// decides what it takes, and which it keeps: started again without the flag
+// it still has it, and with another one it exits 2 naming both.
+TEST(IndexBinary, AProfileGivenAtCreationIsKeptForLife) {
+  const std::string data =
+      ::testing::TempDir() + "/index_profile_" + std::to_string(getpid());
+  const std::string log = data + ".log";
+  std::filesystem::remove_all(data);
+  {
+    IndexProcess server(data, log, {"--profile=paper"});
+    ASSERT_TRUE(server.WaitHealthy()) << ReadAll(log);
+    const v1::StatsResponse stats = StatsOf(server.stub());
+    ASSERT_TRUE(stats.has_profile());
+    EXPECT_EQ(stats.count(), 0u);
+    EXPECT_EQ(stats.profile().name(), "paper");
+    EXPECT_EQ(stats.profile().descriptor_kind(), "hybrid");
+    EXPECT_EQ(stats.profile().params_key(),
+              "bin=30,grid=3,offset=0,width=256,align=none,views=13");
+    EXPECT_EQ(stats.profile().params().views(), 13u);
+    EXPECT_EQ(stats.profile().weight_local(), 0.5);
+    EXPECT_EQ(stats.profile().context_k(), 0u);
+    std::mt19937 rng(7);
+    std::vector<v1::InsertResponse> responses;
+    ASSERT_TRUE(testing::InsertStream(
+                    server.stub(),
+                    {testing::InsertOf("other",
+                                       testing::OtherParamsDescriptor(rng)),
+                     CrashItem(0, 0)},
+                    &responses)
+                    .ok());
+    ASSERT_EQ(responses.size(), 2u);
+    for (const v1::InsertResponse& r : responses) {
+      if (r.id() == "other") {
+        EXPECT_EQ(r.error().code(), grpc::StatusCode::FAILED_PRECONDITION);
+        EXPECT_THAT(r.error().message(), HasSubstr("profile is paper"));
+      } else {
+        EXPECT_FALSE(r.has_error()) << r.error().message();
+      }
+    }
+    server.process().Signal(SIGTERM);
+    EXPECT_EQ(server.process().Wait(std::chrono::seconds(15)), 0);
+  }
+  std::string out;
+  EXPECT_EQ(testing::RunCommand(
+                {RADISH_INDEX_BIN, "--data=" + data, "--profile=radish",
+                 "--metrics_listen=",
+                 absl::StrCat("--listen=127.0.0.1:",
+                              testing::FreeLoopbackPort())},
+                &out),
+            2)
+      << out;
+  EXPECT_THAT(out, HasSubstr("profile is paper"));
+  EXPECT_THAT(out, HasSubstr("not radish"));
+  IndexProcess again(data, log);
+  ASSERT_TRUE(again.WaitHealthy()) << ReadAll(log);
+  const v1::StatsResponse stats = StatsOf(again.stub());
+  EXPECT_EQ(stats.profile().name(), "paper");
+  EXPECT_EQ(stats.count(), 1u);
+  again.process().Signal(SIGTERM);
+  EXPECT_EQ(again.process().Wait(std::chrono::seconds(15)), 0);
   std::filesystem::remove_all(data);
 }
 

@@ -7,6 +7,7 @@ add_library(radish_record STATIC
   cube_cells.cc
   descriptor.cc
   poses.cc
+  profile.cc
   value_bounds.cc
   views.cc)
 target_link_libraries(radish_record
