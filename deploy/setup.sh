@@ -33,8 +33,9 @@ PACKAGES=(
   libfaiss-dev libblas-dev liblapack-dev libgomp1
   # benchmarks only: the rotated evaluation set (make_rotated.py) and loso_defaults.py
   python3-numpy
-  # Python client and its tests
-  python3 python3-grpcio python3-grpc-tools
+  # Python client and its tests (stubs made by protobuf-compiler-grpc's
+  # protoc and grpc_python_plugin, above)
+  python3 python3-grpcio python3-protobuf
   # tests/deploy: YAML manifests, `systemd-analyze verify` on the units
   python3-yaml systemd
 )

@@ -1,7 +1,7 @@
 """The Python client against a real radish-extractor process.
 
 Run by CTest with RADISH_EXTRACTOR_BIN set; uses only Debian's python3-grpcio
-and python3-grpc-tools.
+and python3-protobuf.
 """
 import os
 import socket

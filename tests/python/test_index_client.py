@@ -1,7 +1,7 @@
 """The Python client against real radish-extractor and radish-index processes.
 
 Run by CTest with RADISH_EXTRACTOR_BIN, RADISH_INDEX_BIN and RADISH_CLI_BIN set; uses only
-Debian's python3-grpcio and python3-grpc-tools and radish's .proto files.
+Debian's python3-grpcio and python3-protobuf and radish's .proto files.
 """
 import os
 import shutil
