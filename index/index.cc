@@ -48,6 +48,11 @@ absl::StatusOr<DescriptorRecord> Index::Get(absl::string_view id) const {
   return impl_->Get(id);
 }
 
+absl::StatusOr<std::vector<DescriptorRecord>> Index::List(
+    absl::string_view after, size_t limit) const {
+  return impl_->List(after, limit);
+}
+
 absl::StatusOr<std::vector<SearchResult>> Index::Search(
     const Descriptor& query, const SearchOptions& options) const {
   return impl_->Search(absl::MakeConstSpan(&query, 1), options);

@@ -132,6 +132,12 @@ class Index {
   // Deletes every id; NotFound (and nothing deleted) if one is unknown.
   absl::Status Delete(std::vector<std::string> ids);
   absl::StatusOr<DescriptorRecord> Get(absl::string_view id) const;
+  // A page of a scroll through the index: up to `limit` (>= 1) stored
+  // records in id order whose ids sort after `after` ("": from the first).
+  // The next page starts after the last id returned; fewer than `limit`
+  // means the end. Writes between pages show in the pages after them.
+  absl::StatusOr<std::vector<DescriptorRecord>> List(absl::string_view after,
+                                                     size_t limit) const;
 
   absl::StatusOr<std::vector<SearchResult>> Search(
       const Descriptor& query, const SearchOptions& options) const;

@@ -223,14 +223,10 @@ absl::Status Index::Impl::CheckProfileTakes(
   std::optional<IndexProfile> profile = ProfileCopy();
   if (!profile) return absl::OkStatus();
   for (const DescriptorRecord& rec : batch) {
-    if (profile->Takes(rec.descriptor)) continue;
-    return WithErrorReason(
-        ErrorReason::kIdentityMismatch,
-        absl::FailedPreconditionError(absl::StrCat(
-            "item ", QuoteId(rec.id), " has descriptor ", rec.descriptor.version,
-            " [", rec.descriptor.params, "] but this index's profile is ",
-            profile->ToString(),
-            "; describe with the index's profile (the clients' default)")));
+    if (absl::Status s = radish::index::CheckProfileTakes(*profile, rec);
+        !s.ok()) {
+      return s;
+    }
   }
   return absl::OkStatus();
 }
@@ -386,6 +382,21 @@ absl::StatusOr<DescriptorRecord> Index::Impl::Get(absl::string_view id) const {
     return absl::NotFoundError(absl::StrCat("no item with id ", QuoteId(id)));
   }
   return record;
+}
+
+absl::StatusOr<std::vector<DescriptorRecord>> Index::Impl::List(
+    absl::string_view after, size_t limit) const {
+  if (limit == 0) {
+    return absl::InvalidArgumentError("a page holds at least one item");
+  }
+  std::vector<DescriptorRecord> page;
+  absl::Status s = backend_->ScanAfter(after, [&](const DescriptorRecord& r) {
+    page.push_back(r);
+    // Not an error: it stops the scan once the page is full.
+    return page.size() < limit ? absl::OkStatus() : absl::CancelledError();
+  });
+  if (!s.ok() && page.size() < limit) return s;
+  return page;
 }
 
 absl::Status Index::Impl::CheckValues(const DescriptorIdentity& identity,

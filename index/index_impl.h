@@ -41,6 +41,8 @@ class Index::Impl {
   absl::Status RecomputeNormalisers();
   absl::Status SetProfile(const IndexProfile& profile);
   absl::StatusOr<DescriptorRecord> Get(absl::string_view id) const;
+  absl::StatusOr<std::vector<DescriptorRecord>> List(absl::string_view after,
+                                                     size_t limit) const;
   // A query in one or more poses (one descriptor is a list of one), each
   // validated and identity-checked; ranked as Rank() does (ranker.h).
   absl::StatusOr<std::vector<SearchResult>> Search(

@@ -6,6 +6,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
+#include "index/error_reason.h"
 
 namespace radish::index {
 namespace {
@@ -24,6 +25,18 @@ std::string IndexProfile::ToString() const {
     absl::StrAppend(&out, ", no contextual ranking");
   }
   return out;
+}
+
+absl::Status CheckProfileTakes(const IndexProfile& profile,
+                               const DescriptorRecord& record) {
+  if (profile.Takes(record.descriptor)) return absl::OkStatus();
+  return WithErrorReason(
+      ErrorReason::kIdentityMismatch,
+      absl::FailedPreconditionError(absl::StrCat(
+          "item ", QuoteId(record.id), " has descriptor ",
+          record.descriptor.version, " [", record.descriptor.params,
+          "] but this index's profile is ", profile.ToString(),
+          "; describe with the index's profile (the clients' default)")));
 }
 
 absl::Status ValidateProfile(const IndexProfile& p) {

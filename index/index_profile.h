@@ -37,6 +37,11 @@ struct IndexProfile {
   std::string ToString() const;
 };
 
+// FailedPrecondition (IDENTITY_MISMATCH) naming the item and the profile
+// unless `profile` takes `record` (IndexProfile::Takes).
+absl::Status CheckProfileTakes(const IndexProfile& profile,
+                               const DescriptorRecord& record);
+
 // InvalidArgumentError for an empty name, version or params, a name or key
 // with a line break, w outside (0, 1] or k outside [0, 1000].
 absl::Status ValidateProfile(const IndexProfile& profile);

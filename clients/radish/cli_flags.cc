@@ -33,7 +33,7 @@ ABSL_FLAG(std::string, align, "",
           "cpca for radish, none for paper)");
 ABSL_FLAG(std::string, out, "",
           "where results go: render: a folder for the PNG files; eval: a "
-          "results JSON file; plot: the SVG file");
+          "results JSON file; plot: the SVG file; export: a new folder");
 ABSL_FLAG(int, width, 0, "rendered view width W (default: the profile's, 256)");
 ABSL_FLAG(int, grid, 0,
           "local centres per axis N, so N^3 centres give each vertex its gray "
@@ -89,7 +89,11 @@ ABSL_FLAG(std::string, descriptor, radish::cli::ProfileOptions().descriptor,
           "spider) of the descriptor flags and ignores the --profile's "
           "descriptor parameters and weight_local; its context_k applies");
 ABSL_FLAG(bool, force, false,
-          "ingest: describe and store every file again, replacing stored ids");
+          "ingest: describe and store every file again, replacing stored ids; "
+          "import: replace stored ids");
+ABSL_FLAG(std::string, after, "",
+          "list: start after this id (a previous page's last)");
+ABSL_FLAG(int, limit, 0, "list: print at most this many models; 0: all");
 ABSL_FLAG(std::string, id_from, radish::cli::IngestOptions().id_from,
           "ingest: each model's id: stem (the file name without its "
           "extension) or relpath (its path below the folder given, without "
@@ -98,6 +102,9 @@ ABSL_FLAG(std::string, id_from, radish::cli::IngestOptions().id_from,
 ABSL_FLAG(std::string, id_prefix, "",
           "ingest: put before every id, e.g. 'shapenet/'");
 ABSL_FLAG(std::string, id, "", "query: search with this stored model");
+ABSL_FLAG(std::string, ids, "",
+          "query: a file of stored model ids, one a line ('#' comments), each "
+          "a query; with mesh files too, all in one call");
 ABSL_FLAG(int, k, radish::cli::QueryOptions().k,
           "query: results wanted (1..the index's max_k)");
 ABSL_FLAG(bool, exact, false,
@@ -211,6 +218,21 @@ CommonOptions CommonOptionsFromFlags() {
   return o;
 }
 
+ListOptions ListOptionsFromFlags() {
+  ListOptions o;
+  o.common = CommonOptionsFromFlags();
+  o.after = absl::GetFlag(FLAGS_after);
+  o.limit = absl::GetFlag(FLAGS_limit);
+  return o;
+}
+
+ImportOptions ImportOptionsFromFlags() {
+  ImportOptions o;
+  o.common = CommonOptionsFromFlags();
+  o.force = absl::GetFlag(FLAGS_force);
+  return o;
+}
+
 IngestOptions IngestOptionsFromFlags() {
   IngestOptions o;
   o.common = CommonOptionsFromFlags();
@@ -225,6 +247,7 @@ QueryOptions QueryOptionsFromFlags() {
   QueryOptions o;
   o.common = CommonOptionsFromFlags();
   o.id = absl::GetFlag(FLAGS_id);
+  o.ids_file = absl::GetFlag(FLAGS_ids);
   o.k = absl::GetFlag(FLAGS_k);
   o.exact = absl::GetFlag(FLAGS_exact);
   o.normalisation = absl::GetFlag(FLAGS_normalisation);

@@ -19,6 +19,8 @@ CommonOptions CommonOptionsFromFlags();
 IngestOptions IngestOptionsFromFlags();
 QueryOptions QueryOptionsFromFlags();
 EvalOptions EvalOptionsFromFlags();
+ListOptions ListOptionsFromFlags();
+ImportOptions ImportOptionsFromFlags();
 
 }  // namespace radish::cli
 

@@ -39,6 +39,11 @@ int RunDelete(const CommonOptions& options, const Args& ids,
               const CommandIo& io);
 int RunDescribe(const CommonOptions& options, const Args& paths,
                 const CommandIo& io);
+int RunList(const ListOptions& options, const Args& args, const CommandIo& io);
+int RunExport(const CommonOptions& options, const Args& args,
+              const CommandIo& io);
+int RunImport(const ImportOptions& options, const Args& args,
+              const CommandIo& io);
 
 // Writes "radish COMMAND: message" to io.err and returns `code`.
 int Fail(const CommandIo& io, const char* command, const std::string& message,

@@ -44,6 +44,21 @@ absl::StatusOr<v1::GetResponse> IndexClient::Get(const std::string& id) {
   return response;
 }
 
+absl::StatusOr<v1::ListResponse> IndexClient::List(const std::string& after,
+                                                   uint32_t limit,
+                                                   bool with_descriptors) {
+  grpc::ClientContext ctx;
+  SetDeadline(&ctx);
+  v1::ListRequest request;
+  request.set_after(after);
+  request.set_limit(limit);
+  request.set_with_descriptors(with_descriptors);
+  v1::ListResponse response;
+  grpc::Status s = stub_->List(&ctx, request, &response);
+  if (!s.ok()) return Explain(s);
+  return response;
+}
+
 absl::StatusOr<uint64_t> IndexClient::Delete(
     const std::vector<std::string>& ids) {
   grpc::ClientContext ctx;
@@ -82,6 +97,14 @@ std::unique_ptr<IndexClient::InsertStream> IndexClient::OpenInsert(
     std::chrono::milliseconds deadline) {
   return std::make_unique<InsertStream>(
       deadline, [this](grpc::ClientContext* ctx) { return stub_->Insert(ctx); },
+      [this](const grpc::Status& s) { return Explain(s); });
+}
+
+std::unique_ptr<IndexClient::SearchStream> IndexClient::OpenSearchStream(
+    std::chrono::milliseconds deadline) {
+  return std::make_unique<SearchStream>(
+      deadline,
+      [this](grpc::ClientContext* ctx) { return stub_->SearchStream(ctx); },
       [this](const grpc::Status& s) { return Explain(s); });
 }
 

@@ -29,6 +29,9 @@ class IndexClient {
   const std::string& address() const { return address_; }
 
   absl::StatusOr<v1::StatsResponse> Stats();
+  // One page of the scroll (ListRequest): items after `after`.
+  absl::StatusOr<v1::ListResponse> List(const std::string& after,
+                                        uint32_t limit, bool with_descriptors);
   // NotFoundError for an unknown id.
   absl::StatusOr<v1::GetResponse> Get(const std::string& id);
   // All or nothing (index.proto): the number deleted, or the server's error.
@@ -46,6 +49,11 @@ class IndexClient {
   // acknowledgement per request, in request order.
   using InsertStream = ClientStream<v1::InsertRequest, v1::InsertResponse>;
   std::unique_ptr<InsertStream> OpenInsert(std::chrono::milliseconds deadline);
+  // Many queries in one call (SearchStream), answered in request order.
+  using SearchStream =
+      ClientStream<v1::SearchStreamRequest, v1::SearchStreamResponse>;
+  std::unique_ptr<SearchStream> OpenSearchStream(
+      std::chrono::milliseconds deadline);
 
   // A gRPC status as an absl::Status; UNAVAILABLE becomes "cannot reach
   // radish-index at ADDR ...; start it with `radish-index --listen ADDR` or

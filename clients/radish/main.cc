@@ -38,6 +38,12 @@ int Query(const Args& args, const CommandIo& io) {
 int Eval(const Args& args, const CommandIo& io) {
   return RunEval(EvalOptionsFromFlags(), args, io);
 }
+int List(const Args& args, const CommandIo& io) {
+  return RunList(ListOptionsFromFlags(), args, io);
+}
+int Import(const Args& args, const CommandIo& io) {
+  return RunImport(ImportOptionsFromFlags(), args, io);
+}
 
 // The commands; their help is in help.cc, under the same names.
 constexpr Command kCommands[] = {
@@ -49,6 +55,9 @@ constexpr Command kCommands[] = {
     {"stats", &WithCommonOptions<&RunStats>},
     {"delete", &WithCommonOptions<&RunDelete>},
     {"describe", &WithCommonOptions<&RunDescribe>},
+    {"list", &List},
+    {"export", &WithCommonOptions<&RunExport>},
+    {"import", &Import},
 };
 
 // `radish help [TOPIC]` and `radish CMD --help`: to stdout, exit 0; an

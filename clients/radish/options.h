@@ -65,11 +65,23 @@ struct IngestOptions {
 struct QueryOptions {
   CommonOptions common;
   std::string id;                        // --id
+  std::string ids_file;                  // --ids
   int k = 10;                            // -k
   bool exact = false;                    // --exact
   std::string normalisation = "global";  // or per-query
   std::string component = "hybrid";      // or global, local
   int poses = 0;                         // --poses: 0, 1, 24 or 48
+};
+
+struct ListOptions {
+  CommonOptions common;
+  std::string after;  // --after: start after this id
+  int limit = 0;      // --limit: items at most; 0: all
+};
+
+struct ImportOptions {
+  CommonOptions common;
+  bool force = false;  // --force: replace stored ids
 };
 
 struct EvalOptions {

@@ -1,14 +1,22 @@
-// radish query MESH | --id ID [-k 10]: the stored models nearest to a mesh
-// (described through radish-extractor, in --poses poses when asked) or to a
-// stored model, printed as each result arrives from radish-index's Search
-// stream (spec §3).
+// radish query MESH... | --id ID | --ids FILE [-k 10]: the stored models
+// nearest to a mesh (described through radish-extractor, in --poses poses
+// when asked) or to a stored model (spec §3). One query is printed as each
+// result arrives from radish-index's Search stream; several go over one
+// SearchStream call, each mesh described while the earlier ones are
+// searched, and print one result list each, in order.
 //
 // Exit status: 0 done; 1 a service failed or refused the query; 2 bad usage.
 #include <cstdint>
+#include <fstream>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/strip.h"
+#include "absl/strings/ascii.h"
+#include "absl/synchronization/mutex.h"
 #include "clients/radish/cli_common.h"
 #include "clients/radish/commands.h"
 #include "clients/radish/json_line.h"
@@ -19,7 +27,7 @@ namespace radish::cli {
 namespace {
 
 constexpr char kQueryUsage[] =
-    "usage: radish query MESH | --id ID [-k 10] [--exact] "
+    "usage: radish query MESH... | --id ID | --ids FILE [-k 10] [--exact] "
     "[--normalisation global|per-query]\n"
     "                    [--component hybrid|global|local] "
     "[--poses 24|48]\n"
@@ -70,22 +78,213 @@ absl::StatusOr<uint32_t> PoseCount(int poses, bool by_id) {
   return static_cast<uint32_t>(poses);
 }
 
+
+// One query: a mesh file to describe, or a stored id; `tag` names it in the
+// output.
+struct QuerySource {
+  std::string tag;
+  std::string mesh;
+  std::string id;
+};
+
+// The mesh arguments, then --id, then the ids of --ids FILE.
+absl::StatusOr<std::vector<QuerySource>> QuerySources(
+    const QueryOptions& options, const Args& args) {
+  std::vector<QuerySource> sources;
+  for (const std::string& mesh : args) sources.push_back({mesh, mesh, ""});
+  if (!options.id.empty()) sources.push_back({options.id, "", options.id});
+  if (!options.ids_file.empty()) {
+    std::ifstream in(options.ids_file);
+    if (!in) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("--ids: cannot read ", options.ids_file));
+    }
+    std::string line;
+    while (std::getline(in, line)) {
+      absl::string_view id = absl::StripAsciiWhitespace(line);
+      if (id.empty() || id.front() == '#') continue;
+      sources.push_back({std::string(id), "", std::string(id)});
+    }
+  }
+  if (sources.empty()) {
+    return absl::InvalidArgumentError(
+        "name a mesh file, --id ID or --ids FILE (none holds an id)");
+  }
+  return sources;
+}
+
+// Prints results as `radish query` does, with a header before the first
+// in text and each line tagged with its query's name when there are several.
+class ResultPrinter {
+ public:
+  ResultPrinter(const CommandIo& io, bool json) : io_(io), json_(json) {}
+
+  void Ranking(const v1::Ranking& ranking) {
+    if (!json_) io_.out << DescribeRanking(ranking) << "\n";
+  }
+  void Query(const std::string& tag) {
+    tag_ = tag;
+    header_ = false;
+    if (!json_) io_.out << "query " << tag << "\n";
+  }
+  void Result(const v1::SearchResult& r) {
+    if (json_) {
+      Json line = {{"rank", r.rank()},
+                   {"id", r.id()},
+                   {"distance", r.distance()},
+                   {"d_global", r.d_global()},
+                   {"d_local", r.d_local()}};
+      if (!tag_.empty()) line["query"] = tag_;
+      io_.out << JsonLine(line) << "\n";
+    } else {
+      if (!header_) {
+        io_.out << absl::StrFormat("%5s  %-24s %12s %12s %12s\n", "rank", "id",
+                                   "distance", "d_global", "d_local");
+        header_ = true;
+      }
+      io_.out << absl::StrFormat("%5u  %-24s %12.6f %12.6f %12.6f\n",
+                                 r.rank(), r.id(), r.distance(), r.d_global(),
+                                 r.d_local());
+    }
+    io_.out.flush();
+  }
+  // A query the services refused; the others go on.
+  void Refused(const std::string& message) {
+    if (json_) {
+      io_.out << JsonLine({{"query", tag_}, {"error", message}}) << "\n";
+    } else {
+      io_.err << "radish query: " << tag_ << ": " << message << "\n";
+    }
+  }
+
+ private:
+  const CommandIo& io_;
+  const bool json_;
+  std::string tag_;
+  bool header_ = false;
+};
+
+// The query as a request: `base`'s knobs, and the descriptor (with its
+// poses) of a mesh, or the stored id.
+absl::Status FillQuery(const QuerySource& source, const CommonOptions& common,
+                       const ChosenProfile& chosen,
+                       const v1::DescriptorParams& params, uint32_t poses,
+                       v1::SearchRequest* request) {
+  if (!source.id.empty()) {
+    request->set_id(source.id);
+    return absl::OkStatus();
+  }
+  absl::StatusOr<v1::DescribeResponse> d =
+      MakeExtractorClient(common, chosen)
+          .DescribeFilePoses(source.mesh, params, poses);
+  if (!d.ok()) {
+    return absl::Status(d.status().code(),
+                        absl::StrCat(source.mesh, ": ", d.status().message()));
+  }
+  // The index takes the record as pose 0 and `poses` as the others.
+  *request->mutable_record() = d->record();
+  for (int i = 1; i < d->poses_size(); ++i) *request->add_poses() = d->poses(i);
+  return absl::OkStatus();
+}
+
+// Several queries over one SearchStream: a writer thread describes each mesh
+// and sends its query while this thread prints the answers in order.
+int RunQueries(const std::vector<QuerySource>& sources,
+               const QueryOptions& options, const v1::SearchRequest& base,
+               const ChosenProfile& chosen, const v1::DescriptorParams& params,
+               uint32_t poses, IndexClient& index, const CommandIo& io) {
+  const CommonOptions& common = options.common;
+  ResultPrinter printer(io, common.json);
+  std::unique_ptr<IndexClient::SearchStream> stream = index.OpenSearchStream(
+      CallDeadline(common.services) * static_cast<int>(sources.size()));
+  // Queries that failed before they were sent, by source index; the writer
+  // sets them, this thread reads them.
+  absl::Mutex mu;
+  std::vector<std::string> local_errors(sources.size());
+  std::vector<bool> sent(sources.size(), false);
+  std::thread writer([&] {
+    for (size_t i = 0; i < sources.size(); ++i) {
+      v1::SearchStreamRequest request;
+      request.set_tag(std::to_string(i));
+      *request.mutable_query() = base;
+      if (absl::Status s = FillQuery(sources[i], common, chosen, params, poses,
+                                     request.mutable_query());
+          !s.ok()) {
+        absl::MutexLock lock(&mu);
+        local_errors[i] = std::string(s.message());
+        continue;
+      }
+      {
+        absl::MutexLock lock(&mu);
+        sent[i] = true;
+      }
+      if (!stream->Write(request)) break;
+    }
+    stream->WritesDone();
+  });
+  int failed = 0;
+  bool ranked = false;
+  size_t next = 0;  // sources printed
+  // Prints sources that failed locally, up to (not including) `upto`.
+  auto flush_local = [&](size_t upto) {
+    absl::MutexLock lock(&mu);
+    for (; next < upto; ++next) {
+      printer.Query(sources[next].tag);
+      printer.Refused(local_errors[next]);
+      ++failed;
+    }
+  };
+  v1::SearchStreamResponse response;
+  while (stream->Read(&response)) {
+    const size_t i = std::stoul(response.tag());
+    flush_local(i);
+    printer.Query(sources[i].tag);
+    next = i + 1;
+    if (response.has_error()) {
+      printer.Refused(response.error().message());
+      ++failed;
+      continue;
+    }
+    if (!ranked) {
+      printer.Ranking(response.ranking());
+      ranked = true;
+    }
+    for (const v1::SearchResult& r : response.results()) printer.Result(r);
+  }
+  writer.join();
+  absl::Status s = stream->Finish();
+  // Local failures after the last answer (the writer has finished).
+  absl::MutexLock lock(&mu);
+  for (size_t i = next; i < sources.size(); ++i) {
+    if (!sent[i]) {
+      printer.Query(sources[i].tag);
+      printer.Refused(local_errors[i]);
+      ++failed;
+    }
+  }
+  if (!s.ok()) return Fail(io, "query", std::string(s.message()), 1);
+  return failed > 0 ? 1 : 0;
+}
+
 }  // namespace
 
 int RunQuery(const QueryOptions& options, const Args& args,
              const CommandIo& io) {
   const CommonOptions& common = options.common;
-  const std::string& id = options.id;
-  if (args.size() > 1 || (args.empty() == id.empty())) {
+  absl::StatusOr<std::vector<QuerySource>> sources =
+      QuerySources(options, args);
+  if (!sources.ok()) {
     return Fail(io, "query",
-                absl::StrCat("name one mesh file or --id ID\n", kQueryUsage),
+                absl::StrCat(sources.status().message(), "\n", kQueryUsage),
                 2);
   }
+  bool by_id = false, by_mesh = false;
+  for (const QuerySource& q : *sources) (q.id.empty() ? by_mesh : by_id) = true;
   v1::SearchRequest request;
   if (absl::Status s = FillOptions(options, &request); !s.ok()) {
     return Fail(io, "query", absl::StrCat(s.message(), "\n", kQueryUsage), 2);
   }
-  absl::StatusOr<uint32_t> poses = PoseCount(options.poses, !id.empty());
+  absl::StatusOr<uint32_t> poses = PoseCount(options.poses, by_id);
   if (!poses.ok()) {
     return Fail(io, "query",
                 absl::StrCat(poses.status().message(), "\n", kQueryUsage), 2);
@@ -99,13 +298,11 @@ int RunQuery(const QueryOptions& options, const Args& args,
     return Fail(io, "query", std::string(chosen.status().message()), 2);
   if (absl::Status s = SetRanking(common.profile, *chosen, &request); !s.ok())
     return Fail(io, "query", absl::StrCat(s.message(), "\n", kQueryUsage), 2);
-  if (!id.empty()) {
-    request.set_id(id);
-  } else {
-    absl::StatusOr<v1::DescriptorParams> params =
-        ParamsFrom(common.profile, *chosen);
-    if (!params.ok())
-      return Fail(io, "query", std::string(params.status().message()), 2);
+  absl::StatusOr<v1::DescriptorParams> params =
+      ParamsFrom(common.profile, *chosen);
+  if (!params.ok())
+    return Fail(io, "query", std::string(params.status().message()), 2);
+  if (by_mesh) {
     if (absl::Status s = CheckIndexTakes(*chosen, *params, *stats); !s.ok())
       return Fail(io, "query", std::string(s.message()), 1);
     if (*poses > 1 && params->pose_group() > 1) {
@@ -122,46 +319,22 @@ int RunQuery(const QueryOptions& options, const Args& args,
                   "and query with --profile paper",
                   2);
     }
-    absl::StatusOr<v1::DescribeResponse> d =
-        MakeExtractorClient(common, *chosen)
-            .DescribeFilePoses(args[0], *params, *poses);
-    if (!d.ok()) {
-      return Fail(io, "query",
-                  absl::StrCat(args[0], ": ", d.status().message()), 1);
-    }
-    // The index takes the record as pose 0 and `poses` as the others.
-    *request.mutable_record() = d->record();
-    for (int i = 1; i < d->poses_size(); ++i)
-      *request.add_poses() = d->poses(i);
   }
-
-  const bool json = common.json;
-  // The header comes with the first result, so a refused search prints
+  if (sources->size() > 1) {
+    return RunQueries(*sources, options, request, *chosen, *params, *poses,
+                      index, io);
+  }
+  if (absl::Status s = FillQuery(sources->front(), common, *chosen, *params,
+                                 *poses, &request);
+      !s.ok()) {
+    return Fail(io, "query", std::string(s.message()), 1);
+  }
+  // One query: each result printed as it arrives; a refused search prints
   // only its error.
-  bool header = json;
-  absl::Status s = index.Search(request, [&](const v1::SearchResult& r) {
-    if (!header) {
-      io.out << absl::StrFormat("%5s  %-24s %12s %12s %12s\n", "rank", "id",
-                                "distance", "d_global", "d_local");
-      header = true;
-    }
-    if (json) {
-      const Json line = {{"rank", r.rank()},
-                         {"id", r.id()},
-                         {"distance", r.distance()},
-                         {"d_global", r.d_global()},
-                         {"d_local", r.d_local()}};
-      io.out << JsonLine(line) << "\n";
-    } else {
-      io.out << absl::StrFormat("%5u  %-24s %12.6f %12.6f %12.6f\n", r.rank(),
-                                r.id(), r.distance(), r.d_global(),
-                                r.d_local());
-    }
-    io.out.flush();
-  }, [&](const v1::Ranking& ranking) {
-    // Before the table: distances read differently under contextual ranking.
-    if (!json) io.out << DescribeRanking(ranking) << "\n";
-  });
+  ResultPrinter printer(io, common.json);
+  absl::Status s = index.Search(
+      request, [&](const v1::SearchResult& r) { printer.Result(r); },
+      [&](const v1::Ranking& ranking) { printer.Ranking(ranking); });
   if (!s.ok()) {
     const std::string hint = IdentityMismatchHint(ErrorReasonOf(s));
     return Fail(io, "query",

@@ -74,6 +74,12 @@ class LocalBackend final : public VectorBackend {
   absl::StatusOr<DescriptorRecord> Get(absl::string_view id) const override {
     return store_->Get(id);
   }
+  absl::Status ScanAfter(
+      absl::string_view after,
+      absl::FunctionRef<absl::Status(const DescriptorRecord&)> fn)
+      const override {
+    return store_->ScanAfter(after, fn);
+  }
   absl::Status Read(
       absl::FunctionRef<absl::Status(const BackendView&)> fn) const override;
   BackendStats Stats() const override;

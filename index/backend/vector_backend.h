@@ -91,6 +91,10 @@ class VectorBackend {
 
   // NotFound for an unknown id.
   virtual absl::StatusOr<DescriptorRecord> Get(absl::string_view id) const = 0;
+  // As DescriptorStore::ScanAfter: the records after `after`, in id order.
+  virtual absl::Status ScanAfter(
+      absl::string_view after,
+      absl::FunctionRef<absl::Status(const DescriptorRecord&)> fn) const = 0;
   // Runs `fn` over a view that no write changes while it runs.
   virtual absl::Status Read(
       absl::FunctionRef<absl::Status(const BackendView&)> fn) const = 0;

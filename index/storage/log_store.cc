@@ -125,13 +125,15 @@ absl::StatusOr<DescriptorRecord> LogStore::Get(absl::string_view id) const {
   return ReadRecord(*file, loc, identity, &buf);
 }
 
-absl::Status LogStore::Scan(
+absl::Status LogStore::ScanAfter(
+    absl::string_view after,
     absl::FunctionRef<absl::Status(const DescriptorRecord&)> fn) const {
   ReaderMutexLock l(&mu_);
   std::string buf;
   const RandomAccessFile* file = nullptr;
   uint64_t key = ~uint64_t{0};
-  for (const auto& [id, loc] : records_) {
+  for (auto it = records_.upper_bound(after); it != records_.end(); ++it) {
+    const auto& [id, loc] = *it;
     if (loc.file != key) {
       auto f = files_.find(loc.file);
       if (f == files_.end()) {

@@ -91,7 +91,9 @@ class LogStore final : public DescriptorStore {
 
   absl::Status Write(WriteBatch batch) override;
   absl::StatusOr<DescriptorRecord> Get(absl::string_view id) const override;
-  absl::Status Scan(absl::FunctionRef<absl::Status(const DescriptorRecord&)> fn)
+  absl::Status ScanAfter(
+      absl::string_view after,
+      absl::FunctionRef<absl::Status(const DescriptorRecord&)> fn)
       const override;
   uint64_t Count() const override;
   std::optional<DescriptorIdentity> Identity() const override;

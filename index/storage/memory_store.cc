@@ -23,11 +23,16 @@ class MemoryStore final : public DescriptorStore {
     return content_.Get(id);
   }
 
-  absl::Status Scan(absl::FunctionRef<absl::Status(const DescriptorRecord&)> fn)
+  absl::Status ScanAfter(
+      absl::string_view after,
+      absl::FunctionRef<absl::Status(const DescriptorRecord&)> fn)
       const override {
     ReaderMutexLock l(&mu_);
-    for (const auto& [id, r] : content_.records()) {
-      if (absl::Status s = fn(content_.Materialise(*r)); !s.ok()) return s;
+    const auto& records = content_.records();
+    for (auto it = records.upper_bound(after); it != records.end(); ++it) {
+      if (absl::Status s = fn(content_.Materialise(*it->second)); !s.ok()) {
+        return s;
+      }
     }
     return absl::OkStatus();
   }

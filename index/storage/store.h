@@ -86,10 +86,15 @@ class DescriptorStore {
 
   // NotFound for an unknown id. The record carries the store's identity.
   virtual absl::StatusOr<DescriptorRecord> Get(absl::string_view id) const = 0;
-  // Visits every record in id order; stops at the first non-OK status and
-  // returns it.
-  virtual absl::Status Scan(
+  // Visits, in id order, every record whose id sorts after `after` (all of
+  // them for ""); stops at the first non-OK status and returns it.
+  virtual absl::Status ScanAfter(
+      absl::string_view after,
       absl::FunctionRef<absl::Status(const DescriptorRecord&)> fn) const = 0;
+  absl::Status Scan(
+      absl::FunctionRef<absl::Status(const DescriptorRecord&)> fn) const {
+    return ScanAfter("", fn);
+  }
   virtual uint64_t Count() const = 0;
   virtual std::optional<DescriptorIdentity> Identity() const = 0;
   virtual std::optional<std::string> GetMeta(absl::string_view key) const = 0;

@@ -4,7 +4,8 @@ add_library(radish_index_service STATIC
   record_bounds.cc
   record_options.cc
   record_poses.cc
-  record_profile.cc)
+  record_profile.cc
+  search_query.cc)
 target_link_libraries(radish_index_service
   PUBLIC radish_index radish_descriptor_convert radish_proto radish_service_common
   radish_service_metrics radish_record

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <memory>
+#include <optional>
 #include <thread>
 #include <utility>
 #include <vector>
@@ -16,6 +17,7 @@
 #include "services/common/rejected_reactor.h"
 #include "services/common/status_to_grpc.h"
 #include "services/index/convert.h"
+#include "services/index/search_query.h"
 
 namespace radish {
 namespace {
@@ -36,6 +38,8 @@ absl::Status CheckCallAlive(grpc::CallbackServerContext* context,
 
 using InsertStreamReactor =
     BoundedStreamReactor<v1::InsertRequest, v1::InsertResponse>;
+using SearchStreamReactor =
+    BoundedStreamReactor<v1::SearchStreamRequest, v1::SearchStreamResponse>;
 
 // What one Insert stream checks of its items alone (id, vector lengths,
 // finiteness, an id repeated on this stream) before it hands them to the
@@ -142,10 +146,13 @@ class SearchReactor final
         per_message_(static_cast<size_t>(std::max(per_message, 1))),
         ticket_(std::move(ticket)),
         idle_watch_(idle_watch) {
-    if (absl::Status s = Prepare(request, max_k); !s.ok()) {
-      Finish(ToGrpcStatus(s));
+    absl::StatusOr<SearchQuery> query =
+        SearchQuery::From(request, max_k, *index_);
+    if (!query.ok()) {
+      Finish(ToGrpcStatus(query.status()));
       return;
     }
+    query_ = *std::move(query);
     // A client that stops reading would hold its slot for good.
     if (idle_watch_) {
       idle_ = idle_watch_->Add([this] {
@@ -174,59 +181,10 @@ class SearchReactor final
   }
 
  private:
-  absl::Status Prepare(const v1::SearchRequest& request, int max_k) {
-    absl::StatusOr<index::SearchOptions> options =
-        SearchOptionsFromProto(request, max_k, index_->Profile());
-    if (!options.ok()) return options.status();
-    options_ = *options;
-    switch (request.query_case()) {
-      case v1::SearchRequest::kRecord: {
-        absl::StatusOr<index::Descriptor> q =
-            IndexDescriptorFromProto(request.record(), "the query");
-        if (!q.ok()) return q.status();
-        poses_.push_back(*std::move(q));
-        return AddPoses(request);
-      }
-      case v1::SearchRequest::kId:
-        if (request.id().empty()) {
-          return index::WithErrorReason(
-              index::ErrorReason::kInvalidId,
-              absl::InvalidArgumentError("the query id is empty"));
-        }
-        if (request.poses_size() > 0) {
-          return absl::InvalidArgumentError(
-              "poses need a descriptor query; they cannot go with id");
-        }
-        query_id_ = request.id();
-        return absl::OkStatus();
-      case v1::SearchRequest::QUERY_NOT_SET:
-        if (request.poses_size() > 0) return AddPoses(request);
-        break;
-    }
-    return absl::InvalidArgumentError(
-        "the request has no query; set record (a descriptor), poses, or id "
-        "(a stored item)");
-  }
-
-  // Appends request.poses after any record (pose 0), named as the library
-  // names them ("query pose i", counting the record).
-  absl::Status AddPoses(const v1::SearchRequest& request) {
-    const size_t first = poses_.size();
-    for (int i = 0; i < request.poses_size(); ++i) {
-      absl::StatusOr<index::Descriptor> p = IndexDescriptorFromProto(
-          request.poses(i), absl::StrCat("query pose ", first + i));
-      if (!p.ok()) return p.status();
-      poses_.push_back(*std::move(p));
-    }
-    return absl::OkStatus();
-  }
-
   void Run() {
     absl::Status s = CheckCallAlive(context_, "before the search started");
     if (s.ok()) {
-      absl::StatusOr<std::vector<index::SearchResult>> r =
-          poses_.empty() ? index_->SearchById(query_id_, options_)
-                         : index_->Search(poses_, options_);
+      absl::StatusOr<std::vector<index::SearchResult>> r = query_->Run(*index_);
       if (r.ok()) {
         results_ = *std::move(r);
       } else {
@@ -255,7 +213,7 @@ class SearchReactor final
     }
     chunk_.Clear();
     if (!ranking_sent_) {
-      RankingToProto(options_, chunk_.mutable_ranking());
+      RankingToProto(query_->options(), chunk_.mutable_ranking());
       ranking_sent_ = true;
     }
     const size_t end = std::min(results_.size(), next_ + per_message_);
@@ -275,9 +233,7 @@ class SearchReactor final
   IdleWatch* const idle_watch_;    // null: no idle timeout
   std::shared_ptr<IdleWatch::Entry> idle_;
   std::atomic<bool> writing_{false};  // a write waits on the client
-  index::SearchOptions options_;
-  std::vector<index::Descriptor> poses_;  // the query's poses, or query_id_
-  std::string query_id_;
+  std::optional<SearchQuery> query_;  // set unless the request was refused
   std::vector<index::SearchResult> results_;
   size_t next_ = 0;           // results already written
   bool ranking_sent_ = false;
@@ -305,6 +261,12 @@ IndexService::IndexService(index::Index* index, IndexServiceOptions options)
                      .max_items = options_.max_stream_items,
                      .order = StreamOrder::kRequest,
                      .idle_watch = idle_watch_.get()};
+  // Enough queries in flight to keep every worker busy, few enough that one
+  // stream does not fill the work queue for everyone else.
+  search_stream_options_ = {.max_in_flight = 2 * pool_->threads(),
+                            .max_items = options_.max_stream_items,
+                            .order = StreamOrder::kRequest,
+                            .idle_watch = idle_watch_.get()};
 }
 
 IndexService::~IndexService() { Shutdown(); }
@@ -342,6 +304,64 @@ grpc::ServerUnaryReactor* IndexService::Get(
   absl::Status s = record.status();
   if (s.ok()) s = RecordToGetResponse(*record, response);
   reactor->Finish(ToGrpcStatus(s));
+  return reactor;
+}
+
+namespace {
+
+// The page's items, as Get answers them, until `limit` or about
+// kListPageBytes; next_after set unless the scroll is at its end.
+absl::Status ListPage(const index::Index& index, const v1::ListRequest& request,
+                      v1::ListResponse* response) {
+  // Well below the default 4 MiB message limit of both sides.
+  constexpr size_t kListPageBytes = 2 << 20;
+  constexpr uint32_t kMaxLimit = 10000;
+  const uint32_t limit = request.limit() == 0 ? 1000 : request.limit();
+  if (limit > kMaxLimit) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "limit = ", limit, " is out of range; a page holds 1..", kMaxLimit));
+  }
+  absl::StatusOr<std::vector<index::DescriptorRecord>> page =
+      index.List(request.after(), limit);
+  if (!page.ok()) return page.status();
+  size_t bytes = 0;
+  for (const index::DescriptorRecord& record : *page) {
+    v1::GetResponse* item = response->add_items();
+    if (absl::Status s = RecordToGetResponse(record, item); !s.ok()) return s;
+    if (!request.with_descriptors()) {
+      item->mutable_record()->clear_global();
+      item->mutable_record()->clear_local();
+    }
+    bytes += item->ByteSizeLong();
+    if (bytes >= kListPageBytes) break;
+  }
+  const bool more = response->items_size() < static_cast<int>(page->size()) ||
+                    page->size() == limit;
+  if (more && response->items_size() > 0) {
+    response->set_next_after(response->items(response->items_size() - 1).id());
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+grpc::ServerUnaryReactor* IndexService::List(
+    grpc::CallbackServerContext* context, const v1::ListRequest* request,
+    v1::ListResponse* response) {
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  absl::StatusOr<CallGate::Ticket> ticket = AdmitCall(options_.gate, *context);
+  if (!ticket.ok()) {
+    reactor->Finish(ToGrpcStatus(ticket.status()));
+    return reactor;
+  }
+  // A page reads its records from the data files: run it on a worker.
+  absl::Status queued = pool_->Submit(
+      [this, context, reactor, request, response, ticket = *ticket] {
+        absl::Status s = CheckCallAlive(context, "before the page was read");
+        if (s.ok()) s = ListPage(*index_, *request, response);
+        reactor->Finish(ToGrpcStatus(s));
+      });
+  if (!queued.ok()) reactor->Finish(ToGrpcStatus(queued));
   return reactor;
 }
 
@@ -397,6 +417,44 @@ grpc::ServerWriteReactor<v1::SearchResponse>* IndexService::Search(
   return new SearchReactor(context, index_, pool_.get(), *request,
                            options_.max_k, options_.results_per_message,
                            *std::move(ticket), idle_watch_.get());
+}
+
+grpc::ServerBidiReactor<v1::SearchStreamRequest, v1::SearchStreamResponse>*
+IndexService::SearchStream(grpc::CallbackServerContext* context) {
+  return SearchStreamReactor::Start(
+      context, options_.gate, search_stream_options_,
+      [this](uint64_t /*item*/, v1::SearchStreamRequest request,
+             SearchStreamReactor::Reply reply) {
+        v1::SearchStreamResponse response;
+        response.set_tag(request.tag());
+        absl::StatusOr<SearchQuery> query =
+            SearchQuery::From(request.query(), options_.max_k, *index_);
+        if (!query.ok()) {
+          ToItemError(query.status(), response.mutable_error());
+          reply(std::move(response));
+          return absl::OkStatus();
+        }
+        auto run = [this, query = *std::move(query), response,
+                    reply]() mutable {
+          absl::StatusOr<std::vector<index::SearchResult>> results =
+              query.Run(*index_);
+          if (!results.ok()) {
+            ToItemError(results.status(), response.mutable_error());
+          } else {
+            RankingToProto(query.options(), response.mutable_ranking());
+            for (size_t i = 0; i < results->size(); ++i) {
+              ResultToProto((*results)[i], static_cast<uint32_t>(i + 1),
+                            response.add_results());
+            }
+          }
+          reply(std::move(response));
+        };
+        if (absl::Status queued = pool_->Submit(run); !queued.ok()) {
+          ToItemError(queued, response.mutable_error());
+          reply(std::move(response));
+        }
+        return absl::OkStatus();
+      });
 }
 
 }  // namespace radish

@@ -65,6 +65,9 @@ class IndexService final : public v1::Index::CallbackService {
   grpc::ServerUnaryReactor* Get(grpc::CallbackServerContext* context,
                                 const v1::GetRequest* request,
                                 v1::GetResponse* response) override;
+  grpc::ServerUnaryReactor* List(grpc::CallbackServerContext* context,
+                                 const v1::ListRequest* request,
+                                 v1::ListResponse* response) override;
   grpc::ServerUnaryReactor* Delete(grpc::CallbackServerContext* context,
                                    const v1::DeleteRequest* request,
                                    v1::DeleteResponse* response) override;
@@ -74,6 +77,8 @@ class IndexService final : public v1::Index::CallbackService {
   grpc::ServerWriteReactor<v1::SearchResponse>* Search(
       grpc::CallbackServerContext* context,
       const v1::SearchRequest* request) override;
+  grpc::ServerBidiReactor<v1::SearchStreamRequest, v1::SearchStreamResponse>*
+  SearchStream(grpc::CallbackServerContext* context) override;
 
   const InsertCommitter& committer() const { return committer_; }
   // True while a search or delete would find the work queue full.
@@ -86,6 +91,7 @@ class IndexService final : public v1::Index::CallbackService {
   std::unique_ptr<WorkerPool> pool_;
   std::unique_ptr<IdleWatch> idle_watch_;  // null: no idle timeout
   BoundedStreamOptions insert_options_;    // Insert's
+  BoundedStreamOptions search_stream_options_;
 };
 
 }  // namespace radish

@@ -69,12 +69,18 @@ void InsertCommitter::Commit(std::vector<Item> group,
   // Only this thread inserts, so the identity and the existence checks below
   // cannot be overtaken by another insert before the Upsert.
   std::optional<index::DescriptorIdentity> locked = index_->Stats().identity;
+  // Before the first records, the profile says which ones the index takes.
+  const std::optional<index::IndexProfile> profile =
+      locked ? std::nullopt : index_->Profile();
   absl::flat_hash_set<std::string> ids;
   std::vector<Item> accepted;
   accepted.reserve(group.size());
   for (Item& item : group) {
     absl::Status s = index::ValidateBatch(absl::MakeConstSpan(&item.record, 1),
                                           locked ? &*locked : nullptr);
+    if (s.ok() && !locked && profile) {
+      s = index::CheckProfileTakes(*profile, item.record);
+    }
     if (!s.ok()) {
       item.done(s);
       continue;

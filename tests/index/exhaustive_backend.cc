@@ -163,6 +163,24 @@ void ExhaustiveBackend::Rescale(Normalisers normalisers) {
   if (engine_->identity_) RescaleLocked(*engine_, normalisers);
 }
 
+absl::Status ExhaustiveBackend::ScanAfter(
+    absl::string_view after,
+    absl::FunctionRef<absl::Status(const DescriptorRecord&)> fn) const {
+  ReaderMutexLock r(&engine_->mu_);
+  std::vector<const DescriptorRecord*> sorted;
+  for (const auto& [id, record] : engine_->records_) {
+    if (id > after) sorted.push_back(&record);
+  }
+  std::sort(sorted.begin(), sorted.end(),
+            [](const DescriptorRecord* a, const DescriptorRecord* b) {
+              return a->id < b->id;
+            });
+  for (const DescriptorRecord* record : sorted) {
+    if (absl::Status s = fn(*record); !s.ok()) return s;
+  }
+  return absl::OkStatus();
+}
+
 absl::StatusOr<DescriptorRecord> ExhaustiveBackend::Get(
     absl::string_view id) const {
   ReaderMutexLock r(&engine_->mu_);

@@ -74,6 +74,10 @@ class ExhaustiveBackend final : public VectorBackend {
   absl::Status Write(WriteBatch batch, Normalisers normalisers) override;
   void Rescale(Normalisers normalisers) override;
   absl::StatusOr<DescriptorRecord> Get(absl::string_view id) const override;
+  absl::Status ScanAfter(
+      absl::string_view after,
+      absl::FunctionRef<absl::Status(const DescriptorRecord&)> fn)
+      const override;
   absl::Status Read(
       absl::FunctionRef<absl::Status(const BackendView&)> fn) const override;
   BackendStats Stats() const override;

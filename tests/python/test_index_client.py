@@ -226,6 +226,67 @@ class IndexClientTest(unittest.TestCase):
         with self.assertRaises(ValueError):
             radish_client.profile("fast")
 
+    def test_search_many_answers_each_query_in_order(self):
+        self.ingest_all()
+        brick = self.extractor.describe(os.path.join(self.tmp, "brick.obj"),
+                                        params=self.index.describe_params())
+
+        def queries():  # a generator: read as the stream goes
+            yield "cube"
+            yield brick
+            yield "no-such-model"
+            yield "slab"
+        answers = list(self.index.search_many(queries(), k=3))
+        self.assertEqual([q if isinstance(q, str) else "brick" for q, _, _ in answers],
+                         ["cube", "brick", "no-such-model", "slab"])
+        for (q, hits, err), first in zip(answers, ["cube", "brick", None, "slab"]):
+            if first is None:
+                self.assertIsNone(hits)
+                self.assertEqual(err.code, grpc.StatusCode.NOT_FOUND.value[0])
+            else:
+                self.assertIsNone(err)
+                self.assertEqual([h.rank for h in hits], [1, 2, 3])
+                self.assertEqual(hits[0].id, first)
+
+    def test_an_export_is_what_numpy_reads(self):
+        import json
+        import numpy as np
+        self.ingest_all()
+        out = os.path.join(self.tmp, "export")
+        code, text = self.cli("export", "--out", out)
+        self.assertEqual(code, 0, text)
+        with open(os.path.join(out, "manifest.json")) as f:
+            manifest = json.load(f)
+        self.assertEqual(manifest["format"], "radish-export/1")
+        self.assertEqual(manifest["count"], len(MESHES))
+        g = np.load(os.path.join(out, "g.npy"), mmap_mode="r")
+        l = np.load(os.path.join(out, "l.npy"), mmap_mode="r")
+        with open(os.path.join(out, "items.jsonl")) as f:
+            items = [json.loads(line) for line in f]
+        self.assertEqual(g.shape, (len(MESHES), manifest["g_size"]))
+        self.assertEqual(l.shape, (len(MESHES), manifest["l_size"]))
+        self.assertEqual(g.dtype, np.float32)
+        self.assertEqual([i["id"] for i in items], sorted(MESHES))
+        for row, item in enumerate(items):
+            stored = self.index.get(item["id"])
+            np.testing.assert_array_equal(g[row], np.array(getattr(stored.record, "global"),
+                                                           dtype=np.float32))
+            np.testing.assert_array_equal(l[row], np.array(stored.record.local,
+                                                           dtype=np.float32))
+            self.assertEqual(item["metadata"]["path"], stored.metadata["path"])
+            self.assertEqual(item["facts"]["triangles"], stored.record.facts.triangles)
+
+    def test_list_pages_through_every_item(self):
+        self.ingest_all()
+        ids = [item.id for item in self.index.list(page=2)]
+        self.assertEqual(ids, sorted(MESHES))
+        first = list(self.index.list(limit=3, page=2))
+        self.assertEqual([i.id for i in first], sorted(MESHES)[:3])
+        self.assertEqual(len(getattr(first[0].record, "global")), 0)
+        rest = list(self.index.list(after=first[-1].id, with_descriptors=True))
+        self.assertEqual([i.id for i in rest], sorted(MESHES)[3:])
+        self.assertGreater(len(getattr(rest[0].record, "global")), 0)
+
     def test_bad_item_is_an_item_error_and_stores_nothing(self):
         self.ingest_all()
         record = self.index.get("cube").record

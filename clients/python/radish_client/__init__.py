@@ -242,6 +242,28 @@ class Index(_Client):
         """The radish.v1.GetResponse (id, record, metadata) of a stored id."""
         return self._stub.Get(index_pb2.GetRequest(id=item_id), timeout=self._timeout)
 
+    def list(self, after="", limit=None, with_descriptors=False, page=1000):
+        """Yields the stored items (radish.v1.GetResponse) in id order, a
+        List page at a time: every one, or `limit`, after the id `after`.
+        With with_descriptors each carries its G and L too.
+
+            for item in ix.list(limit=10):
+                print(item.id, dict(item.metadata))
+        """
+        yielded = 0
+        while limit is None or yielded < limit:
+            want = page if limit is None else min(page, limit - yielded)
+            response = self._stub.List(
+                index_pb2.ListRequest(after=after, limit=want,
+                                      with_descriptors=with_descriptors),
+                timeout=self._timeout)
+            for item in response.items:
+                yield item
+                yielded += 1
+            if not response.next_after:
+                return
+            after = response.next_after
+
     def delete(self, ids):
         """Deletes every id or none; returns how many were deleted."""
         return self._stub.Delete(index_pb2.DeleteRequest(ids=list(ids)),
@@ -276,15 +298,46 @@ class Index(_Client):
         candidate_factor, checks, weight_local, context_k); weight_local and
         context_k left out take the index's profile's.
         """
-        if (record is None) == (id is None):
-            raise ValueError("search takes exactly one of record or id")
-        if record is not None:
-            request = index_pb2.SearchRequest(record=record, k=k, exact=exact, **knobs)
-        else:
-            request = index_pb2.SearchRequest(id=id, k=k, exact=exact, **knobs)
+        request = _search_request(record=record, id=id, k=k, exact=exact, **knobs)
         for response in self._stub.Search(request, timeout=self._timeout):
             for result in response.results:
                 yield result
+
+    def search_many(self, queries, k=10, timeout_s=None, **knobs):
+        """Many queries in one SearchStream call; yields (query, results, error).
+
+        queries: an iterable (a generator is read lazily, as the server takes
+        them) of Descriptors or stored ids (str). Answers come in the queries'
+        order: results is the query's list of SearchResult, or None with
+        error an ItemError when that query was refused; the stream goes on.
+
+            for q, hits, err in ix.search_many(["chair", "table"], k=5):
+                print(q, err.message if err else [h.id for h in hits])
+        """
+        sent = []
+
+        def requests():
+            for i, q in enumerate(queries):
+                sent.append(q)
+                by_id = isinstance(q, str)
+                yield index_pb2.SearchStreamRequest(
+                    tag=str(i), query=_search_request(
+                        record=None if by_id else q, id=q if by_id else None,
+                        k=k, **knobs))
+        for r in self._stub.SearchStream(requests(), timeout=timeout_s):
+            query = sent[int(r.tag)]
+            if r.HasField("error"):
+                yield query, None, r.error
+            else:
+                yield query, list(r.results), None
+
+
+def _search_request(record=None, id=None, k=10, exact=False, **knobs):
+    if (record is None) == (id is None):
+        raise ValueError("a query takes exactly one of record or id")
+    if record is not None:
+        return index_pb2.SearchRequest(record=record, k=k, exact=exact, **knobs)
+    return index_pb2.SearchRequest(id=id, k=k, exact=exact, **knobs)
 
 
 def error_reason(error):

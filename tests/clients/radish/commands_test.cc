@@ -10,6 +10,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -365,11 +366,149 @@ TEST_F(CommandsTest, QueryByMeshAndById) {
   EXPECT_THAT(r.err, StartsWith("radish query: -k must be at least 1\n"));
   r = Capture(&RunQuery, Query(), {});
   EXPECT_EQ(r.code, 2);
-  EXPECT_THAT(r.err, HasSubstr("name one mesh file or --id ID"));
+  EXPECT_THAT(r.err, HasSubstr("name a mesh file, --id ID or --ids FILE"));
 }
 
 // Descriptors of other parameters are refused by the index, and the CLI
 // says what to do about it.
+// Several queries in one call: mesh files, --id and an --ids file, one
+// result list each in order, tagged; a mesh that cannot be described and an
+// unknown id fail alone, and the exit status says some failed.
+TEST_F(CommandsTest, SeveralQueriesAnswerEachInOrder) {
+  const std::string folder = MeshFolder();
+  ASSERT_EQ(Capture(&RunIngest, Ingest(), {folder}).code, 0);
+  const std::string ids = WriteFile("ids.txt", "# stored ids\nbox\n\ntorus\n");
+  const std::string bad = WriteFile("bad.off", "OFF\n3 1 0\n0 0 0\n");
+  QueryOptions query = Query();
+  query.ids_file = ids;
+  query.id = "sphere";
+  Result r = Capture(&RunQuery, query, {folder + "/box.off", bad});
+  EXPECT_EQ(r.code, 1) << r.out << r.err;
+  std::vector<std::string> order;  // each query's name, once, in order
+  std::map<std::string, std::vector<Json>> by_query;
+  for (const Json& line : JsonLines(r.out)) {
+    const std::string q = line.at("query");
+    if (order.empty() || order.back() != q) order.push_back(q);
+    by_query[q].push_back(line);
+  }
+  EXPECT_THAT(order, ::testing::ElementsAre(folder + "/box.off", bad, "sphere",
+                                            "box", "torus"));
+  EXPECT_THAT(by_query[bad].at(0).at("error").get<std::string>(),
+              HasSubstr("bad.off"));
+  for (const char* q : {"sphere", "box", "torus"}) {
+    ASSERT_EQ(by_query[q].size(), 3u) << q << r.out;
+    EXPECT_EQ(by_query[q][0]["id"], q);
+    EXPECT_EQ(by_query[q][0]["rank"], 1);
+  }
+  EXPECT_EQ(by_query[folder + "/box.off"].at(0)["id"], "box");
+
+  // All good: 0, and the text form heads each list with its query.
+  query.ids_file = "";
+  query.common.json = false;
+  r = Capture(&RunQuery, query, {folder + "/box.off"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, StartsWith("query " + folder + "/box.off\nranking: "));
+  EXPECT_THAT(r.out, HasSubstr("\nquery sphere\n rank  id"));
+  // An unknown id fails alone.
+  query.id = "no-such-model";
+  r = Capture(&RunQuery, query, {folder + "/box.off"});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("radish query: no-such-model: "));
+  EXPECT_THAT(r.out, HasSubstr("    1  box "));
+  // An --ids file that cannot be read, or holds no id: usage.
+  query.id = "";
+  query.ids_file = (root_ / "no-such-file").string();
+  EXPECT_EQ(Capture(&RunQuery, query, {}).code, 2);
+  query.ids_file = WriteFile("empty.txt", "# nothing\n");
+  r = Capture(&RunQuery, query, {});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("none holds an id"));
+}
+
+// list pages through the ids in order; export writes every item and
+// descriptor, and import brings them back bit for bit without describing.
+TEST_F(CommandsTest, ListExportAndImportRoundTripEveryItem) {
+  ASSERT_EQ(Capture(&RunIngest, Ingest(), {MeshFolder()}).code, 0);
+  ListOptions list;
+  list.common = common_;
+  list.common.json = true;
+  list.limit = 2;
+  Result r = Capture(&RunList, list, {});
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::vector<Json> lines = JsonLines(r.out);
+  ASSERT_EQ(lines.size(), 3u) << r.out;
+  EXPECT_EQ(lines[0]["id"], "box");
+  EXPECT_EQ(lines[1]["id"], "sphere");
+  EXPECT_EQ(lines[0]["metadata"]["path"], (root_ / "meshes/box.off").string());
+  EXPECT_EQ(lines[2]["next_after"], "sphere");
+  list.after = "sphere";
+  list.limit = 0;
+  list.common.json = false;
+  r = Capture(&RunList, list, {});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out, "torus  path=" + (root_ / "meshes/sub/torus.stl").string() +
+                       "\n");
+
+  std::map<std::string, index::DescriptorRecord> before;
+  for (const char* id : {"box", "sphere", "torus"}) {
+    before[id] = *index_->Get(id);
+  }
+  CommonOptions out = common_;
+  out.out = (root_ / "export").string();
+  r = Capture(&RunExport, out, {});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out, "exported 3 models to " + out.out + "\n");
+  EXPECT_TRUE(fs::exists(root_ / "export/g.npy"));
+  // Never over an existing export.
+  EXPECT_EQ(Capture(&RunExport, out, {}).code, 2);
+
+  ASSERT_EQ(Capture(&RunDelete, common_, {"box", "sphere", "torus"}).code, 0);
+  ImportOptions import;
+  import.common = common_;
+  r = Capture(&RunImport, import, {out.out});
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_EQ(r.out, "imported 3 models\n");
+  for (const auto& [id, want] : before) {
+    absl::StatusOr<index::DescriptorRecord> got = index_->Get(id);
+    ASSERT_TRUE(got.ok()) << id;
+    EXPECT_EQ(got->descriptor.version, want.descriptor.version);
+    EXPECT_EQ(got->descriptor.params, want.descriptor.params);
+    EXPECT_EQ(got->descriptor.g, want.descriptor.g) << id;  // bit for bit
+    EXPECT_EQ(got->descriptor.l, want.descriptor.l) << id;
+    EXPECT_EQ(got->metadata, want.metadata) << id;  // payload and facts
+  }
+  // Stored ids are refused, each named, unless --force.
+  r = Capture(&RunImport, import, {out.out});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.out, "imported 0 models, 3 failed\n");
+  EXPECT_THAT(r.err, HasSubstr("radish import: box: "));
+  import.force = true;
+  EXPECT_EQ(Capture(&RunImport, import, {out.out}).code, 0);
+
+  // A folder of other records is refused before anything is sent.
+  fs::copy(out.out, root_ / "other", fs::copy_options::recursive);
+  Json manifest = Json::parse(std::ifstream(root_ / "other/manifest.json"));
+  manifest["record"]["params"]["grid"] = 4;
+  std::ofstream(root_ / "other/manifest.json", std::ios::trunc)
+      << manifest.dump();
+  r = Capture(&RunImport, import, {(root_ / "other").string()});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("grid=4"));
+  // Not an export at all: usage.
+  r = Capture(&RunImport, import, {(root_ / "meshes").string()});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("not a radish export"));
+  // A truncated array is named.
+  fs::resize_file(root_ / "other/g.npy", 200);
+  manifest["record"]["params"]["grid"] = 2;
+  std::ofstream(root_ / "other/manifest.json", std::ios::trunc)
+      << manifest.dump();
+  r = Capture(&RunImport, import, {(root_ / "other").string()});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("g.npy"));
+  EXPECT_EQ(StoredCount(), 3);
+}
+
 // Another profile than the index's is refused before anything is described,
 // naming both; the index's own takes no flags at all (next test).
 TEST_F(CommandsTest, AQueryOfAnotherProfileIsRefusedNamingBoth) {

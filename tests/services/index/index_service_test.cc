@@ -791,5 +791,108 @@ TEST_F(IndexServiceTest, BadPoseSearchesGetPreciseStatuses) {
   EXPECT_TRUE(status_of(r).ok());
 }
 
+
+// Many queries in one SearchStream: one answer per query, in request order,
+// each equal to what Search gives for it alone; a refused query is an item
+// error and the stream goes on.
+TEST_F(IndexServiceTest, ASearchStreamAnswersEveryQueryInOrderPastBadOnes) {
+  std::map<std::string, v1::Descriptor> items = InsertRandom(60, 17);
+  std::vector<v1::SearchStreamRequest> requests;
+  for (int i = 0; i < 24; ++i) {
+    v1::SearchStreamRequest r;
+    r.set_tag(absl::StrCat("q", i));
+    r.mutable_query()->set_k(5);
+    if (i % 3 == 0) {
+      *r.mutable_query()->mutable_record() = items[absl::StrCat("m", i)];
+    } else {
+      r.mutable_query()->set_id(absl::StrCat("m", i));
+    }
+    requests.push_back(r);
+  }
+  requests[4].mutable_query()->set_k(0);           // bad k
+  requests[11].mutable_query()->set_id("no-such");  // unknown id
+  requests[17].clear_query();                       // no query at all
+  grpc::ClientContext ctx;
+  auto stream = stub_->SearchStream(&ctx);
+  for (const auto& r : requests) ASSERT_TRUE(stream->Write(r));
+  stream->WritesDone();
+  std::vector<v1::SearchStreamResponse> answers;
+  v1::SearchStreamResponse answer;
+  while (stream->Read(&answer)) answers.push_back(answer);
+  ASSERT_TRUE(stream->Finish().ok());
+  ASSERT_EQ(answers.size(), requests.size());
+  for (size_t i = 0; i < answers.size(); ++i) {
+    const v1::SearchStreamResponse& a = answers[i];
+    EXPECT_EQ(a.tag(), requests[i].tag());
+    if (i == 4 || i == 17) {
+      EXPECT_EQ(a.error().code(), grpc::StatusCode::INVALID_ARGUMENT) << i;
+      continue;
+    }
+    if (i == 11) {
+      EXPECT_EQ(a.error().code(), grpc::StatusCode::NOT_FOUND);
+      EXPECT_THAT(a.error().message(), ::testing::HasSubstr("no-such"));
+      continue;
+    }
+    ASSERT_FALSE(a.has_error()) << i << ": " << a.error().message();
+    std::vector<v1::SearchResult> alone;
+    ASSERT_TRUE(Search(requests[i].query(), &alone).ok());
+    ASSERT_EQ(a.results_size(), 5);
+    ASSERT_EQ(alone.size(), 5u);
+    for (int r = 0; r < 5; ++r) {
+      EXPECT_EQ(a.results(r).id(), alone[r].id()) << i;
+      EXPECT_EQ(a.results(r).distance(), alone[r].distance()) << i;
+      EXPECT_EQ(a.results(r).rank(), static_cast<uint32_t>(r + 1));
+    }
+    EXPECT_EQ(a.results(0).id(), absl::StrCat("m", i));
+    EXPECT_EQ(a.ranking().component(), v1::COMPONENT_HYBRID);
+    EXPECT_EQ(a.ranking().weight_local(), 0.5);
+  }
+}
+
+
+// List pages through every stored item once, in id order, with or without
+// the descriptors; a bad limit is refused.
+TEST_F(IndexServiceTest, ListPagesThroughEveryItemInIdOrder) {
+  std::map<std::string, v1::Descriptor> items = InsertRandom(45, 23);
+  std::vector<std::string> seen;
+  std::string after;
+  int pages = 0;
+  do {
+    grpc::ClientContext ctx;
+    v1::ListRequest request;
+    request.set_after(after);
+    request.set_limit(7);
+    request.set_with_descriptors(pages % 2 == 0);
+    v1::ListResponse page;
+    ASSERT_TRUE(stub_->List(&ctx, request, &page).ok());
+    ASSERT_LE(page.items_size(), 7);
+    for (const v1::GetResponse& item : page.items()) {
+      seen.push_back(item.id());
+      const v1::Descriptor& want = items.at(item.id());
+      if (pages % 2 == 0) {
+        EXPECT_TRUE(testing::SameBits(item.record().global(), want.global()));
+        EXPECT_TRUE(testing::SameBits(item.record().local(), want.local()));
+      } else {
+        EXPECT_EQ(item.record().global_size(), 0);
+        EXPECT_EQ(item.record().version(), want.version());
+      }
+    }
+    after = page.next_after();
+    ++pages;
+  } while (!after.empty() && pages < 100);
+  EXPECT_EQ(pages, 7);  // 6 full pages and the last 3 items
+  std::vector<std::string> want;
+  for (const auto& [id, d] : items) want.push_back(id);  // std::map: sorted
+  EXPECT_EQ(seen, want);
+
+  grpc::ClientContext ctx;
+  v1::ListRequest bad;
+  bad.set_limit(20000);
+  v1::ListResponse page;
+  grpc::Status s = stub_->List(&ctx, bad, &page);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(s.error_message(), ::testing::HasSubstr("1..10000"));
+}
+
 }  // namespace
 }  // namespace radish

@@ -1,0 +1,45 @@
+// One SearchRequest, checked and converted once: the library's options
+// (the index profile's ranking filled in where the request leaves it) and
+// the query, as a descriptor's poses or a stored id. Search and each query
+// of a SearchStream run one.
+#ifndef RADISH_SERVICES_INDEX_SEARCH_QUERY_H_
+#define RADISH_SERVICES_INDEX_SEARCH_QUERY_H_
+
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "index/index.h"
+#include "index/search/search_options.h"
+#include "radish/v1/index.pb.h"
+
+namespace radish {
+
+class SearchQuery {
+ public:
+  // InvalidArgument naming the field for a bad k, enum, descriptor or a
+  // request without a query (or with poses and an id).
+  static absl::StatusOr<SearchQuery> From(const v1::SearchRequest& request,
+                                          int max_k,
+                                          const index::Index& index);
+
+  // The ranked results; the library's errors as they are.
+  absl::StatusOr<std::vector<index::SearchResult>> Run(
+      const index::Index& index) const;
+
+  const index::SearchOptions& options() const { return options_; }
+
+ private:
+  SearchQuery() = default;
+  // Appends request.poses after any record (pose 0), named as the library
+  // names them ("query pose i", counting the record).
+  absl::Status AddPoses(const v1::SearchRequest& request);
+
+  index::SearchOptions options_;
+  std::vector<index::Descriptor> poses_;  // the query's poses, or id_
+  std::string id_;
+};
+
+}  // namespace radish
+
+#endif  // RADISH_SERVICES_INDEX_SEARCH_QUERY_H_
