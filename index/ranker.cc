@@ -1,5 +1,6 @@
 #include "index/ranker.h"
 
+#include <algorithm>
 #include <string>
 
 #include "absl/strings/str_cat.h"
@@ -75,6 +76,8 @@ struct RankJob {
   // One row compared as it is ranks by rank.h's kernels (bit for bit what
   // PosesTopK gives it, and faster).
   bool one_row;
+  // The rows options.only_ids allows, ascending; nullopt: every row.
+  std::optional<std::vector<size_t>> allowed;
 
   const RowSet& rows() const { return in.view.rows(); }
   PosedQuery Posed(const ScoreParams& p) const {
@@ -88,24 +91,64 @@ struct RankJob {
     });
   }
   // The pre-filter's candidates for the hybrid component unless `exact`;
-  // nullopt: every row.
-  absl::StatusOr<std::optional<std::vector<size_t>>> Candidates(
-      const PosedQuery& posed) const {
+  // nullopt: every row. Not restricted to `allowed`.
+  absl::StatusOr<std::optional<std::vector<size_t>>> AllCandidates(
+      const PosedQuery& posed, size_t count) const {
     if (options.exact || options.component != Component::kHybrid) {
       return std::nullopt;
     }
-    return ProposeFor(in.view, posed, query.rows,
-                      k * static_cast<size_t>(options.candidate_factor),
-                      options.checks);
+    return ProposeFor(in.view, posed, query.rows, count, options.checks);
+  }
+  size_t CandidateCount() const {
+    return k * static_cast<size_t>(options.candidate_factor);
+  }
+  // The rows to rank: AllCandidates, within `allowed` when there is a
+  // filter. The fewer rows match, the more are proposed, so that about as
+  // many matching ones come back as without a filter; a matching set that
+  // small, or a proposal with fewer than k matches, is ranked whole.
+  absl::StatusOr<std::optional<std::vector<size_t>>> Candidates(
+      const PosedQuery& posed) const {
+    if (!allowed) return AllCandidates(posed, CandidateCount());
+    const size_t n = rows().size();
+    if (allowed->size() <= 4 * CandidateCount() || n == 0) return allowed;
+    const size_t count = std::min(
+        n, CandidateCount() * n / std::max<size_t>(1, allowed->size()));
+    absl::StatusOr<std::optional<std::vector<size_t>>> proposed =
+        AllCandidates(posed, count);
+    if (!proposed.ok()) return proposed.status();
+    if (!proposed->has_value()) return allowed;
+    std::vector<bool> keep(n, false);
+    for (size_t row : *allowed) keep[row] = true;
+    std::vector<size_t> matching;
+    for (size_t row : **proposed) {
+      if (keep[row]) matching.push_back(row);
+    }
+    if (matching.size() < k) return allowed;
+    return matching;
   }
 };
+
+// The rows of `view` whose ids `only_ids` holds, ascending; nullopt without
+// a filter.
+std::optional<std::vector<size_t>> AllowedRows(
+    const BackendView& view,
+    const std::shared_ptr<const absl::flat_hash_set<std::string>>& only_ids) {
+  if (only_ids == nullptr) return std::nullopt;
+  std::vector<size_t> rows;
+  rows.reserve(only_ids->size());
+  for (const std::string& id : *only_ids) {
+    if (std::optional<size_t> row = view.FindId(id)) rows.push_back(*row);
+  }
+  std::sort(rows.begin(), rows.end());
+  return rows;
+}
 
 using Ranker = absl::StatusOr<std::vector<SearchResult>> (*)(const RankJob&);
 
 // Per-query normalisation: M_c is the maximum of d_c over every pose and
 // row, so every row is scored.
 absl::StatusOr<std::vector<SearchResult>> RankPerQuery(const RankJob& job) {
-  if (job.one_row && job.w == 0.5) {
+  if (job.one_row && job.w == 0.5 && !job.allowed) {
     const float* q = job.query.rows[0];
     return ToResults(q, job.rows(), job.params,
                      ExhaustivePerQueryTopK(q, job.rows(), job.params, job.k));
@@ -113,7 +156,8 @@ absl::StatusOr<std::vector<SearchResult>> RankPerQuery(const RankJob& job) {
   ScoreParams p = job.params;
   p.m = WeightedNormalisers(PosesMaxima(job.Posed(p), job.rows()), job.w);
   const PosedQuery posed = job.Posed(p);
-  return PosesToResults(posed, job.rows(), job.PosesTop(posed, nullptr));
+  return PosesToResults(posed, job.rows(),
+                        job.PosesTop(posed, Among(job.allowed)));
 }
 
 // The plain exact hybrid (or one-component) distance over the candidates.
@@ -147,25 +191,41 @@ absl::StatusOr<std::vector<SearchResult>> RankContextual(const RankJob& job) {
       job.Candidates(posed);
   if (!candidates.ok()) return candidates.status();
   const std::vector<size_t>* among = Among(*candidates);
+  // The query's neighbourhood is the whole set's, filter or not.
+  absl::StatusOr<std::optional<std::vector<size_t>>> neighbours =
+      std::optional<std::vector<size_t>>();
+  const std::vector<size_t>* near_among = among;
+  if (job.allowed) {
+    neighbours = job.AllCandidates(posed, job.CandidateCount());
+    if (!neighbours.ok()) return neighbours.status();
+    near_among = Among(*neighbours);
+  }
   const ContextKey key{static_cast<size_t>(job.options.context_k), job.w};
   absl::StatusOr<std::shared_ptr<const ContextRadii>> radii =
       job.in.context_radii(key, job.params.m);
   if (!radii.ok()) return radii.status();
   return PosesToResults(
       posed, rows, WithRowKeys(view, job.in.group, [&](const RowKeys* keys) {
-        // The candidates' bounds serve both rankings below.
-        std::optional<std::vector<ScoredRow>> bounds;
+        // The candidates' bounds serve both rankings below (one set of
+        // each without a filter).
+        std::optional<std::vector<ScoredRow>> bounds, near_bounds;
         if (keys != nullptr) {
           bounds = PoseLowerBounds(posed, rows, among, *keys);
+          if (job.allowed) {
+            near_bounds = PoseLowerBounds(posed, rows, near_among, *keys);
+          }
         }
-        auto top = [&](size_t n, absl::FunctionRef<double(size_t)> divisor) {
-          return bounds ? PrunedPosesTopK(posed, rows, *bounds, n, divisor)
-                        : PosesTopK(posed, rows, among, n, nullptr, divisor);
+        auto top = [&](const std::vector<size_t>* set,
+                       const std::optional<std::vector<ScoredRow>>& b,
+                       size_t n, absl::FunctionRef<double(size_t)> divisor) {
+          return b ? PrunedPosesTopK(posed, rows, *b, n, divisor)
+                   : PosesTopK(posed, rows, set, n, nullptr, divisor);
         };
-        const double query_radius =
-            NeighbourhoodRadius(top(key.k + 1, [](size_t) { return 1.0; }),
-                                key.k, job.query.self_row);
-        return top(job.k, [&](size_t row) {
+        const double query_radius = NeighbourhoodRadius(
+            top(near_among, job.allowed ? near_bounds : bounds, key.k + 1,
+                [](size_t) { return 1.0; }),
+            key.k, job.query.self_row);
+        return top(among, bounds, job.k, [&](size_t row) {
           auto it = (*radii)->by_id.find(rows.id(row));
           // Written since the radii were computed: its own, or 1 (no
           // rescaling) if the backend cannot propose for it now.
@@ -206,7 +266,8 @@ absl::StatusOr<std::vector<SearchResult>> Rank(const RankInputs& in,
                                 WeightedNormalisers(in.view.normalisers(), w)},
                     static_cast<size_t>(options.k),
                     w,
-                    in.group == nullptr && query.rows.size() == 1};
+                    in.group == nullptr && query.rows.size() == 1,
+                    AllowedRows(in.view, options.only_ids)};
   return RankerFor(options)(job);
 }
 

@@ -13,7 +13,8 @@ add_library(radish_cli STATIC
   extractor_client.cc index_client.cc rpc_channel.cc bearer_token_interceptor.cc
   delete_command.cc describe_command.cc eval_command.cc ingest_command.cc
   plot_command.cc query_command.cc render_command.cc stats_command.cc
-  list_command.cc export_command.cc import_command.cc export_format.cc)
+  list_command.cc export_command.cc import_command.cc export_format.cc
+  ingest_tags.cc)
 target_link_libraries(radish_cli PUBLIC radish_proto radish_service_common
   absl::status absl::statusor absl::strings absl::str_format
   absl::flat_hash_map absl::synchronization radish_eval radish_cli_json

@@ -91,6 +91,18 @@ ABSL_FLAG(std::string, descriptor, radish::cli::ProfileOptions().descriptor,
 ABSL_FLAG(bool, force, false,
           "ingest: describe and store every file again, replacing stored ids; "
           "import: replace stored ids");
+ABSL_FLAG(std::vector<std::string>, tag, {},
+          "ingest: tags stored with every item, key=value,... (e.g. "
+          "source=shapenet,licence=cc-by); search filters on them");
+ABSL_FLAG(std::string, tags, "",
+          "ingest: per-item tags, a .csv with a header id,key... or a .json "
+          "object {\"id\": {\"key\": \"value\"}}");
+ABSL_FLAG(std::vector<std::string>, filter, {},
+          "query: only items whose tags match, key=value,...: one key "
+          "several times is any of its values, different keys all (e.g. "
+          "class=chair,class=table,source=shapenet)");
+ABSL_FLAG(bool, payload, false,
+          "query: print each result's metadata (path, format, bytes, tags)");
 ABSL_FLAG(std::string, after, "",
           "list: start after this id (a previous page's last)");
 ABSL_FLAG(int, limit, 0, "list: print at most this many models; 0: all");
@@ -239,6 +251,8 @@ IngestOptions IngestOptionsFromFlags() {
   o.force = absl::GetFlag(FLAGS_force);
   o.id_from = absl::GetFlag(FLAGS_id_from);
   o.id_prefix = absl::GetFlag(FLAGS_id_prefix);
+  o.tags = absl::GetFlag(FLAGS_tag);
+  o.tags_file = absl::GetFlag(FLAGS_tags);
   o.catch_sigint = true;
   return o;
 }
@@ -248,6 +262,8 @@ QueryOptions QueryOptionsFromFlags() {
   o.common = CommonOptionsFromFlags();
   o.id = absl::GetFlag(FLAGS_id);
   o.ids_file = absl::GetFlag(FLAGS_ids);
+  o.filters = absl::GetFlag(FLAGS_filter);
+  o.payload = absl::GetFlag(FLAGS_payload);
   o.k = absl::GetFlag(FLAGS_k);
   o.exact = absl::GetFlag(FLAGS_exact);
   o.normalisation = absl::GetFlag(FLAGS_normalisation);

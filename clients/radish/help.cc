@@ -38,10 +38,12 @@ const std::vector<CommandHelp>& CommandHelps() {
       {"ingest",
        "ingest PATH... [--force]",
        "describe meshes and folders and store them in the index",
-       WithDescriptorFlags({"force", "id_from", "id_prefix", "json"}),
+       WithDescriptorFlags(
+           {"force", "id_from", "id_prefix", "tag", "tags", "json"}),
        {"radish ingest meshes/                  # resumable; --force redoes "
         "all",
         "radish ingest ShapeNetCore/ --id_from relpath --id_prefix sn/",
+        "radish ingest chairs/ --tag class=chair --tags licences.csv",
         "radish ingest meshes/ --profile paper  # the paper-exact descriptor",
         "radish ingest meshes/ --descriptor d2 --index ADDR  # a baseline, "
         "own index"}},
@@ -49,13 +51,15 @@ const std::vector<CommandHelp>& CommandHelps() {
        "query MESH... | --id ID | --ids FILE [-k 10]",
        "the nearest stored models, streamed; several queries in one call",
        WithDescriptorFlags({"id", "ids", "k", "exact", "normalisation",
-                            "component",
+                            "component", "filter", "payload",
                             "poses", "weight_local", "context_k", "json"}),
        {"radish query chair.obj -k 10", "radish query --id m42 --json",
         "radish query --id m42 --exact --component local --normalisation "
         "per-query",
         "radish query a.obj b.obj c.obj --json  # one result list each",
         "radish query --ids ids.txt -k 5  # one stored id a line",
+        "radish query chair.obj --filter class=chair,source=shapenet "
+        "--payload",
         "radish query chair.obj --poses 48  # a paper index: 48 cube poses"}},
       {"eval",
        "eval --cla F.cla [--matrix F | --from_matrix F]",

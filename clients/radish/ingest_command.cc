@@ -30,6 +30,7 @@
 #include "clients/radish/cli_common.h"
 #include "clients/radish/commands.h"
 #include "clients/radish/ingest_pipeline.h"
+#include "clients/radish/ingest_tags.h"
 #include "clients/radish/ingest_report.h"
 
 namespace radish::cli {
@@ -158,9 +159,23 @@ int RunIngest(const IngestOptions& options, const Args& paths,
   absl::StatusOr<IdRule> ids = IdRuleFrom(options);
   if (!ids.ok())
     return Fail(io, "ingest", std::string(ids.status().message()), 2);
+  absl::StatusOr<Tags> common_tags = ParseTagFlags(options.tags);
+  if (!common_tags.ok()) {
+    return Fail(io, "ingest", std::string(common_tags.status().message()), 2);
+  }
+  std::map<std::string, Tags> tags_by_id;
+  if (!options.tags_file.empty()) {
+    absl::StatusOr<std::map<std::string, Tags>> read =
+        ReadTagsFile(options.tags_file);
+    if (!read.ok()) {
+      return Fail(io, "ingest", std::string(read.status().message()), 2);
+    }
+    tags_by_id = *std::move(read);
+  }
   IngestReport report(io.out, json, io.out_is_terminal);
 
-  const std::vector<IngestItem> items = CollectFiles(paths, *ids, &report);
+  std::vector<IngestItem> items = CollectFiles(paths, *ids, &report);
+  AttachPayloads(*common_tags, tags_by_id, &items);
   IndexClient index = MakeIndexClient(common.services);
   absl::StatusOr<v1::StatsResponse> stats = index.Stats();
   if (!stats.ok())

@@ -108,6 +108,9 @@ void IngestPipeline::Describe() {
     v1::InsertRequest request;
     request.set_id(items_[i].id);
     *request.mutable_record() = std::move(*response.mutable_record());
+    for (const auto& [key, value] : items_[i].metadata) {
+      (*request.mutable_metadata())[key] = value;
+    }
     (*request.mutable_metadata())["path"] = items_[i].path;
     request.set_upsert(options_.upsert);
     report_->SetStage(i, IngestStage::kInserting);

@@ -22,6 +22,9 @@ namespace radish::cli {
 struct IngestItem {
   std::string path;
   std::string id;
+  // Stored with the item besides its path (docs/operations.md "Payloads"):
+  // format, bytes and the user's tags.
+  std::map<std::string, std::string> metadata;
 };
 
 enum class IngestStage { kQueued, kDescribing, kInserting, kDone };

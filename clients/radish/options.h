@@ -57,6 +57,8 @@ struct IngestOptions {
   bool force = false;            // --force
   std::string id_from = "stem";  // --id_from: stem or relpath
   std::string id_prefix;         // --id_prefix
+  std::vector<std::string> tags;  // --tag key=value,...: every item's
+  std::string tags_file;          // --tags FILE: per id (ingest_tags.h)
   // The first Ctrl-C stops sending (the rest is still answered and the
   // summary printed), a second kills; off for tests.
   bool catch_sigint = false;
@@ -71,6 +73,10 @@ struct QueryOptions {
   std::string normalisation = "global";  // or per-query
   std::string component = "hybrid";      // or global, local
   int poses = 0;                         // --poses: 0, 1, 24 or 48
+  // --filter key=value,...: a key given several times matches any of its
+  // values; different keys must all match.
+  std::vector<std::string> filters;
+  bool payload = false;  // --payload: print each result's metadata
 };
 
 struct ListOptions {

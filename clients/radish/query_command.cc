@@ -8,6 +8,7 @@
 // Exit status: 0 done; 1 a service failed or refused the query; 2 bad usage.
 #include <cstdint>
 #include <fstream>
+#include <map>
 #include <string>
 #include <thread>
 #include <vector>
@@ -61,6 +62,23 @@ absl::Status FillOptions(const QueryOptions& options,
     return absl::InvalidArgumentError(
         "--component must be hybrid, global or local");
   }
+  // --filter key=value,...: the values of one key together.
+  std::map<std::string, v1::Filter*> by_key;
+  for (const std::string& f : options.filters) {
+    const size_t eq = f.find('=');
+    if (eq == std::string::npos || eq == 0) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("--filter '", f, "' is not key=value"));
+    }
+    const std::string key = f.substr(0, eq);
+    v1::Filter*& filter = by_key[key];
+    if (filter == nullptr) {
+      filter = request->add_filters();
+      filter->set_key(key);
+    }
+    filter->add_values(f.substr(eq + 1));
+  }
+  request->set_with_payload(options.payload);
   return CheckProfileFlags(options.common.profile);
 }
 
@@ -128,6 +146,9 @@ class ResultPrinter {
     if (!json_) io_.out << "query " << tag << "\n";
   }
   void Result(const v1::SearchResult& r) {
+    // Sorted: a protobuf map has no order of its own.
+    const std::map<std::string, std::string> metadata(r.metadata().begin(),
+                                                      r.metadata().end());
     if (json_) {
       Json line = {{"rank", r.rank()},
                    {"id", r.id()},
@@ -135,6 +156,11 @@ class ResultPrinter {
                    {"d_global", r.d_global()},
                    {"d_local", r.d_local()}};
       if (!tag_.empty()) line["query"] = tag_;
+      if (!metadata.empty()) {
+        Json m = Json::object();
+        for (const auto& [k, v] : metadata) m[k] = v;
+        line["metadata"] = m;
+      }
       io_.out << JsonLine(line) << "\n";
     } else {
       if (!header_) {
@@ -142,9 +168,11 @@ class ResultPrinter {
                                    "distance", "d_global", "d_local");
         header_ = true;
       }
-      io_.out << absl::StrFormat("%5u  %-24s %12.6f %12.6f %12.6f\n",
-                                 r.rank(), r.id(), r.distance(), r.d_global(),
-                                 r.d_local());
+      std::string line = absl::StrFormat("%5u  %-24s %12.6f %12.6f %12.6f",
+                                         r.rank(), r.id(), r.distance(),
+                                         r.d_global(), r.d_local());
+      for (const auto& [k, v] : metadata) absl::StrAppend(&line, "  ", k, "=", v);
+      io_.out << line << "\n";
     }
     io_.out.flush();
   }

@@ -2,8 +2,11 @@
 #ifndef RADISH_INDEX_SEARCH_SEARCH_OPTIONS_H_
 #define RADISH_INDEX_SEARCH_SEARCH_OPTIONS_H_
 
+#include <memory>
 #include <optional>
 #include <string>
+
+#include "absl/container/flat_hash_set.h"
 
 #include "absl/strings/string_view.h"
 #include "index/distance/metric.h"
@@ -38,6 +41,13 @@ struct SearchOptions {
   // items; 0: off (spec's plain distance). Hybrid component and global
   // normalisation only. 1..IndexOptions::max_context_k.
   int context_k = 0;
+  // Only these stored ids may be results (a filter the caller evaluated, on
+  // tags say); ids not stored are ignored; null: every item. Ranking stays
+  // exact among them: the pre-filter proposes more candidates the fewer
+  // match, and a set it cannot serve (small, or too few of its proposals
+  // match) is scanned exactly. Normalisers, per-query maxima and context
+  // radii are still those of the whole stored set.
+  std::shared_ptr<const absl::flat_hash_set<std::string>> only_ids;
 };
 
 // One ranked result: d ranks (the chosen component, normalised for hybrid);

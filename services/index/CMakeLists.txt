@@ -5,7 +5,8 @@ add_library(radish_index_service STATIC
   record_options.cc
   record_poses.cc
   record_profile.cc
-  search_query.cc)
+  search_query.cc
+  tag_index.cc)
 target_link_libraries(radish_index_service
   PUBLIC radish_index radish_descriptor_convert radish_proto radish_service_common
   radish_service_metrics radish_record

@@ -18,6 +18,7 @@
 #include "services/common/status_to_grpc.h"
 #include "services/index/convert.h"
 #include "services/index/search_query.h"
+#include "spdlog/spdlog.h"
 
 namespace radish {
 namespace {
@@ -139,15 +140,16 @@ class SearchReactor final
     : public grpc::ServerWriteReactor<v1::SearchResponse> {
  public:
   SearchReactor(grpc::CallbackServerContext* context, const index::Index* index,
-                WorkerPool* pool, const v1::SearchRequest& request, int max_k,
-                int per_message, CallGate::Ticket ticket, IdleWatch* idle_watch)
+                WorkerPool* pool, const TagIndex* tags,
+                const v1::SearchRequest& request, int max_k, int per_message,
+                CallGate::Ticket ticket, IdleWatch* idle_watch)
       : context_(context),
         index_(index),
         per_message_(static_cast<size_t>(std::max(per_message, 1))),
         ticket_(std::move(ticket)),
         idle_watch_(idle_watch) {
     absl::StatusOr<SearchQuery> query =
-        SearchQuery::From(request, max_k, *index_);
+        SearchQuery::From(request, max_k, *index_, *tags);
     if (!query.ok()) {
       Finish(ToGrpcStatus(query.status()));
       return;
@@ -218,8 +220,8 @@ class SearchReactor final
     }
     const size_t end = std::min(results_.size(), next_ + per_message_);
     for (; next_ < end; ++next_) {
-      ResultToProto(results_[next_], static_cast<uint32_t>(next_ + 1),
-                    chunk_.add_results());
+      query_->FillResult(*index_, results_[next_],
+                         static_cast<uint32_t>(next_ + 1), chunk_.add_results());
     }
     if (idle_) idle_->Touch();
     writing_.store(true);
@@ -245,7 +247,11 @@ class SearchReactor final
 IndexService::IndexService(index::Index* index, IndexServiceOptions options)
     : index_(index),
       options_(std::move(options)),
-      committer_(index, options_.max_group),
+      committer_(index, options_.max_group,
+                 [this](const index::DescriptorRecord& record) {
+                   // Decodes what RecordFromInsert encoded.
+                   tags_.Put(record).IgnoreError();
+                 }),
       // Without a thread_init, Create cannot fail.
       pool_(*WorkerPool::Create(
           {.threads = options_.workers > 0
@@ -256,6 +262,12 @@ IndexService::IndexService(index::Index* index, IndexServiceOptions options)
            .queue_name = "index work queue (--queue_depth)"})) {
   if (options_.stream_idle_timeout > absl::ZeroDuration()) {
     idle_watch_ = std::make_unique<IdleWatch>(options_.stream_idle_timeout);
+  }
+  // Stored extras that do not decode are refused by Get too; a filter then
+  // misses that item rather than the service failing to start.
+  if (absl::Status s = tags_.Load(*index_); !s.ok()) {
+    spdlog::warn("the filters' tag index is incomplete: {}",
+                 std::string(s.message()));
   }
   insert_options_ = {.max_in_flight = options_.stream_in_flight,
                      .max_items = options_.max_stream_items,
@@ -387,6 +399,9 @@ grpc::ServerUnaryReactor* IndexService::Delete(
           s = index_->Delete(std::vector<std::string>(request->ids().begin(),
                                                       request->ids().end()));
         }
+        if (s.ok()) {
+          for (const std::string& id : request->ids()) tags_.Remove(id);
+        }
         if (s.ok()) response->set_deleted(request->ids().size());
         reactor->Finish(ToGrpcStatus(s));
       });
@@ -414,7 +429,7 @@ grpc::ServerWriteReactor<v1::SearchResponse>* IndexService::Search(
   if (!ticket.ok()) {
     return new RejectedWriteReactor<v1::SearchResponse>(ticket.status());
   }
-  return new SearchReactor(context, index_, pool_.get(), *request,
+  return new SearchReactor(context, index_, pool_.get(), &tags_, *request,
                            options_.max_k, options_.results_per_message,
                            *std::move(ticket), idle_watch_.get());
 }
@@ -428,7 +443,7 @@ IndexService::SearchStream(grpc::CallbackServerContext* context) {
         v1::SearchStreamResponse response;
         response.set_tag(request.tag());
         absl::StatusOr<SearchQuery> query =
-            SearchQuery::From(request.query(), options_.max_k, *index_);
+            SearchQuery::From(request.query(), options_.max_k, *index_, tags_);
         if (!query.ok()) {
           ToItemError(query.status(), response.mutable_error());
           reply(std::move(response));
@@ -443,8 +458,9 @@ IndexService::SearchStream(grpc::CallbackServerContext* context) {
           } else {
             RankingToProto(query.options(), response.mutable_ranking());
             for (size_t i = 0; i < results->size(); ++i) {
-              ResultToProto((*results)[i], static_cast<uint32_t>(i + 1),
-                            response.add_results());
+              query.FillResult(*index_, (*results)[i],
+                               static_cast<uint32_t>(i + 1),
+                               response.add_results());
             }
           }
           reply(std::move(response));

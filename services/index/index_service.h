@@ -18,6 +18,7 @@
 #include "services/common/idle_watch.h"
 #include "services/common/worker_pool.h"
 #include "services/index/insert_committer.h"
+#include "services/index/tag_index.h"
 
 namespace radish {
 
@@ -87,6 +88,9 @@ class IndexService final : public v1::Index::CallbackService {
  private:
   index::Index* const index_;
   const IndexServiceOptions options_;
+  // The stored items' metadata, for filters; declared before committer_,
+  // which updates it.
+  TagIndex tags_;
   InsertCommitter committer_;
   std::unique_ptr<WorkerPool> pool_;
   std::unique_ptr<IdleWatch> idle_watch_;  // null: no idle timeout

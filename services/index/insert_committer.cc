@@ -11,8 +11,12 @@
 
 namespace radish {
 
-InsertCommitter::InsertCommitter(index::Index* index, size_t max_group)
-    : index_(index), max_group_(max_group > 0 ? max_group : 1) {
+InsertCommitter::InsertCommitter(
+    index::Index* index, size_t max_group,
+    std::function<void(const index::DescriptorRecord&)> on_stored)
+    : index_(index),
+      max_group_(max_group > 0 ? max_group : 1),
+      on_stored_(std::move(on_stored)) {
   thread_ = std::thread([this] { Loop(); });
 }
 
@@ -114,14 +118,19 @@ void InsertCommitter::Commit(std::vector<Item> group,
     ++groups_;
   }
   if (s.ok() || accepted.size() == 1) {
-    for (Item& item : accepted) item.done(s);
+    for (Item& item : accepted) {
+      if (s.ok() && on_stored_) on_stored_(item.record);
+      item.done(s);
+    }
     return;
   }
   // Something the checks above did not foresee: find out which item.
   for (Item& item : accepted) {
     std::vector<index::DescriptorRecord> one;
-    one.push_back(std::move(item.record));
-    item.done(index_->Upsert(std::move(one)));
+    one.push_back(item.record);
+    absl::Status alone = index_->Upsert(std::move(one));
+    if (alone.ok() && on_stored_) on_stored_(item.record);
+    item.done(alone);
   }
 }
 

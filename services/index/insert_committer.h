@@ -38,8 +38,11 @@ class InsertCommitter {
   };
 
   // `index` must outlive the committer. A group holds at most `max_group`
-  // items.
-  InsertCommitter(index::Index* index, size_t max_group);
+  // items. `on_stored`, when set, sees every record once it is durable
+  // (the service's TagIndex), on the committer's thread.
+  InsertCommitter(
+      index::Index* index, size_t max_group,
+      std::function<void(const index::DescriptorRecord&)> on_stored = nullptr);
   ~InsertCommitter();  // Shutdown()
 
   // Queues the item; never blocks on I/O. After Shutdown, `done` runs at
@@ -64,6 +67,7 @@ class InsertCommitter {
 
   index::Index* const index_;
   const size_t max_group_;
+  const std::function<void(const index::DescriptorRecord&)> on_stored_;
   mutable absl::Mutex mu_;
   std::deque<Item> queue_ ABSL_GUARDED_BY(mu_);
   bool stop_ ABSL_GUARDED_BY(mu_) = false;

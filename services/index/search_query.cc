@@ -10,12 +10,20 @@ namespace radish {
 
 absl::StatusOr<SearchQuery> SearchQuery::From(const v1::SearchRequest& request,
                                               int max_k,
-                                              const index::Index& index) {
+                                              const index::Index& index,
+                                              const TagIndex& tags) {
   absl::StatusOr<index::SearchOptions> options =
       SearchOptionsFromProto(request, max_k, index.Profile());
   if (!options.ok()) return options.status();
   SearchQuery q;
   q.options_ = *std::move(options);
+  q.with_payload_ = request.with_payload();
+  if (request.filters_size() > 0) {
+    absl::StatusOr<std::shared_ptr<const TagIndex::IdSet>> only =
+        tags.Matching(request.filters());
+    if (!only.ok()) return only.status();
+    q.options_.only_ids = *std::move(only);
+  }
   switch (request.query_case()) {
     case v1::SearchRequest::kRecord: {
       absl::StatusOr<index::Descriptor> d =
@@ -58,6 +66,18 @@ absl::Status SearchQuery::AddPoses(const v1::SearchRequest& request) {
     poses_.push_back(*std::move(p));
   }
   return absl::OkStatus();
+}
+
+void SearchQuery::FillResult(const index::Index& index,
+                             const index::SearchResult& result, uint32_t rank,
+                             v1::SearchResult* proto) const {
+  ResultToProto(result, rank, proto);
+  if (!with_payload_) return;
+  absl::StatusOr<index::DescriptorRecord> record = index.Get(result.id);
+  if (!record.ok()) return;
+  v1::MeshFacts facts;
+  DecodeItemExtras(record->metadata, &facts, proto->mutable_metadata())
+      .IgnoreError();
 }
 
 absl::StatusOr<std::vector<index::SearchResult>> SearchQuery::Run(

@@ -287,6 +287,23 @@ class IndexClientTest(unittest.TestCase):
         self.assertEqual([i.id for i in rest], sorted(MESHES)[3:])
         self.assertGreater(len(getattr(rest[0].record, "global")), 0)
 
+    def test_filtered_search_with_payloads(self):
+        boxes = {"cube", "slab", "beam", "brick"}
+        outcome = radish_client.ingest(
+            self.extractor, self.index, self.paths,
+            tags=lambda p: {"kind": "box" if radish_client._stem(p) in boxes else "solid"})
+        self.assertEqual({p: e for p, e in outcome.items() if e is not None}, {})
+        every = [r.id for r in self.index.search(id="tetrahedron", k=10, exact=True)]
+        hits = list(self.index.search(id="tetrahedron", k=3, with_payload=True,
+                                      filters=radish_client.filters(kind="box")))
+        self.assertEqual([h.id for h in hits], [i for i in every if i in boxes][:3])
+        for h in hits:
+            self.assertEqual(h.metadata["kind"], "box")
+            self.assertTrue(h.metadata["path"].endswith(h.id + ".obj"))
+        either = list(self.index.search(id="cube", k=10, filters=radish_client.filters(
+            kind=["box", "solid"])))
+        self.assertEqual(len(either), len(MESHES))
+
     def test_bad_item_is_an_item_error_and_stores_nothing(self):
         self.ingest_all()
         record = self.index.get("cube").record

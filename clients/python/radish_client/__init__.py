@@ -400,12 +400,29 @@ def profile(name="radish"):
     raise ValueError("profile must be radish or paper, not %r" % (name,))
 
 
-def ingest(extractor, index, paths, id_of=_stem, upsert=False, params=None):
+def filters(**tags):
+    """SearchRequest filters from keyword arguments: a string is "tag
+    equals", a list or tuple "tag in the set"; all must match.
+
+        ix.search(record=d, k=5, filters=filters(cls=["chair", "sofa"]),
+                  with_payload=True)
+    """
+    out = []
+    for key, value in tags.items():
+        values = list(value) if isinstance(value, (list, tuple, set)) else [value]
+        out.append(index_pb2.Filter(key=key, values=values))
+    return out
+
+
+def ingest(extractor, index, paths, id_of=_stem, upsert=False, params=None,
+           tags=None):
     """Describes paths over one DescribeStream and inserts them over one Insert.
 
     Ids are id_of(path) (the file name without its extension by default);
     params (a DescriptorParams) go to the extractor; None: the index's
     profile's (describe_params), or the extractor's defaults for a new index.
+    tags: a dict stored with every item, or a function path -> dict; search
+    filters on them (filters()). Each item also stores its path.
     Returns {path: ItemError or None}: the extractor's error for a mesh it
     could not describe, else the index's answer for its id.
     """
@@ -425,7 +442,9 @@ def ingest(extractor, index, paths, id_of=_stem, upsert=False, params=None):
         if error is not None:
             outcome[path] = error
         else:
-            items.append((ids[path], record, {"path": path}))
+            meta = dict(tags(path) if callable(tags) else (tags or {}))
+            meta["path"] = path
+            items.append((ids[path], record, meta))
     answers = dict(index.insert(items, upsert=upsert)) if items else {}
     for path in paths:
         if path not in outcome:

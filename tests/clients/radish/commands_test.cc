@@ -446,8 +446,11 @@ TEST_F(CommandsTest, ListExportAndImportRoundTripEveryItem) {
   list.common.json = false;
   r = Capture(&RunList, list, {});
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_EQ(r.out, "torus  path=" + (root_ / "meshes/sub/torus.stl").string() +
-                       "\n");
+  EXPECT_THAT(r.out, StartsWith("torus  bytes="));
+  EXPECT_THAT(r.out, HasSubstr("  format=stl  path=" +
+                               (root_ / "meshes/sub/torus.stl").string() +
+                               "\n"));
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1);
 
   std::map<std::string, index::DescriptorRecord> before;
   for (const char* id : {"box", "sphere", "torus"}) {
@@ -507,6 +510,77 @@ TEST_F(CommandsTest, ListExportAndImportRoundTripEveryItem) {
   EXPECT_EQ(r.code, 2);
   EXPECT_THAT(r.err, HasSubstr("g.npy"));
   EXPECT_EQ(StoredCount(), 3);
+}
+
+// A tagged collection: ingest stores format, size and tags (--tag for all,
+// --tags for each id); a filtered query returns exactly the matching items
+// in the unfiltered exact order, with their payloads.
+TEST_F(CommandsTest, TaggedIngestAndFilteredQueries) {
+  const std::string folder = MeshFolder();
+  WriteFile("meshes/box2.off", testing::WriteOff(testing::Box({1, 1, 3})));
+  WriteFile("meshes/ball.obj", testing::WriteObj(testing::Icosphere(2)));
+  const std::string csv = WriteFile(
+      "tags.csv", "id,class,licence\nbox,crate,cc0\nbox2,crate,\n"
+                  "sphere,ball,cc-by\nball,ball,cc0\ntorus,ring,cc0\n");
+  IngestOptions ingest = Ingest();
+  ingest.tags = {"source=test"};
+  ingest.tags_file = csv;
+  Result r = Capture(&RunIngest, ingest, {folder});
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+
+  QueryOptions all = Query();
+  all.k = 5;
+  all.exact = true;
+  all.common.profile.context_k = 0;
+  r = Capture(&RunQuery, all, {folder + "/box.off"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::vector<std::string> order;
+  for (const Json& line : JsonLines(r.out)) order.push_back(line["id"]);
+  ASSERT_EQ(order.size(), 5u);
+
+  const std::map<std::string, std::pair<std::string, std::string>> tags = {
+      {"box", {"crate", "cc0"}},   {"box2", {"crate", ""}},
+      {"sphere", {"ball", "cc-by"}}, {"ball", {"ball", "cc0"}},
+      {"torus", {"ring", "cc0"}}};
+  QueryOptions filtered = all;
+  filtered.exact = false;
+  filtered.payload = true;
+  filtered.filters = {"class=crate", "class=ring", "licence=cc0"};
+  r = Capture(&RunQuery, filtered, {folder + "/box.off"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::vector<std::string> want;  // brute force over the exact order
+  for (const std::string& id : order) {
+    const auto& [cls, licence] = tags.at(id);
+    if ((cls == "crate" || cls == "ring") && licence == "cc0") {
+      want.push_back(id);
+    }
+  }
+  std::vector<std::string> got;
+  for (const Json& line : JsonLines(r.out)) {
+    got.push_back(line["id"]);
+    const Json& m = line.at("metadata");
+    EXPECT_EQ(m["source"], "test");
+    EXPECT_EQ(m["licence"], "cc0");
+    EXPECT_THAT(m["format"].get<std::string>(), ::testing::AnyOf("off", "stl"));
+    EXPECT_GT(std::stoll(m["bytes"].get<std::string>()), 0);
+  }
+  EXPECT_EQ(got, want);
+  EXPECT_THAT(got, ::testing::ElementsAre("box", "torus"));
+
+  // Bad tags and filters are usage errors, before anything is stored.
+  ingest.tags = {"path=/x"};
+  r = Capture(&RunIngest, ingest, {folder});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("'path' is set by ingest itself"));
+  ingest.tags = {};
+  ingest.tags_file = WriteFile("bad.csv", "name,class\nbox,crate\n");
+  r = Capture(&RunIngest, ingest, {folder});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("the header must be id,key"));
+  filtered.filters = {"class"};
+  r = Capture(&RunQuery, filtered, {folder + "/box.off"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("--filter 'class' is not key=value"));
 }
 
 // Another profile than the index's is refused before anything is described,

@@ -28,3 +28,5 @@ endforeach()
 # Error reasons (ItemError.reason, status details) through the real gRPC path.
 radish_add_test(index_error_reason_test SOURCES index_error_reason_test.cc
   LIBS radish_index_service)
+radish_add_test(index_tag_index_test SOURCES tag_index_test.cc
+  LIBS radish_index_service)

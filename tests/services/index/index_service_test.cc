@@ -894,5 +894,88 @@ TEST_F(IndexServiceTest, ListPagesThroughEveryItemInIdOrder) {
   EXPECT_THAT(s.error_message(), ::testing::HasSubstr("1..10000"));
 }
 
+
+// Filters restrict a search to items whose metadata match, exactly among
+// them; with_payload returns each hit's metadata; the tags survive a new
+// service over the same index (loaded at start) and follow deletes.
+TEST_F(IndexServiceTest, FiltersAndPayloadsFollowTheStoredMetadata) {
+  std::mt19937 rng(31);
+  std::vector<v1::InsertRequest> requests;
+  for (int i = 0; i < 40; ++i) {
+    v1::InsertRequest r = InsertOf(absl::StrCat("m", i), RandomDescriptor(rng));
+    (*r.mutable_metadata())["class"] = i % 4 == 0 ? "chair" : "table";
+    (*r.mutable_metadata())["path"] = absl::StrCat("/m", i, ".obj");
+    requests.push_back(r);
+  }
+  std::vector<v1::InsertResponse> responses;
+  ASSERT_TRUE(testing::InsertStream(stub_.get(), requests, &responses).ok());
+  v1::SearchRequest all;
+  all.set_id("m3");
+  all.set_k(40);
+  all.set_exact(true);
+  std::vector<v1::SearchResult> every;
+  ASSERT_TRUE(Search(all, &every).ok());
+  v1::SearchRequest chairs = all;
+  chairs.set_k(5);
+  chairs.set_exact(false);
+  chairs.set_with_payload(true);
+  v1::Filter* f = chairs.add_filters();
+  f->set_key("class");
+  f->add_values("chair");
+  auto expect_chairs = [&](const std::set<std::string>& gone) {
+    std::vector<v1::SearchResult> got;
+    ASSERT_TRUE(Search(chairs, &got).ok());
+    std::vector<std::string> want;  // brute force: the exact order, filtered
+    for (const v1::SearchResult& r : every) {
+      const int i = std::stoi(r.id().substr(1));
+      if (i % 4 == 0 && !gone.count(r.id()) && want.size() < 5) {
+        want.push_back(r.id());
+      }
+    }
+    ASSERT_EQ(got.size(), want.size());
+    for (size_t i = 0; i < got.size(); ++i) {
+      EXPECT_EQ(got[i].id(), want[i]);
+      EXPECT_EQ(got[i].metadata().at("class"), "chair");
+      EXPECT_EQ(got[i].metadata().at("path"), "/" + got[i].id() + ".obj");
+    }
+  };
+  expect_chairs({});
+  // A new service over the same index loads the tags.
+  server_->Shutdown(std::chrono::system_clock::now());
+  service_->Shutdown();
+  IndexServiceOptions options;
+  options.data_dir = dir_.string();
+  options.max_k = kMaxK;
+  options.workers = 2;
+  service_ = std::make_unique<IndexService>(index_.get(), options);
+  grpc::ServerBuilder builder;
+  int port = 0;
+  builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(),
+                           &port);
+  builder.RegisterService(service_.get());
+  server_ = builder.BuildAndStart();
+  stub_ = v1::Index::NewStub(grpc::CreateChannel(
+      absl::StrCat("127.0.0.1:", port), grpc::InsecureChannelCredentials()));
+  expect_chairs({});
+  {
+    grpc::ClientContext ctx;
+    v1::DeleteRequest del;
+    del.add_ids("m0");
+    del.add_ids("m8");
+    v1::DeleteResponse response;
+    ASSERT_TRUE(stub_->Delete(&ctx, del, &response).ok());
+  }
+  expect_chairs({"m0", "m8"});
+  // A filter on the path is refused, naming why.
+  v1::SearchRequest by_path = all;
+  v1::Filter* p = by_path.add_filters();
+  p->set_key("path");
+  p->add_values("/m1.obj");
+  std::vector<v1::SearchResult> none;
+  grpc::Status s = Search(by_path, &none);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(s.error_message(), ::testing::HasSubstr("'path'"));
+}
+
 }  // namespace
 }  // namespace radish
