@@ -76,8 +76,31 @@ struct RankJob {
   // One row compared as it is ranks by rank.h's kernels (bit for bit what
   // PosesTopK gives it, and faster).
   bool one_row;
-  // The rows options.only_ids allows, ascending; nullopt: every row.
-  std::optional<std::vector<size_t>> allowed;
+  // options.only_ids; null: every row.
+  const absl::flat_hash_set<std::string>* only;
+  // The rows `only` allows, ascending, made when first needed (a filtered
+  // search through the pre-filter only tests its candidates).
+  mutable std::optional<std::vector<size_t>> allowed_rows;
+
+  bool filtered() const { return only != nullptr; }
+  const std::vector<size_t>& Allowed() const {
+    if (!allowed_rows) {
+      std::vector<size_t> rows_of;
+      rows_of.reserve(only->size());
+      for (const std::string& id : *only) {
+        if (std::optional<size_t> row = in.view.FindId(id)) {
+          rows_of.push_back(*row);
+        }
+      }
+      std::sort(rows_of.begin(), rows_of.end());
+      allowed_rows = std::move(rows_of);
+    }
+    return *allowed_rows;
+  }
+  // Every row, or the allowed ones.
+  const std::vector<size_t>* AllOrAllowed() const {
+    return filtered() ? &Allowed() : nullptr;
+  }
 
   const RowSet& rows() const { return in.view.rows(); }
   PosedQuery Posed(const ScoreParams& p) const {
@@ -102,53 +125,41 @@ struct RankJob {
   size_t CandidateCount() const {
     return k * static_cast<size_t>(options.candidate_factor);
   }
-  // The rows to rank: AllCandidates, within `allowed` when there is a
-  // filter. The fewer rows match, the more are proposed, so that about as
-  // many matching ones come back as without a filter; a matching set that
-  // small, or a proposal with fewer than k matches, is ranked whole.
+  // The rows to rank: AllCandidates, within the filter when there is one.
+  // The rarer the matching items, the more are proposed (k * factor times
+  // the set's rarity), so that about as many of them come back as without a
+  // filter; a set no larger than that many proposals (so cheaper to scan
+  // than to propose for), or a proposal with fewer than k matches, is
+  // ranked whole.
   absl::StatusOr<std::optional<std::vector<size_t>>> Candidates(
       const PosedQuery& posed) const {
-    if (!allowed) return AllCandidates(posed, CandidateCount());
+    if (!filtered()) return AllCandidates(posed, CandidateCount());
     const size_t n = rows().size();
-    if (allowed->size() <= 4 * CandidateCount() || n == 0) return allowed;
-    const size_t count = std::min(
-        n, CandidateCount() * n / std::max<size_t>(1, allowed->size()));
+    const size_t m = std::max<size_t>(1, only->size());  // matching, at most
+    const size_t count = std::min(n, CandidateCount() * n / m);
+    if (options.exact || options.component != Component::kHybrid ||
+        m <= 4 * CandidateCount() || m <= count) {
+      return Allowed();
+    }
     absl::StatusOr<std::optional<std::vector<size_t>>> proposed =
         AllCandidates(posed, count);
     if (!proposed.ok()) return proposed.status();
-    if (!proposed->has_value()) return allowed;
-    std::vector<bool> keep(n, false);
-    for (size_t row : *allowed) keep[row] = true;
+    if (!proposed->has_value()) return Allowed();
     std::vector<size_t> matching;
     for (size_t row : **proposed) {
-      if (keep[row]) matching.push_back(row);
+      if (only->contains(rows().id(row))) matching.push_back(row);
     }
-    if (matching.size() < k) return allowed;
+    if (matching.size() < k) return Allowed();
     return matching;
   }
 };
-
-// The rows of `view` whose ids `only_ids` holds, ascending; nullopt without
-// a filter.
-std::optional<std::vector<size_t>> AllowedRows(
-    const BackendView& view,
-    const std::shared_ptr<const absl::flat_hash_set<std::string>>& only_ids) {
-  if (only_ids == nullptr) return std::nullopt;
-  std::vector<size_t> rows;
-  rows.reserve(only_ids->size());
-  for (const std::string& id : *only_ids) {
-    if (std::optional<size_t> row = view.FindId(id)) rows.push_back(*row);
-  }
-  std::sort(rows.begin(), rows.end());
-  return rows;
-}
 
 using Ranker = absl::StatusOr<std::vector<SearchResult>> (*)(const RankJob&);
 
 // Per-query normalisation: M_c is the maximum of d_c over every pose and
 // row, so every row is scored.
 absl::StatusOr<std::vector<SearchResult>> RankPerQuery(const RankJob& job) {
-  if (job.one_row && job.w == 0.5 && !job.allowed) {
+  if (job.one_row && job.w == 0.5 && !job.filtered()) {
     const float* q = job.query.rows[0];
     return ToResults(q, job.rows(), job.params,
                      ExhaustivePerQueryTopK(q, job.rows(), job.params, job.k));
@@ -157,7 +168,7 @@ absl::StatusOr<std::vector<SearchResult>> RankPerQuery(const RankJob& job) {
   p.m = WeightedNormalisers(PosesMaxima(job.Posed(p), job.rows()), job.w);
   const PosedQuery posed = job.Posed(p);
   return PosesToResults(posed, job.rows(),
-                        job.PosesTop(posed, Among(job.allowed)));
+                        job.PosesTop(posed, job.AllOrAllowed()));
 }
 
 // The plain exact hybrid (or one-component) distance over the candidates.
@@ -195,7 +206,7 @@ absl::StatusOr<std::vector<SearchResult>> RankContextual(const RankJob& job) {
   absl::StatusOr<std::optional<std::vector<size_t>>> neighbours =
       std::optional<std::vector<size_t>>();
   const std::vector<size_t>* near_among = among;
-  if (job.allowed) {
+  if (job.filtered()) {
     neighbours = job.AllCandidates(posed, job.CandidateCount());
     if (!neighbours.ok()) return neighbours.status();
     near_among = Among(*neighbours);
@@ -211,7 +222,7 @@ absl::StatusOr<std::vector<SearchResult>> RankContextual(const RankJob& job) {
         std::optional<std::vector<ScoredRow>> bounds, near_bounds;
         if (keys != nullptr) {
           bounds = PoseLowerBounds(posed, rows, among, *keys);
-          if (job.allowed) {
+          if (job.filtered()) {
             near_bounds = PoseLowerBounds(posed, rows, near_among, *keys);
           }
         }
@@ -222,7 +233,7 @@ absl::StatusOr<std::vector<SearchResult>> RankContextual(const RankJob& job) {
                    : PosesTopK(posed, rows, set, n, nullptr, divisor);
         };
         const double query_radius = NeighbourhoodRadius(
-            top(near_among, job.allowed ? near_bounds : bounds, key.k + 1,
+            top(near_among, job.filtered() ? near_bounds : bounds, key.k + 1,
                 [](size_t) { return 1.0; }),
             key.k, job.query.self_row);
         return top(among, bounds, job.k, [&](size_t row) {
@@ -267,7 +278,8 @@ absl::StatusOr<std::vector<SearchResult>> Rank(const RankInputs& in,
                     static_cast<size_t>(options.k),
                     w,
                     in.group == nullptr && query.rows.size() == 1,
-                    AllowedRows(in.view, options.only_ids)};
+                    options.only_ids.get(),
+                    std::nullopt};
   return RankerFor(options)(job);
 }
 

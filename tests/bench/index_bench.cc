@@ -66,6 +66,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <random>
 #include <set>
 #include <string>
@@ -75,6 +76,7 @@
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
 #include "absl/flags/usage.h"
+#include "absl/container/flat_hash_set.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -120,6 +122,11 @@ ABSL_FLAG(int, context_k, 0,
           "radii of every item (computed by the first contextual search) "
           "and contextual searches; 0: skip");
 ABSL_FLAG(double, weight_local, 0.5, "local weight w of every search");
+ABSL_FLAG(std::string, filter_fractions, "",
+          "comma list of fractions (e.g. 0.01,0.5): for each, searches "
+          "restricted to that random share of the stored ids "
+          "(SearchOptions::only_ids), recall against the exact filtered "
+          "ranking");
 ABSL_FLAG(bool, posed_queries, true,
           "with a pose group (--profile radish): each held-out query in a "
           "random pose of the group");
@@ -625,6 +632,49 @@ int Run() {
         context_k, radii_s, cf.recall, overlap, cf.p50_ms, cf.p99_ms, cf.qps,
         cx.p50_ms);
   }
+  // Filtered searches: a random share of the ids, its own exact truth.
+  std::vector<std::string> filter_json;
+  for (absl::string_view part :
+       absl::StrSplit(absl::GetFlag(FLAGS_filter_fractions), ',',
+                      absl::SkipEmpty())) {
+    double fraction = 0;
+    if (!absl::SimpleAtod(part, &fraction) || fraction <= 0 || fraction > 1) {
+      std::fprintf(stderr, "index_bench: --filter_fractions: bad '%s'\n",
+                   std::string(part).c_str());
+      return 2;
+    }
+    std::mt19937_64 pick(absl::GetFlag(FLAGS_seed) + 7);
+    std::bernoulli_distribution in(fraction);
+    auto only = std::make_shared<absl::flat_hash_set<std::string>>();
+    for (int64_t j = 0; j < n; ++j) {
+      if (in(pick)) only->insert(IdOf(j));
+    }
+    index::SearchOptions fs = so, fs_exact = exact;
+    fs.only_ids = fs_exact.only_ids = only;
+    std::vector<std::vector<std::string>> ftruth_ids;
+    const Figures fx = Measure(
+        queries, nullptr, threads, 1.0,
+        [&](const index::Descriptor& q) { return Ids(idx->Search(q, fs_exact)); },
+        &ftruth_ids);
+    std::vector<std::set<std::string>> ftruth;
+    for (auto& ids : ftruth_ids) ftruth.emplace_back(ids.begin(), ids.end());
+    const Figures ff = Measure(
+        queries, &ftruth, threads, 1.0,
+        [&](const index::Descriptor& q) { return Ids(idx->Search(q, fs)); });
+    const std::string name = absl::StrFormat("%s filter %g (%zu ids)", pf_name,
+                                             fraction, only->size());
+    std::printf("%-44s %8.4f %8.3f %8.3f %9.1f\n",
+                absl::StrFormat("exact filter %g", fraction).c_str(), 1.0,
+                fx.p50_ms, fx.p99_ms, fx.qps);
+    std::printf("%-44s %8.4f %8.3f %8.3f %9.1f\n", name.c_str(), ff.recall,
+                ff.p50_ms, ff.p99_ms, ff.qps);
+    filter_json.push_back(absl::StrFormat(
+        "{\"fraction\": %g, \"ids\": %zu, \"recall_at_k\": %.4f, "
+        "\"p50_ms\": %.4f, \"p99_ms\": %.4f, \"qps\": %.1f, "
+        "\"exact_p50_ms\": %.4f}",
+        fraction, only->size(), ff.recall, ff.p50_ms, ff.p99_ms, ff.qps,
+        fx.p50_ms));
+  }
   // Further effort settings on the same structure: one run gives a curve.
   std::vector<std::string> sweep_json;
   for (absl::string_view pair :
@@ -763,6 +813,7 @@ int Run() {
         "%.0f, \"faiss_recall_at_k\": %s, \"faiss_p50_ms\": %s, "
         "\"faiss_p99_ms\": %s, \"faiss_qps\": %s, \"faiss\": %s, "
         "\"sweep\": [%s], \"faiss_rows\": [%s], \"context\": %s, "
+        "\"filters\": [%s], "
         "\"machine\": {\"cpu\": \"%s\", \"cores\": %u}}\n",
         static_cast<long long>(n), k, nq, threads, stats.backend.prefilter,
         so.candidate_factor, so.checks, store_kind, pf.recall, pf.p50_ms,
@@ -782,7 +833,8 @@ int Run() {
                             "\"p50_ms\": %.4f, \"qps\": %.1f}",
                             r.ef, r.f.recall, r.f.p50_ms, r.f.qps);
                       }),
-        context_json, CpuModel(), std::thread::hardware_concurrency());
+        context_json, absl::StrJoin(filter_json, ", "), CpuModel(),
+        std::thread::hardware_concurrency());
   } else if (!faiss_ran) {
     std::printf("(FAISS comparison not run)\n");
   }
