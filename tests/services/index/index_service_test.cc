@@ -45,6 +45,13 @@ class IndexServiceTest : public ::testing::Test {
     auto index = index::Index::Open(dir_.string(), options);
     ASSERT_TRUE(index.ok()) << index.status();
     index_ = *std::move(index);
+    StartService();
+  }
+
+  // A service over index_ (a new one replaces the old), serving stub_.
+  void StartService() {
+    if (server_) server_->Shutdown(std::chrono::system_clock::now());
+    if (service_) service_->Shutdown();
     IndexServiceOptions service_options;
     service_options.data_dir = dir_.string();
     service_options.max_k = kMaxK;
@@ -941,21 +948,7 @@ TEST_F(IndexServiceTest, FiltersAndPayloadsFollowTheStoredMetadata) {
   };
   expect_chairs({});
   // A new service over the same index loads the tags.
-  server_->Shutdown(std::chrono::system_clock::now());
-  service_->Shutdown();
-  IndexServiceOptions options;
-  options.data_dir = dir_.string();
-  options.max_k = kMaxK;
-  options.workers = 2;
-  service_ = std::make_unique<IndexService>(index_.get(), options);
-  grpc::ServerBuilder builder;
-  int port = 0;
-  builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(),
-                           &port);
-  builder.RegisterService(service_.get());
-  server_ = builder.BuildAndStart();
-  stub_ = v1::Index::NewStub(grpc::CreateChannel(
-      absl::StrCat("127.0.0.1:", port), grpc::InsecureChannelCredentials()));
+  StartService();
   expect_chairs({});
   {
     grpc::ClientContext ctx;
