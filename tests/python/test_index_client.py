@@ -304,6 +304,22 @@ class IndexClientTest(unittest.TestCase):
             kind=["box", "solid"])))
         self.assertEqual(len(either), len(MESHES))
 
+    def test_a_python_export_is_what_radish_import_loads(self):
+        self.ingest_all()
+        out = os.path.join(self.tmp, "py-export")
+        self.assertEqual(radish_client.export(self.index, out), len(MESHES))
+        before = {i: self.index.get(i) for i in MESHES}
+        self.assertEqual(self.index.delete(list(MESHES)), len(MESHES))
+        code, text = self.cli("import", out)
+        self.assertEqual(code, 0, text)
+        for i, want in before.items():
+            got = self.index.get(i)
+            self.assertEqual(list(getattr(got.record, "global")),
+                             list(getattr(want.record, "global")))
+            self.assertEqual(list(got.record.local), list(want.record.local))
+            self.assertEqual(dict(got.metadata), dict(want.metadata))
+            self.assertEqual(got.record.facts, want.record.facts)
+
     def test_bad_item_is_an_item_error_and_stores_nothing(self):
         self.ingest_all()
         record = self.index.get("cube").record

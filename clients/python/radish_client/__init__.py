@@ -414,6 +414,61 @@ def filters(**tags):
     return out
 
 
+def export(index, out_dir):
+    """Writes every stored item to a new folder in `radish export`'s format
+    (docs/operations.md "Export format": manifest.json, items.jsonl, g.npy,
+    l.npy), which `radish import` loads. Needs numpy. Returns the count.
+
+        n = export(ix, "backup")
+        g = numpy.load("backup/g.npy", mmap_mode="r")
+    """
+    import json
+    import numpy as np
+    from google.protobuf import json_format
+    if os.path.exists(out_dir) and os.listdir(out_dir):
+        raise ValueError("%s exists and is not empty" % out_dir)
+    os.makedirs(out_dir, exist_ok=True)
+    stats = index.stats()
+    ids, g_rows, l_rows, template = [], [], [], None
+    with open(os.path.join(out_dir, "items.jsonl"), "w") as items:
+        for item in index.list(with_descriptors=True):
+            record = item.record
+            if template is None:
+                template = descriptor_pb2.Descriptor()
+                template.CopyFrom(record)
+                template.ClearField("global")
+                template.ClearField("local")
+                template.ClearField("facts")
+            f, b = record.facts, record.facts.bounding_ball
+            items.write(json.dumps({
+                "id": item.id,
+                "metadata": dict(sorted(item.metadata.items())),
+                "facts": {"vertices": f.vertices, "triangles": f.triangles,
+                          "total_area": f.total_area,
+                          "bounding_ball": [b.center_x, b.center_y, b.center_z,
+                                            b.radius]}}) + "\n")
+            ids.append(item.id)
+            g_rows.append(np.array(getattr(record, "global"), dtype=np.float32))
+            l_rows.append(np.array(record.local, dtype=np.float32))
+    g_size = len(g_rows[0]) if g_rows else 0
+    l_size = len(l_rows[0]) if l_rows else 0
+    np.save(os.path.join(out_dir, "g.npy"),
+            np.stack(g_rows) if g_rows else np.zeros((0, 0), np.float32))
+    np.save(os.path.join(out_dir, "l.npy"),
+            np.stack(l_rows) if l_rows else np.zeros((0, 0), np.float32))
+    manifest = {"format": "radish-export/1", "count": len(ids),
+                "g_size": g_size, "l_size": l_size,
+                "record": json_format.MessageToDict(
+                    template, preserving_proto_field_name=True) if template else {}}
+    if stats.HasField("profile"):
+        manifest["profile"] = {"name": stats.profile.name,
+                               "weight_local": stats.profile.weight_local,
+                               "context_k": stats.profile.context_k}
+    with open(os.path.join(out_dir, "manifest.json"), "w") as f:
+        json.dump(manifest, f, indent=2)
+    return len(ids)
+
+
 def ingest(extractor, index, paths, id_of=_stem, upsert=False, params=None,
            tags=None):
     """Describes paths over one DescribeStream and inserts them over one Insert.
