@@ -18,6 +18,8 @@ PACKAGES=(
   libabsl-dev libspdlog-dev libfmt-dev libflann-dev liblz4-dev libopenmesh-dev
   # glTF input: tinygltf (header-only) and the JSON library it uses
   libtinygltf-dev nlohmann-json3-dev
+  # COLLADA, 3MF, FBX, 3DS, .x and DXF input
+  libassimp-dev
   libeigen3-dev libpng-dev zlib1g-dev
   # the CLI's --json output and results files
   nlohmann-json3-dev
@@ -44,6 +46,8 @@ RUNTIME_PACKAGES=(
   libc6 libgcc-s1 libstdc++6 zlib1g
   libabsl20220623 libgrpc++1.51 libgrpc29 libprotobuf32 libc-ares2 libre2-9 libssl3
   libspdlog1.10 libfmt9 liblz4-1 libopenmesh1 libpng16-16
+  # assimp (COLLADA, 3MF, FBX, ...) and what it loads
+  libassimp5 libdraco7 libminizip1
   libprometheus-cpp-core1.0 libprometheus-cpp-pull1.0 libcivetweb1
   # EGL through glvnd, and Mesa's drivers it loads at run time (llvmpipe)
   libegl1 libopengl0 libglvnd0 libegl-mesa0 libgl1-mesa-dri

@@ -54,8 +54,11 @@ bool HasMeshExtension(const fs::path& p) {
   const std::string ext = absl::AsciiStrToLower(p.extension().string());
   // A .gltf whose buffers are files of their own is refused by the
   // extractor, which gets one file's bytes, with a message naming the fix.
-  return ext == ".off" || ext == ".obj" || ext == ".ply" || ext == ".stl" ||
-         ext == ".glb" || ext == ".gltf";
+  for (const char* mesh : {".off", ".obj", ".ply", ".stl", ".glb", ".gltf",
+                           ".dae", ".3mf", ".fbx", ".3ds", ".x", ".dxf"}) {
+    if (ext == mesh) return true;
+  }
+  return false;
 }
 
 // How ids are made from paths (--id_from, --id_prefix).

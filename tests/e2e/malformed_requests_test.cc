@@ -251,8 +251,8 @@ TEST_F(MalformedRequestsTest, ExtractorRefusesBadMeshFields) {
   }
   {
     v1::MeshData m = GoodMesh();
-    m.set_format_hint("fbx");
-    cases.push_back({"unknown format hint", m, "unknown format hint \"fbx\""});
+    m.set_format_hint("step");
+    cases.push_back({"unknown format hint", m, "unknown format hint \"step\""});
   }
   {
     v1::MeshData m = GoodMesh();
@@ -398,7 +398,7 @@ TEST_F(MalformedRequestsTest, ExtractorStreamAnswersBadItemsAndGoesOn) {
   requests[0].mutable_mesh()->set_format_hint("obj");
   requests[1].set_tag("hint");
   *requests[1].mutable_mesh() = GoodMesh();
-  requests[1].mutable_mesh()->set_format_hint("3ds");
+  requests[1].mutable_mesh()->set_format_hint("step");
   requests[2].set_tag("width");
   *requests[2].mutable_mesh() = GoodMesh();
   requests[2].mutable_params()->set_image_size(kHuge);
@@ -421,7 +421,7 @@ TEST_F(MalformedRequestsTest, ExtractorStreamAnswersBadItemsAndGoesOn) {
     EXPECT_EQ(by_tag[tag].error().code(), grpc::StatusCode::INVALID_ARGUMENT)
         << tag;
   }
-  EXPECT_THAT(by_tag["hint"].error().message(), HasSubstr("3ds"));
+  EXPECT_THAT(by_tag["hint"].error().message(), HasSubstr("step"));
   EXPECT_THAT(by_tag["width"].error().message(), HasSubstr("image_size"));
   EXPECT_THAT(by_tag["bin"].error().message(), HasSubstr("bin_degrees"));
   ASSERT_TRUE(by_tag["good"].has_record()) << by_tag["good"].error().message();

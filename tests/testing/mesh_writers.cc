@@ -39,6 +39,32 @@ std::string WriteObj(const Mesh& m) {
   return out;
 }
 
+std::string WriteDae(const Mesh& m) {
+  std::string positions, indices;
+  for (const Vec3& v : m.vertices)
+    absl::StrAppendFormat(&positions, "%.9g %.9g %.9g ", v.x, v.y, v.z);
+  for (const Triangle& t : m.triangles)
+    absl::StrAppendFormat(&indices, "%d %d %d ", t[0], t[1], t[2]);
+  return absl::StrFormat(
+      R"(<?xml version="1.0" encoding="utf-8"?>
+<COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
+<asset><unit name="meter" meter="1"/><up_axis>Z_UP</up_axis></asset>
+<library_geometries><geometry id="g"><mesh>
+<source id="p"><float_array id="pa" count="%d">%s</float_array>
+<technique_common><accessor source="#pa" count="%d" stride="3">
+<param name="X" type="float"/><param name="Y" type="float"/><param name="Z" type="float"/>
+</accessor></technique_common></source>
+<vertices id="v"><input semantic="POSITION" source="#p"/></vertices>
+<triangles count="%d"><input semantic="VERTEX" source="#v" offset="0"/><p>%s</p></triangles>
+</mesh></geometry></library_geometries>
+<library_visual_scenes><visual_scene id="s"><node id="n"><instance_geometry url="#g"/></node></visual_scene></library_visual_scenes>
+<scene><instance_visual_scene url="#s"/></scene>
+</COLLADA>
+)",
+      3 * m.vertices.size(), positions, m.vertices.size(), m.triangles.size(),
+      indices);
+}
+
 std::string WriteOff(const Mesh& m) {
   std::string out =
       absl::StrFormat("OFF\n%d %d 0\n", m.vertices.size(), m.triangles.size());

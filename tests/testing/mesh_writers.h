@@ -18,6 +18,8 @@ std::string WritePlyAscii(const Mesh& mesh);
 std::string WritePlyBinary(const Mesh& mesh);  // little-endian, float32 coords
 std::string WriteStlAscii(const Mesh& mesh);
 std::string WriteStlBinary(const Mesh& mesh);  // float32 coords
+// COLLADA 1.4.1: one geometry of triangles in one node (read through assimp).
+std::string WriteDae(const Mesh& mesh);
 
 // glTF 2.0 (mesh_writers.cc): a scene of meshes and nodes, written with
 // one buffer of float32 positions and uint32 indices.

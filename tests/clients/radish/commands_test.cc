@@ -512,6 +512,25 @@ TEST_F(CommandsTest, ListExportAndImportRoundTripEveryItem) {
   EXPECT_EQ(StoredCount(), 3);
 }
 
+// Folder ingest takes the formats read through assimp too (a COLLADA file
+// the test writes), and the payload names the format.
+TEST_F(CommandsTest, IngestReadsColladaThroughAssimp) {
+  WriteFile("scenes/ico.dae", testing::WriteDae(testing::Icosphere(1)));
+  WriteFile("scenes/readme.md", "not a mesh\n");
+  Result r = Capture(&RunIngest, Ingest(), {(root_ / "scenes").string()});
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_EQ(JsonLines(r.out).back()["ingested"], 1) << r.out;
+  absl::StatusOr<index::DescriptorRecord> stored = index_->Get("ico");
+  ASSERT_TRUE(stored.ok()) << stored.status();
+  ListOptions list;
+  list.common = common_;
+  list.common.json = true;
+  r = Capture(&RunList, list, {});
+  ASSERT_EQ(r.code, 0);
+  EXPECT_EQ(JsonLines(r.out).at(0)["metadata"]["format"], "dae");
+  EXPECT_EQ(JsonLines(r.out).at(0)["triangles"], 80);
+}
+
 // A tagged collection: ingest stores format, size and tags (--tag for all,
 // --tags for each id); a filtered query returns exactly the matching items
 // in the unfiltered exact order, with their payloads.

@@ -1,7 +1,9 @@
 # radish_mesh: mesh input. The format table (reader.cc), content sniffing,
-# the OpenMesh importer for PLY and radish's own OBJ, OFF and STL readers.
+# the OpenMesh importer for PLY, radish's own OBJ, OFF and STL readers,
+# tinygltf for glTF and assimp for COLLADA, 3MF, FBX, 3DS, .x and DXF.
 add_library(radish_mesh STATIC
   mesh.cc
+  assimp_reader.cc
   gltf_reader.cc
   gltf_scene.cc
   obj_reader.cc
@@ -13,7 +15,8 @@ add_library(radish_mesh STATIC
   stl_reader.cc)
 target_link_libraries(radish_mesh
   PUBLIC radish_record absl::status absl::statusor absl::strings absl::time
-  PRIVATE OpenMeshCore absl::flat_hash_map absl::str_format spdlog::spdlog)
+  PRIVATE OpenMeshCore assimp::assimp absl::flat_hash_map absl::str_format
+  spdlog::spdlog)
 # glTF: tinygltf 2.7 is header-only (Debian's libtinygltf-dev, with
 # nlohmann-json3-dev); gltf_reader.cc compiles its implementation, so the
 # shared library the package also ships is not linked.

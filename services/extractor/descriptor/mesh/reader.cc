@@ -22,6 +22,7 @@
 #include "services/extractor/descriptor/mesh/obj_reader.h"
 #include "services/extractor/descriptor/mesh/off_reader.h"
 #include "services/extractor/descriptor/mesh/openmesh_reader.h"
+#include "services/extractor/descriptor/mesh/assimp_reader.h"
 #include "services/extractor/descriptor/mesh/sniff.h"
 #include "services/extractor/descriptor/mesh/stl_reader.h"
 #include "services/extractor/descriptor/mesh/text_scan.h"
@@ -70,6 +71,30 @@ constexpr FormatEntry kFormats[] = {
      [](std::string_view b, const ReadOptions& o, std::string_view subject) {
        return ReadGltf(b, GltfContainer::kBinary, o.limits, o.resolve_resource,
                        subject);
+     }},
+    {MeshFormat::kDae, "dae", "COLLADA", "assimp",
+     [](std::string_view b, const ReadOptions& o, std::string_view subject) {
+       return ReadWithAssimp(b, "dae", o.limits, subject);
+     }},
+    {MeshFormat::k3mf, "3mf", "3MF", "assimp",
+     [](std::string_view b, const ReadOptions& o, std::string_view subject) {
+       return ReadWithAssimp(b, "3mf", o.limits, subject);
+     }},
+    {MeshFormat::kFbx, "fbx", "FBX", "assimp",
+     [](std::string_view b, const ReadOptions& o, std::string_view subject) {
+       return ReadWithAssimp(b, "fbx", o.limits, subject);
+     }},
+    {MeshFormat::k3ds, "3ds", "3DS", "assimp",
+     [](std::string_view b, const ReadOptions& o, std::string_view subject) {
+       return ReadWithAssimp(b, "3ds", o.limits, subject);
+     }},
+    {MeshFormat::kX, "x", "DirectX", "assimp",
+     [](std::string_view b, const ReadOptions& o, std::string_view subject) {
+       return ReadWithAssimp(b, "x", o.limits, subject);
+     }},
+    {MeshFormat::kDxf, "dxf", "DXF", "assimp",
+     [](std::string_view b, const ReadOptions& o, std::string_view subject) {
+       return ReadWithAssimp(b, "dxf", o.limits, subject);
      }},
 };
 

@@ -13,6 +13,9 @@
 // flattened, every node's transform applied. A .gltf may name external
 // buffers; they are read through ReadOptions::resolve_resource, which
 // ReadMeshFile sets to the file's folder (ResolveInFolder).
+// COLLADA (.dae), 3MF, FBX, 3DS, DirectX .x and DXF go through assimp
+// (assimp_reader.h), flattened the same way; they are chosen by hint or
+// extension only.
 // spec §1.1's checks (ValidateMesh) run right after the read. Every failure
 // caused by the data is InvalidArgumentError with a reason a person can act
 // on, prefixed with the file name (or "mesh"), the format and the rule.
@@ -31,9 +34,25 @@
 
 namespace radish {
 
-enum class MeshFormat { kUnknown, kOff, kObj, kPly, kStl, kGltf, kGlb };
+enum class MeshFormat {
+  kUnknown,
+  kOff,
+  kObj,
+  kPly,
+  kStl,
+  kGltf,
+  kGlb,
+  // Through assimp (assimp_reader.h).
+  kDae,
+  k3mf,
+  kFbx,
+  k3ds,
+  kX,
+  kDxf,
+};
 
-// "off", "obj", "ply", "stl", "gltf", "glb"; "" for kUnknown.
+// "off", "obj", "ply", "stl", "gltf", "glb", "dae", "3mf", "fbx", "3ds",
+// "x", "dxf"; "" for kUnknown.
 std::string_view MeshFormatName(MeshFormat format);
 // Parses "off", ".OFF", "obj", ... (case-insensitive); kUnknown otherwise.
 MeshFormat MeshFormatFromName(std::string_view name);

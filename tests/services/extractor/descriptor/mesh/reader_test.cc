@@ -344,9 +344,9 @@ TEST(ReadMesh, EveryFormatIsFoundFromContentAlone) {
 
 TEST(ReadMesh, UnknownHintOrFormatIsAClearError) {
   EXPECT_INVALID(
-      StatusOf("v 0 0 0\n", Hinted("3ds")),
-      "unknown format hint \"3ds\" (expected one of off, obj, ply, stl, "
-      "gltf, glb)");
+      StatusOf("v 0 0 0\n", Hinted("step")),
+      "unknown format hint \"step\" (expected one of off, obj, ply, stl, "
+      "gltf, glb, dae, 3mf, fbx, 3ds, x, dxf)");
   EXPECT_INVALID(
       StatusOf("hello", Named("notes")),
       "cannot tell the format of \"notes\": no format hint, the "

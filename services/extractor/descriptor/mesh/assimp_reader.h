@@ -1,0 +1,36 @@
+// Reads the formats radish has no reader of its own for (COLLADA .dae, 3MF,
+// FBX, 3DS, DirectX .x, DXF) through assimp (Debian's libassimp-dev), from
+// memory: assimp opens no file of its own, so a scene that names other
+// files (textures, external references) is read without them.
+//
+// The scene is flattened as glTF's is (gltf_reader.h): every node's
+// transform applied down the hierarchy, every mesh instance's polygons
+// triangulated (assimp's Triangulate step) and merged, vertices in double.
+// Point and line primitives are ignored with one spdlog warning per file;
+// materials, normals, textures, bones and animations play no part. No other
+// post-processing: vertices are not joined or reordered, so the surface is
+// the file's.
+//
+// Refused with a reason (InvalidArgumentError; the caller names the file):
+// what assimp cannot import (its message), a scene with no triangles, and a
+// scene over limits.max_faces triangles. Thread-safe: one importer a call.
+#ifndef RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_MESH_ASSIMP_READER_H_
+#define RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_MESH_ASSIMP_READER_H_
+
+#include <string_view>
+
+#include "absl/status/statusor.h"
+#include "services/extractor/descriptor/mesh/mesh.h"
+#include "services/extractor/descriptor/mesh/reader.h"
+
+namespace radish {
+
+// `extension` ("dae", "3mf", ...) tells assimp the format.
+absl::StatusOr<Mesh> ReadWithAssimp(std::string_view bytes,
+                                    std::string_view extension,
+                                    const MeshLimits& limits,
+                                    std::string_view subject);
+
+}  // namespace radish
+
+#endif  // RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_MESH_ASSIMP_READER_H_

@@ -1,0 +1,193 @@
+// The formats read through assimp, from files the test writes: COLLADA with
+// two instances of one mesh under different node transforms (and a lines
+// primitive to ignore), a 3MF package (a zip the test assembles) whose build
+// item moves its object, and what assimp cannot read.
+#include "services/extractor/descriptor/mesh/assimp_reader.h"
+
+#include <zlib.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "services/extractor/descriptor/mesh/reader.h"
+
+namespace radish {
+namespace {
+
+using ::testing::HasSubstr;
+
+// A unit quad (two triangles once assimp triangulates it), instanced at the
+// origin and at x + 10 scaled by 2; a line primitive beside it.
+std::string TwoInstancesDae() {
+  return R"(<?xml version="1.0" encoding="utf-8"?>
+<COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
+  <asset><unit name="meter" meter="1"/><up_axis>Z_UP</up_axis></asset>
+  <library_geometries>
+    <geometry id="quad" name="quad">
+      <mesh>
+        <source id="quad-pos">
+          <float_array id="quad-pos-array" count="12">0 0 0 1 0 0 1 1 0 0 1 0</float_array>
+          <technique_common>
+            <accessor source="#quad-pos-array" count="4" stride="3">
+              <param name="X" type="float"/><param name="Y" type="float"/><param name="Z" type="float"/>
+            </accessor>
+          </technique_common>
+        </source>
+        <vertices id="quad-vtx"><input semantic="POSITION" source="#quad-pos"/></vertices>
+        <polylist count="1">
+          <input semantic="VERTEX" source="#quad-vtx" offset="0"/>
+          <vcount>4</vcount>
+          <p>0 1 2 3</p>
+        </polylist>
+        <lines count="1">
+          <input semantic="VERTEX" source="#quad-vtx" offset="0"/>
+          <p>0 2</p>
+        </lines>
+      </mesh>
+    </geometry>
+  </library_geometries>
+  <library_visual_scenes>
+    <visual_scene id="scene">
+      <node id="a"><instance_geometry url="#quad"/></node>
+      <node id="b">
+        <matrix>2 0 0 10  0 2 0 0  0 0 2 0  0 0 0 1</matrix>
+        <instance_geometry url="#quad"/>
+      </node>
+    </visual_scene>
+  </library_visual_scenes>
+  <scene><instance_visual_scene url="#scene"/></scene>
+</COLLADA>
+)";
+}
+
+// A zip of `files`, stored (no compression), as a 3MF package is.
+std::string StoredZip(const std::vector<std::pair<std::string, std::string>>& files) {
+  std::string out, central;
+  auto u16 = [](std::string* s, uint16_t v) {
+    s->push_back(static_cast<char>(v & 0xff));
+    s->push_back(static_cast<char>(v >> 8));
+  };
+  auto u32 = [&](std::string* s, uint32_t v) {
+    u16(s, static_cast<uint16_t>(v & 0xffff));
+    u16(s, static_cast<uint16_t>(v >> 16));
+  };
+  for (const auto& [name, data] : files) {
+    const uint32_t crc = static_cast<uint32_t>(
+        crc32(0, reinterpret_cast<const Bytef*>(data.data()), data.size()));
+    const uint32_t offset = static_cast<uint32_t>(out.size());
+    u32(&out, 0x04034b50);
+    u16(&out, 20); u16(&out, 0); u16(&out, 0); u16(&out, 0); u16(&out, 0);
+    u32(&out, crc); u32(&out, data.size()); u32(&out, data.size());
+    u16(&out, name.size()); u16(&out, 0);
+    out += name + data;
+    u32(&central, 0x02014b50);
+    u16(&central, 20); u16(&central, 20); u16(&central, 0); u16(&central, 0);
+    u16(&central, 0); u16(&central, 0);
+    u32(&central, crc); u32(&central, data.size()); u32(&central, data.size());
+    u16(&central, name.size()); u16(&central, 0); u16(&central, 0);
+    u16(&central, 0); u16(&central, 0); u32(&central, 0); u32(&central, offset);
+    central += name;
+  }
+  const uint32_t central_offset = static_cast<uint32_t>(out.size());
+  out += central;
+  u32(&out, 0x06054b50);
+  u16(&out, 0); u16(&out, 0);
+  u16(&out, files.size()); u16(&out, files.size());
+  u32(&out, central.size()); u32(&out, central_offset); u16(&out, 0);
+  return out;
+}
+
+// A tetrahedron, moved by the build item's transform to x + 5.
+std::string TetrahedronThreeMf() {
+  const std::string model = R"(<?xml version="1.0" encoding="UTF-8"?>
+<model unit="millimeter" xml:lang="en-US" xmlns="http://schemas.microsoft.com/3dmanufacturing/core/2015/02">
+  <resources>
+    <object id="1" type="model">
+      <mesh>
+        <vertices>
+          <vertex x="0" y="0" z="0"/><vertex x="1" y="0" z="0"/>
+          <vertex x="0" y="1" z="0"/><vertex x="0" y="0" z="1"/>
+        </vertices>
+        <triangles>
+          <triangle v1="0" v2="2" v3="1"/><triangle v1="0" v2="1" v3="3"/>
+          <triangle v1="0" v2="3" v3="2"/><triangle v1="1" v2="2" v3="3"/>
+        </triangles>
+      </mesh>
+    </object>
+  </resources>
+  <build><item objectid="1" transform="1 0 0 0 1 0 0 0 1 5 0 0"/></build>
+</model>
+)";
+  return StoredZip({
+      {"[Content_Types].xml",
+       R"(<?xml version="1.0" encoding="UTF-8"?>
+<Types xmlns="http://schemas.openxmlformats.org/package/2006/content-types"><Default Extension="rels" ContentType="application/vnd.openxmlformats-package.relationships+xml"/><Default Extension="model" ContentType="application/vnd.ms-package.3dmanufacturing-3dmodel+xml"/></Types>)"},
+      {"_rels/.rels",
+       R"(<?xml version="1.0" encoding="UTF-8"?>
+<Relationships xmlns="http://schemas.openxmlformats.org/package/2006/relationships"><Relationship Target="/3D/3dmodel.model" Id="rel0" Type="http://schemas.microsoft.com/3dmanufacturing/2013/01/3dmodel"/></Relationships>)"},
+      {"3D/3dmodel.model", model},
+  });
+}
+
+double MaxX(const Mesh& m) {
+  double x = -1e300;
+  for (const Vec3& v : m.vertices) x = std::max(x, v[0]);
+  return x;
+}
+double MinX(const Mesh& m) {
+  double x = 1e300;
+  for (const Vec3& v : m.vertices) x = std::min(x, v[0]);
+  return x;
+}
+
+TEST(AssimpReader, ColladaInstancesAreFlattenedWithTheirTransforms) {
+  absl::StatusOr<Mesh> m = ReadWithAssimp(TwoInstancesDae(), "dae", {}, "t");
+  ASSERT_TRUE(m.ok()) << m.status();
+  EXPECT_EQ(m->triangles.size(), 4u);  // a quad twice, the line ignored
+  EXPECT_DOUBLE_EQ(MinX(*m), 0);
+  EXPECT_DOUBLE_EQ(MaxX(*m), 12);  // 10 + 2 * 1
+  // Through the format table, by extension.
+  ReadOptions o;
+  o.filename = "scene.DAE";
+  absl::StatusOr<FormatDecision> d = DecideMeshFormat(TwoInstancesDae(), o);
+  ASSERT_TRUE(d.ok());
+  EXPECT_EQ(d->format, MeshFormat::kDae);
+  absl::StatusOr<Mesh> via_table = ReadMesh(TwoInstancesDae(), o);
+  ASSERT_TRUE(via_table.ok()) << via_table.status();
+  EXPECT_EQ(via_table->triangles.size(), 4u);
+}
+
+TEST(AssimpReader, ThreeMfBuildItemsMoveTheirObjects) {
+  absl::StatusOr<Mesh> m = ReadWithAssimp(TetrahedronThreeMf(), "3mf", {}, "t");
+  ASSERT_TRUE(m.ok()) << m.status();
+  EXPECT_EQ(m->triangles.size(), 4u);
+  EXPECT_NEAR(MinX(*m), 5, 1e-9);
+  EXPECT_NEAR(MaxX(*m), 6, 1e-9);
+}
+
+TEST(AssimpReader, WhatItCannotReadIsRefusedWithAReason) {
+  absl::StatusOr<Mesh> m = ReadWithAssimp("not a scene at all", "dae", {}, "t");
+  EXPECT_EQ(m.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(m.status().message(), HasSubstr("assimp cannot read it"));
+  MeshLimits tight;
+  tight.max_faces = 3;
+  m = ReadWithAssimp(TwoInstancesDae(), "dae", tight, "t");
+  EXPECT_EQ(m.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(m.status().message(), HasSubstr("limit"));
+  std::string lines_only = TwoInstancesDae();
+  const size_t a = lines_only.find("<polylist");
+  const size_t b = lines_only.find("</polylist>") + 11;
+  lines_only.erase(a, b - a);
+  m = ReadWithAssimp(lines_only, "dae", {}, "t");
+  EXPECT_EQ(m.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(m.status().message(), ::testing::AnyOf(HasSubstr("no triangles"),
+                                                     HasSubstr("assimp")));
+}
+
+}  // namespace
+}  // namespace radish
