@@ -107,9 +107,9 @@ struct IndexStats {
   bool normaliser_approximate = false;
   bool normaliser_stale = false;
   size_t normaliser_anchors = 0;
-  uint64_t context_radii = 0;  // items with a cached context radius
+  uint64_t context_radii = 0;           // items with a cached context radius
   std::optional<IndexProfile> profile;  // nullopt until set or first filled
-  BackendStats backend;        // the pre-filter, memory and the store
+  BackendStats backend;                 // the pre-filter, memory and the store
 };
 
 class Index {

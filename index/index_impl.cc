@@ -198,8 +198,8 @@ absl::Status Index::Impl::Commit(WriteBatch batch,
   }
   if (!profile && !profile_persisted_) profile = ProfileCopy();
   if (profile) batch.meta.emplace_back(kProfileKey, EncodeProfile(*profile));
-  if (absl::Status s = backend_->Write(
-          std::move(batch), next ? next->value() : Normalisers{});
+  if (absl::Status s = backend_->Write(std::move(batch),
+                                       next ? next->value() : Normalisers{});
       !s.ok()) {
     return s;
   }
@@ -243,8 +243,8 @@ absl::Status Index::Impl::SetProfile(const IndexProfile& profile) {
     return WithErrorReason(
         ErrorReason::kIdentityMismatch,
         absl::FailedPreconditionError(absl::StrCat(
-            "this index's profile is ", current->ToString(),
-            ", not ", profile.ToString(),
+            "this index's profile is ", current->ToString(), ", not ",
+            profile.ToString(),
             "; an index keeps the profile it was created with (start it "
             "without a profile, or give it another data directory)")));
   }

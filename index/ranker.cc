@@ -227,8 +227,8 @@ absl::StatusOr<std::vector<SearchResult>> RankContextual(const RankJob& job) {
           }
         }
         auto top = [&](const std::vector<size_t>* set,
-                       const std::optional<std::vector<ScoredRow>>& b,
-                       size_t n, absl::FunctionRef<double(size_t)> divisor) {
+                       const std::optional<std::vector<ScoredRow>>& b, size_t n,
+                       absl::FunctionRef<double(size_t)> divisor) {
           return b ? PrunedPosesTopK(posed, rows, *b, n, divisor)
                    : PosesTopK(posed, rows, set, n, nullptr, divisor);
         };

@@ -9,9 +9,7 @@
 #include "clients/radish/profile.h"
 
 namespace radish::cli {
-namespace {
-
-}  // namespace
+namespace {}  // namespace
 
 int Fail(const CommandIo& io, const char* command, const std::string& message,
          int code) {

@@ -18,7 +18,8 @@ int RunDescribe(const CommonOptions& options, const Args& paths,
   if (paths.empty())
     return Fail(io, "describe", "name at least one mesh file", 2);
   // No index to ask: --profile, or the default.
-  absl::StatusOr<ChosenProfile> chosen = ChooseProfile(options.profile, nullptr);
+  absl::StatusOr<ChosenProfile> chosen =
+      ChooseProfile(options.profile, nullptr);
   if (!chosen.ok())
     return Fail(io, "describe", std::string(chosen.status().message()), 2);
   absl::StatusOr<v1::DescriptorParams> params =

@@ -65,9 +65,9 @@ int RunExport(const CommonOptions& options, const Args& args,
   }
   fs::create_directories(dir, ec);
   if (ec) {
-    return Fail(io, "export",
-                absl::StrCat("cannot create ", dir.string(), ": ", ec.message()),
-                1);
+    return Fail(
+        io, "export",
+        absl::StrCat("cannot create ", dir.string(), ": ", ec.message()), 1);
   }
   std::ofstream items(dir / "items.jsonl", std::ios::trunc);
   std::optional<NpyWriter> g, l;
@@ -90,9 +90,9 @@ int RunExport(const CommonOptions& options, const Args& args,
         absl::StatusOr<NpyWriter> lw =
             NpyWriter::Open((dir / "l.npy").string(), l_size);
         if (!gw.ok() || !lw.ok()) {
-          return Fail(io, "export",
-                      std::string((gw.ok() ? lw.status() : gw.status()).message()),
-                      1);
+          return Fail(
+              io, "export",
+              std::string((gw.ok() ? lw.status() : gw.status()).message()), 1);
         }
         g.emplace(*std::move(gw));
         l.emplace(*std::move(lw));
@@ -101,13 +101,14 @@ int RunExport(const CommonOptions& options, const Args& args,
       if (static_cast<size_t>(r.global_size()) != g_size ||
           static_cast<size_t>(r.local_size()) != l_size) {
         return Fail(io, "export",
-                    absl::StrCat("item '", item.id(), "' has other vector "
+                    absl::StrCat("item '", item.id(),
+                                 "' has other vector "
                                  "sizes than the first; the index changed "
                                  "during the export"),
                     1);
       }
-      const std::map<std::string, std::string> metadata(
-          item.metadata().begin(), item.metadata().end());
+      const std::map<std::string, std::string> metadata(item.metadata().begin(),
+                                                        item.metadata().end());
       Json meta = Json::object();
       for (const auto& [k, v] : metadata) meta[k] = v;
       items << JsonLine({{"id", item.id()},
@@ -135,13 +136,13 @@ int RunExport(const CommonOptions& options, const Args& args,
     }
   }
   items.close();
-  Json manifest = {{"format", kExportFormat},
-                   {"count", count},
-                   {"g_size", g_size},
-                   {"l_size", l_size},
-                   {"record", record_template.empty()
-                                  ? Json::object()
-                                  : Json::parse(record_template)}};
+  Json manifest = {
+      {"format", kExportFormat},
+      {"count", count},
+      {"g_size", g_size},
+      {"l_size", l_size},
+      {"record", record_template.empty() ? Json::object()
+                                         : Json::parse(record_template)}};
   if (stats->has_profile()) {
     manifest["profile"] = {{"name", stats->profile().name()},
                            {"weight_local", stats->profile().weight_local()},

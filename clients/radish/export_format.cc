@@ -102,9 +102,8 @@ absl::StatusOr<NpyReader> NpyReader::Open(const std::string& path) {
   const size_t shape = dict.find("'shape': (");
   if (shape == std::string::npos) return bad("no shape");
   const size_t close = dict.find(')', shape);
-  std::vector<std::string> dims =
-      absl::StrSplit(dict.substr(shape + 10, close - shape - 10), ',',
-                     absl::SkipWhitespace());
+  std::vector<std::string> dims = absl::StrSplit(
+      dict.substr(shape + 10, close - shape - 10), ',', absl::SkipWhitespace());
   uint64_t cols = 0;
   if (dims.size() != 2 ||
       !absl::SimpleAtoi(absl::StripAsciiWhitespace(dims[0]), &r.rows_) ||

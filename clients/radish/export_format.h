@@ -37,7 +37,8 @@ class NpyWriter {
   uint64_t rows() const { return rows_; }
 
  private:
-  NpyWriter(std::string path, size_t cols) : path_(std::move(path)), cols_(cols) {}
+  NpyWriter(std::string path, size_t cols)
+      : path_(std::move(path)), cols_(cols) {}
   absl::Status WriteHeader();
 
   std::string path_;

@@ -51,8 +51,8 @@ const std::vector<CommandHelp>& CommandHelps() {
        "query MESH... | --id ID | --ids FILE [-k 10]",
        "the nearest stored models, streamed; several queries in one call",
        WithDescriptorFlags({"id", "ids", "k", "exact", "normalisation",
-                            "component", "filter", "payload",
-                            "poses", "weight_local", "context_k", "json"}),
+                            "component", "filter", "payload", "poses",
+                            "weight_local", "context_k", "json"}),
        {"radish query chair.obj -k 10", "radish query --id m42 --json",
         "radish query --id m42 --exact --component local --normalisation "
         "per-query",

@@ -58,10 +58,11 @@ class ExportReader {
           dir.string(), " holds no manifest.json: not a radish export"));
     }
     const Json manifest = Json::parse(manifest_file, nullptr, false);
-    if (manifest.is_discarded() || manifest.value("format", "") != kExportFormat) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          dir.string(), "/manifest.json is not a ", kExportFormat,
-          " manifest"));
+    if (manifest.is_discarded() ||
+        manifest.value("format", "") != kExportFormat) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(dir.string(), "/manifest.json is not a ", kExportFormat,
+                       " manifest"));
     }
     r.count_ = manifest.value("count", uint64_t{0});
     const std::string record = manifest.value("record", Json::object()).dump();
@@ -76,8 +77,8 @@ class ExportReader {
     if (!l.ok()) return l.status();
     if (g->rows() != r.count_ || l->rows() != r.count_) {
       return absl::InvalidArgumentError(absl::StrCat(
-          "manifest.json says ", r.count_, " items but g.npy holds ",
-          g->rows(), " rows and l.npy ", l->rows()));
+          "manifest.json says ", r.count_, " items but g.npy holds ", g->rows(),
+          " rows and l.npy ", l->rows()));
     }
     r.g_.emplace(*std::move(g));
     r.l_.emplace(*std::move(l));
@@ -117,7 +118,8 @@ class ExportReader {
     FactsFrom(item.value("facts", Json::object()), d->mutable_facts());
     const Json metadata = item.value("metadata", Json::object());
     for (const auto& [k, v] : metadata.items()) {
-      if (v.is_string()) (*request->mutable_metadata())[k] = v.get<std::string>();
+      if (v.is_string())
+        (*request->mutable_metadata())[k] = v.get<std::string>();
     }
     ++read_;
     return absl::OkStatus();

@@ -30,8 +30,8 @@
 #include "clients/radish/cli_common.h"
 #include "clients/radish/commands.h"
 #include "clients/radish/ingest_pipeline.h"
-#include "clients/radish/ingest_tags.h"
 #include "clients/radish/ingest_report.h"
+#include "clients/radish/ingest_tags.h"
 
 namespace radish::cli {
 namespace {

@@ -15,7 +15,8 @@ namespace {
 
 absl::Status CheckKey(absl::string_view key, absl::string_view where) {
   if (key.empty()) {
-    return absl::InvalidArgumentError(absl::StrCat(where, ": a tag needs a key"));
+    return absl::InvalidArgumentError(
+        absl::StrCat(where, ": a tag needs a key"));
   }
   for (const char* reserved : {"path", "format", "bytes"}) {
     if (key == reserved) {
@@ -51,9 +52,9 @@ absl::StatusOr<std::map<std::string, Tags>> ReadCsv(const std::string& path) {
       continue;
     }
     if (cells.size() != header.size()) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          where, " has ", cells.size(), " cells; the header has ",
-          header.size()));
+      return absl::InvalidArgumentError(
+          absl::StrCat(where, " has ", cells.size(), " cells; the header has ",
+                       header.size()));
     }
     Tags& tags = out[cells[0]];
     for (size_t i = 1; i < cells.size(); ++i) {
@@ -121,7 +122,8 @@ absl::StatusOr<std::map<std::string, Tags>> ReadTagsFile(
       absl::StrCat("--tags ", path, ": a .csv or .json file, please"));
 }
 
-void AttachPayloads(const Tags& common, const std::map<std::string, Tags>& by_id,
+void AttachPayloads(const Tags& common,
+                    const std::map<std::string, Tags>& by_id,
                     std::vector<IngestItem>* items) {
   for (IngestItem& item : *items) {
     std::string ext = std::filesystem::path(item.path).extension().string();

@@ -28,7 +28,8 @@ absl::StatusOr<std::map<std::string, Tags>> ReadTagsFile(
 
 // Sets each item's metadata: format (the extension, lower case), bytes (the
 // file's size), then `common`, then the item's own tags from `by_id`.
-void AttachPayloads(const Tags& common, const std::map<std::string, Tags>& by_id,
+void AttachPayloads(const Tags& common,
+                    const std::map<std::string, Tags>& by_id,
                     std::vector<IngestItem>* items);
 
 }  // namespace radish::cli

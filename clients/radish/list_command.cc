@@ -15,8 +15,7 @@
 
 namespace radish::cli {
 
-int RunList(const ListOptions& options, const Args& args,
-            const CommandIo& io) {
+int RunList(const ListOptions& options, const Args& args, const CommandIo& io) {
   if (!args.empty()) {
     return Fail(io, "list",
                 absl::StrCat("unexpected argument '", args[0],
@@ -67,8 +66,8 @@ int RunList(const ListOptions& options, const Args& args,
   if (json) {
     io.out << JsonLine({{"next_after", after}}) << "\n";
   } else {
-    io.err << "radish list: more after '" << after
-           << "': radish list --after '" << after << "'\n";
+    io.err << "radish list: more after '" << after << "': radish list --after '"
+           << after << "'\n";
   }
   return 0;
 }

@@ -54,9 +54,9 @@ struct CommonOptions {
 
 struct IngestOptions {
   CommonOptions common;
-  bool force = false;            // --force
-  std::string id_from = "stem";  // --id_from: stem or relpath
-  std::string id_prefix;         // --id_prefix
+  bool force = false;             // --force
+  std::string id_from = "stem";   // --id_from: stem or relpath
+  std::string id_prefix;          // --id_prefix
   std::vector<std::string> tags;  // --tag key=value,...: every item's
   std::string tags_file;          // --tags FILE: per id (ingest_tags.h)
   // The first Ctrl-C stops sending (the rest is still answered and the

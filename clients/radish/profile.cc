@@ -17,9 +17,11 @@ absl::StatusOr<Profile> ProfileOfIndex(const v1::IndexProfile& p) {
   // Every field is set for the hybrid; a baseline's carry align alone.
   absl::StatusOr<DescriptorParams> params = ParamsFromProto(p.params());
   if (!params.ok()) {
-    return absl::FailedPreconditionError(absl::StrCat(
-        "the index's profile ", p.name(), " has parameters this client cannot "
-        "read (", params.status().message(), "); give --profile"));
+    return absl::FailedPreconditionError(
+        absl::StrCat("the index's profile ", p.name(),
+                     " has parameters this client cannot "
+                     "read (",
+                     params.status().message(), "); give --profile"));
   }
   out.params = *std::move(params);
   out.ranking = {.weight_local = p.weight_local(),
@@ -86,7 +88,8 @@ absl::StatusOr<v1::DescriptorParams> ParamsFrom(const ProfileOptions& o,
   DescriptorParams p = chosen.profile.params;
   if (!o.align.empty()) {
     std::optional<Alignment> a = AlignmentFlag(o.align);
-    if (!a) return absl::InvalidArgumentError("--align must be none, pca or cpca");
+    if (!a)
+      return absl::InvalidArgumentError("--align must be none, pca or cpca");
     p.align = *a;
     p.frames.clear();  // --align alone asks for that single frame
   }
@@ -122,7 +125,8 @@ absl::StatusOr<v1::DescriptorParams> ParamsFrom(const ProfileOptions& o,
     // Poses permute one frame's record; several frames leave them out.
     if (p.frame_count() > 1) p.pose_group = 1;
   }
-  if (o.width < 0) return absl::InvalidArgumentError("--width must be positive");
+  if (o.width < 0)
+    return absl::InvalidArgumentError("--width must be positive");
   if (o.width > 0) p.image_size = o.width;
   if (o.grid < 0) return absl::InvalidArgumentError("--grid must be positive");
   if (o.grid > 0) p.grid = o.grid;
@@ -167,7 +171,8 @@ absl::Status CheckIndexTakes(const ChosenProfile& chosen,
   return absl::FailedPreconditionError(absl::StrCat(
       "the index's profile is ", held.name(), " (", held.descriptor_version(),
       " [", held.params_key(), "]), but these flags describe ",
-      kDescriptorVersion, " [", key, "]; drop --profile and the descriptor "
+      kDescriptorVersion, " [", key,
+      "]; drop --profile and the descriptor "
       "flags to use the index's, or point --index at an index of this "
       "profile"));
 }
@@ -217,7 +222,8 @@ std::string DescribeRanking(const v1::Ranking& r) {
   if (r.component() == v1::COMPONENT_GLOBAL ||
       r.component() == v1::COMPONENT_LOCAL) {
     return absl::StrCat(
-        "ranking: the ", r.component() == v1::COMPONENT_GLOBAL ? "global" : "local",
+        "ranking: the ",
+        r.component() == v1::COMPONENT_GLOBAL ? "global" : "local",
         " component alone; distance is its d, normalised");
   }
   std::string out = absl::StrFormat(

@@ -13,10 +13,10 @@
 #include <thread>
 #include <vector>
 
+#include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/strip.h"
-#include "absl/strings/ascii.h"
 #include "absl/synchronization/mutex.h"
 #include "clients/radish/cli_common.h"
 #include "clients/radish/commands.h"
@@ -96,7 +96,6 @@ absl::StatusOr<uint32_t> PoseCount(int poses, bool by_id) {
   return static_cast<uint32_t>(poses);
 }
 
-
 // One query: a mesh file to describe, or a stored id; `tag` names it in the
 // output.
 struct QuerySource {
@@ -168,10 +167,11 @@ class ResultPrinter {
                                    "distance", "d_global", "d_local");
         header_ = true;
       }
-      std::string line = absl::StrFormat("%5u  %-24s %12.6f %12.6f %12.6f",
-                                         r.rank(), r.id(), r.distance(),
-                                         r.d_global(), r.d_local());
-      for (const auto& [k, v] : metadata) absl::StrAppend(&line, "  ", k, "=", v);
+      std::string line =
+          absl::StrFormat("%5u  %-24s %12.6f %12.6f %12.6f", r.rank(), r.id(),
+                          r.distance(), r.d_global(), r.d_local());
+      for (const auto& [k, v] : metadata)
+        absl::StrAppend(&line, "  ", k, "=", v);
       io_.out << line << "\n";
     }
     io_.out.flush();
@@ -303,8 +303,7 @@ int RunQuery(const QueryOptions& options, const Args& args,
       QuerySources(options, args);
   if (!sources.ok()) {
     return Fail(io, "query",
-                absl::StrCat(sources.status().message(), "\n", kQueryUsage),
-                2);
+                absl::StrCat(sources.status().message(), "\n", kQueryUsage), 2);
   }
   bool by_id = false, by_mesh = false;
   for (const QuerySource& q : *sources) (q.id.empty() ? by_mesh : by_id) = true;

@@ -18,7 +18,8 @@ int RunRender(const CommonOptions& options, const Args& paths,
     return Fail(io, "render", "usage: radish render MESH --out DIR", 2);
   }
   // No index to ask: --profile, or the default.
-  absl::StatusOr<ChosenProfile> chosen = ChooseProfile(options.profile, nullptr);
+  absl::StatusOr<ChosenProfile> chosen =
+      ChooseProfile(options.profile, nullptr);
   if (!chosen.ok())
     return Fail(io, "render", std::string(chosen.status().message()), 2);
   absl::StatusOr<v1::DescriptorParams> params =

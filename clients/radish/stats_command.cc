@@ -23,25 +23,24 @@ int RunStats(const CommonOptions& options, const Args& args,
   absl::StatusOr<v1::StatsResponse> st = index.Stats();
   if (!st.ok()) return Fail(io, "stats", std::string(st.status().message()), 1);
   if (options.json) {
-    Json stats = {
-        {"count", st->count()},
-        {"descriptor_version", st->descriptor_version()},
-        {"params", st->params_key()},
-        {"max_global", st->max_global()},
-        {"max_local", st->max_local()},
-        {"normalisers_approximate", st->normalisers_approximate()},
-        {"normalisers_stale", st->normalisers_stale()},
-        {"prefilter", st->prefilter()},
-        {"prefilter_items", st->prefilter_items()},
-        {"pending_items", st->pending_items()},
-        {"max_k", st->max_k()},
-        {"memory_bytes", st->memory_bytes()},
-        {"log_bytes", st->log_bytes()},
-        {"snapshot_bytes", st->snapshot_bytes()},
-        {"data_dir", st->data_dir()},
-        {"recovery", st->recovery()},
-        {"context_radii", st->context_radii()},
-        {"address", index.address()}};
+    Json stats = {{"count", st->count()},
+                  {"descriptor_version", st->descriptor_version()},
+                  {"params", st->params_key()},
+                  {"max_global", st->max_global()},
+                  {"max_local", st->max_local()},
+                  {"normalisers_approximate", st->normalisers_approximate()},
+                  {"normalisers_stale", st->normalisers_stale()},
+                  {"prefilter", st->prefilter()},
+                  {"prefilter_items", st->prefilter_items()},
+                  {"pending_items", st->pending_items()},
+                  {"max_k", st->max_k()},
+                  {"memory_bytes", st->memory_bytes()},
+                  {"log_bytes", st->log_bytes()},
+                  {"snapshot_bytes", st->snapshot_bytes()},
+                  {"data_dir", st->data_dir()},
+                  {"recovery", st->recovery()},
+                  {"context_radii", st->context_radii()},
+                  {"address", index.address()}};
     if (st->has_profile()) {
       const v1::IndexProfile& p = st->profile();
       stats["profile"] = {{"name", p.name()},
@@ -57,11 +56,10 @@ int RunStats(const CommonOptions& options, const Args& args,
   out << absl::StrFormat("  models       %lu\n", st->count());
   if (st->has_profile()) {
     const v1::IndexProfile& p = st->profile();
-    out << absl::StrFormat("  profile      %s (w %g, %s)\n", p.name(),
-                           p.weight_local(),
-                           p.context_k() > 0
-                               ? absl::StrCat("contextual k ", p.context_k())
-                               : std::string("no contextual ranking"));
+    out << absl::StrFormat(
+        "  profile      %s (w %g, %s)\n", p.name(), p.weight_local(),
+        p.context_k() > 0 ? absl::StrCat("contextual k ", p.context_k())
+                          : std::string("no contextual ranking"));
   } else {
     out << "  profile      none yet (the first records give it one)\n";
   }

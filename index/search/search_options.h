@@ -7,7 +7,6 @@
 #include <string>
 
 #include "absl/container/flat_hash_set.h"
-
 #include "absl/strings/string_view.h"
 #include "index/distance/metric.h"
 

@@ -319,7 +319,8 @@ void StatsToProto(const index::IndexStats& stats, const std::string& data_dir,
   proto->set_snapshot_bytes(stats.backend.store.snapshot_bytes);
   proto->set_max_k(static_cast<uint32_t>(max_k));
   proto->set_recovery(RecoveryText(stats.backend.store.recovery));
-  if (stats.profile) IndexProfileToProto(*stats.profile, proto->mutable_profile());
+  if (stats.profile)
+    IndexProfileToProto(*stats.profile, proto->mutable_profile());
 }
 
 }  // namespace radish

@@ -221,7 +221,8 @@ class SearchReactor final
     const size_t end = std::min(results_.size(), next_ + per_message_);
     for (; next_ < end; ++next_) {
       query_->FillResult(*index_, results_[next_],
-                         static_cast<uint32_t>(next_ + 1), chunk_.add_results());
+                         static_cast<uint32_t>(next_ + 1),
+                         chunk_.add_results());
     }
     if (idle_) idle_->Touch();
     writing_.store(true);
@@ -237,7 +238,7 @@ class SearchReactor final
   std::atomic<bool> writing_{false};  // a write waits on the client
   std::optional<SearchQuery> query_;  // set unless the request was refused
   std::vector<index::SearchResult> results_;
-  size_t next_ = 0;           // results already written
+  size_t next_ = 0;  // results already written
   bool ranking_sent_ = false;
   v1::SearchResponse chunk_;  // the write in flight
 };

@@ -72,8 +72,8 @@ absl::StatusOr<std::shared_ptr<const TagIndex::IdSet>> TagIndex::Matching(
   for (int i = 0; i < filters.size(); ++i) {
     const v1::Filter& f = filters[i];
     if (f.key().empty() || f.values().empty()) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          "filter ", i, " needs a key and at least one value"));
+      return absl::InvalidArgumentError(
+          absl::StrCat("filter ", i, " needs a key and at least one value"));
     }
     if (f.key() == kUnindexedKey) {
       return absl::InvalidArgumentError(
@@ -97,9 +97,8 @@ absl::StatusOr<std::shared_ptr<const TagIndex::IdSet>> TagIndex::Matching(
       *result = std::move(matching);
       continue;
     }
-    absl::erase_if(*result, [&](const std::string& id) {
-      return !matching.contains(id);
-    });
+    absl::erase_if(
+        *result, [&](const std::string& id) { return !matching.contains(id); });
   }
   return result;
 }

@@ -73,10 +73,10 @@
 #include <thread>
 #include <vector>
 
+#include "absl/container/flat_hash_set.h"
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
 #include "absl/flags/usage.h"
-#include "absl/container/flat_hash_set.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -539,9 +539,8 @@ int Run() {
   // aligned by PCA may: the index must find its neighbours in any pose.
   std::vector<index::Descriptor> queries;
   const std::vector<RecordPermutation> poses =
-      absl::GetFlag(FLAGS_posed_queries)
-          ? RecordPosePermutations(BenchParams())
-          : std::vector<RecordPermutation>{};
+      absl::GetFlag(FLAGS_posed_queries) ? RecordPosePermutations(BenchParams())
+                                         : std::vector<RecordPermutation>{};
   std::mt19937_64 pose_rng(absl::GetFlag(FLAGS_seed) + 17);
   for (int i = 0; i < nq; ++i) {
     if (poses.empty()) {
@@ -603,7 +602,8 @@ int Run() {
         },
         &ctx_truth_ids);
     std::vector<std::set<std::string>> ctx_truth;
-    for (auto& ids : ctx_truth_ids) ctx_truth.emplace_back(ids.begin(), ids.end());
+    for (auto& ids : ctx_truth_ids)
+      ctx_truth.emplace_back(ids.begin(), ids.end());
     std::vector<std::vector<std::string>> ctx_ids;
     const Figures cf = Measure(
         queries, &ctx_truth, threads, 1.0,
@@ -634,9 +634,8 @@ int Run() {
   }
   // Filtered searches: a random share of the ids, its own exact truth.
   std::vector<std::string> filter_json;
-  for (absl::string_view part :
-       absl::StrSplit(absl::GetFlag(FLAGS_filter_fractions), ',',
-                      absl::SkipEmpty())) {
+  for (absl::string_view part : absl::StrSplit(
+           absl::GetFlag(FLAGS_filter_fractions), ',', absl::SkipEmpty())) {
     double fraction = 0;
     if (!absl::SimpleAtod(part, &fraction) || fraction <= 0 || fraction > 1) {
       std::fprintf(stderr, "index_bench: --filter_fractions: bad '%s'\n",
@@ -654,7 +653,9 @@ int Run() {
     std::vector<std::vector<std::string>> ftruth_ids;
     const Figures fx = Measure(
         queries, nullptr, threads, 1.0,
-        [&](const index::Descriptor& q) { return Ids(idx->Search(q, fs_exact)); },
+        [&](const index::Descriptor& q) {
+          return Ids(idx->Search(q, fs_exact));
+        },
         &ftruth_ids);
     std::vector<std::set<std::string>> ftruth;
     for (auto& ids : ftruth_ids) ftruth.emplace_back(ids.begin(), ids.end());

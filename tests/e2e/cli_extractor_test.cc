@@ -139,7 +139,7 @@ TEST_F(CliExtractorTest, DescribeFramesAndSqrtValuesFlags) {
                           &out),
       2);
   EXPECT_THAT(out, HasSubstr("--profile: unknown profile 'fast'; the "
-                              "profiles are radish, paper"));
+                             "profiles are radish, paper"));
 
   // A name the CLI does not know fails before any call; a list the server
   // refuses fails with the server's reason.

@@ -369,9 +369,9 @@ TEST_F(StackE2eTest, RotatedCopiesUnderTheDefaultProfileAndWithPoses) {
   EXPECT_EQ(Cli({"query", query, "--index=" + paper_addr, "-k", "3"}, &out), 0)
       << out;
   EXPECT_THAT(out, HasSubstr("distance is spec's d"));
-  EXPECT_EQ(Cli({"query", query, "--index=" + paper_addr, "--profile=radish"},
-                &out),
-            1)
+  EXPECT_EQ(
+      Cli({"query", query, "--index=" + paper_addr, "--profile=radish"}, &out),
+      1)
       << out;
   EXPECT_THAT(out, HasSubstr("the index's profile is paper"));
   EXPECT_THAT(out, HasSubstr("drop --profile"));

@@ -123,8 +123,7 @@ TEST_F(FilteredSearchTest, AHalfSetThroughThePrefilterKeepsRecall) {
 TEST_F(FilteredSearchTest, PerQueryAndContextualRankingRespectTheSet) {
   const auto set = Subset(0.2, 3);
   for (const Descriptor& q : queries_) {
-    SearchOptions per_query{.k = 10,
-                            .normalisation = Normalisation::kPerQuery};
+    SearchOptions per_query{.k = 10, .normalisation = Normalisation::kPerQuery};
     per_query.only_ids = set;
     auto got = index_->Search(q, per_query);
     ASSERT_TRUE(got.ok()) << got.status();

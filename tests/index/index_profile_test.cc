@@ -23,8 +23,8 @@ namespace {
 
 namespace fs = std::filesystem;
 using ::testing::AllOf;
-using ::testing::HasSubstr;
 using testing::DescriptorGenerator;
+using ::testing::HasSubstr;
 
 IndexProfile Named(const std::string& name, double w = 0.6, int k = 20) {
   return {.name = name,
@@ -40,8 +40,8 @@ std::optional<IndexProfile> ProfileOfRecords(const DescriptorIdentity& id) {
   if (id.version == testing::kVersion && id.params == testing::kParams) {
     return Named("test");
   }
-  return IndexProfile{.name = "custom", .version = id.version,
-                      .params = id.params};
+  return IndexProfile{
+      .name = "custom", .version = id.version, .params = id.params};
 }
 
 IndexOptions Options(bool with_profiles = true) {
@@ -112,10 +112,9 @@ TEST(IndexProfile, ASetProfileTakesOnlyItsRecordsAndChangesNothingElse) {
   absl::Status s = (*index)->Upsert(gen.Records(0, 2));
   EXPECT_EQ(s.code(), absl::StatusCode::kFailedPrecondition);
   EXPECT_EQ(ErrorReasonOf(s), ErrorReason::kIdentityMismatch);
-  EXPECT_THAT(s.message(), AllOf(HasSubstr("item 'm0000000'"),
-                                 HasSubstr(testing::kParams),
-                                 HasSubstr("profile is radish"),
-                                 HasSubstr("grid=2")));
+  EXPECT_THAT(s.message(),
+              AllOf(HasSubstr("item 'm0000000'"), HasSubstr(testing::kParams),
+                    HasSubstr("profile is radish"), HasSubstr("grid=2")));
   const IndexStats stats = (*index)->Stats();
   EXPECT_EQ(stats.count, 0u);
   EXPECT_FALSE(stats.identity.has_value());

@@ -261,7 +261,8 @@ TEST_F(CommandsTest, AnInterruptedPipelineSendsNothingAndSaysSo) {
   std::ostringstream out;
   IngestReport report(out, /*json=*/false, /*terminal=*/false);
   report.Start(&items, 2);
-  absl::StatusOr<ChosenProfile> chosen = ChooseProfile(common_.profile, nullptr);
+  absl::StatusOr<ChosenProfile> chosen =
+      ChooseProfile(common_.profile, nullptr);
   ASSERT_TRUE(chosen.ok()) << chosen.status();
   ExtractorClient extractor = MakeExtractorClient(common_, *chosen);
   IndexClient index = MakeIndexClient(common_.services);
@@ -447,9 +448,9 @@ TEST_F(CommandsTest, ListExportAndImportRoundTripEveryItem) {
   r = Capture(&RunList, list, {});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_THAT(r.out, StartsWith("torus  bytes="));
-  EXPECT_THAT(r.out, HasSubstr("  format=stl  path=" +
-                               (root_ / "meshes/sub/torus.stl").string() +
-                               "\n"));
+  EXPECT_THAT(r.out,
+              HasSubstr("  format=stl  path=" +
+                        (root_ / "meshes/sub/torus.stl").string() + "\n"));
   EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1);
 
   std::map<std::string, index::DescriptorRecord> before;
@@ -538,9 +539,10 @@ TEST_F(CommandsTest, TaggedIngestAndFilteredQueries) {
   const std::string folder = MeshFolder();
   WriteFile("meshes/box2.off", testing::WriteOff(testing::Box({1, 1, 3})));
   WriteFile("meshes/ball.obj", testing::WriteObj(testing::Icosphere(2)));
-  const std::string csv = WriteFile(
-      "tags.csv", "id,class,licence\nbox,crate,cc0\nbox2,crate,\n"
-                  "sphere,ball,cc-by\nball,ball,cc0\ntorus,ring,cc0\n");
+  const std::string csv =
+      WriteFile("tags.csv",
+                "id,class,licence\nbox,crate,cc0\nbox2,crate,\n"
+                "sphere,ball,cc-by\nball,ball,cc0\ntorus,ring,cc0\n");
   IngestOptions ingest = Ingest();
   ingest.tags = {"source=test"};
   ingest.tags_file = csv;
@@ -558,8 +560,10 @@ TEST_F(CommandsTest, TaggedIngestAndFilteredQueries) {
   ASSERT_EQ(order.size(), 5u);
 
   const std::map<std::string, std::pair<std::string, std::string>> tags = {
-      {"box", {"crate", "cc0"}},   {"box2", {"crate", ""}},
-      {"sphere", {"ball", "cc-by"}}, {"ball", {"ball", "cc0"}},
+      {"box", {"crate", "cc0"}},
+      {"box2", {"crate", ""}},
+      {"sphere", {"ball", "cc-by"}},
+      {"ball", {"ball", "cc0"}},
       {"torus", {"ring", "cc0"}}};
   QueryOptions filtered = all;
   filtered.exact = false;

@@ -77,7 +77,8 @@ TEST(ItemExtras, TruncatedBytesAreDataLoss) {
 
 TEST(SearchOptionsFromProto, NamesTheLimitForBadK) {
   v1::SearchRequest r;
-  absl::StatusOr<index::SearchOptions> o = SearchOptionsFromProto(r, 500, std::nullopt);
+  absl::StatusOr<index::SearchOptions> o =
+      SearchOptionsFromProto(r, 500, std::nullopt);
   EXPECT_EQ(o.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_THAT(o.status().message(), HasSubstr("1..500"));
   r.set_k(501);
@@ -99,7 +100,8 @@ TEST(SearchOptionsFromProto, NamesTheLimitForBadK) {
 TEST(SearchOptionsFromProto, WeightLocalZeroMeansTheDefault) {
   v1::SearchRequest r;
   r.set_k(3);
-  absl::StatusOr<index::SearchOptions> o = SearchOptionsFromProto(r, 500, std::nullopt);
+  absl::StatusOr<index::SearchOptions> o =
+      SearchOptionsFromProto(r, 500, std::nullopt);
   ASSERT_TRUE(o.ok());
   EXPECT_EQ(o->weight_local, 0.5);
   r.set_weight_local(0.8);
@@ -116,9 +118,12 @@ TEST(SearchOptionsFromProto, WeightLocalZeroMeansTheDefault) {
 // Unset weight_local and context_k take the index profile's; context_k only
 // where the search can rank contextually; set values win, 0 included.
 TEST(SearchOptionsFromProto, UnsetRankingTakesTheIndexProfiles) {
-  const std::optional<index::IndexProfile> profile = index::IndexProfile{
-      .name = "radish", .version = "v", .params = "p",
-      .weight_local = 0.6, .context_k = 20};
+  const std::optional<index::IndexProfile> profile =
+      index::IndexProfile{.name = "radish",
+                          .version = "v",
+                          .params = "p",
+                          .weight_local = 0.6,
+                          .context_k = 20};
   v1::SearchRequest r;
   r.set_k(3);
   absl::StatusOr<index::SearchOptions> o =

@@ -169,13 +169,13 @@ TEST(IndexBinary, AProfileGivenAtCreationIsKeptForLife) {
     EXPECT_EQ(stats.profile().context_k(), 0u);
     std::mt19937 rng(7);
     std::vector<v1::InsertResponse> responses;
-    ASSERT_TRUE(testing::InsertStream(
-                    server.stub(),
-                    {testing::InsertOf("other",
-                                       testing::OtherParamsDescriptor(rng)),
-                     CrashItem(0, 0)},
-                    &responses)
-                    .ok());
+    ASSERT_TRUE(
+        testing::InsertStream(
+            server.stub(),
+            {testing::InsertOf("other", testing::OtherParamsDescriptor(rng)),
+             CrashItem(0, 0)},
+            &responses)
+            .ok());
     ASSERT_EQ(responses.size(), 2u);
     for (const v1::InsertResponse& r : responses) {
       if (r.id() == "other") {
@@ -189,12 +189,11 @@ TEST(IndexBinary, AProfileGivenAtCreationIsKeptForLife) {
     EXPECT_EQ(server.process().Wait(std::chrono::seconds(15)), 0);
   }
   std::string out;
-  EXPECT_EQ(testing::RunCommand(
-                {RADISH_INDEX_BIN, "--data=" + data, "--profile=radish",
-                 "--metrics_listen=",
-                 absl::StrCat("--listen=127.0.0.1:",
-                              testing::FreeLoopbackPort())},
-                &out),
+  EXPECT_EQ(testing::RunCommand({RADISH_INDEX_BIN, "--data=" + data,
+                                 "--profile=radish", "--metrics_listen=",
+                                 absl::StrCat("--listen=127.0.0.1:",
+                                              testing::FreeLoopbackPort())},
+                                &out),
             2)
       << out;
   EXPECT_THAT(out, HasSubstr("profile is paper"));

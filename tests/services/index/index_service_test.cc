@@ -798,7 +798,6 @@ TEST_F(IndexServiceTest, BadPoseSearchesGetPreciseStatuses) {
   EXPECT_TRUE(status_of(r).ok());
 }
 
-
 // Many queries in one SearchStream: one answer per query, in request order,
 // each equal to what Search gives for it alone; a refused query is an item
 // error and the stream goes on.
@@ -816,7 +815,7 @@ TEST_F(IndexServiceTest, ASearchStreamAnswersEveryQueryInOrderPastBadOnes) {
     }
     requests.push_back(r);
   }
-  requests[4].mutable_query()->set_k(0);           // bad k
+  requests[4].mutable_query()->set_k(0);            // bad k
   requests[11].mutable_query()->set_id("no-such");  // unknown id
   requests[17].clear_query();                       // no query at all
   grpc::ClientContext ctx;
@@ -855,7 +854,6 @@ TEST_F(IndexServiceTest, ASearchStreamAnswersEveryQueryInOrderPastBadOnes) {
     EXPECT_EQ(a.ranking().weight_local(), 0.5);
   }
 }
-
 
 // List pages through every stored item once, in id order, with or without
 // the descriptors; a bad limit is refused.
@@ -900,7 +898,6 @@ TEST_F(IndexServiceTest, ListPagesThroughEveryItemInIdOrder) {
   EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_THAT(s.error_message(), ::testing::HasSubstr("1..10000"));
 }
-
 
 // Filters restrict a search to items whose metadata match, exactly among
 // them; with_payload returns each hit's metadata; the tags survive a new

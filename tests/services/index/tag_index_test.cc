@@ -33,8 +33,9 @@ google::protobuf::RepeatedPtrField<v1::Filter> Filters(
   return out;
 }
 
-std::vector<std::string> Ids(const TagIndex& tags,
-                             const google::protobuf::RepeatedPtrField<v1::Filter>& f) {
+std::vector<std::string> Ids(
+    const TagIndex& tags,
+    const google::protobuf::RepeatedPtrField<v1::Filter>& f) {
   absl::StatusOr<std::shared_ptr<const TagIndex::IdSet>> m = tags.Matching(f);
   EXPECT_TRUE(m.ok()) << m.status();
   if (!m.ok()) return {};
@@ -51,9 +52,9 @@ TEST(TagIndex, OneKeyIsAnyOfItsValuesAndKeysAreAll) {
               UnorderedElementsAre("a", "c"));
   EXPECT_THAT(Ids(tags, Filters({{"class", {"chair", "table"}}})),
               UnorderedElementsAre("a", "b", "c"));
-  EXPECT_THAT(Ids(tags, Filters({{"class", {"chair", "table"}},
-                                 {"source", {"sn"}}})),
-              UnorderedElementsAre("a", "b"));
+  EXPECT_THAT(
+      Ids(tags, Filters({{"class", {"chair", "table"}}, {"source", {"sn"}}})),
+      UnorderedElementsAre("a", "b"));
   EXPECT_THAT(Ids(tags, Filters({{"class", {"sofa"}}})), ::testing::IsEmpty());
   EXPECT_THAT(Ids(tags, Filters({{"colour", {"red"}}})), ::testing::IsEmpty());
 }

@@ -1,9 +1,9 @@
 #include "services/extractor/descriptor/mesh/assimp_reader.h"
 
-#include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
+#include <assimp/Importer.hpp>
 #include <limits>
 #include <string>
 
@@ -73,19 +73,19 @@ class SceneFlattener {
       }
       for (unsigned c = 0; c < 3; ++c) {
         if (face.mIndices[c] >= m.mNumVertices) {
-          return absl::InvalidArgumentError(absl::StrCat(
-              "a face refers to vertex ", face.mIndices[c], " of ",
-              m.mNumVertices));
+          return absl::InvalidArgumentError(
+              absl::StrCat("a face refers to vertex ", face.mIndices[c], " of ",
+                           m.mNumVertices));
         }
       }
       if (mesh_.triangles.size() + 1 > limits_.max_faces) {
         return absl::InvalidArgumentError(
-            absl::StrCat("over ", limits_.max_faces,
-                         " triangles, the limit"));
+            absl::StrCat("over ", limits_.max_faces, " triangles, the limit"));
       }
-      mesh_.triangles.push_back({static_cast<uint32_t>(base + face.mIndices[0]),
-                                 static_cast<uint32_t>(base + face.mIndices[1]),
-                                 static_cast<uint32_t>(base + face.mIndices[2])});
+      mesh_.triangles.push_back(
+          {static_cast<uint32_t>(base + face.mIndices[0]),
+           static_cast<uint32_t>(base + face.mIndices[1]),
+           static_cast<uint32_t>(base + face.mIndices[2])});
       ++mesh_.source_faces;
     }
     return absl::OkStatus();

@@ -18,11 +18,11 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "services/extractor/descriptor/mesh/assimp_reader.h"
 #include "services/extractor/descriptor/mesh/gltf_reader.h"
 #include "services/extractor/descriptor/mesh/obj_reader.h"
 #include "services/extractor/descriptor/mesh/off_reader.h"
 #include "services/extractor/descriptor/mesh/openmesh_reader.h"
-#include "services/extractor/descriptor/mesh/assimp_reader.h"
 #include "services/extractor/descriptor/mesh/sniff.h"
 #include "services/extractor/descriptor/mesh/stl_reader.h"
 #include "services/extractor/descriptor/mesh/text_scan.h"
@@ -44,6 +44,13 @@ struct FormatEntry {
   const char* reader;     // who parses it, for messages
   ReaderFn read;
 };
+
+// A format read through assimp, its name the hint assimp takes.
+template <MeshFormat kFormat>
+absl::StatusOr<Mesh> ReadAssimpFormat(std::string_view b, const ReadOptions& o,
+                                      std::string_view subject) {
+  return ReadWithAssimp(b, MeshFormatName(kFormat), o.limits, subject);
+}
 
 constexpr FormatEntry kFormats[] = {
     {MeshFormat::kOff, "off", "OFF", "radish",
@@ -73,29 +80,17 @@ constexpr FormatEntry kFormats[] = {
                        subject);
      }},
     {MeshFormat::kDae, "dae", "COLLADA", "assimp",
-     [](std::string_view b, const ReadOptions& o, std::string_view subject) {
-       return ReadWithAssimp(b, "dae", o.limits, subject);
-     }},
+     &ReadAssimpFormat<MeshFormat::kDae>},
     {MeshFormat::k3mf, "3mf", "3MF", "assimp",
-     [](std::string_view b, const ReadOptions& o, std::string_view subject) {
-       return ReadWithAssimp(b, "3mf", o.limits, subject);
-     }},
+     &ReadAssimpFormat<MeshFormat::k3mf>},
     {MeshFormat::kFbx, "fbx", "FBX", "assimp",
-     [](std::string_view b, const ReadOptions& o, std::string_view subject) {
-       return ReadWithAssimp(b, "fbx", o.limits, subject);
-     }},
+     &ReadAssimpFormat<MeshFormat::kFbx>},
     {MeshFormat::k3ds, "3ds", "3DS", "assimp",
-     [](std::string_view b, const ReadOptions& o, std::string_view subject) {
-       return ReadWithAssimp(b, "3ds", o.limits, subject);
-     }},
+     &ReadAssimpFormat<MeshFormat::k3ds>},
     {MeshFormat::kX, "x", "DirectX", "assimp",
-     [](std::string_view b, const ReadOptions& o, std::string_view subject) {
-       return ReadWithAssimp(b, "x", o.limits, subject);
-     }},
+     &ReadAssimpFormat<MeshFormat::kX>},
     {MeshFormat::kDxf, "dxf", "DXF", "assimp",
-     [](std::string_view b, const ReadOptions& o, std::string_view subject) {
-       return ReadWithAssimp(b, "dxf", o.limits, subject);
-     }},
+     &ReadAssimpFormat<MeshFormat::kDxf>},
 };
 
 const FormatEntry* Find(MeshFormat format) {

@@ -42,10 +42,9 @@ absl::StatusOr<Profile> ProfileNamed(absl::string_view name) {
     if (p.name == name) return p;
     names.push_back(p.name);
   }
-  return absl::InvalidArgumentError(
-      absl::StrCat("unknown profile '", name, "'; the profiles are ",
-                   absl::StrJoin(names, ", "), " (", kDefaultProfile,
-                   " is the default)"));
+  return absl::InvalidArgumentError(absl::StrCat(
+      "unknown profile '", name, "'; the profiles are ",
+      absl::StrJoin(names, ", "), " (", kDefaultProfile, " is the default)"));
 }
 
 std::optional<Profile> ProfileOfRecords(absl::string_view version,

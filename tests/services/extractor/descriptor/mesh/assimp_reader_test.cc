@@ -66,7 +66,8 @@ std::string TwoInstancesDae() {
 }
 
 // A zip of `files`, stored (no compression), as a 3MF package is.
-std::string StoredZip(const std::vector<std::pair<std::string, std::string>>& files) {
+std::string StoredZip(
+    const std::vector<std::pair<std::string, std::string>>& files) {
   std::string out, central;
   auto u16 = [](std::string* s, uint16_t v) {
     s->push_back(static_cast<char>(v & 0xff));
@@ -81,24 +82,46 @@ std::string StoredZip(const std::vector<std::pair<std::string, std::string>>& fi
         crc32(0, reinterpret_cast<const Bytef*>(data.data()), data.size()));
     const uint32_t offset = static_cast<uint32_t>(out.size());
     u32(&out, 0x04034b50);
-    u16(&out, 20); u16(&out, 0); u16(&out, 0); u16(&out, 0); u16(&out, 0);
-    u32(&out, crc); u32(&out, data.size()); u32(&out, data.size());
-    u16(&out, name.size()); u16(&out, 0);
+    u16(&out, 20);
+    u16(&out, 0);
+    u16(&out, 0);
+    u16(&out, 0);
+    u16(&out, 0);
+    u32(&out, crc);
+    u32(&out, data.size());
+    u32(&out, data.size());
+    u16(&out, name.size());
+    u16(&out, 0);
     out += name + data;
     u32(&central, 0x02014b50);
-    u16(&central, 20); u16(&central, 20); u16(&central, 0); u16(&central, 0);
-    u16(&central, 0); u16(&central, 0);
-    u32(&central, crc); u32(&central, data.size()); u32(&central, data.size());
-    u16(&central, name.size()); u16(&central, 0); u16(&central, 0);
-    u16(&central, 0); u16(&central, 0); u32(&central, 0); u32(&central, offset);
+    u16(&central, 20);
+    u16(&central, 20);
+    u16(&central, 0);
+    u16(&central, 0);
+    u16(&central, 0);
+    u16(&central, 0);
+    u32(&central, crc);
+    u32(&central, data.size());
+    u32(&central, data.size());
+    u16(&central, name.size());
+    u16(&central, 0);
+    u16(&central, 0);
+    u16(&central, 0);
+    u16(&central, 0);
+    u32(&central, 0);
+    u32(&central, offset);
     central += name;
   }
   const uint32_t central_offset = static_cast<uint32_t>(out.size());
   out += central;
   u32(&out, 0x06054b50);
-  u16(&out, 0); u16(&out, 0);
-  u16(&out, files.size()); u16(&out, files.size());
-  u32(&out, central.size()); u32(&out, central_offset); u16(&out, 0);
+  u16(&out, 0);
+  u16(&out, 0);
+  u16(&out, files.size());
+  u16(&out, files.size());
+  u32(&out, central.size());
+  u32(&out, central_offset);
+  u16(&out, 0);
   return out;
 }
 
@@ -185,8 +208,8 @@ TEST(AssimpReader, WhatItCannotReadIsRefusedWithAReason) {
   lines_only.erase(a, b - a);
   m = ReadWithAssimp(lines_only, "dae", {}, "t");
   EXPECT_EQ(m.status().code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_THAT(m.status().message(), ::testing::AnyOf(HasSubstr("no triangles"),
-                                                     HasSubstr("assimp")));
+  EXPECT_THAT(m.status().message(),
+              ::testing::AnyOf(HasSubstr("no triangles"), HasSubstr("assimp")));
 }
 
 }  // namespace

@@ -58,9 +58,9 @@ TEST(Profiles, PaperIsSpecsDefaultsWithPlainRanking) {
 TEST(Profiles, AnUnknownNameListsTheKnownOnes) {
   absl::StatusOr<Profile> p = ProfileNamed("fast");
   EXPECT_EQ(p.status().code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_THAT(p.status().message(),
-              AllOf(HasSubstr("'fast'"), HasSubstr("radish"),
-                    HasSubstr("paper")));
+  EXPECT_THAT(
+      p.status().message(),
+      AllOf(HasSubstr("'fast'"), HasSubstr("radish"), HasSubstr("paper")));
   EXPECT_FALSE(ProfileNamed("").ok());
   EXPECT_FALSE(ProfileNamed("Radish").ok());  // names are exact
 }
@@ -76,8 +76,8 @@ TEST(Profiles, RecordsFindTheirProfileByIdentity) {
   other.grid = 4;
   EXPECT_FALSE(ProfileOfRecords(kDescriptorVersion, ParamsKey(other)));
   // A baseline's records are no hybrid profile's, whatever their key.
-  EXPECT_FALSE(ProfileOfRecords(
-      "radish-d2/1", ParamsKey(ProfileNamed("paper")->params)));
+  EXPECT_FALSE(ProfileOfRecords("radish-d2/1",
+                                ParamsKey(ProfileNamed("paper")->params)));
 }
 
 }  // namespace
