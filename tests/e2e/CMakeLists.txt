@@ -10,17 +10,25 @@ add_dependencies(cli_extractor_test radish-extractor radish)
 # python3-grpcio: the system interpreter, whatever python3 is first on PATH.
 find_program(RADISH_SYSTEM_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(RADISH_SYSTEM_PYTHON)
+  # The package as a user installs it: pip into a fresh venv that sees the
+  # system's python3-grpcio and python3-protobuf, offline (--no-index); its
+  # build generates the stubs. The tests then run with that venv's python.
+  set(RADISH_PY_VENV ${CMAKE_BINARY_DIR}/python-venv)
+  add_test(NAME python_client_install
+    COMMAND sh -c "rm -rf '${RADISH_PY_VENV}' && '${RADISH_SYSTEM_PYTHON}' -m venv --system-site-packages '${RADISH_PY_VENV}' && '${RADISH_PY_VENV}/bin/pip' install --no-index --no-input --disable-pip-version-check --quiet '${PROJECT_SOURCE_DIR}/clients/python' && cd / && '${RADISH_PY_VENV}/bin/python' -c 'import radish_client, os; assert os.path.exists(os.path.join(os.path.dirname(radish_client.__file__), \"py.typed\")); print(radish_client.__file__)'")
+  set_tests_properties(python_client_install PROPERTIES
+    FIXTURES_SETUP python_client TIMEOUT 180 LABELS e2e)
   set(RADISH_PY_ENV
     "RADISH_EXTRACTOR_BIN=$<TARGET_FILE:radish-extractor>"
     "RADISH_INDEX_BIN=$<TARGET_FILE:radish-index>"
-    "RADISH_CLI_BIN=$<TARGET_FILE:radish>"
-    "RADISH_PY_GEN_DIR=${CMAKE_BINARY_DIR}/python-gen")
+    "RADISH_CLI_BIN=$<TARGET_FILE:radish>")
   foreach(name extractor_client index_client security)
     add_test(NAME python_${name}_test
-      COMMAND ${RADISH_SYSTEM_PYTHON} -m unittest -v test_${name}
+      COMMAND ${RADISH_PY_VENV}/bin/python -m unittest -v test_${name}
       WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/tests/python)
     set_tests_properties(python_${name}_test PROPERTIES
-      ENVIRONMENT "${RADISH_PY_ENV}" TIMEOUT 120 LABELS e2e)
+      ENVIRONMENT "${RADISH_PY_ENV}" TIMEOUT 120 LABELS e2e
+      FIXTURES_REQUIRED python_client)
   endforeach()
 else()
   message(STATUS "no /usr/bin/python3: the Python client tests are not run")

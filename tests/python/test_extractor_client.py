@@ -6,12 +6,10 @@ and python3-protobuf.
 import os
 import socket
 import subprocess
-import sys
 import tempfile
 import time
 import unittest
 
-sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "clients", "python"))
 import grpc  # noqa: E402
 import radish_client  # noqa: E402
 
@@ -86,7 +84,11 @@ class ExtractorClientTest(unittest.TestCase):
             with open(bad, "wb") as f:
                 f.write(b"v 0 0 0\nf 1 2 3\n")
             with radish_client.Extractor(self.addr) as ex:
-                results = {tag: (d, e) for tag, d, e in ex.describe_many([good, bad])}
+                # A generator: read as the stream goes (no len() needed).
+                results = {tag: (d, e) for tag, d, e in
+                           ex.describe_many(p for p in [good, bad])}
+                g, l = radish_client.as_arrays(results[good][0])
+                self.assertEqual((g.dtype.name, g.shape, l.shape), ("float32", (310,), (936,)))
         self.assertEqual(set(results), {good, bad})
         self.assertIsNotNone(results[good][0])
         self.assertEqual(results[bad][1].code, grpc.StatusCode.INVALID_ARGUMENT.value[0])

@@ -8,11 +8,9 @@ import shutil
 import signal
 import socket
 import subprocess
-import sys
 import tempfile
 import unittest
 
-sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "clients", "python"))
 import grpc  # noqa: E402
 import radish_client  # noqa: E402
 
@@ -161,6 +159,7 @@ class IndexClientTest(unittest.TestCase):
                                    "tetrahedron")
 
         top = list(self.index.search(id="cube", k=2))
+        self.assertIsInstance(top[0], radish_client.Hit)
         self.assertEqual([r.rank for r in top], [1, 2])
         self.assertEqual(top[0].id, "cube")
 

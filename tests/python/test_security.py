@@ -13,7 +13,6 @@ import tempfile
 import unittest
 
 sys.path.insert(0, os.path.dirname(__file__))
-sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "clients", "python"))
 import grpc  # noqa: E402
 import radish_client  # noqa: E402
 from test_index_client import free_port  # noqa: E402

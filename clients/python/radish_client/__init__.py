@@ -1,10 +1,11 @@
 """A minimal Python client for radish-extractor and radish-index.
 
-It uses only Debian's python3-grpcio and python3-protobuf, and radish's
-.proto files: the stubs are generated from proto/ (with protoc and
-grpc_python_plugin, Debian's protobuf-compiler-grpc, which the C++ build
-needs too) into a cache folder the first time they are needed, so nothing
-generated is committed and no radish code is shared with the C++ side.
+Install it with `pip install ./clients/python` (a virtual environment made
+with --system-site-packages uses Debian's python3-grpcio and
+python3-protobuf). The gRPC stubs are generated from radish's .proto files
+when the package is built (setup.py, with protoc and grpc_python_plugin from
+Debian's protobuf-compiler-grpc), never at import, and nothing generated is
+committed.
 
     from radish_client import Extractor, Index, ingest
     with Extractor("127.0.0.1:50051") as ex, Index("127.0.0.1:50052") as ix:
@@ -27,58 +28,51 @@ Over TLS and with a bearer token (the token defaults to $RADISH_TOKEN):
     # mutual TLS: also private_key=..., certificate_chain=... (PEM bytes)
 """
 import os
-import sys
-import tempfile
+from dataclasses import dataclass, field
+from typing import (Callable, Dict, Iterable, Iterator, List, Optional, Tuple,
+                    Union)
 
-_PROTO_ROOT = os.path.join(os.path.dirname(__file__), "..", "..", "..", "proto")
-_PROTOS = ["radish/v1/descriptor.proto", "radish/v1/error_reason.proto",
-           "radish/v1/item_error.proto", "radish/v1/extractor.proto",
-           "radish/v1/index.proto"]
-
-
-def _generated_dir():
-    """Generates the Python stubs once per proto content; returns the folder."""
-    import hashlib
-    import shutil
-    import subprocess
-    root = os.path.abspath(_PROTO_ROOT)
-    digest = hashlib.sha256()
-    for p in _PROTOS:
-        with open(os.path.join(root, p), "rb") as f:
-            digest.update(f.read())
-    # A folder per proto content, so stubs made from older protos are never
-    # reused (RADISH_PY_GEN_DIR only moves where the folders go).
-    out = os.path.join(os.environ.get("RADISH_PY_GEN_DIR") or tempfile.gettempdir(),
-                       "radish-py-" + digest.hexdigest()[:16])
-    if not os.path.exists(os.path.join(out, "radish", "v1", "extractor_pb2_grpc.py")):
-        # Debian's python3-grpc-tools bundles a protoc too old for proto3
-        # `optional`; the system's protoc (3.21) is not.
-        protoc = shutil.which("protoc")
-        plugin = shutil.which("grpc_python_plugin")
-        if protoc is None or plugin is None:
-            raise RuntimeError(
-                "radish_client needs protoc and grpc_python_plugin to generate "
-                "its stubs: apt-get install protobuf-compiler-grpc")
-        os.makedirs(out, exist_ok=True)
-        args = [protoc, "-I" + root, "--python_out=" + out,
-                "--grpc_python_out=" + out,
-                "--plugin=protoc-gen-grpc_python=" + plugin]
-        done = subprocess.run(args + [os.path.join(root, p) for p in _PROTOS],
-                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
-        if done.returncode != 0:
-            raise RuntimeError("protoc failed on %s:\n%s" % (root, done.stdout.decode()))
-        for pkg in ("radish", os.path.join("radish", "v1")):
-            open(os.path.join(out, pkg, "__init__.py"), "a").close()
-    return out
-
-
-sys.path.insert(0, _generated_dir())
-from radish.v1 import descriptor_pb2, extractor_pb2, extractor_pb2_grpc  # noqa: E402
-from radish.v1 import error_reason_pb2  # noqa: E402
-from radish.v1 import index_pb2, index_pb2_grpc  # noqa: E402
+from radish_client._proto.radish.v1 import (  # noqa: E402  generated at build
+    descriptor_pb2, error_reason_pb2, extractor_pb2, extractor_pb2_grpc,
+    index_pb2, index_pb2_grpc)
 import grpc  # noqa: E402  Debian: python3-grpcio
 
 MAX_MESSAGE = 512 << 20
+
+Descriptor = descriptor_pb2.Descriptor
+DescriptorParams = descriptor_pb2.DescriptorParams
+
+
+@dataclass(frozen=True)
+class Hit:
+    """One search result, in rank order: distance is the ranked component's
+    (normalised; contextual when the index ranks contextually), d_global and
+    d_local spec's raw distances, metadata the item's payload when asked
+    for (with_payload=True)."""
+    rank: int
+    id: str
+    distance: float
+    d_global: float
+    d_local: float
+    metadata: Dict[str, str] = field(default_factory=dict)
+
+    @staticmethod
+    def from_proto(r) -> "Hit":
+        return Hit(r.rank, r.id, r.distance, r.d_global, r.d_local,
+                   dict(r.metadata))
+
+
+def as_arrays(descriptor: Descriptor):
+    """(G, L) of a descriptor as float32 numpy arrays (needs numpy).
+
+        g, l = as_arrays(ex.describe("chair.obj"))
+    """
+    import numpy as np
+    return (np.array(getattr(descriptor, "global"), dtype=np.float32),
+            np.array(descriptor.local, dtype=np.float32))
+
+Descriptor = descriptor_pb2.Descriptor
+DescriptorParams = descriptor_pb2.DescriptorParams
 
 
 TOKEN_ENV = "RADISH_TOKEN"
@@ -185,8 +179,10 @@ class Extractor(_Client):
         return extractor_pb2.MeshData(
             data=data, filename=filename or os.path.basename(path or ""))
 
-    def describe(self, path=None, data=None, filename=None, params=None,
-                 descriptor_kind=""):
+    def describe(self, path: Optional[str] = None, data: Optional[bytes] = None,
+                 filename: Optional[str] = None,
+                 params: Optional[DescriptorParams] = None,
+                 descriptor_kind: str = "") -> Descriptor:
         """The radish.v1.Descriptor of a mesh file (or of its bytes).
 
         params: DescriptorParams (e.g. Index.describe_params()); fields left
@@ -197,15 +193,26 @@ class Extractor(_Client):
             descriptor_kind=descriptor_kind or "")
         return self._stub.Describe(request, timeout=self._timeout).record
 
-    def describe_many(self, paths, params=None, descriptor_kind=""):
-        """Yields (tag, descriptor or None, error or None) over one stream."""
+    def describe_many(self, paths: Iterable[str],
+                      params: Optional[DescriptorParams] = None,
+                      descriptor_kind: str = "",
+                      timeout_s: Optional[float] = None
+                      ) -> Iterator[Tuple[str, Optional[Descriptor], object]]:
+        """Yields (path, descriptor or None, ItemError or None) over one
+        stream, as the extractor answers. `paths` may be a generator: it is
+        read as the stream goes, never all at once. No deadline unless
+        timeout_s is given (a stream lasts as long as its input).
+
+            for path, d, err in ex.describe_many(p for p in glob("*.obj")):
+                ...
+        """
         def requests():
             for p in paths:
                 yield extractor_pb2.DescribeStreamRequest(
                     tag=p, mesh=self._mesh(p),
                     params=params or descriptor_pb2.DescriptorParams(),
                     descriptor_kind=descriptor_kind or "")
-        for r in self._stub.DescribeStream(requests(), timeout=self._timeout * len(paths)):
+        for r in self._stub.DescribeStream(requests(), timeout=timeout_s):
             if r.HasField("error"):
                 yield r.tag, None, r.error
             else:
@@ -220,29 +227,34 @@ class Index(_Client):
         server_name, token (see _Client)."""
         super().__init__(address, timeout_s, index_pb2_grpc.IndexStub, **security)
 
-    def insert(self, items, upsert=False):
-        """Inserts (id, descriptor[, metadata dict]) items over one Insert stream.
-
-        Returns [(id, ItemError or None)], one per item in the order the index
-        answered (each once that item is durable).
+    def insert_stream(self, items: Iterable[tuple], upsert: bool = False,
+                      timeout_s: Optional[float] = None
+                      ) -> Iterator[Tuple[str, object]]:
+        """Inserts (id, descriptor[, metadata dict]) items over one Insert
+        stream; yields (id, ItemError or None) as each becomes durable (or is
+        refused), in order. `items` may be a generator, read as the stream
+        goes. No deadline unless timeout_s is given.
         """
-        requests = []
-        for item in items:
-            item_id, record = item[0], item[1]
-            metadata = item[2] if len(item) > 2 else None
-            requests.append(index_pb2.InsertRequest(
-                id=item_id, record=record, metadata=metadata or {}, upsert=upsert))
-        answers = []
-        timeout = self._timeout * max(1, len(requests))
-        for r in self._stub.Insert(iter(requests), timeout=timeout):
-            answers.append((r.id, r.error if r.HasField("error") else None))
-        return answers
+        def requests():
+            for item in items:
+                metadata = item[2] if len(item) > 2 else None
+                yield index_pb2.InsertRequest(id=item[0], record=item[1],
+                                              metadata=metadata or {},
+                                              upsert=upsert)
+        for r in self._stub.Insert(requests(), timeout=timeout_s):
+            yield r.id, (r.error if r.HasField("error") else None)
+
+    def insert(self, items: Iterable[tuple], upsert: bool = False
+               ) -> List[Tuple[str, object]]:
+        """insert_stream's answers as a list."""
+        return list(self.insert_stream(items, upsert=upsert))
 
     def get(self, item_id):
         """The radish.v1.GetResponse (id, record, metadata) of a stored id."""
         return self._stub.Get(index_pb2.GetRequest(id=item_id), timeout=self._timeout)
 
-    def list(self, after="", limit=None, with_descriptors=False, page=1000):
+    def list(self, after: str = "", limit: Optional[int] = None,
+             with_descriptors: bool = False, page: int = 1000) -> Iterator:
         """Yields the stored items (radish.v1.GetResponse) in id order, a
         List page at a time: every one, or `limit`, after the id `after`.
         With with_descriptors each carries its G and L too.
@@ -290,8 +302,9 @@ class Index(_Client):
         p = self.profile()
         return p.descriptor_kind if p is not None else None
 
-    def search(self, record=None, id=None, k=10, exact=False, **knobs):
-        """Yields radish.v1.SearchResult in rank order as they stream.
+    def search(self, record: Optional[Descriptor] = None, id: Optional[str] = None,
+               k: int = 10, exact: bool = False, **knobs) -> Iterator[Hit]:
+        """Yields Hits in rank order as they stream.
 
         Give exactly one of record (a Descriptor) or id (a stored model);
         knobs are further SearchRequest fields (normalisation, component,
@@ -301,10 +314,13 @@ class Index(_Client):
         request = _search_request(record=record, id=id, k=k, exact=exact, **knobs)
         for response in self._stub.Search(request, timeout=self._timeout):
             for result in response.results:
-                yield result
+                yield Hit.from_proto(result)
 
-    def search_many(self, queries, k=10, timeout_s=None, **knobs):
-        """Many queries in one SearchStream call; yields (query, results, error).
+    def search_many(self, queries: Iterable[Union[str, Descriptor]], k: int = 10,
+                    timeout_s: Optional[float] = None, **knobs
+                    ) -> Iterator[Tuple[Union[str, Descriptor],
+                                        Optional[List[Hit]], object]]:
+        """Many queries in one SearchStream call; yields (query, hits, error).
 
         queries: an iterable (a generator is read lazily, as the server takes
         them) of Descriptors or stored ids (str). Answers come in the queries'
@@ -329,7 +345,7 @@ class Index(_Client):
             if r.HasField("error"):
                 yield query, None, r.error
             else:
-                yield query, list(r.results), None
+                yield query, [Hit.from_proto(h) for h in r.results], None
 
 
 def _search_request(record=None, id=None, k=10, exact=False, **knobs):
@@ -414,7 +430,7 @@ def filters(**tags):
     return out
 
 
-def export(index, out_dir):
+def export(index: "Index", out_dir: str) -> int:
     """Writes every stored item to a new folder in `radish export`'s format
     (docs/operations.md "Export format": manifest.json, items.jsonl, g.npy,
     l.npy), which `radish import` loads. Needs numpy. Returns the count.
@@ -469,8 +485,11 @@ def export(index, out_dir):
     return len(ids)
 
 
-def ingest(extractor, index, paths, id_of=_stem, upsert=False, params=None,
-           tags=None):
+def ingest(extractor: Extractor, index: Index, paths: Iterable[str],
+           id_of: Callable[[str], str] = _stem, upsert: bool = False,
+           params: Optional[DescriptorParams] = None,
+           tags: Union[None, Dict[str, str],
+                       Callable[[str], Dict[str, str]]] = None) -> Dict[str, object]:
     """Describes paths over one DescribeStream and inserts them over one Insert.
 
     Ids are id_of(path) (the file name without its extension by default);
@@ -484,7 +503,6 @@ def ingest(extractor, index, paths, id_of=_stem, upsert=False, params=None,
     paths = list(paths)
     ids = {p: id_of(p) for p in paths}
     outcome = {}
-    items = []
     kind = ""
     if params is None:
         stats = index.stats()
@@ -492,15 +510,17 @@ def ingest(extractor, index, paths, id_of=_stem, upsert=False, params=None,
             params = stats.profile.params
             kind = stats.profile.descriptor_kind
     kind = "" if kind == "hybrid" else kind
-    for path, record, error in extractor.describe_many(
-            paths, params=params, descriptor_kind=kind):
-        if error is not None:
-            outcome[path] = error
-        else:
+
+    def described():  # streamed: each descriptor goes on as it arrives
+        for path, record, error in extractor.describe_many(
+                paths, params=params, descriptor_kind=kind):
+            if error is not None:
+                outcome[path] = error
+                continue
             meta = dict(tags(path) if callable(tags) else (tags or {}))
             meta["path"] = path
-            items.append((ids[path], record, meta))
-    answers = dict(index.insert(items, upsert=upsert)) if items else {}
+            yield ids[path], record, meta
+    answers = dict(index.insert_stream(described(), upsert=upsert))
     for path in paths:
         if path not in outcome:
             outcome[path] = answers.get(ids[path])
