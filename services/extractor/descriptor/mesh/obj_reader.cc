@@ -35,6 +35,20 @@ class Tokens {
   size_t pos_ = 0;
 };
 
+// `line` without trailing '\r', spaces and tabs, and whether it then ends
+// with the continuation mark '\' (which is cut too).
+bool CutContinuation(std::string_view* line) {
+  std::string_view l = *line;
+  while (!l.empty() &&
+         (l.back() == '\r' || l.back() == ' ' || l.back() == '\t')) {
+    l.remove_suffix(1);
+  }
+  if (l.empty() || l.back() != '\\') return false;
+  l.remove_suffix(1);
+  *line = l;
+  return true;
+}
+
 absl::Status LineError(size_t line, absl::string_view what) {
   return absl::InvalidArgumentError(
       absl::StrCat("OBJ line ", line, ": ", what));
@@ -68,12 +82,30 @@ absl::StatusOr<Mesh> ReadObj(std::string_view bytes, const MeshLimits& limits) {
   uint64_t triangle_count = 0;
   size_t line_number = 0;
   size_t pos = bytes.substr(0, 3) == "\xEF\xBB\xBF" ? 3 : 0;
-  while (pos < bytes.size()) {
+  // The next physical line; errors name the last one of a logical line.
+  auto next_line = [&]() {
     size_t eol = bytes.find('\n', pos);
     if (eol == std::string_view::npos) eol = bytes.size();
-    Tokens tokens(bytes.substr(pos, eol - pos));
+    const std::string_view line = bytes.substr(pos, eol - pos);
     pos = eol + 1;
     ++line_number;
+    return line;
+  };
+  std::string joined;  // a logical line continued with '\' over several
+  while (pos < bytes.size()) {
+    std::string_view line = next_line();
+    if (CutContinuation(&line)) {
+      joined.assign(line);
+      while (pos < bytes.size()) {
+        std::string_view more = next_line();
+        const bool again = CutContinuation(&more);
+        joined += ' ';
+        joined.append(more);
+        if (!again) break;
+      }
+      line = joined;
+    }
+    Tokens tokens(line);
     const std::string_view keyword = tokens.Next();
 
     if (keyword == "v") {

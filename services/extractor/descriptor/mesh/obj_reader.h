@@ -11,7 +11,8 @@
 // Accepted: "v x y z [w | r g b]", "f" with i, i/t, i//n or i/t/n corners,
 // negative (relative) indices, faces of any size >= 3 (fan-triangulated),
 // forward references. Every other statement (vt, vn, o, g, s, usemtl,
-// mtllib, l, p, ...) is ignored. Line continuation ('\') is not supported.
+// mtllib, l, p, ...) is ignored. A line ending with '\' continues on the
+// next (as other OBJ readers take it).
 // Thread-safe.
 #ifndef RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_MESH_OBJ_READER_H_
 #define RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_MESH_OBJ_READER_H_

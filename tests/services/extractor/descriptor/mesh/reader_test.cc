@@ -298,6 +298,26 @@ TEST(ReadMesh, ObjResolvesNegativeAndForwardIndices) {
   EXPECT_EQ(m->triangles[1], (Triangle{0, 1, 3}));
 }
 
+// A line ending with '\' goes on on the next (CRLF and trailing blanks
+// too); a continuation at the end of the file ends the line.
+TEST(ReadMesh, ObjLinesContinueAfterABackslash) {
+  const std::string obj =
+      "v 0 0 \\\n2\nv 1 0 0\nv 0 1 0 \\  \r\n\nv 0 0 1\nf 1 2 \\\r\n 3\n"
+      "f 1 \\\n 3 \\\n 4\nf 2 3 4 \\";
+  absl::StatusOr<Mesh> m = ReadMesh(obj, Named("c.obj"));
+  ASSERT_TRUE(m.ok()) << m.status();
+  ASSERT_EQ(m->vertices.size(), 4u);
+  EXPECT_EQ(m->vertices[0].z, 2);  // "v 0 0 \" + "2"
+  // The third vertex's continuation took the blank line: its z is 0.
+  EXPECT_EQ(m->vertices[3].z, 1);
+  ASSERT_EQ(m->triangles.size(), 3u);
+  EXPECT_EQ(m->triangles[0], (Triangle{0, 1, 2}));
+  EXPECT_EQ(m->triangles[1], (Triangle{0, 2, 3}));
+  EXPECT_EQ(m->triangles[2], (Triangle{1, 2, 3}));
+  // An error names the last physical line of its logical line.
+  EXPECT_INVALID(StatusOf("v 0 0 \\\nbad\n", Named("e.obj")), "OBJ line 2");
+}
+
 // --- Format selection
 // ----------------------------------------------------------
 
