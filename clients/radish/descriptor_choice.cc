@@ -3,20 +3,12 @@
 #include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "services/extractor/descriptor/record/profile.h"
 
 namespace radish::cli {
 namespace {
 
 constexpr char kHybridVersionPrefix[] = "radish-rd/";
-
-// "radish-d2/1" -> "d2"; "" when the version has no such form.
-std::string KindOfVersion(const std::string& version) {
-  if (!absl::StartsWith(version, "radish-")) return "";
-  const size_t slash = version.find('/');
-  if (slash == std::string::npos) return "";
-  const std::string kind = version.substr(7, slash - 7);
-  return kind == "rd" ? "hybrid" : kind;
-}
 
 }  // namespace
 
@@ -53,7 +45,7 @@ absl::Status CheckIndexHolds(const DescriptorChoice& choice,
                         ? version.rfind("radish-" + choice.kind + "/", 0) == 0
                         : absl::StartsWith(version, kHybridVersionPrefix);
   if (fits) return absl::OkStatus();
-  const std::string held = KindOfVersion(version);
+  const std::string held = DescriptorKindOfVersion(version);
   std::string hint;
   if (!held.empty()) {
     hint = absl::StrCat("; use --descriptor ", held,

@@ -22,15 +22,6 @@ index::IndexProfile FromNamed(const Profile& p) {
           .context_k = p.ranking.context_k};
 }
 
-// "radish-d2/1" -> "d2"; the hybrid's version -> "hybrid"; "" otherwise.
-std::string KindOfVersion(absl::string_view version) {
-  if (version == kDescriptorVersion) return "hybrid";
-  if (!absl::StartsWith(version, "radish-")) return "";
-  const size_t slash = version.find('/');
-  if (slash == absl::string_view::npos) return "";
-  return std::string(version.substr(7, slash - 7));
-}
-
 }  // namespace
 
 absl::StatusOr<index::IndexProfile> IndexProfileNamed(absl::string_view name) {
@@ -55,7 +46,7 @@ void IndexProfileToProto(const index::IndexProfile& profile,
   proto->set_name(profile.name);
   proto->set_descriptor_version(profile.version);
   proto->set_params_key(profile.params);
-  proto->set_descriptor_kind(KindOfVersion(profile.version));
+  proto->set_descriptor_kind(DescriptorKindOfVersion(profile.version));
   proto->set_weight_local(profile.weight_local);
   proto->set_context_k(static_cast<uint32_t>(profile.context_k));
   if (profile.version == kDescriptorVersion) {

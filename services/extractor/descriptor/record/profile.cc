@@ -2,6 +2,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "absl/strings/strip.h"
 
 namespace radish {
 namespace {
@@ -45,6 +46,14 @@ absl::StatusOr<Profile> ProfileNamed(absl::string_view name) {
   return absl::InvalidArgumentError(absl::StrCat(
       "unknown profile '", name, "'; the profiles are ",
       absl::StrJoin(names, ", "), " (", kDefaultProfile, " is the default)"));
+}
+
+std::string DescriptorKindOfVersion(absl::string_view version) {
+  if (!absl::ConsumePrefix(&version, "radish-")) return "";
+  const size_t slash = version.find('/');
+  if (slash == absl::string_view::npos) return "";
+  const absl::string_view kind = version.substr(0, slash);
+  return kind == "rd" ? "hybrid" : std::string(kind);
 }
 
 std::optional<Profile> ProfileOfRecords(absl::string_view version,

@@ -53,6 +53,10 @@ std::vector<Profile> NamedProfiles();
 // The profile called `name`; InvalidArgumentError naming the known ones.
 absl::StatusOr<Profile> ProfileNamed(absl::string_view name);
 
+// The descriptor kind of records of `version` as DescribeRequest names it:
+// "hybrid" for radish-rd/N, "d2" for "radish-d2/1"; "" for any other form.
+std::string DescriptorKindOfVersion(absl::string_view version);
+
 // The named profile whose hybrid records have the identity `version` /
 // `params_key` (what an index is locked to); nullopt when none has.
 std::optional<Profile> ProfileOfRecords(absl::string_view version,

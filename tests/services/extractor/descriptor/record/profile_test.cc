@@ -65,6 +65,14 @@ TEST(Profiles, AnUnknownNameListsTheKnownOnes) {
   EXPECT_FALSE(ProfileNamed("Radish").ok());  // names are exact
 }
 
+TEST(Profiles, DescriptorKindsComeFromTheVersion) {
+  EXPECT_EQ(DescriptorKindOfVersion(kDescriptorVersion), "hybrid");
+  EXPECT_EQ(DescriptorKindOfVersion("radish-d2/1"), "d2");
+  EXPECT_EQ(DescriptorKindOfVersion("radish-spider/2"), "spider");
+  EXPECT_EQ(DescriptorKindOfVersion("other-d2/1"), "");
+  EXPECT_EQ(DescriptorKindOfVersion("radish-d2"), "");
+}
+
 TEST(Profiles, RecordsFindTheirProfileByIdentity) {
   for (const Profile& p : NamedProfiles()) {
     std::optional<Profile> found =
