@@ -6,6 +6,9 @@ target_link_libraries(radish_cli_json PUBLIC nlohmann_json::nlohmann_json)
 
 add_subdirectory(eval)
 
+# radish_cli_html: text for the self-contained HTML pages the CLI writes.
+add_library(radish_cli_html STATIC html/html_text.cc)
+
 # radish_cli: the commands of the CLI, one file each (commands.h), over
 # options structs (options.h) and an injected output stream; no flags.
 add_library(radish_cli STATIC
@@ -18,7 +21,7 @@ add_library(radish_cli STATIC
 target_link_libraries(radish_cli PUBLIC radish_proto radish_service_common
   absl::status absl::statusor absl::strings absl::str_format
   absl::flat_hash_map absl::synchronization radish_eval radish_cli_json
-  radish_record radish_descriptor_convert)
+  radish_record radish_descriptor_convert radish_cli_html)
 
 # radish_cli_flags: every flag of the CLI (cli_flags.cc) and the help that
 # shows them (help.cc). OBJECT, so every flag registers in whatever links it

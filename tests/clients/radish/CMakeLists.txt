@@ -22,6 +22,9 @@ target_compile_definitions(radish_log_level_flag_test PRIVATE
   RADISH_CLI_BIN="$<TARGET_FILE:radish>")
 add_dependencies(radish_log_level_flag_test radish)
 
+# Escaping and data: URIs of the CLI's HTML pages.
+radish_add_test(radish_html_text_test SOURCES html/html_text_test.cc LIBS radish_cli_html)
+
 # The CLI's one JSON writer.
 radish_add_test(radish_json_line_test SOURCES json_line_test.cc LIBS radish_cli_json)
 
