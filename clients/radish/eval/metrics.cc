@@ -4,12 +4,31 @@
 #include <cmath>
 #include <numeric>
 #include <optional>
+#include <utility>
 
 #include "absl/container/flat_hash_map.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/string_view.h"
 
 namespace radish::eval {
+namespace {
+
+void AddScores(const Scores& s, Scores& sum) {
+  sum.nn += s.nn;
+  sum.ft += s.ft;
+  sum.st += s.st;
+  sum.e += s.e;
+  sum.dcg += s.dcg;
+  sum.ap += s.ap;
+  for (int l = 0; l < kRecallLevels; ++l) sum.pr[l] += s.pr[l];
+}
+
+void DivideScores(int n, Scores& s) {
+  for (double* v : {&s.nn, &s.ft, &s.st, &s.e, &s.dcg, &s.ap}) *v /= n;
+  for (double& p : s.pr) p /= n;
+}
+
+}  // namespace
 
 Scores ScoreRanking(const std::vector<bool>& hits) {
   const int n = static_cast<int>(hits.size());
@@ -124,14 +143,7 @@ absl::StatusOr<Evaluation> Evaluate(const DistanceMatrix& d,
     for (size_t r = 0; r < order.size(); ++r)
       hits[r] = class_of[order[r]] == class_of[q];
     QueryResult qr{q, c, ScoreRanking(hits)};
-    Scores& m = ev.mean;
-    m.nn += qr.scores.nn;
-    m.ft += qr.scores.ft;
-    m.st += qr.scores.st;
-    m.e += qr.scores.e;
-    m.dcg += qr.scores.dcg;
-    m.ap += qr.scores.ap;
-    for (int l = 0; l < kRecallLevels; ++l) m.pr[l] += qr.scores.pr[l];
+    AddScores(qr.scores, ev.mean);
     ev.per_query.push_back(qr);
   }
   ev.queries = static_cast<int>(ev.per_query.size());
@@ -140,9 +152,24 @@ absl::StatusOr<Evaluation> Evaluate(const DistanceMatrix& d,
         "no query left: every one of the ", n,
         " listed models is alone in its class among the listed models"));
   }
-  Scores& m = ev.mean;
-  for (double* v : {&m.nn, &m.ft, &m.st, &m.e, &m.dcg, &m.ap}) *v /= ev.queries;
-  for (double& p : m.pr) p /= ev.queries;
+  DivideScores(ev.queries, ev.mean);
+
+  // Per class: sums in class-file order, then means.
+  std::vector<ClassResult> by_class(cla.classes().size());
+  for (const QueryResult& qr : ev.per_query) {
+    ClassResult& c = by_class[class_of[qr.model]];
+    c.size = qr.class_size;
+    ++c.queries;
+    AddScores(qr.scores, c.mean);
+  }
+  for (size_t k = 0; k < by_class.size(); ++k) {
+    ClassResult& c = by_class[k];
+    if (c.queries == 0) continue;
+    c.name = cla.classes()[k].name;
+    DivideScores(c.queries, c.mean);
+    ev.per_class.push_back(std::move(c));
+  }
+  ev.class_of = std::move(class_of);
   return ev;
 }
 

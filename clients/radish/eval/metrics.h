@@ -14,6 +14,8 @@
 //   largest precision at any rank
 //        whose recall is at least the level; AP = the mean of the 20
 // and each reported metric is the mean over the queries (micro average).
+// Per class, the same means over the class's queries (ClassResult): weighted
+// by their query counts they give the overall means back.
 //
 // Pure functions of their inputs; safe to call from any thread.
 #ifndef RADISH_CLIENTS_RADISH_EVAL_METRICS_H_
@@ -65,12 +67,25 @@ struct QueryResult {
   Scores scores;
 };
 
+// One class's means over its queries.
+struct ClassResult {
+  std::string name;  // as in the class file
+  int size = 0;      // listed models of the class (C)
+  int queries = 0;   // its models evaluated as queries: C (C >= 2)
+  Scores mean;
+};
+
 struct Evaluation {
   Scores mean;                         // the metrics: means over queries
   int queries = 0;                     // models evaluated as queries
   int models = 0;                      // models in the list (matrix size)
   int skipped = 0;                     // queries skipped (class of one)
   std::vector<QueryResult> per_query;  // in list order
+  // Every class with a query, in class-file order; classes with fewer than
+  // two listed models are left out, as their models are as queries.
+  std::vector<ClassResult> per_class;
+  // Per listed model (list order): its class, an index into cla.classes().
+  std::vector<int> class_of;
 };
 
 // Evaluates `d`, whose rows and columns follow `models`, against `cla`.

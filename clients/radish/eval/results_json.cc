@@ -1,10 +1,11 @@
 #include "clients/radish/eval/results_json.h"
 
-#include <initializer_list>
+#include <array>
 #include <utility>
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
 #include "clients/radish/eval/cla.h"
 #include "clients/radish/json_line.h"
 
@@ -23,27 +24,54 @@ bool LooksLikeResult(const Json& v) {
   return v.is_object() && Find(v, "pr") != nullptr;
 }
 
+// The six metric keys and where each goes in `m`.
+std::array<std::pair<const char*, double*>, 6> MetricFields(Scores& m) {
+  return {{{"NN", &m.nn},
+           {"FT", &m.ft},
+           {"ST", &m.st},
+           {"E", &m.e},
+           {"DCG", &m.dcg},
+           {"AP", &m.ap}}};
+}
+
+absl::Status ReadNumber(const Json& v, absl::string_view key,
+                        absl::string_view where, double& out) {
+  const Json* f = Find(v, key);
+  if (f == nullptr || !f->is_number()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(where, ": missing the number \"", key, "\""));
+  }
+  out = f->get<double>();
+  return absl::OkStatus();
+}
+
+absl::StatusOr<ClassResult> ClassResultFromJson(const Json& v,
+                                                absl::string_view where) {
+  ClassResult c;
+  const Json* name = Find(v, "class");
+  if (!v.is_object() || name == nullptr || !name->is_string()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(where, ": missing the string \"class\""));
+  }
+  c.name = name->get<std::string>();
+  const std::string at = absl::StrCat(where, " (class '", c.name, "')");
+  double size = 0, queries = 0;
+  if (absl::Status s = ReadNumber(v, "size", at, size); !s.ok()) return s;
+  if (absl::Status s = ReadNumber(v, "queries", at, queries); !s.ok()) return s;
+  c.size = static_cast<int>(size);
+  c.queries = static_cast<int>(queries);
+  for (const auto& [key, out] : MetricFields(c.mean)) {
+    if (absl::Status s = ReadNumber(v, key, at, *out); !s.ok()) return s;
+  }
+  return c;
+}
+
 absl::StatusOr<Results> ResultFromJson(const Json& v, absl::string_view where) {
   Results r;
-  const auto number = [&](absl::string_view key, double& out) -> absl::Status {
-    const Json* f = Find(v, key);
-    if (f == nullptr || !f->is_number()) {
-      return absl::InvalidArgumentError(
-          absl::StrCat(where, ": missing the number \"", key, "\""));
-    }
-    out = f->get<double>();
-    return absl::OkStatus();
-  };
-  Scores& m = r.metrics;
-  for (const auto& [key, out] :
-       std::initializer_list<std::pair<const char*, double*>>{{"NN", &m.nn},
-                                                              {"FT", &m.ft},
-                                                              {"ST", &m.st},
-                                                              {"E", &m.e},
-                                                              {"DCG", &m.dcg},
-                                                              {"AP", &m.ap}}) {
-    if (absl::Status s = number(key, *out); !s.ok()) return s;
+  for (const auto& [key, out] : MetricFields(r.metrics)) {
+    if (absl::Status s = ReadNumber(v, key, where, *out); !s.ok()) return s;
   }
+  Scores& m = r.metrics;
   const Json& pr = *Find(v, "pr");
   if (!pr.is_array() || pr.size() != kRecallLevels) {
     return absl::InvalidArgumentError(absl::StrCat(
@@ -71,6 +99,18 @@ absl::StatusOr<Results> ResultFromJson(const Json& v, absl::string_view where) {
   text("label", r.label);
   text("cla", r.cla);
   text("matrix", r.matrix);
+  if (const Json* per_class = Find(v, "per_class"); per_class != nullptr) {
+    if (!per_class->is_array()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(where, ": \"per_class\" must be an array"));
+    }
+    for (size_t i = 0; i < per_class->size(); ++i) {
+      absl::StatusOr<ClassResult> c = ClassResultFromJson(
+          (*per_class)[i], absl::StrCat(where, ": \"per_class\"[", i, "]"));
+      if (!c.ok()) return c.status();
+      r.per_class.push_back(*std::move(c));
+    }
+  }
   return r;
 }
 
@@ -94,6 +134,7 @@ Results ResultsFrom(const Evaluation& ev, std::string label) {
   r.queries = ev.queries;
   r.models = ev.models;
   r.skipped = ev.skipped;
+  r.per_class = ev.per_class;
   return r;
 }
 
@@ -109,6 +150,21 @@ std::string ResultsToJson(const Results& r) {
   j["pr"] = m.pr;
   if (!r.cla.empty()) j["cla"] = r.cla;
   if (!r.matrix.empty()) j["matrix"] = r.matrix;
+  if (!r.per_class.empty()) {
+    Json& per_class = j["per_class"] = Json::array();
+    for (const ClassResult& c : r.per_class) {
+      const Scores& s = c.mean;
+      per_class.push_back({{"class", c.name},
+                           {"size", c.size},
+                           {"queries", c.queries},
+                           {"NN", s.nn},
+                           {"FT", s.ft},
+                           {"ST", s.st},
+                           {"E", s.e},
+                           {"DCG", s.dcg},
+                           {"AP", s.ap}});
+    }
+  }
   return cli::JsonLine(j);
 }
 
@@ -116,8 +172,30 @@ absl::StatusOr<std::vector<Results>> ParseResultsJson(
     absl::string_view text, absl::string_view source) {
   absl::StatusOr<Json> doc = ParseDocument(text);
   if (!doc.ok()) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(source, ": not valid JSON at ", doc.status().message()));
+    // Several results, one a line (`radish eval --baseline ... --out`)?
+    std::vector<absl::string_view> lines =
+        absl::StrSplit(text, '\n', absl::SkipWhitespace());
+    if (lines.size() < 2) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(source, ": not valid JSON at ", doc.status().message()));
+    }
+    std::vector<Results> out;
+    for (size_t i = 0; i < lines.size(); ++i) {
+      const std::string where = absl::StrCat(source, " result ", i + 1);
+      absl::StatusOr<Json> line = ParseDocument(lines[i]);
+      if (!line.ok()) {
+        return absl::InvalidArgumentError(absl::StrCat(
+            where, ": not valid JSON at ", line.status().message()));
+      }
+      if (!LooksLikeResult(*line)) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(where, ": not an evaluation result (no \"pr\")"));
+      }
+      absl::StatusOr<Results> r = ResultFromJson(*line, where);
+      if (!r.ok()) return r.status();
+      out.push_back(*std::move(r));
+    }
+    return out;
   }
   std::vector<Results> out;
   if (LooksLikeResult(*doc)) {

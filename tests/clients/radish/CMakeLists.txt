@@ -7,6 +7,10 @@ radish_add_test(radish_eval_pr_plot_test SOURCES eval/pr_plot_test.cc LIBS radis
 radish_add_test(radish_eval_results_json_test SOURCES eval/results_json_test.cc
   LIBS radish_eval)
 radish_add_test(radish_eval_baselines_test SOURCES eval/baselines_test.cc LIBS radish_eval)
+radish_add_test(radish_eval_worst_queries_test SOURCES eval/worst_queries_test.cc
+  LIBS radish_eval)
+radish_add_test(radish_eval_results_table_test SOURCES eval/results_table_test.cc
+  LIBS radish_eval)
 
 # The eval and plot subcommands run as a user runs them.
 radish_add_test(radish_eval_command_test SOURCES eval_command_test.cc

@@ -298,5 +298,116 @@ TEST(Metrics, FailsWhenEveryClassIsASingleton) {
             absl::string_view::npos);
 }
 
+// Per class. The class file lists an empty parent class, W = {w1, w2}, the
+// singleton S = {s1} and P = {p1, p2, p3}; the models list is
+// p1 p2 p3 w1 w2 s1. Rows:
+//   p*: .1 to the other p's, 1 to everything else  -> P is perfect: NN = FT =
+//       ST = DCG = AP = 1; E: 2 hits in the top 32, P = 2/32, R = 1: 2/17
+//   w1: s1 .05, p1 .06, w2 .2, the rest 1          -> the one hit at rank 3:
+//   w2: s1 .05, p2 .06, w1 .2, the rest 1             NN = FT = ST = 0 (top 1,
+//       top 2), DCG = (1/l2 3)/1, E: P = 1/32, R = 1: 2/33, AP = 1/3
+//   s1: skipped (C = 1)
+struct PerClassExample {
+  Classification cla;
+  std::vector<std::string> models = {"p1", "p2", "p3", "w1", "w2", "s1"};
+  DistanceMatrix d{6};
+};
+
+PerClassExample MakePerClassExample() {
+  PerClassExample ex;
+  ex.cla = *Classification::FromClasses({{"root", "0", {}},
+                                         {"W", "root", {"w1", "w2"}},
+                                         {"S", "root", {"s1"}},
+                                         {"P", "root", {"p1", "p2", "p3"}}});
+  for (int i = 0; i < 6; ++i) {
+    for (int j = 0; j < 6; ++j) {
+      if (i == j) continue;
+      ex.d.at(i, j) = i < 3 && j < 3 ? .1f : 1.0f;
+    }
+  }
+  ex.d.at(3, 5) = .05f;  // w1: s1, p1, w2
+  ex.d.at(3, 0) = .06f;
+  ex.d.at(3, 4) = .2f;
+  ex.d.at(4, 5) = .05f;  // w2: s1, p2, w1
+  ex.d.at(4, 1) = .06f;
+  ex.d.at(4, 3) = .2f;
+  return ex;
+}
+
+TEST(PerClass, KnownScoresInClassFileOrderWithoutSingletons) {
+  const PerClassExample ex = MakePerClassExample();
+  absl::StatusOr<Evaluation> ev = Evaluate(ex.d, ex.cla, ex.models);
+  ASSERT_TRUE(ev.ok()) << ev.status();
+  ASSERT_EQ(ev->per_class.size(), 2u);
+  const ClassResult& w = ev->per_class[0];
+  const ClassResult& p = ev->per_class[1];
+  EXPECT_EQ(w.name, "W");
+  EXPECT_EQ(w.size, 2);
+  EXPECT_EQ(w.queries, 2);
+  EXPECT_NEAR(w.mean.nn, 0, kEps);
+  EXPECT_NEAR(w.mean.ft, 0, kEps);
+  EXPECT_NEAR(w.mean.st, 0, kEps);
+  EXPECT_NEAR(w.mean.dcg, 1 / std::log2(3.0), kEps);
+  EXPECT_NEAR(w.mean.e, 2.0 / 33, kEps);
+  EXPECT_NEAR(w.mean.ap, 1.0 / 3, kEps);
+  ExpectConstantPr(w.mean.pr, 1.0 / 3, 1.0 / 3);
+
+  EXPECT_EQ(p.name, "P");
+  EXPECT_EQ(p.size, 3);
+  EXPECT_EQ(p.queries, 3);
+  for (double v : {p.mean.nn, p.mean.ft, p.mean.st, p.mean.dcg, p.mean.ap}) {
+    EXPECT_NEAR(v, 1, kEps);
+  }
+  EXPECT_NEAR(p.mean.e, 2.0 / 17, kEps);
+  ExpectConstantPr(p.mean.pr, 1, 1);
+
+  EXPECT_EQ(ev->skipped, 1);  // s1, whose class has no row
+  EXPECT_EQ(ev->class_of, (std::vector<int>{3, 3, 3, 1, 1, 2}));
+}
+
+// Weighted by their query counts, the class means are the overall means.
+void ExpectClassMeansGiveTheOverallMeans(const Evaluation& ev) {
+  Scores sum;
+  int queries = 0;
+  for (const ClassResult& c : ev.per_class) {
+    queries += c.queries;
+    sum.nn += c.queries * c.mean.nn;
+    sum.ft += c.queries * c.mean.ft;
+    sum.st += c.queries * c.mean.st;
+    sum.e += c.queries * c.mean.e;
+    sum.dcg += c.queries * c.mean.dcg;
+    sum.ap += c.queries * c.mean.ap;
+    for (int l = 0; l < kRecallLevels; ++l)
+      sum.pr[l] += c.queries * c.mean.pr[l];
+  }
+  ASSERT_EQ(queries, ev.queries);
+  EXPECT_NEAR(sum.nn / queries, ev.mean.nn, kEps);
+  EXPECT_NEAR(sum.ft / queries, ev.mean.ft, kEps);
+  EXPECT_NEAR(sum.st / queries, ev.mean.st, kEps);
+  EXPECT_NEAR(sum.e / queries, ev.mean.e, kEps);
+  EXPECT_NEAR(sum.dcg / queries, ev.mean.dcg, kEps);
+  EXPECT_NEAR(sum.ap / queries, ev.mean.ap, kEps);
+  for (int l = 0; l < kRecallLevels; ++l) {
+    EXPECT_NEAR(sum.pr[l] / queries, ev.mean.pr[l], kEps);
+  }
+}
+
+TEST(PerClass, WeightedByQueriesTheyReproduceTheOverallMeans) {
+  const PerClassExample pc = MakePerClassExample();
+  absl::StatusOr<Evaluation> ev = Evaluate(pc.d, pc.cla, pc.models);
+  ASSERT_TRUE(ev.ok()) << ev.status();
+  ExpectClassMeansGiveTheOverallMeans(*ev);
+
+  const Example ex = MakeExample();  // the hand-worked one: B, then A
+  ev = Evaluate(ex.d, ex.cla, ex.models);
+  ASSERT_TRUE(ev.ok()) << ev.status();
+  ASSERT_EQ(ev->per_class.size(), 2u);
+  EXPECT_EQ(ev->per_class[0].name, "B");
+  EXPECT_EQ(ev->per_class[1].name, "A");
+  EXPECT_NEAR(ev->per_class[0].mean.nn, 0.5, kEps);      // b1 0, b2 1
+  EXPECT_NEAR(ev->per_class[1].mean.nn, 1.0 / 3, kEps);  // a2 only
+  ExpectClassMeansGiveTheOverallMeans(*ev);
+}
+
 }  // namespace
 }  // namespace radish::eval

@@ -10,6 +10,7 @@ namespace radish::eval {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 Results Sample() {
   Results r;
@@ -111,6 +112,69 @@ TEST(ResultsJson, NonFiniteMetricsAreNull) {
   Results r = Sample();
   r.metrics.nn = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THAT(ResultsToJson(r), HasSubstr("\"NN\": null, "));
+}
+
+TEST(ResultsJson, PerClassRoundTripsAndIsLeftOutWhenEmpty) {
+  Results r = Sample();
+  EXPECT_THAT(ResultsToJson(r), Not(HasSubstr("per_class")));
+  r.per_class = {{"chair <&>", 12, 12, {1, 0.5, 0.75, 0.25, 0.8, 0.6, {}}},
+                 {"table", 2, 2, {0, 0, 1.0 / 3, 0.1, 0.5, 0.2, {}}}};
+  const std::string json = ResultsToJson(r);
+  EXPECT_EQ(json.find('\n'), std::string::npos);
+  EXPECT_THAT(json, HasSubstr("\"per_class\": [{\"class\": \"chair <&>\", "
+                              "\"size\": 12, \"queries\": 12, \"NN\": 1"));
+  absl::StatusOr<std::vector<Results>> back = ParseResultsJson(json);
+  ASSERT_TRUE(back.ok()) << back.status();
+  const std::vector<ClassResult>& pc = (*back)[0].per_class;
+  ASSERT_EQ(pc.size(), 2u);
+  for (size_t i = 0; i < pc.size(); ++i) {
+    SCOPED_TRACE(i);
+    const ClassResult& want = r.per_class[i];
+    EXPECT_EQ(pc[i].name, want.name);
+    EXPECT_EQ(pc[i].size, want.size);
+    EXPECT_EQ(pc[i].queries, want.queries);
+    EXPECT_EQ(pc[i].mean.nn, want.mean.nn);
+    EXPECT_EQ(pc[i].mean.ft, want.mean.ft);
+    EXPECT_EQ(pc[i].mean.st, want.mean.st);
+    EXPECT_EQ(pc[i].mean.e, want.mean.e);
+    EXPECT_EQ(pc[i].mean.dcg, want.mean.dcg);
+    EXPECT_EQ(pc[i].mean.ap, want.mean.ap);
+  }
+  // What `radish plot` reads is unchanged by it.
+  EXPECT_EQ((*back)[0].metrics.pr, r.metrics.pr);
+  EXPECT_EQ((*back)[0].label, r.label);
+}
+
+TEST(ResultsJson, ABadPerClassEntryIsNamed) {
+  Results r = Sample();
+  r.per_class = {{"chair", 3, 3, {}}};
+  std::string json = ResultsToJson(r);
+  json.replace(json.find("\"size\""), 6, "\"sise\"");
+  absl::StatusOr<std::vector<Results>> bad = ParseResultsJson(json, "r.json");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_THAT(bad.status().message(),
+              HasSubstr("r.json: \"per_class\"[0] (class 'chair'): missing the "
+                        "number \"size\""));
+}
+
+TEST(ResultsJson, ReadsOneResultALine) {
+  Results a = Sample(), b = Sample();
+  a.label = "radish";
+  b.label = "lightfield";
+  b.metrics.nn = 0.75;
+  const std::string text = ResultsToJson(a) + "\n" + ResultsToJson(b) + "\n";
+  absl::StatusOr<std::vector<Results>> rs = ParseResultsJson(text);
+  ASSERT_TRUE(rs.ok()) << rs.status();
+  ASSERT_EQ(rs->size(), 2u);
+  EXPECT_EQ((*rs)[0].label, "radish");
+  EXPECT_EQ((*rs)[1].label, "lightfield");
+  EXPECT_EQ((*rs)[1].metrics.nn, 0.75);
+
+  absl::StatusOr<std::vector<Results>> bad =
+      ParseResultsJson(ResultsToJson(a) + "\n{\"NN\": ", "r.json");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_THAT(bad.status().message(),
+              HasSubstr("r.json result 2: not valid JSON at byte"));
 }
 
 }  // namespace
