@@ -9,6 +9,12 @@ add_subdirectory(eval)
 # radish_cli_html: text for the self-contained HTML pages the CLI writes.
 add_library(radish_cli_html STATIC html/html_text.cc)
 
+# radish_eval_report: the page of `radish eval --html` (html/eval_report.h);
+# no service: thumbnails come from a callback.
+add_library(radish_eval_report STATIC html/eval_report.cc)
+target_link_libraries(radish_eval_report PUBLIC radish_eval radish_cli_html
+  absl::status absl::statusor absl::strings absl::str_format absl::flat_hash_map)
+
 # radish_cli: the commands of the CLI, one file each (commands.h), over
 # options structs (options.h) and an injected output stream; no flags.
 add_library(radish_cli STATIC
@@ -21,7 +27,8 @@ add_library(radish_cli STATIC
 target_link_libraries(radish_cli PUBLIC radish_proto radish_service_common
   absl::status absl::statusor absl::strings absl::str_format
   absl::flat_hash_map absl::synchronization radish_eval radish_cli_json
-  radish_record radish_descriptor_convert radish_cli_html)
+  radish_record radish_descriptor_convert radish_cli_html
+  radish_eval_report)
 
 # radish_cli_flags: every flag of the CLI (cli_flags.cc) and the help that
 # shows them (help.cc). OBJECT, so every flag registers in whatever links it

@@ -28,6 +28,9 @@ add_dependencies(radish_log_level_flag_test radish)
 
 # Escaping and data: URIs of the CLI's HTML pages.
 radish_add_test(radish_html_text_test SOURCES html/html_text_test.cc LIBS radish_cli_html)
+# The page of `radish eval --html`, from given inputs.
+radish_add_test(radish_eval_report_test SOURCES html/eval_report_test.cc
+  LIBS radish_eval_report)
 
 # The CLI's one JSON writer.
 radish_add_test(radish_json_line_test SOURCES json_line_test.cc LIBS radish_cli_json)
