@@ -148,6 +148,22 @@ ABSL_FLAG(std::string, plot, "",
 ABSL_FLAG(std::string, label, "",
           "eval: the name of this result in tables, JSON and plot legends "
           "(default: the matrix file's stem)");
+ABSL_FLAG(std::vector<std::string>, baseline, {},
+          "eval: LABEL=M.f32,...: distance matrices of the same models (same "
+          "--models, --cla) evaluated beside the main result in every table, "
+          "JSON line, plot and page, e.g. --baseline "
+          "lightfield=baselines/lightfield-v1.8.f32,shapesph=baselines/"
+          "shapesph.f32 (one comma list: a second --baseline replaces the "
+          "first)");
+ABSL_FLAG(bool, per_class, false,
+          "eval: also the per-class table (class, size, NN, FT, ST, DCG; "
+          "baselines beside), and per_class in the JSON");
+ABSL_FLAG(std::string, html, "",
+          "eval: write a self-contained HTML report: overall and per-class "
+          "tables, the PR plot and the worst queries, e.g. report.html");
+ABSL_FLAG(int, worst, radish::cli::EvalOptions().worst,
+          "eval: how many worst queries (lowest DCG) --html shows, each with "
+          "its top 5 results");
 
 namespace radish::cli {
 namespace {
@@ -281,6 +297,10 @@ EvalOptions EvalOptionsFromFlags() {
   o.matrix = absl::GetFlag(FLAGS_matrix);
   o.plot = absl::GetFlag(FLAGS_plot);
   o.label = absl::GetFlag(FLAGS_label);
+  o.baselines = absl::GetFlag(FLAGS_baseline);
+  o.per_class = absl::GetFlag(FLAGS_per_class);
+  o.html = absl::GetFlag(FLAGS_html);
+  o.worst = absl::GetFlag(FLAGS_worst);
   return o;
 }
 

@@ -5,7 +5,10 @@
 // model of the class file (k = every stored model), so the index computes
 // every distance with its global normalisers. --descriptor picks the
 // component (global, local) of a hybrid index, or names the baseline the
-// index must hold (docs/baselines.md).
+// index must hold (docs/baselines.md). --baseline LABEL=M.f32 evaluates
+// other matrices of the same models beside it, in the same tables, JSON lines
+// and plot; --per_class adds the per-class table, --html the page of
+// html/eval_report.h (without thumbnails here: see RunEval).
 //
 // Exit status: 0 done; 1 an input could not be read or is invalid (malformed
 // class file, unknown model, wrong matrix size, NaN, a model not stored) or
@@ -19,6 +22,7 @@
 #include "absl/container/flat_hash_map.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_split.h"
 #include "clients/radish/cli_common.h"
 #include "clients/radish/commands.h"
 #include "clients/radish/descriptor_choice.h"
@@ -27,6 +31,9 @@
 #include "clients/radish/eval/metrics.h"
 #include "clients/radish/eval/pr_plot.h"
 #include "clients/radish/eval/results_json.h"
+#include "clients/radish/eval/results_table.h"
+#include "clients/radish/eval/worst_queries.h"
+#include "clients/radish/html/eval_report.h"
 #include "clients/radish/profile.h"
 
 namespace radish::cli {
@@ -38,35 +45,54 @@ constexpr char kEvalUsage[] =
     "                   [--descriptor hybrid|global|local|d2|shell|sector|"
     "spider]\n"
     "                   [--weight_local W] [--context_k K] [--label NAME]\n"
+    "                   [--baseline LABEL=M.f32,...] [--per_class]\n"
     "                   [--json] [--out results.json] [--plot pr.svg]\n"
+    "                   [--html report.html [--worst N]]\n"
     "example:\n"
     "  radish eval --cla shapes-dev.cla --matrix radish.f32 --json   "
     "(the stored models)\n"
     "  radish eval --cla shapes-dev.cla --models models.txt \\\n"
     "      --from_matrix baselines/lightfield-v1.8.f32 --out lightfield.json "
-    "--plot pr.svg";
+    "--plot pr.svg\n"
+    "  radish eval --cla shapes-dev.cla --from_matrix radish.f32 \\\n"
+    "      --baseline lightfield=baselines/lightfield-v1.8.f32 --per_class "
+    "--html report.html";
 
-void PrintTable(const eval::Results& r, std::ostream& out) {
-  out << absl::StrFormat("%-20s %7s %7s %7s %7s %7s %7s %8s %7s\n", "label",
-                         "NN", "FT", "ST", "E", "DCG", "AP", "queries",
-                         "models");
-  const eval::Scores& m = r.metrics;
-  out << absl::StrFormat("%-20s %7.4f %7.4f %7.4f %7.4f %7.4f %7.4f %8d %7d\n",
-                         r.label, m.nn, m.ft, m.st, m.e, m.dcg, m.ap, r.queries,
-                         r.models);
-  if (r.skipped > 0) {
-    out << "(" << r.skipped
-        << " models skipped as queries: alone in their class)\n";
-  }
-  out << "\ninterpolated precision at recall:\n";
-  for (int half = 0; half < 2; ++half) {
-    std::string recall = "  recall   ", precision = "  precision";
-    for (int l = half * 10; l < half * 10 + 10; ++l) {
-      absl::StrAppend(&recall, absl::StrFormat(" %6.2f", eval::RecallLevel(l)));
-      absl::StrAppend(&precision, absl::StrFormat(" %6.4f", m.pr[l]));
+// --baseline LABEL=PATH, read before anything else is.
+struct Baseline {
+  std::string label;
+  std::string path;
+};
+
+// The --baseline values as baselines; InvalidArgument for a malformed one or
+// a label given twice.
+absl::StatusOr<std::vector<Baseline>> ParseBaselines(
+    const std::vector<std::string>& values) {
+  std::vector<Baseline> baselines;
+  for (const std::string& v : values) {
+    std::vector<std::string> parts = absl::StrSplit(v, absl::MaxSplits('=', 1));
+    if (parts.size() != 2 || parts[0].empty() || parts[1].empty()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("--baseline wants LABEL=PATH (e.g. "
+                       "lightfield=baselines/lightfield-v1.8.f32), not '",
+                       v, "'"));
     }
-    out << recall << "\n" << precision << "\n";
+    for (const Baseline& b : baselines) {
+      if (b.label == parts[0]) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("--baseline label '", b.label, "' is given twice"));
+      }
+    }
+    baselines.push_back({std::move(parts[0]), std::move(parts[1])});
   }
+  return baselines;
+}
+
+void PrintTables(const std::vector<eval::Results>& results, bool per_class,
+                 std::ostream& out) {
+  out << eval::FormatMetricsTable(results);
+  if (per_class) out << "\nper class:\n" << eval::FormatPerClassTable(results);
+  out << "\n" << eval::FormatPrTable(results);
 }
 
 // The exact all-pairs hybrid distances of the stored `models`, in that order:
@@ -74,7 +100,7 @@ void PrintTable(const eval::Results& r, std::ostream& out) {
 // does all the maths (global normalisers included).
 absl::StatusOr<eval::DistanceMatrix> MatrixFromIndex(
     const EvalOptions& options, const std::vector<std::string>& models,
-    std::string* label) {
+    std::string* label, std::string* ranking) {
   IndexClient index = MakeIndexClient(options.common.services);
   absl::StatusOr<v1::StatsResponse> stats = index.Stats();
   if (!stats.ok()) return stats.status();
@@ -83,6 +109,9 @@ absl::StatusOr<eval::DistanceMatrix> MatrixFromIndex(
   if (!chosen.ok()) return chosen.status();
   const DescriptorChoice& descriptor = chosen->descriptor;
   *label = descriptor.name == "hybrid" ? "radish" : descriptor.name;
+  *ranking = absl::StrCat("exact search of radish-index at ", index.address(),
+                          ", descriptor ", descriptor.name, ", profile ",
+                          chosen->profile.name);
   if (absl::Status s = CheckIndexHolds(descriptor, *stats); !s.ok()) {
     return absl::Status(
         s.code(),
@@ -144,6 +173,9 @@ absl::StatusOr<eval::DistanceMatrix> MatrixFromIndex(
 
 }  // namespace
 
+// Thumbnails: none yet. To show them, pass RenderEvalReportHtml a
+// ThumbnailSource that renders model `id` (the index item's payload "path"
+// through the extractor); the page builder caches one call per model.
 int RunEval(const EvalOptions& options, const Args& args, const CommandIo& io) {
   const std::string& cla_path = options.cla;
   const std::string& models_path = options.models;
@@ -163,6 +195,19 @@ int RunEval(const EvalOptions& options, const Args& args, const CommandIo& io) {
                 "--matrix writes the matrix computed from the stored models; "
                 "it cannot be "
                 "combined with --from_matrix",
+                2);
+  }
+  if (options.worst < 0) {
+    return Fail(
+        io, "eval",
+        absl::StrCat("--worst wants 0 or more queries, not ", options.worst),
+        2);
+  }
+  absl::StatusOr<std::vector<Baseline>> baselines =
+      ParseBaselines(options.baselines);
+  if (!baselines.ok()) {
+    return Fail(io, "eval",
+                absl::StrCat(baselines.status().message(), "\n", kEvalUsage),
                 2);
   }
   absl::StatusOr<eval::Classification> cla = eval::ReadClaFile(cla_path);
@@ -197,10 +242,26 @@ int RunEval(const EvalOptions& options, const Args& args, const CommandIo& io) {
   if (absl::Status s = CheckProfileFlags(options.common.profile); !s.ok()) {
     return Fail(io, "eval", std::string(s.message()), 2);
   }
-  std::string index_label;
+  // The baselines first: a bad one fails before the index is asked.
+  std::vector<eval::Evaluation> baseline_evals;
+  for (const Baseline& b : *baselines) {
+    absl::StatusOr<eval::DistanceMatrix> m =
+        eval::ReadDistanceMatrixFile(b.path, models.size());
+    absl::StatusOr<eval::Evaluation> ev =
+        m.ok() ? eval::Evaluate(*m, *cla, models)
+               : absl::StatusOr<eval::Evaluation>(m.status());
+    if (!ev.ok()) {
+      return Fail(io, "eval",
+                  absl::StrCat("--baseline ", b.label, "=", b.path, ": ",
+                               ev.status().message()),
+                  1);
+    }
+    baseline_evals.push_back(*std::move(ev));
+  }
+  std::string index_label, ranking;
   absl::StatusOr<eval::DistanceMatrix> matrix =
       matrix_in.empty()
-          ? MatrixFromIndex(options, models, &index_label)
+          ? MatrixFromIndex(options, models, &index_label, &ranking)
           : eval::ReadDistanceMatrixFile(matrix_in, models.size());
   if (!matrix.ok())
     return Fail(io, "eval", std::string(matrix.status().message()), 1);
@@ -211,6 +272,7 @@ int RunEval(const EvalOptions& options, const Args& args, const CommandIo& io) {
   const std::string source =
       matrix_in.empty() ? "radish-index at " + options.common.services.index
                         : matrix_in;
+  if (!matrix_in.empty()) ranking = "the distances in " + matrix_in;
   absl::StatusOr<eval::Evaluation> ev = eval::Evaluate(*matrix, *cla, models);
   if (!ev.ok()) {
     return Fail(io, "eval", absl::StrCat(source, ": ", ev.status().message()),
@@ -223,29 +285,64 @@ int RunEval(const EvalOptions& options, const Args& args, const CommandIo& io) {
                 ? index_label
                 : std::filesystem::path(matrix_in).stem().string();
   }
-  eval::Results results = eval::ResultsFrom(*ev, label);
-  results.cla = cla_path;
-  results.matrix = matrix_in.empty() ? matrix_out : matrix_in;
-  const std::string json = eval::ResultsToJson(results);
+  std::vector<eval::Results> results = {eval::ResultsFrom(*ev, label)};
+  results[0].cla = cla_path;
+  results[0].matrix = matrix_in.empty() ? matrix_out : matrix_in;
+  for (size_t i = 0; i < baselines->size(); ++i) {
+    const Baseline& b = (*baselines)[i];
+    if (b.label == label) {
+      return Fail(io, "eval",
+                  absl::StrCat("--baseline label '", b.label,
+                               "' is the main result's label too; pick "
+                               "another (or --label)"),
+                  2);
+    }
+    results.push_back(eval::ResultsFrom(baseline_evals[i], b.label));
+    results.back().cla = cla_path;
+    results.back().matrix = b.path;
+  }
+  std::string json;
+  for (eval::Results r : results) {
+    if (!options.per_class) r.per_class.clear();
+    absl::StrAppend(&json, eval::ResultsToJson(r), "\n");
+  }
 
   if (!out_path.empty()) {
     std::ofstream out(out_path, std::ios::binary | std::ios::trunc);
-    out << json << "\n";
+    out << json;
     out.close();
     if (!out) return Fail(io, "eval", "cannot write " + out_path, 1);
   }
   if (!plot_path.empty()) {
-    absl::Status s =
-        eval::WritePrPlotSvg({{label, results.metrics.pr}}, plot_path);
+    std::vector<eval::PrSeries> series;
+    for (const eval::Results& r : results)
+      series.push_back({r.label, r.metrics.pr});
+    absl::Status s = eval::WritePrPlotSvg(series, plot_path);
+    if (!s.ok()) return Fail(io, "eval", std::string(s.message()), 1);
+  }
+  if (!options.html.empty()) {
+    EvalReport report;
+    report.cla = cla_path;
+    report.models = static_cast<int>(models.size());
+    report.ranking = ranking;
+    report.results = results;
+    report.worst =
+        eval::WorstQueries(*ev, *matrix, *cla, models, options.worst);
+    report.no_thumbnails_reason =
+        "thumbnails need an extractor (not wired into radish eval yet)";
+    absl::Status s = WriteEvalReportHtml(report, options.html);
     if (!s.ok()) return Fail(io, "eval", std::string(s.message()), 1);
   }
   if (options.common.json) {
-    io.out << json << "\n";
+    io.out << json;
   } else {
-    PrintTable(results, io.out);
-    if (!out_path.empty()) io.out << "\nresults: " << out_path << "\n";
-    if (!plot_path.empty())
-      io.out << (out_path.empty() ? "\n" : "") << "plot: " << plot_path << "\n";
+    PrintTables(results, options.per_class, io.out);
+    std::string files;
+    if (!out_path.empty()) absl::StrAppend(&files, "results: ", out_path, "\n");
+    if (!plot_path.empty()) absl::StrAppend(&files, "plot: ", plot_path, "\n");
+    if (!options.html.empty())
+      absl::StrAppend(&files, "report: ", options.html, "\n");
+    if (!files.empty()) io.out << "\n" << files;
   }
   return 0;
 }

@@ -64,11 +64,15 @@ const std::vector<CommandHelp>& CommandHelps() {
       {"eval",
        "eval --cla F.cla [--matrix F | --from_matrix F]",
        "retrieval metrics (NN FT ST E DCG AP, PR) of the index or a matrix",
-       {"cla", "models", "from_matrix", "matrix", "plot", "label", "out",
-        "json", "weight_local", "context_k", "profile", "descriptor"},
+       {"cla", "models", "from_matrix", "matrix", "plot", "label", "baseline",
+        "per_class", "html", "worst", "out", "json", "weight_local",
+        "context_k", "profile", "descriptor"},
        {"radish eval --cla shapes-dev.cla --matrix radish.f32 --json",
         "radish eval --cla shapes-dev.cla --models models.txt \\\n"
         "      --from_matrix lf.f32 --out lf.json --plot pr.svg",
+        "radish eval --cla shapes-dev.cla --from_matrix radish.f32 \\\n"
+        "      --baseline lightfield=lf.f32,shapesph=sph.f32 --per_class "
+        "--html report.html",
         "radish eval --descriptor d2 --cla shapes-dev.cla --index ADDR"}},
       {"plot",
        "plot A.json... --out F.svg",

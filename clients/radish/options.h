@@ -98,6 +98,12 @@ struct EvalOptions {
   std::string matrix;       // --matrix
   std::string plot;         // --plot
   std::string label;        // --label
+  // --baseline LABEL=PATH, each: more matrices of the same models, evaluated
+  // beside the main one.
+  std::vector<std::string> baselines;
+  bool per_class = false;  // --per_class
+  std::string html;        // --html: the report page
+  int worst = 10;          // --worst: worst queries on the page
 };
 
 }  // namespace radish::cli

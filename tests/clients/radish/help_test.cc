@@ -38,7 +38,12 @@ TEST(Help, ACommandShowsItsFlagsAndExamplesOnly) {
   EXPECT_THAT(query, HasSubstr("radish query chair.obj"));
   EXPECT_THAT(query, Not(HasSubstr("--cla")));
   EXPECT_THAT(query, Not(HasSubstr("--tls_ca")));
-  EXPECT_THAT(TopicHelp("eval"), HasSubstr("--cla"));
+  const std::string eval = TopicHelp("eval");
+  for (const char* flag :
+       {"--cla", "--baseline", "--per_class", "--html", "--worst=10"}) {
+    EXPECT_THAT(eval, HasSubstr(flag));
+  }
+  EXPECT_THAT(eval, HasSubstr("--per_class --html report.html"));
   EXPECT_THAT(TopicHelp("services"), HasSubstr("--tls_ca"));
 }
 
