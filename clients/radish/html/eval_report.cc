@@ -26,6 +26,7 @@ code { background: #f2f2f2; padding: 0 0.2em; }
 table { border-collapse: collapse; font-variant-numeric: tabular-nums; }
 th, td { border: 1px solid #ccc; padding: 0.2em 0.5em; text-align: right; }
 th { background: #f4f4f4; }
+th[colspan] { text-align: center; }
 td.name, th.name { text-align: left; }
 td.best { background: #d8f0d8; font-weight: bold; }
 figure.pr { margin: 0; }
