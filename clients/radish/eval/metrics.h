@@ -8,11 +8,12 @@
 //   NN   1 if rank 1 is a hit
 //   FT   hits in the top C − 1, / (C − 1)
 //   ST   hits in the top 2(C − 1), / (C − 1)
-//   E    over the top 32: P = hits/32, R = hits/(C − 1), 2PR/(P + R), 0 without
-//   a hit DCG  (G_1 + Σ_{i≥2} G_i / log2 i) over the whole list, / (1 +
-//   Σ_{j=2}^{C−1} 1/log2 j) PR   at recall levels 0.05, 0.10, …, 1.00: the
-//   largest precision at any rank
-//        whose recall is at least the level; AP = the mean of the 20
+//   E    over the top 32: P = hits/32, R = hits/(C − 1),
+//        2PR/(P + R); 0 without a hit
+//   DCG  (G_1 + Σ_{i≥2} G_i / log2 i) over the whole list,
+//        / (1 + Σ_{j=2}^{C−1} 1/log2 j)
+//   PR   at recall levels 0.05, 0.10, …, 1.00: the largest precision at
+//        any rank whose recall is at least the level; AP = the mean of the 20
 // and each reported metric is the mean over the queries (micro average).
 // Per class, the same means over the class's queries (ClassResult): weighted
 // by their query counts they give the overall means back.
