@@ -1,6 +1,7 @@
 """radish-client: the Python client of radish-extractor and radish-index.
 
-    pip install ./clients/python      # Debian 12: python3-grpcio, python3-protobuf
+    pip install ./clients/python      # Debian 12: python3-grpcio, python3-protobuf,
+                                      # python3-numpy
 
 The gRPC stubs are generated from radish's .proto files (../../proto, or
 $RADISH_PROTO_DIR) when the package is built, with the system's protoc and
@@ -77,6 +78,6 @@ setup(
     packages=["radish_client"],
     package_data={"radish_client": ["py.typed"]},
     python_requires=">=3.9",
-    install_requires=["grpcio", "protobuf"],
+    install_requires=["grpcio", "protobuf", "numpy"],
     cmdclass={"build_py": BuildWithStubs},
 )

@@ -22,12 +22,12 @@ if(RADISH_SYSTEM_PYTHON)
     "RADISH_EXTRACTOR_BIN=$<TARGET_FILE:radish-extractor>"
     "RADISH_INDEX_BIN=$<TARGET_FILE:radish-index>"
     "RADISH_CLI_BIN=$<TARGET_FILE:radish>")
-  foreach(name extractor_client index_client security)
+  foreach(name package extractor_client index_client security)
     add_test(NAME python_${name}_test
       COMMAND ${RADISH_PY_VENV}/bin/python -m unittest -v test_${name}
       WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/tests/python)
     set_tests_properties(python_${name}_test PROPERTIES
-      ENVIRONMENT "${RADISH_PY_ENV}" TIMEOUT 120 LABELS e2e
+      ENVIRONMENT "${RADISH_PY_ENV}" TIMEOUT 300 LABELS e2e
       FIXTURES_REQUIRED python_client)
   endforeach()
 else()

@@ -3,16 +3,24 @@
 Run by CTest with RADISH_EXTRACTOR_BIN, RADISH_INDEX_BIN and RADISH_CLI_BIN set; uses only
 Debian's python3-grpcio and python3-protobuf and radish's .proto files.
 """
+import json
 import os
 import shutil
 import signal
 import socket
 import subprocess
+import sys
 import tempfile
+import textwrap
+import threading
 import unittest
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import grpc  # noqa: E402
+import numpy as np  # noqa: E402
 import radish_client  # noqa: E402
+from radish_client import Descriptor, Hit, Item, ItemError, Stats  # noqa: E402
+from test_extractor_client import record_sizes  # noqa: E402
 
 
 def free_port():
@@ -145,6 +153,7 @@ class IndexClientTest(unittest.TestCase):
         self.assertEqual(stats.descriptor_version, "radish-rd/1")
 
         stored = self.index.get("brick")
+        self.assertIsInstance(stored, Item)
         self.assertEqual(stored.id, "brick")
         self.assertEqual(stored.metadata["path"], os.path.join(self.tmp, "brick.obj"))
 
@@ -159,7 +168,7 @@ class IndexClientTest(unittest.TestCase):
                                    "tetrahedron")
 
         top = list(self.index.search(id="cube", k=2))
-        self.assertIsInstance(top[0], radish_client.Hit)
+        self.assertIsInstance(top[0], Hit)
         self.assertEqual([r.rank for r in top], [1, 2])
         self.assertEqual(top[0].id, "cube")
 
@@ -179,8 +188,9 @@ class IndexClientTest(unittest.TestCase):
         self.assertEqual(profile.name, "radish")
         self.assertEqual((profile.weight_local, profile.context_k), (0.6, 20))
         self.assertIn("poses=48", profile.params_key)
-        stored = self.index.get("brick").record
-        self.assertEqual((len(getattr(stored, "global")), len(stored.local)), (310, 936))
+        stored = self.index.get("brick").descriptor
+        self.assertEqual(stored.params, profile.params)
+        self.assertEqual((stored.global_part.size, stored.local.size), record_sizes(stored.params))
         # Python: no profile argument; the servers' default is the same.
         for params in (self.index.describe_params(), None):
             query = self.extractor.describe(os.path.join(self.tmp, "brick.obj"),
@@ -202,8 +212,9 @@ class IndexClientTest(unittest.TestCase):
         self.assertEqual(self.index.profile().name, "paper")
         self.assertEqual(self.index.stats().params_key,
                          "bin=30,grid=3,offset=0,width=256,align=none,views=13")
-        stored = self.index.get("brick").record
-        self.assertEqual((len(getattr(stored, "global")), len(stored.local)), (72, 468))
+        stored = self.index.get("brick").descriptor
+        self.assertEqual(stored.params, params)
+        self.assertEqual((stored.global_part.size, stored.local.size), record_sizes(params))
         # Later ingests and queries take the index's profile unasked.
         more = os.path.join(self.tmp, "more")
         os.makedirs(more)
@@ -241,7 +252,8 @@ class IndexClientTest(unittest.TestCase):
         for (q, hits, err), first in zip(answers, ["cube", "brick", None, "slab"]):
             if first is None:
                 self.assertIsNone(hits)
-                self.assertEqual(err.code, grpc.StatusCode.NOT_FOUND.value[0])
+                self.assertEqual(err.code, grpc.StatusCode.NOT_FOUND)
+                self.assertEqual((err.item, err.position), ("no-such-model", 2))
             else:
                 self.assertIsNone(err)
                 self.assertEqual([h.rank for h in hits], [1, 2, 3])
@@ -268,12 +280,10 @@ class IndexClientTest(unittest.TestCase):
         self.assertEqual([i["id"] for i in items], sorted(MESHES))
         for row, item in enumerate(items):
             stored = self.index.get(item["id"])
-            np.testing.assert_array_equal(g[row], np.array(getattr(stored.record, "global"),
-                                                           dtype=np.float32))
-            np.testing.assert_array_equal(l[row], np.array(stored.record.local,
-                                                           dtype=np.float32))
+            np.testing.assert_array_equal(g[row], stored.descriptor.global_part)
+            np.testing.assert_array_equal(l[row], stored.descriptor.local)
             self.assertEqual(item["metadata"]["path"], stored.metadata["path"])
-            self.assertEqual(item["facts"]["triangles"], stored.record.facts.triangles)
+            self.assertEqual(item["facts"]["triangles"], stored.descriptor.facts.triangles)
 
     def test_list_pages_through_every_item(self):
         self.ingest_all()
@@ -281,10 +291,13 @@ class IndexClientTest(unittest.TestCase):
         self.assertEqual(ids, sorted(MESHES))
         first = list(self.index.list(limit=3, page=2))
         self.assertEqual([i.id for i in first], sorted(MESHES)[:3])
-        self.assertEqual(len(getattr(first[0].record, "global")), 0)
+        self.assertEqual((first[0].descriptor.global_part.size, first[0].descriptor.local.size),
+                         (0, 0))
         rest = list(self.index.list(after=first[-1].id, with_descriptors=True))
         self.assertEqual([i.id for i in rest], sorted(MESHES)[3:])
-        self.assertGreater(len(getattr(rest[0].record, "global")), 0)
+        for item in rest:
+            self.assertIsInstance(item, Item)
+            self.assertEqual(item, self.index.get(item.id))
 
     def test_filtered_search_with_payloads(self):
         boxes = {"cube", "slab", "beam", "brick"}
@@ -312,28 +325,174 @@ class IndexClientTest(unittest.TestCase):
         code, text = self.cli("import", out)
         self.assertEqual(code, 0, text)
         for i, want in before.items():
-            got = self.index.get(i)
-            self.assertEqual(list(getattr(got.record, "global")),
-                             list(getattr(want.record, "global")))
-            self.assertEqual(list(got.record.local), list(want.record.local))
-            self.assertEqual(dict(got.metadata), dict(want.metadata))
-            self.assertEqual(got.record.facts, want.record.facts)
+            self.assertEqual(self.index.get(i), want)  # ids, every value, facts, payload
+
+    def test_stats_equal_the_cli_stats_json(self):
+        self.ingest_all()
+        stats = self.index.stats()
+        self.assertIsInstance(stats, Stats)
+        self.assertEqual(stats.count, len(MESHES))
+        self.assertEqual(stats.count, len(list(self.index.list())))
+        code, out = self.cli("stats", "--json")
+        self.assertEqual(code, 0, out)
+        cli = json.loads(out.splitlines()[0])
+        # What no background work changes between the two reads.
+        for name in ("count", "descriptor_version", "max_global", "max_local",
+                     "normalisers_approximate", "normalisers_stale", "max_k", "data_dir",
+                     "recovery"):
+            self.assertEqual(getattr(stats, name), cli[name], name)
+        self.assertEqual(stats.params_key, cli["params"])
+        self.assertGreater(stats.max_global, 0.0)
+        self.assertEqual(stats.data_dir, os.path.join(self.tmp, "data"))
+        p = stats.profile
+        self.assertEqual((p.name, p.descriptor_kind, p.weight_local, p.context_k),
+                         (cli["profile"]["name"], cli["profile"]["descriptor_kind"],
+                          cli["profile"]["weight_local"], cli["profile"]["context_k"]))
+        self.assertEqual((p.descriptor_version, p.params_key),
+                         (stats.descriptor_version, stats.params_key))
+        self.assertEqual(p.params, self.index.describe_params())
+        self.assertEqual(stats.params, self.index.get("cube").descriptor.params)
+
+    def test_an_empty_index_has_no_profile(self):
+        stats = self.index.stats()
+        self.assertEqual((stats.count, stats.descriptor_version, stats.profile), (0, "", None))
+        self.assertIsNone(self.index.describe_params())
+        self.assertIsNone(self.index.descriptor_kind())
+
+    def test_descriptor_insert_get_round_trip(self):
+        params = self.index.describe_params()  # None: a new index takes the default
+        described = self.extractor.describe(self.paths[0], params=params)
+        # From numpy arrays alone, with the profile's params: what a caller
+        # who computed G and L elsewhere would insert.
+        g = described.global_part.astype(np.float64) * 0.5
+        l = described.local.copy()
+        made = Descriptor(g, l, params=described.params)
+        self.assertEqual(made.global_part.dtype, np.float32)
+        answers = self.index.insert([("described", described, {"from": "extractor"}),
+                                     Item("made", made, {"from": "numpy"})])
+        self.assertEqual(answers, [("described", None), ("made", None)])
+        got = self.index.get("described")
+        self.assertEqual(got.descriptor, described)  # every value and field
+        self.assertEqual(got.metadata, {"from": "extractor"})
+        got = self.index.get("made")
+        np.testing.assert_array_equal(got.descriptor.global_part, g.astype(np.float32))
+        np.testing.assert_array_equal(got.descriptor.local, l)
+        self.assertEqual(got.descriptor, made)
+        # A wrong size is the index's to refuse, named.
+        short = Descriptor(g[:-1], l, params=described.params)
+        (item_id, error), = self.index.insert([("short", short)])
+        self.assertEqual(error.code, grpc.StatusCode.INVALID_ARGUMENT)
+        self.assertEqual(self.index.stats().count, 2)
+
+    def test_search_batch_equals_one_search_per_query(self):
+        self.ingest_all()
+        params = self.index.describe_params()
+        queries = ["cube", self.extractor.describe(self.paths[3], params=params), "beam"]
+        batch = self.index.search_batch(iter(queries), k=4, with_payload=True)
+        self.assertEqual(len(batch), len(queries))
+        for q, hits in zip(queries, batch):
+            by_id = isinstance(q, str)
+            one = list(self.index.search(record=None if by_id else q, id=q if by_id else None,
+                                         k=4, with_payload=True))
+            self.assertEqual(hits, one)
+            self.assertEqual(len(hits), 4)
+        with self.assertRaises(ItemError) as caught:
+            self.index.search_batch(["cube", "no-such-model", "beam"], k=2)
+        self.assertEqual((caught.exception.code, caught.exception.position),
+                         (grpc.StatusCode.NOT_FOUND, 1))
+        out = self.index.search_batch(["cube", "no-such-model", "beam"], k=2,
+                                      errors="return")
+        self.assertEqual([h.id for h in out[0]], [h.id for h in batch[0][:2]])
+        self.assertIsInstance(out[1], ItemError)
+        self.assertEqual(out[2][0].id, "beam")
+
+    def test_streams_answer_before_their_input_ends(self):
+        """insert_stream and search_many read generators as the stream goes:
+        each first answer arrives while the generator waits to go on."""
+        records = self.extractor.describe_batch(self.paths[:2])
+        ids = [radish_client._stem(p) for p in self.paths[:2]]
+
+        def waiting(first_items, rest, answered, seen):
+            yield from first_items
+            # Buffering the input before sending would wait here in vain.
+            seen.append(answered.wait(timeout=60))
+            yield from rest
+        answered, seen = threading.Event(), []
+        acks = []
+        for ack in self.index.insert_stream(waiting([(ids[0], records[0])],
+                                                    [(ids[1], records[1])], answered, seen)):
+            acks.append(ack)
+            answered.set()
+        self.assertEqual(seen, [True])
+        self.assertEqual(acks, [(ids[0], None), (ids[1], None)])
+        answered, seen = threading.Event(), []
+        answers = []
+        for query, hits, err in self.index.search_many(
+                waiting([ids[1]], [records[0]], answered, seen), k=2):
+            answers.append(hits[0].id if hits else err)
+            answered.set()
+        self.assertEqual(seen, [True])
+        self.assertEqual(answers, [ids[1], ids[0]])
+
+    def test_ingest_takes_a_folder(self):
+        os.makedirs(os.path.join(self.tmp, "sub"))
+        shutil.move(self.paths[0], os.path.join(self.tmp, "sub"))
+        with open(os.path.join(self.tmp, "notes.txt"), "w") as f:
+            f.write("not a mesh")
+        found = radish_client.mesh_files(self.tmp)
+        self.assertEqual(sorted(radish_client._stem(p) for p in found), sorted(MESHES))
+        outcome = radish_client.ingest(self.extractor, self.index, self.tmp)
+        self.assertEqual(set(outcome), set(found))
+        self.assertEqual([e for e in outcome.values() if e is not None], [])
+        self.assertEqual(self.index.stats().count, len(MESHES))
+
+    def test_the_package_docstring_example_runs(self):
+        """radish_client's module docstring example, run as written against
+        these services, over models/<class>/ folders and a query mesh."""
+        doc = radish_client.__doc__.split("\n")
+        start = next(i for i, line in enumerate(doc) if line.startswith("    import "))
+        end = next(i for i in range(start, len(doc))
+                   if doc[i].strip() and not doc[i].startswith("    "))
+        code = textwrap.dedent("\n".join(doc[start:end]))
+        code = (code.replace("127.0.0.1:50051", self.extractor_addr)
+                .replace("127.0.0.1:50052", self.index_addr))
+        work = os.path.join(self.tmp, "docstring")
+        files = {"models/chair/chair.obj": "brick", "models/sofa/sofa.obj": "slab",
+                 "models/lamp/lamp.obj": "tetrahedron", "query.obj": "brick",
+                 "a.obj": "beam", "b.obj": "octahedron"}
+        for name, mesh in files.items():
+            os.makedirs(os.path.dirname(os.path.join(work, name)), exist_ok=True)
+            with open(os.path.join(work, name), "wb") as f:
+                f.write(MESHES[mesh])
+        # What the example leaves in its variables, printed after it.
+        code += "\nprint(repr([h.id for h in chairs]), repr([[h.id for h in t] for t in top]))\n"
+        proc = subprocess.run([sys.executable, "-c", code], cwd=work, timeout=120,
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        self.assertEqual(proc.returncode, 0, proc.stderr.decode())
+        lines = proc.stdout.decode().splitlines()
+        self.assertEqual(lines[0], "{}")  # no failures
+        self.assertEqual(lines[1], "3 radish")
+        self.assertEqual(self.index.get("sofa").metadata["cls"], "sofa")
+        chairs, top = lines[-1].split("] ", 1)
+        self.assertEqual(sorted(eval(chairs + "]")), ["chair", "sofa"])
+        params = self.index.describe_params()
+        want = [next(self.index.search(record=self.extractor.describe(
+            os.path.join(work, name), params=params), k=1)).id for name in ("a.obj", "b.obj")]
+        self.assertEqual([t[0] for t in eval(top)], want + ["chair"])
 
     def test_bad_item_is_an_item_error_and_stores_nothing(self):
         self.ingest_all()
-        record = self.index.get("cube").record
+        record = self.index.get("cube").descriptor
         answers = self.index.insert([("", record), ("cube", record)])
-        errors = [e for _, e in answers]
-        self.assertEqual(len(answers), 2)
-        codes = sorted(e.code for e in errors if e is not None)
-        # The empty id is refused; "cube" is already stored and upsert is off.
-        self.assertEqual(codes, sorted([grpc.StatusCode.INVALID_ARGUMENT.value[0],
-                                        grpc.StatusCode.ALREADY_EXISTS.value[0]]))
+        self.assertEqual([i for i, _ in answers], ["", "cube"])
         by_id = dict(answers)
-        self.assertEqual(by_id[""].code, grpc.StatusCode.INVALID_ARGUMENT.value[0])
+        # The empty id is refused; "cube" is already stored and upsert is off.
+        self.assertIsInstance(by_id[""], ItemError)
+        self.assertEqual(by_id[""].code, grpc.StatusCode.INVALID_ARGUMENT)
         self.assertEqual(radish_client.error_reason(by_id[""]),
                          radish_client.error_reason_pb2.INVALID_ID)
-        self.assertEqual(by_id["cube"].code, grpc.StatusCode.ALREADY_EXISTS.value[0])
+        self.assertEqual(by_id[""].reason, radish_client.error_reason_pb2.INVALID_ID)
+        self.assertEqual(by_id["cube"].code, grpc.StatusCode.ALREADY_EXISTS)
         self.assertEqual(radish_client.error_reason(by_id["cube"]),
                          radish_client.error_reason_pb2.REASON_UNSPECIFIED)
         self.assertEqual(self.index.stats().count, len(MESHES))
