@@ -446,6 +446,40 @@ class IndexClientTest(unittest.TestCase):
         self.assertEqual([e for e in outcome.values() if e is not None], [])
         self.assertEqual(self.index.stats().count, len(MESHES))
 
+    def test_the_readme_python_example_runs(self):
+        """README.md's Python block, run as written against these services
+        (their addresses put in), over a models/ folder and a chair2.obj."""
+        readme = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..",
+                              "README.md")
+        with open(readme) as f:
+            text = f.read()
+        blocks = text.split("```python\n")
+        self.assertEqual(len(blocks), 2, "README.md should hold one Python example")
+        code = blocks[1].split("```")[0]
+        self.assertIn("127.0.0.1:50051", code)
+        code = (code.replace("127.0.0.1:50051", self.extractor_addr)
+                .replace("127.0.0.1:50052", self.index_addr))
+        work = os.path.join(self.tmp, "readme")
+        os.makedirs(os.path.join(work, "models"))
+        names = {"chair": "brick", "table": "slab", "lamp": "tetrahedron"}
+        for name, mesh in names.items():
+            with open(os.path.join(work, "models", name + ".obj"), "wb") as f:
+                f.write(MESHES[mesh])
+        with open(os.path.join(work, "chair2.obj"), "wb") as f:
+            f.write(MESHES["brick"])
+        proc = subprocess.run([sys.executable, "-c", code], cwd=work, timeout=120,
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        self.assertEqual(proc.returncode, 0, proc.stderr.decode())
+        lines = proc.stdout.decode().splitlines()
+        profile = self.index.profile()
+        record = self.index.get("chair").descriptor
+        self.assertEqual(lines[0], "%d %s" % (len(names), profile.name))
+        self.assertEqual(lines[1], "%s %s" % (record.global_part.shape, record.local.shape))
+        ranked = [line.split() for line in lines[2:]]
+        self.assertEqual([r[:2] for r in ranked[:1]], [["1", "chair"]])
+        self.assertEqual(len(ranked), len(names))
+        self.assertEqual(self.index.get("lamp").metadata["source"], "mine")
+
     def test_the_package_docstring_example_runs(self):
         """radish_client's module docstring example, run as written against
         these services, over models/<class>/ folders and a query mesh."""
