@@ -36,9 +36,10 @@ PACKAGES=(
   # benchmarks only: the rotated evaluation set (make_rotated.py) and loso_defaults.py
   python3-numpy
   # Python client and its tests (stubs made by protobuf-compiler-grpc's
-  # protoc and grpc_python_plugin, above; pip installs it into a venv)
+  # protoc and grpc_python_plugin, above; pip installs it into a venv;
+  # descriptors are python3-numpy arrays; python3-mypy checks its types)
   python3 python3-grpcio python3-protobuf python3-venv python3-pip
-  python3-setuptools python3-wheel
+  python3-setuptools python3-wheel python3-mypy
   # tests/deploy: YAML manifests, `systemd-analyze verify` on the units
   python3-yaml systemd
 )

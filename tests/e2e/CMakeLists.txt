@@ -30,6 +30,13 @@ if(RADISH_SYSTEM_PYTHON)
       ENVIRONMENT "${RADISH_PY_ENV}" TIMEOUT 300 LABELS e2e
       FIXTURES_REQUIRED python_client)
   endforeach()
+  # The package's type hints, by mypy over its sources (clients/python/mypy.ini);
+  # skipped where python3-mypy (deploy/setup.sh) is not installed.
+  add_test(NAME python_client_mypy_test
+    COMMAND sh -c "if ! '${RADISH_PY_VENV}/bin/python' -c 'import mypy' 2>/dev/null; then echo 'mypy is not installed (apt-get install python3-mypy): not checked'; exit 77; fi; exec '${RADISH_PY_VENV}/bin/python' -m mypy --cache-dir '${CMAKE_BINARY_DIR}/mypy-cache' --config-file mypy.ini"
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/clients/python)
+  set_tests_properties(python_client_mypy_test PROPERTIES
+    SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS e2e FIXTURES_REQUIRED python_client)
 else()
   message(STATUS "no /usr/bin/python3: the Python client tests are not run")
 endif()
