@@ -23,6 +23,11 @@ from radish_client import Descriptor, Hit, Item, ItemError, Stats  # noqa: E402
 from test_extractor_client import record_sizes  # noqa: E402
 
 
+def stem(path):
+    """The id ingest gives a file: its name without the extension."""
+    return os.path.splitext(os.path.basename(path))[0]
+
+
 def free_port():
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
@@ -303,7 +308,7 @@ class IndexClientTest(unittest.TestCase):
         boxes = {"cube", "slab", "beam", "brick"}
         outcome = radish_client.ingest(
             self.extractor, self.index, self.paths,
-            tags=lambda p: {"kind": "box" if radish_client._stem(p) in boxes else "solid"})
+            tags=lambda p: {"kind": "box" if stem(p) in boxes else "solid"})
         self.assertEqual({p: e for p, e in outcome.items() if e is not None}, {})
         every = [r.id for r in self.index.search(id="tetrahedron", k=10, exact=True)]
         hits = list(self.index.search(id="tetrahedron", k=3, with_payload=True,
@@ -410,7 +415,7 @@ class IndexClientTest(unittest.TestCase):
         """insert_stream and search_many read generators as the stream goes:
         each first answer arrives while the generator waits to go on."""
         records = self.extractor.describe_batch(self.paths[:2])
-        ids = [radish_client._stem(p) for p in self.paths[:2]]
+        ids = [stem(p) for p in self.paths[:2]]
 
         def waiting(first_items, rest, answered, seen):
             yield from first_items
@@ -440,7 +445,7 @@ class IndexClientTest(unittest.TestCase):
         with open(os.path.join(self.tmp, "notes.txt"), "w") as f:
             f.write("not a mesh")
         found = radish_client.mesh_files(self.tmp)
-        self.assertEqual(sorted(radish_client._stem(p) for p in found), sorted(MESHES))
+        self.assertEqual(sorted(stem(p) for p in found), sorted(MESHES))
         outcome = radish_client.ingest(self.extractor, self.index, self.tmp)
         self.assertEqual(set(outcome), set(found))
         self.assertEqual([e for e in outcome.values() if e is not None], [])

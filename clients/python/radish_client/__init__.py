@@ -54,7 +54,7 @@ from radish_client._types import (Descriptor, Hit, Item, MeshFacts, Params, Prof
                                   as_arrays)
 from radish_client._extractor import Extractor, MeshInput
 from radish_client._index import Filters, Index, InsertItem, Query, filters
-from radish_client._collection import (MESH_EXTENSIONS, _stem, export, ingest, mesh_files,
+from radish_client._collection import (MESH_EXTENSIONS, export, ingest, mesh_files,
                                        profile)
 
 __all__ = [

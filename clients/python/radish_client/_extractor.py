@@ -75,18 +75,19 @@ class Extractor(_Client):
                 ) -> Iterator[Tuple[int, MeshInput, Optional[Descriptor], Optional[ItemError]]]:
         """(position, input, descriptor, error) over one DescribeStream, in
         completion order; inputs are read as the stream takes them."""
-        sent: List[MeshInput] = []  # the inputs in flight are kept, not their bytes
+        # Only the inputs in flight are kept: each goes once it is answered.
+        in_flight: Dict[int, MeshInput] = {}
         request_params = params_proto(params)
 
         def requests() -> Iterator[extractor_pb2.DescribeStreamRequest]:
-            for item in inputs:
-                sent.append(item)
+            for position, item in enumerate(inputs):
+                in_flight[position] = item
                 yield extractor_pb2.DescribeStreamRequest(
-                    tag=str(len(sent) - 1), mesh=_mesh(item), params=request_params,
+                    tag=str(position), mesh=_mesh(item), params=request_params,
                     descriptor_kind=descriptor_kind)
         for r in self._stub.DescribeStream(requests(), timeout=timeout_s):
             position = int(r.tag)
-            item = sent[position]
+            item = in_flight.pop(position)
             if r.HasField("error"):
                 yield position, item, None, ItemError.from_proto(r.error, item, position)
             else:

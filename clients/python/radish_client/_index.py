@@ -105,11 +105,8 @@ class Index(_Client):
             for item_id, err in ix.insert_stream(iter([("chair", d, {"cls": "chair"})])):
                 assert err is None, err
         """
-        sent: List[InsertItem] = []
-
         def requests() -> Iterator[index_pb2.InsertRequest]:
             for item in items:
-                sent.append(item)
                 yield _insert_request(item, upsert)
         for position, r in enumerate(self._stub.Insert(requests(), timeout=timeout_s)):
             error = None
@@ -238,20 +235,21 @@ class Index(_Client):
                        knobs: Dict[str, Any]
                        ) -> Iterator[Tuple[int, Query, Optional[List[Hit]],
                                            Optional[ItemError]]]:
-        sent: List[Query] = []
+        # Only the queries in flight are kept: each goes once it is answered.
+        in_flight: Dict[int, Query] = {}
 
         def requests() -> Iterator[index_pb2.SearchStreamRequest]:
-            for q in queries:
-                sent.append(q)
+            for position, q in enumerate(queries):
+                in_flight[position] = q
                 by_id = isinstance(q, str)
                 yield index_pb2.SearchStreamRequest(
-                    tag=str(len(sent) - 1), query=_search_request(
+                    tag=str(position), query=_search_request(
                         record=None if by_id else q,
                         id=q if by_id else None,  # type: ignore[arg-type]
                         k=k, **knobs))
         for r in self._stub.SearchStream(requests(), timeout=timeout_s):
             position = int(r.tag)
-            query = sent[position]
+            query = in_flight.pop(position)
             if r.HasField("error"):
                 yield position, query, None, ItemError.from_proto(r.error, query, position)
             else:

@@ -23,10 +23,13 @@ _COMPONENT = {index_pb2.COMPONENT_HYBRID: "hybrid", index_pb2.COMPONENT_GLOBAL: 
               index_pb2.COMPONENT_LOCAL: "local"}
 
 
-def _enum_value(names: Dict[int, str], name: Optional[str], what: str) -> int:
-    """The proto enum value of `name` (None: UNSPECIFIED, 0)."""
+def _enum_value(names: Dict[int, str], name: Union[None, str, int], what: str) -> int:
+    """The proto enum value of `name` (None: UNSPECIFIED, 0); a proto enum
+    value (int) is taken as it is."""
     if name is None:
         return 0
+    if isinstance(name, int) and (name == 0 or name in names):
+        return name
     for value, known in names.items():
         if known == name:
             return value
