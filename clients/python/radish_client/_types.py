@@ -52,8 +52,8 @@ class Params:
     align: "none", "pca" or "cpca"; values: "raw" or "sqrt"; frames: the
     alignments of a multi-frame record.
 
-        Params(align="pca", views=13)            # the rest: the defaults
-        ex.describe("chair.obj", params=Params(cube_cells=0, pose_group=1))
+        Params(align="pca")                      # the rest: the defaults
+        ex.describe("chair.obj", params=Params(views=13, pose_group=1))
     """
     bin_degrees: Optional[float] = None
     grid: Optional[int] = None
