@@ -1,6 +1,7 @@
 #include "tests/testing/mesh_writers.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <string>
@@ -28,7 +29,67 @@ Vec3 FaceNormal(const Mesh& m, const Triangle& t) {
   return len > 0 ? (1.0 / len) * n : Vec3{0, 0, 1};
 }
 
+// One value of the PLY type `type` (either of its names).
+void AppendPlyValue(std::string& out, const std::string& type, double value,
+                    const std::string& format) {
+  const bool ascii = format == "ascii";
+  const bool swap = format == "binary_big_endian";
+  const auto binary = [&](auto v) {
+    char buf[sizeof(v)];
+    std::memcpy(buf, &v, sizeof(v));
+    if (swap) std::reverse(buf, buf + sizeof(v));
+    out.append(buf, sizeof(v));
+  };
+  const auto integer = [&](auto v) {
+    if (ascii) {
+      absl::StrAppend(&out, static_cast<int64_t>(v), " ");
+    } else {
+      binary(v);
+    }
+  };
+  if (type == "char" || type == "int8") return integer(int8_t(value));
+  if (type == "uchar" || type == "uint8") return integer(uint8_t(value));
+  if (type == "short" || type == "int16") return integer(int16_t(value));
+  if (type == "ushort" || type == "uint16") return integer(uint16_t(value));
+  if (type == "int" || type == "int32") return integer(int32_t(value));
+  if (type == "uint" || type == "uint32") return integer(uint32_t(value));
+  if (type == "float" || type == "float32") {
+    if (!ascii) return binary(float(value));
+    absl::StrAppendFormat(&out, "%.9g ", float(value));
+    return;
+  }
+  if (!ascii) return binary(value);
+  absl::StrAppendFormat(&out, "%.17g ", value);
+}
+
 }  // namespace
+
+std::string WritePly(const Mesh& m, const PlyLayout& layout) {
+  const std::string& c = layout.coordinate_type;
+  std::string out = absl::StrFormat(
+      "ply\nformat %s 1.0\ncomment written by radish tests\nelement vertex "
+      "%d\nproperty %s x\nproperty %s y\nproperty %s z\nelement face %d\n"
+      "property list %s %s vertex_indices\nend_header\n",
+      layout.format, m.vertices.size(), c, c, c, m.triangles.size(),
+      layout.count_type, layout.index_type);
+  const bool ascii = layout.format == "ascii";
+  const bool integral = c.find("int") != std::string::npos ||
+                        c.find("char") != std::string::npos ||
+                        c.find("short") != std::string::npos;
+  for (const Vec3& v : m.vertices) {
+    for (int i = 0; i < 3; ++i) {
+      AppendPlyValue(out, c, integral ? std::round(v[i]) : v[i], layout.format);
+    }
+    if (ascii) out.back() = '\n';
+  }
+  for (const Triangle& t : m.triangles) {
+    AppendPlyValue(out, layout.count_type, 3, layout.format);
+    for (uint32_t i : t)
+      AppendPlyValue(out, layout.index_type, i, layout.format);
+    if (ascii) out.back() = '\n';
+  }
+  return out;
+}
 
 std::string WriteObj(const Mesh& m) {
   std::string out = "# written by radish tests\n";

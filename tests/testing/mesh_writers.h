@@ -16,6 +16,18 @@ std::string WriteObj(const Mesh& mesh);
 std::string WriteOff(const Mesh& mesh);
 std::string WritePlyAscii(const Mesh& mesh);
 std::string WritePlyBinary(const Mesh& mesh);  // little-endian, float32 coords
+// PLY of a chosen layout: the format ("ascii", "binary_little_endian",
+// "binary_big_endian") and the type names of the coordinates, the face
+// list's count and its indices (any of the PLY names: "float", "int32", ...).
+// Values are converted to those types (coordinates of an integer type are
+// rounded); ASCII floating-point values are written with full precision.
+struct PlyLayout {
+  std::string format = "binary_little_endian";
+  std::string coordinate_type = "float";
+  std::string count_type = "uchar";
+  std::string index_type = "int";
+};
+std::string WritePly(const Mesh& mesh, const PlyLayout& layout);
 std::string WriteStlAscii(const Mesh& mesh);
 std::string WriteStlBinary(const Mesh& mesh);  // float32 coords
 // COLLADA 1.4.1: one geometry of triangles in one node (read through assimp).

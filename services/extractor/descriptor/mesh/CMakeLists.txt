@@ -1,5 +1,6 @@
 # radish_mesh: mesh input. The format table (reader.cc), content sniffing,
-# the OpenMesh importer for PLY, radish's own OBJ, OFF and STL readers,
+# radish's own OBJ, OFF, PLY and STL readers (the OpenMesh importer for PLY
+# stays as the benchmark's peer),
 # tinygltf for glTF and assimp for COLLADA, 3MF, FBX, 3DS, .x and DXF.
 add_library(radish_mesh STATIC
   mesh.cc
@@ -10,6 +11,8 @@ add_library(radish_mesh STATIC
   off_reader.cc
   openmesh_headers.cc
   openmesh_reader.cc
+  ply_header.cc
+  ply_reader.cc
   reader.cc
   sniff.cc
   stl_reader.cc)

@@ -1,4 +1,7 @@
 // Reads PLY through OpenMesh's IO layer into radish's triangle soup.
+// ReadMesh no longer uses it (ply_reader.h reads PLY); it stays as the peer
+// that tests/bench/mesh_read_bench measures radish's PLY reader against and
+// the reference ply_reader_test compares it with.
 //
 // The target is an OpenMesh::IO::BaseImporter of radish's own that only
 // collects a face list: it never builds a half-edge mesh, so the faces such a

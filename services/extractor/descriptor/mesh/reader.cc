@@ -22,7 +22,7 @@
 #include "services/extractor/descriptor/mesh/gltf_reader.h"
 #include "services/extractor/descriptor/mesh/obj_reader.h"
 #include "services/extractor/descriptor/mesh/off_reader.h"
-#include "services/extractor/descriptor/mesh/openmesh_reader.h"
+#include "services/extractor/descriptor/mesh/ply_reader.h"
 #include "services/extractor/descriptor/mesh/sniff.h"
 #include "services/extractor/descriptor/mesh/stl_reader.h"
 #include "services/extractor/descriptor/mesh/text_scan.h"
@@ -61,9 +61,9 @@ constexpr FormatEntry kFormats[] = {
      [](std::string_view b, const ReadOptions& o, std::string_view) {
        return ReadObj(b, o.limits);
      }},
-    {MeshFormat::kPly, "ply", "PLY", "OpenMesh",
-     [](std::string_view b, const ReadOptions& o, std::string_view) {
-       return ReadMeshWithOpenMesh(b, MeshFormat::kPly, o.limits);
+    {MeshFormat::kPly, "ply", "PLY", "radish",
+     [](std::string_view b, const ReadOptions& o, std::string_view subject) {
+       return ReadPly(b, o.limits, subject);
      }},
     {MeshFormat::kStl, "stl", "STL", "radish",
      [](std::string_view b, const ReadOptions& o, std::string_view) {

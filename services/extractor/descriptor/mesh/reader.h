@@ -3,12 +3,10 @@
 // One format table (reader.cc) picks the reader: ReadOptions::format_hint,
 // else the file name's extension, else the content (sniff.h); DecideMeshFormat
 // says which rule chose, and every error message names format and rule.
-// PLY is parsed by OpenMesh's IO layer into an importer of radish's own
-// (openmesh_reader.h), so every face of the file is kept (OpenMesh's
-// half-edge mesh would drop "complex edge" faces); its coordinates arrive as
-// float32. OBJ, OFF and STL have readers of radish's own (obj_reader.h,
-// off_reader.h, stl_reader.h) because OpenMesh's drop faces or refuse what
-// users write; they read double.
+// OBJ, OFF, PLY and STL have readers of radish's own (obj_reader.h,
+// off_reader.h, ply_reader.h, stl_reader.h) because OpenMesh's drop faces,
+// misread or refuse what users write, and are slower; they keep every face
+// of the file (no half-edge mesh); text coordinates are read as double.
 // glTF 2.0 (.gltf, .glb) is read with tinygltf (gltf_reader.h): the scene is
 // flattened, every node's transform applied. A .gltf may name external
 // buffers; they are read through ReadOptions::resolve_resource, which
@@ -19,8 +17,8 @@
 // spec §1.1's checks (ValidateMesh) run right after the read. Every failure
 // caused by the data is InvalidArgumentError with a reason a person can act
 // on, prefixed with the file name (or "mesh"), the format and the rule.
-// Thread-safe: OpenMesh reads are serialised internally, nothing else is
-// shared. Readers may log a warning (spdlog) for data they ignore.
+// Thread-safe: nothing is shared. Readers may log a warning (spdlog) for data
+// they ignore.
 #ifndef RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_MESH_READER_H_
 #define RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_MESH_READER_H_
 

@@ -6,3 +6,5 @@ radish_add_test(mesh_real_data_test SOURCES real_data_test.cc LIBS radish_descri
 radish_add_test(mesh_off_reader_test SOURCES off_reader_test.cc LIBS radish_descriptor spdlog::spdlog)
 radish_add_test(mesh_gltf_reader_test SOURCES gltf_reader_test.cc LIBS radish_descriptor spdlog::spdlog)
 radish_add_test(mesh_assimp_reader_test SOURCES assimp_reader_test.cc LIBS radish_descriptor spdlog::spdlog ZLIB::ZLIB)
+radish_add_test(mesh_ply_reader_test SOURCES ply_reader_test.cc LIBS radish_descriptor spdlog::spdlog)
+radish_add_test(mesh_ply_reader_errors_test SOURCES ply_reader_errors_test.cc LIBS radish_descriptor spdlog::spdlog)

@@ -235,24 +235,12 @@ TEST(ReadMesh, ReadsPlyWithExtraPropertiesTypesAndByteOrders) {
   EXPECT_EQ(m->vertices[2].z, 0.5);
 }
 
-TEST(ReadMesh, RefusesPlyLayoutsOpenMeshWouldMisread) {
+// Face texcoord lists and binary integer coordinates, which OpenMesh misread,
+// are read now (ply_reader_test.cc).
+TEST(ReadMesh, RefusesPlyHeadersWithoutWhatTheReaderNeeds) {
   const std::string vertices =
       "element vertex 3\nproperty float x\nproperty float y\nproperty float "
       "z\n";
-  // A second face list (texture coordinates): OpenMesh skips it as a scalar.
-  EXPECT_INVALID(
-      StatusOf("ply\nformat ascii 1.0\n" + vertices +
-                   "element face 1\nproperty list uchar int vertex_indices\n"
-                   "property list uchar float texcoord\nend_header\n"
-                   "0 0 0\n1 0 0\n0 1 0\n3 0 1 2 6 0 0 1 0 0 1\n",
-               Named("t.ply")),
-      "PLY list property \"texcoord\" of element \"face\" is not supported");
-  // Integer coordinates in binary: OpenMesh reads them as 0.
-  EXPECT_INVALID(
-      StatusOf("ply\nformat binary_little_endian 1.0\nelement vertex 3\n"
-               "property int x\nproperty int y\nproperty int z\nend_header\n",
-               Named("i.ply")),
-      "binary coordinate \"x\" of type \"int\" is not supported");
   EXPECT_INVALID(
       StatusOf("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
                "property float y\nend_header\n0 0\n1 0\n0 1\n",
