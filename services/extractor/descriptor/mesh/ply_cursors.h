@@ -155,6 +155,10 @@ class BinaryCursor {
   }
 
   bool AtEnd() const { return p_ == end_; }
+  // The bytes left and a move past some of them, for fast paths that read
+  // whole records; `n` must not exceed remaining().
+  const char* data() const { return p_; }
+  void Advance(size_t n) { p_ += n; }
   uint64_t RoomFor(PlyType type) const {
     return (end_ - p_) / PlyTypeSize(type);
   }

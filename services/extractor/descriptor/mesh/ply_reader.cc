@@ -46,6 +46,12 @@ struct Op {
 struct Plan {
   Role role = Role::kOther;
   std::vector<Op> ops;  // one per property, in order
+  // Binary vertices of scalars only: the record's size and where x, y and z
+  // are in it (0: some property is a list).
+  size_t stride = 0;
+  size_t offset[3] = {0, 0, 0};
+  PlyType xyz_type[3] = {PlyType::kFloat32, PlyType::kFloat32,
+                         PlyType::kFloat32};
 };
 
 // Marks a strip restart (-1) among corners; never a vertex index, since
@@ -101,7 +107,15 @@ absl::StatusOr<std::vector<Plan>> PlanElements(const PlyHeader& header,
     }
     bool seen[3] = {false, false, false};
     bool have_indices = false;
+    bool scalars_only = true;
     for (const PlyProperty& p : element.properties) {
+      if (p.is_list) scalars_only = false;
+      if (scalars_only && plan.role == Role::kVertex && p.name.size() == 1 &&
+          p.name[0] >= 'x' && p.name[0] <= 'z' && !seen[p.name[0] - 'x']) {
+        plan.offset[p.name[0] - 'x'] = plan.stride;
+        plan.xyz_type[p.name[0] - 'x'] = p.type;
+      }
+      plan.stride += PlyTypeSize(p.type);
       Op op{Use::kSkip, p.type, p.is_list, p.count_type};
       if (plan.role == Role::kVertex && p.name.size() == 1 &&
           p.name[0] >= 'x' && p.name[0] <= 'z') {
@@ -127,6 +141,7 @@ absl::StatusOr<std::vector<Plan>> PlanElements(const PlyHeader& header,
       }
       plan.ops.push_back(op);
     }
+    if (!scalars_only) plan.stride = 0;
     if (plan.role == Role::kVertex && !(seen[0] && seen[1] && seen[2])) {
       const char* missing = !seen[0] ? "x" : !seen[1] ? "y" : "z";
       return Invalid(
@@ -214,7 +229,15 @@ class BodyReader {
     const PlyElement& element = header_.elements[e];
     const Plan& plan = plans_[e];
     if (plan.ops.empty()) return absl::OkStatus();
-    for (uint64_t i = 0; i < count; ++i) {
+    uint64_t first = 0;
+    if constexpr (!Cursor::kText) {
+      if (plan.role == Role::kVertex && out.store) {
+        first = FastVertices(plan, count, c, out);
+      } else if (plan.role == Role::kFace) {
+        first = FastFaces(plan, count, c, out);
+      }
+    }
+    for (uint64_t i = first; i < count; ++i) {
       double xyz[3] = {0, 0, 0};
       corners_.clear();
       for (const Op& op : plan.ops) {
@@ -309,6 +332,73 @@ class BodyReader {
       corners_.push_back(static_cast<uint32_t>(index));
     }
     return Got::kOk;
+  }
+
+  // Binary vertices of scalars only, as many as the bytes hold, straight
+  // from fixed offsets; returns how many. The general loop reads on.
+  uint64_t FastVertices(const Plan& plan, uint64_t count, Cursor& c,
+                        Output& out) {
+    if (plan.stride == 0) return 0;
+    const uint64_t n = std::min<uint64_t>(count, c.remaining() / plan.stride);
+    const char* p = c.data();
+    std::vector<Vec3>& v = out.mesh.vertices;
+    const auto& [ox, oy, oz] = plan.offset;
+    const auto& t = plan.xyz_type;
+    if (t[0] == PlyType::kFloat32 && t[1] == t[0] && t[2] == t[0]) {
+      for (uint64_t i = 0; i < n; ++i, p += plan.stride) {
+        v.push_back({Cursor::template Raw<float>(p + ox),
+                     Cursor::template Raw<float>(p + oy),
+                     Cursor::template Raw<float>(p + oz)});
+      }
+    } else if (t[0] == PlyType::kFloat64 && t[1] == t[0] && t[2] == t[0]) {
+      for (uint64_t i = 0; i < n; ++i, p += plan.stride) {
+        v.push_back({Cursor::template Raw<double>(p + ox),
+                     Cursor::template Raw<double>(p + oy),
+                     Cursor::template Raw<double>(p + oz)});
+      }
+    } else {
+      for (uint64_t i = 0; i < n; ++i, p += plan.stride) {
+        v.push_back({Cursor::Load(t[0], p + ox), Cursor::Load(t[1], p + oy),
+                     Cursor::Load(t[2], p + oz)});
+      }
+    }
+    c.Advance(n * plan.stride);
+    return n;
+  }
+
+  // Binary faces whose only property is a list of a one-byte count and
+  // 4-byte integer indices (what most writers emit). Stops, for the general
+  // loop to read on and report, at anything else: fewer than 3 corners, an
+  // index out of range, the end of the data. Returns the faces read.
+  uint64_t FastFaces(const Plan& plan, uint64_t count, Cursor& c, Output& out) {
+    if (plan.ops.size() != 1) return 0;
+    const Op& op = plan.ops[0];
+    if (PlyTypeSize(op.count_type) != 1 ||
+        (op.type != PlyType::kInt32 && op.type != PlyType::kUint32)) {
+      return 0;
+    }
+    const bool signed_count = op.count_type == PlyType::kInt8;
+    const bool signed_index = op.type == PlyType::kInt32;
+    const char* p = c.data();
+    const char* const end = p + c.remaining();
+    uint64_t i = 0;
+    for (; i < count && p < end; ++i) {
+      const int k =
+          signed_count ? static_cast<int8_t>(*p) : static_cast<uint8_t>(*p);
+      if (k < 3 || end - p < 1 + 4 * k) break;
+      corners_.clear();
+      for (int j = 0; j < k; ++j) {
+        const uint32_t raw = Cursor::template Raw<uint32_t>(p + 1 + 4 * j);
+        const int64_t index = signed_index ? static_cast<int32_t>(raw) : raw;
+        if (index < 0 || static_cast<uint64_t>(index) >= vertices_) break;
+        corners_.push_back(static_cast<uint32_t>(index));
+      }
+      if (corners_.size() != static_cast<size_t>(k)) break;
+      p += 1 + 4 * k;
+      AddPolygon(out);
+    }
+    c.Advance(p - c.data());
+    return i;
   }
 
   void Add(Output& out, uint32_t a, uint32_t b, uint32_t c) {

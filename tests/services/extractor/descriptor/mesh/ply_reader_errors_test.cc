@@ -180,6 +180,16 @@ TEST(ReadPlyErrors, TextThatIsNoNumberAndShortFacesAreRefused) {
                  "PLY face 0: expected an integer, found \"1.5\"");
   EXPECT_INVALID(PlyStatus(head + "0 0 0\n1 0 0\n0 1 0\n2 0 1\n"),
                  "PLY face 0 has 2 vertices; a face needs at least 3");
+  // Binary faces leave the fast path (one-byte counts, int indices) at an
+  // unusual face, and the general one says what is wrong with it.
+  PlyBytes faces(false, PlyHead("binary_little_endian",
+                                absl::StrCat("element vertex 3\n", kXyzFloat,
+                                             "element face 2\nproperty list "
+                                             "uchar int vertex_indices\n")));
+  for (int i = 0; i < 9; ++i) faces.Add(float(i == 3 || i == 7));
+  faces.Add(uint8_t{3}, 0, 1, 2, uint8_t{2}, 0, 1);
+  EXPECT_INVALID(PlyStatus(faces.str()),
+                 "PLY face 1 has 2 vertices; a face needs at least 3");
   // A float index in binary must be whole too.
   PlyBytes bin(false, PlyHead("binary_little_endian",
                               absl::StrCat("element vertex 3\n", kXyzFloat,
