@@ -1,5 +1,6 @@
 #include "services/extractor/descriptor/mesh/ply_header.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cstdint>
 #include <string>
@@ -7,6 +8,7 @@
 #include <vector>
 
 #include "absl/status/status.h"
+#include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
 #include "services/extractor/descriptor/mesh/text_scan.h"
 

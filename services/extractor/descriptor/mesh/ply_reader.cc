@@ -1,5 +1,6 @@
 #include "services/extractor/descriptor/mesh/ply_reader.h"
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
