@@ -10,3 +10,8 @@ target_link_libraries(radish_testing_grpc PUBLIC gRPC::grpc++ absl::statusor abs
 # HTTP test helpers: a loopback GET and a reader of Prometheus' text format.
 add_library(radish_testing_http STATIC http_get.cc prometheus_text.cc)
 target_link_libraries(radish_testing_http PUBLIC absl::statusor absl::strings)
+
+# Pictures in tests: PNG bytes decoded as RGB (png_decode).
+add_library(radish_testing_png STATIC png_decode.cc)
+target_link_libraries(radish_testing_png PUBLIC absl::statusor
+  PRIVATE PNG::PNG absl::strings)

@@ -11,3 +11,10 @@ add_library(radish_render STATIC
 target_link_libraries(radish_render
   PUBLIC radish_mesh radish_record absl::status absl::statusor
   PRIVATE OpenGL::EGL OpenGL::OpenGL PNG::PNG absl::strings absl::str_format)
+
+# radish_thumbnail: a shaded picture of a mesh for people (thumbnail.h), on
+# the CPU rasteriser; it normalises as Describe() does (radish_geometry).
+add_library(radish_thumbnail STATIC thumbnail.cc)
+target_link_libraries(radish_thumbnail
+  PUBLIC radish_render radish_mesh radish_record absl::status absl::statusor
+  PRIVATE radish_geometry absl::strings)

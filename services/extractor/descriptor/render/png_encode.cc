@@ -29,8 +29,9 @@ void Flush(png_structp) {}
 
 // libpng reports errors by longjmp; this frame holds only trivially
 // destructible locals so that the jump skips no destructor.
+// `channels` is 1 (gray) or 3 (RGB), interleaved.
 bool WritePng(const uint8_t* pixels, png_uint_32 width, png_uint_32 height,
-              std::string* out, const char** error) {
+              int channels, std::string* out, const char** error) {
   png_structp png =
       png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
   if (png == nullptr) {
@@ -49,12 +50,13 @@ bool WritePng(const uint8_t* pixels, png_uint_32 width, png_uint_32 height,
     return false;
   }
   png_set_write_fn(png, out, AppendToString, Flush);
-  png_set_IHDR(png, info, width, height, 8, PNG_COLOR_TYPE_GRAY,
+  png_set_IHDR(png, info, width, height, 8,
+               channels == 3 ? PNG_COLOR_TYPE_RGB : PNG_COLOR_TYPE_GRAY,
                PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
                PNG_FILTER_TYPE_DEFAULT);
   png_write_info(png, info);
   for (png_uint_32 r = 0; r < height; ++r) {
-    png_write_row(png, pixels + static_cast<size_t>(r) * width);
+    png_write_row(png, pixels + static_cast<size_t>(r) * width * channels);
   }
   png_write_end(png, nullptr);
   png_destroy_write_struct(&png, &info);
@@ -84,7 +86,33 @@ absl::StatusOr<std::string> EncodeGrayPng(std::span<const float> image,
   std::string out;
   const char* error = nullptr;
   if (!WritePng(pixels.data(), static_cast<png_uint_32>(width),
-                static_cast<png_uint_32>(height), &out, &error)) {
+                static_cast<png_uint_32>(height), 1, &out, &error)) {
+    return absl::InternalError(error);
+  }
+  return out;
+}
+
+absl::StatusOr<std::string> EncodeRgbPng(std::span<const uint8_t> rgb,
+                                         int width) {
+  if (width <= 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("PNG width must be positive, got ", width));
+  }
+  const size_t row_bytes = 3 * static_cast<size_t>(width);
+  if (rgb.empty() || rgb.size() % row_bytes != 0) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "RGB image of ", rgb.size(), " bytes is not a whole number of rows of ",
+        width, " pixels (3 bytes each)"));
+  }
+  const size_t height = rgb.size() / row_bytes;
+  if (height > PNG_UINT_31_MAX) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("PNG image of ", height, " rows is too tall"));
+  }
+  std::string out;
+  const char* error = nullptr;
+  if (!WritePng(rgb.data(), static_cast<png_uint_32>(width),
+                static_cast<png_uint_32>(height), 3, &out, &error)) {
     return absl::InternalError(error);
   }
   return out;

@@ -10,3 +10,6 @@ radish_add_test(egl_renderer_test
   SOURCES egl_renderer_test.cc LIBS radish_descriptor Threads::Threads NO_LEAK_CHECK)
 radish_add_test(png_encode_test
   SOURCES png_encode_test.cc LIBS radish_descriptor PNG::PNG)
+# The shaded thumbnail: placement, light, refusals, determinism.
+radish_add_test(thumbnail_test SOURCES thumbnail_test.cc
+  LIBS radish_thumbnail radish_testing_png)

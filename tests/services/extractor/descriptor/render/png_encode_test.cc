@@ -75,5 +75,46 @@ TEST(EncodeGrayPng, RefusesBadShapes) {
             absl::StatusCode::kInvalidArgument);
 }
 
+// libpng's simplified reader, asking for 8-bit RGB; true if the file was RGB.
+bool DecodeRgb(const std::string& png, Decoded* out) {
+  png_image image{};
+  image.version = PNG_IMAGE_VERSION;
+  if (!png_image_begin_read_from_memory(&image, png.data(), png.size())) {
+    return false;
+  }
+  const bool was_rgb8 = image.format == PNG_FORMAT_RGB;
+  image.format = PNG_FORMAT_RGB;
+  out->width = static_cast<int>(image.width);
+  out->height = static_cast<int>(image.height);
+  out->pixels.resize(PNG_IMAGE_SIZE(image));
+  if (!png_image_finish_read(&image, nullptr, out->pixels.data(), 0, nullptr)) {
+    return false;
+  }
+  return was_rgb8;
+}
+
+TEST(EncodeRgbPng, DecodesToTheSameBytes) {
+  std::vector<uint8_t> rgb(3 * 7 * 5);  // 7 wide, 5 tall
+  for (size_t i = 0; i < rgb.size(); ++i) rgb[i] = static_cast<uint8_t>(i * 37);
+  absl::StatusOr<std::string> png = EncodeRgbPng(rgb, 7);
+  ASSERT_TRUE(png.ok()) << png.status();
+  Decoded decoded;
+  ASSERT_TRUE(DecodeRgb(*png, &decoded));
+  EXPECT_EQ(decoded.width, 7);
+  EXPECT_EQ(decoded.height, 5);
+  EXPECT_EQ(decoded.pixels, rgb);
+}
+
+TEST(EncodeRgbPng, RefusesBadShapes) {
+  const std::vector<uint8_t> twelve(12, 9);  // 4 pixels
+  EXPECT_EQ(EncodeRgbPng(twelve, 0).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(EncodeRgbPng(twelve, 3).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(EncodeRgbPng({}, 2).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  EXPECT_TRUE(EncodeRgbPng(twelve, 2).ok());
+}
+
 }  // namespace
 }  // namespace radish
