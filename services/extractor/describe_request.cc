@@ -9,8 +9,9 @@
 #include "services/common/descriptor_convert.h"
 #include "services/extractor/descriptor/descriptor_kind.h"
 #include "services/extractor/descriptor/record/poses.h"
-#include "services/extractor/descriptor/render/png_encode.h"
 #include "services/extractor/descriptor/record/views.h"
+#include "services/extractor/descriptor/render/png_encode.h"
+#include "services/extractor/descriptor/render/thumbnail.h"
 
 namespace radish {
 
@@ -143,6 +144,32 @@ absl::Status RenderInto(Describer& describer,
     v->set_direction_z(static_cast<float>(dir.z));
     v->set_png(*std::move(png));
   }
+  return absl::OkStatus();
+}
+
+absl::Status ThumbnailInto(const v1::RenderThumbnailRequest& request,
+                           const MeshLimits& limits,
+                           v1::RenderThumbnailResponse* out,
+                           ExtractorMetrics* metrics) {
+  ThumbnailOptions options;
+  if (request.size() != 0) {
+    if (request.size() < static_cast<uint32_t>(kMinThumbnailSize) ||
+        request.size() > static_cast<uint32_t>(kMaxThumbnailSize)) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("thumbnail size must be in [", kMinThumbnailSize, ", ",
+                       kMaxThumbnailSize, "] (0: ", kDefaultThumbnailSize,
+                       "), not ", request.size()));
+    }
+    options.size = static_cast<int>(request.size());
+  }
+  absl::StatusOr<Mesh> mesh = ReadObserved(request.mesh(), limits, metrics);
+  if (!mesh.ok()) return mesh.status();
+  absl::StatusOr<std::string> png =
+      RenderThumbnailPng(*std::move(mesh), options);
+  if (!png.ok()) return png.status();
+  out->set_png(*std::move(png));
+  out->set_width(static_cast<uint32_t>(options.size));
+  out->set_height(static_cast<uint32_t>(options.size));
   return absl::OkStatus();
 }
 

@@ -1,5 +1,6 @@
 // The work of one extractor request, on a worker thread: check the call is
-// still wanted, read the mesh, resolve the parameters, describe or render.
+// still wanted, read the mesh, resolve the parameters, describe or render
+// (the 13 views, or a thumbnail).
 #ifndef RADISH_SERVICES_EXTRACTOR_DESCRIBE_REQUEST_H_
 #define RADISH_SERVICES_EXTRACTOR_DESCRIBE_REQUEST_H_
 
@@ -49,6 +50,13 @@ absl::Status RenderInto(Describer& describer,
                         const DescriptorParams& defaults,
                         const MeshLimits& limits, v1::RenderViewsResponse* out,
                         ExtractorMetrics* metrics = nullptr);
+
+// RenderThumbnail: the size checked (0: the default) before the mesh is read,
+// then the mesh read under `limits` and drawn (thumbnail.h).
+absl::Status ThumbnailInto(const v1::RenderThumbnailRequest& request,
+                           const MeshLimits& limits,
+                           v1::RenderThumbnailResponse* out,
+                           ExtractorMetrics* metrics = nullptr);
 
 }  // namespace radish
 

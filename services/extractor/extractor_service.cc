@@ -131,4 +131,17 @@ grpc::ServerUnaryReactor* ExtractorService::RenderViews(
       });
 }
 
+grpc::ServerUnaryReactor* ExtractorService::RenderThumbnail(
+    grpc::CallbackServerContext* context,
+    const v1::RenderThumbnailRequest* request,
+    v1::RenderThumbnailResponse* response) {
+  // On a worker like the others, so thumbnails share the render queue's
+  // bound; the thumbnail draws on its own CPU rasteriser, not the worker's.
+  return RunUnary(context, pool_, options_.gate,
+                  [this, request, response](Describer&) {
+                    return ThumbnailInto(*request, options_.mesh_limits,
+                                         response, options_.metrics);
+                  });
+}
+
 }  // namespace radish

@@ -56,6 +56,11 @@ class ExtractorService final : public v1::Extractor::CallbackService {
       const v1::RenderViewsRequest* request,
       v1::RenderViewsResponse* response) override;
 
+  grpc::ServerUnaryReactor* RenderThumbnail(
+      grpc::CallbackServerContext* context,
+      const v1::RenderThumbnailRequest* request,
+      v1::RenderThumbnailResponse* response) override;
+
  private:
   DescriberPool* pool_;
   ExtractorServiceOptions options_;

@@ -136,6 +136,14 @@ TEST_F(ExtractorLimitsTest, EveryMethodWantsTheToken) {
     v1::RenderViewsResponse views;
     EXPECT_EQ(stub_->RenderViews(&ctx, render, &views).error_code(),
               grpc::StatusCode::UNAUTHENTICATED);
+    grpc::ClientContext thumbnail_ctx;
+    Authorize(&thumbnail_ctx, token);
+    v1::RenderThumbnailRequest thumbnail;
+    *thumbnail.mutable_mesh() = box;
+    v1::RenderThumbnailResponse picture;
+    EXPECT_EQ(stub_->RenderThumbnail(&thumbnail_ctx, thumbnail, &picture)
+                  .error_code(),
+              grpc::StatusCode::UNAUTHENTICATED);
   }
   EXPECT_TRUE(Describe(box).ok());
   absl::StatusOr<int> health = testing::HealthCheck(channel_);

@@ -20,9 +20,11 @@
 #include "services/extractor/descriptor/baselines/baseline.h"
 #include "services/extractor/descriptor/describe.h"
 #include "services/extractor/descriptor/mesh/reader.h"
+#include "services/extractor/descriptor/render/thumbnail.h"
 #include "tests/testing/grpc_health.h"
 #include "tests/testing/mesh_factory.h"
 #include "tests/testing/mesh_writers.h"
+#include "tests/testing/png_decode.h"
 
 namespace radish {
 namespace {
@@ -522,6 +524,83 @@ TEST_F(ExtractorServiceTest, RenderViewsGivesThirteenPngs) {
     EXPECT_FALSE(response.views(i).name().empty());
   }
   EXPECT_EQ(response.params().image_size(), 64u);
+}
+
+TEST_F(ExtractorServiceTest, RenderThumbnailIsTheLibrarysPng) {
+  const v1::MeshData obj = Obj(testing::Torus(1, 0.3, 24, 12));
+  grpc::ClientContext ctx;
+  v1::RenderThumbnailRequest request;
+  *request.mutable_mesh() = obj;  // size 0: the default
+  v1::RenderThumbnailResponse response;
+  grpc::Status status = stub_->RenderThumbnail(&ctx, request, &response);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  EXPECT_EQ(response.width(), 256u);
+  EXPECT_EQ(response.height(), 256u);
+  // The service reads the OBJ text, so compare against the same round trip.
+  absl::StatusOr<Mesh> mesh = ReadMesh(obj.data(), {.filename = "mesh.obj"});
+  ASSERT_TRUE(mesh.ok()) << mesh.status();
+  absl::StatusOr<std::string> local = RenderThumbnailPng(*mesh, {});
+  ASSERT_TRUE(local.ok()) << local.status();
+  EXPECT_EQ(response.png(), *local);
+}
+
+TEST_F(ExtractorServiceTest, RenderThumbnailHonoursSizeAndRefusesOthers) {
+  const v1::MeshData box = Obj(testing::Box({1, 2, 3}));
+  auto call = [&](uint32_t size, v1::RenderThumbnailResponse* response) {
+    grpc::ClientContext ctx;
+    v1::RenderThumbnailRequest request;
+    *request.mutable_mesh() = box;
+    request.set_size(size);
+    return stub_->RenderThumbnail(&ctx, request, response);
+  };
+  for (uint32_t size : {16u, 90u, 1024u}) {
+    v1::RenderThumbnailResponse response;
+    grpc::Status status = call(size, &response);
+    ASSERT_TRUE(status.ok()) << status.error_message();
+    EXPECT_EQ(response.width(), size);
+    absl::StatusOr<testing::RgbImage> image =
+        testing::DecodePngRgb(response.png());
+    ASSERT_TRUE(image.ok()) << image.status();
+    EXPECT_EQ(image->width, static_cast<int>(size));
+    EXPECT_EQ(image->height, static_cast<int>(size));
+  }
+  for (uint32_t size : {1u, 15u, 1025u, 1u << 31}) {
+    v1::RenderThumbnailResponse response;
+    grpc::Status status = call(size, &response);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << size;
+    EXPECT_THAT(status.error_message(), HasSubstr("thumbnail size"));
+    EXPECT_TRUE(response.png().empty());
+  }
+}
+
+TEST_F(ExtractorServiceTest,
+       RenderThumbnailOfABadMeshIsInvalidArgumentAndServiceServes) {
+  const std::map<std::string, std::string> bad = {
+      {"empty.obj", ""},
+      {"garbage.stl", std::string("\x01\x02\xff\xfe garbage \x00\x13", 16)},
+      {"nan.obj", "v 0 0 0\nv 1 0 nan\nv 0 1 0\nf 1 2 3\n"},
+      {"range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n"},
+      {"same.obj", "v 1 1 1\nv 1 1 1\nv 1 1 1\nf 1 2 3\n"},
+      {"big.obj", std::string(2 << 20, ' ')},  // over the 1 MiB limit here
+  };
+  for (const auto& [name, bytes] : bad) {
+    grpc::ClientContext ctx;
+    v1::RenderThumbnailRequest request;
+    request.mutable_mesh()->set_data(bytes);
+    request.mutable_mesh()->set_filename(name);
+    v1::RenderThumbnailResponse response;
+    grpc::Status status = stub_->RenderThumbnail(&ctx, request, &response);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << name;
+    EXPECT_THAT(status.error_message(), HasSubstr(name)) << name;
+  }
+  grpc::ClientContext ctx;
+  v1::RenderThumbnailRequest request;
+  *request.mutable_mesh() = Obj(testing::Icosphere(1));
+  v1::RenderThumbnailResponse response;
+  grpc::Status status = stub_->RenderThumbnail(&ctx, request, &response);
+  EXPECT_TRUE(status.ok()) << status.error_message();
+  v1::DescribeResponse described;
+  EXPECT_TRUE(Describe(Obj(testing::Icosphere(1)), &described).ok());
 }
 
 TEST_F(ExtractorServiceTest, ExpiredDeadlineIsHonoured) {
