@@ -19,9 +19,9 @@ namespace {
 
 // Light, as weights of the surface colour. The rasteriser's background is
 // 0, so every drawn surface stays at kAmbient or above to be told from it.
-constexpr double kAmbient = 0.30;
-constexpr double kKey = 0.55;        // from the upper left, in front
-constexpr double kHeadlight = 0.15;  // from the camera: no face is black
+constexpr double kAmbient = 0.35;
+constexpr double kKey = 0.50;        // from the upper left, in front
+constexpr double kHeadlight = 0.20;  // from the camera: no face is black
 
 // The key light in camera coordinates (right, up, toward the camera).
 constexpr double kKeyRight = -0.45, kKeyUp = 0.75, kKeyToward = 0.5;
