@@ -6,7 +6,8 @@ include(GoogleTest)
 # programs. (One label each: gtest_discover_tests flattens a list of them.)
 set(RADISH_SLOW_TESTS
   radish_index_prefilter_recall_test index_crash_test index_binary_test
-  stack_e2e_test describe_poses_test describe_egl_test)
+  stack_e2e_test describe_poses_test describe_egl_test
+  radish_query_page_screenshot_test)
 
 # The label of test binary `name`, defined in the current directory.
 function(radish_test_labels name out)

@@ -7,7 +7,8 @@ target_link_libraries(radish_cli_json PUBLIC nlohmann_json::nlohmann_json)
 add_subdirectory(eval)
 
 # radish_cli_html: text for the self-contained HTML pages the CLI writes.
-add_library(radish_cli_html STATIC html/html_text.cc)
+add_library(radish_cli_html STATIC html/html_text.cc html/query_page.cc)
+target_link_libraries(radish_cli_html PRIVATE absl::strings absl::str_format)
 
 # radish_cli: the commands of the CLI, one file each (commands.h), over
 # options structs (options.h) and an injected output stream; no flags.
@@ -17,7 +18,7 @@ add_library(radish_cli STATIC
   delete_command.cc describe_command.cc eval_command.cc ingest_command.cc
   plot_command.cc query_command.cc render_command.cc stats_command.cc
   list_command.cc export_command.cc import_command.cc export_format.cc
-  ingest_tags.cc)
+  ingest_tags.cc query_page_recorder.cc)
 target_link_libraries(radish_cli PUBLIC radish_proto radish_service_common
   absl::status absl::statusor absl::strings absl::str_format
   absl::flat_hash_map absl::synchronization radish_eval radish_cli_json

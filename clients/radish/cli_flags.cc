@@ -103,6 +103,10 @@ ABSL_FLAG(std::vector<std::string>, filter, {},
           "class=chair,class=table,source=shapenet)");
 ABSL_FLAG(bool, payload, false,
           "query: print each result's metadata (path, format, bytes, tags)");
+ABSL_FLAG(std::string, html, "",
+          "query: also write this self-contained HTML page: each query's "
+          "thumbnail and its hits' (drawn by the extractor from their stored "
+          "paths) with rank, id and distance; images inline, no scripts");
 ABSL_FLAG(std::string, after, "",
           "list: start after this id (a previous page's last)");
 ABSL_FLAG(int, limit, 0, "list: print at most this many models; 0: all");
@@ -264,6 +268,7 @@ QueryOptions QueryOptionsFromFlags() {
   o.ids_file = absl::GetFlag(FLAGS_ids);
   o.filters = absl::GetFlag(FLAGS_filter);
   o.payload = absl::GetFlag(FLAGS_payload);
+  o.html = absl::GetFlag(FLAGS_html);
   o.k = absl::GetFlag(FLAGS_k);
   o.exact = absl::GetFlag(FLAGS_exact);
   o.normalisation = absl::GetFlag(FLAGS_normalisation);

@@ -103,6 +103,22 @@ absl::StatusOr<v1::RenderViewsResponse> ExtractorClient::RenderFile(
       path, params, &v1::Extractor::Stub::RenderViews);
 }
 
+absl::StatusOr<std::string> ExtractorClient::ThumbnailPng(
+    const std::string& path, uint32_t size) {
+  absl::StatusOr<std::string> bytes = ReadMesh(path);
+  if (!bytes.ok()) return bytes.status();
+  v1::RenderThumbnailRequest request;
+  request.mutable_mesh()->set_data(*std::move(bytes));
+  request.mutable_mesh()->set_filename(std::filesystem::path(path).filename());
+  request.set_size(size);
+  grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() + deadline_);
+  v1::RenderThumbnailResponse response;
+  grpc::Status s = stub_->RenderThumbnail(&ctx, request, &response);
+  if (!s.ok()) return Explain(s);
+  return std::move(*response.mutable_png());
+}
+
 std::unique_ptr<ExtractorClient::DescribeStream>
 ExtractorClient::OpenDescribeStream(std::chrono::milliseconds deadline) {
   return std::make_unique<DescribeStream>(

@@ -48,6 +48,12 @@ class ExtractorClient {
       uint32_t poses);
   absl::StatusOr<v1::RenderViewsResponse> RenderFile(
       const std::string& path, const v1::DescriptorParams& params);
+  // A shaded thumbnail of the mesh file (RenderThumbnail): PNG bytes, 8-bit
+  // RGB, `size` pixels a side (0: the extractor's default, 256; else
+  // 16..1024). Errors: the file's (ReadMesh), or the server's naming the
+  // mesh (INVALID_ARGUMENT for a mesh it cannot read), or a connection error.
+  absl::StatusOr<std::string> ThumbnailPng(const std::string& path,
+                                           uint32_t size = 0);
 
   // One DescribeStream call with its own deadline (ClientStream); each
   // response carries the request's tag and either the descriptor or that

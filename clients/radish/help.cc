@@ -52,7 +52,7 @@ const std::vector<CommandHelp>& CommandHelps() {
        "the nearest stored models, streamed; several queries in one call",
        WithDescriptorFlags({"id", "ids", "k", "exact", "normalisation",
                             "component", "filter", "payload", "poses",
-                            "weight_local", "context_k", "json"}),
+                            "weight_local", "context_k", "json", "html"}),
        {"radish query chair.obj -k 10", "radish query --id m42 --json",
         "radish query --id m42 --exact --component local --normalisation "
         "per-query",
@@ -60,7 +60,9 @@ const std::vector<CommandHelp>& CommandHelps() {
         "radish query --ids ids.txt -k 5  # one stored id a line",
         "radish query chair.obj --filter class=chair,source=shapenet "
         "--payload",
-        "radish query chair.obj --poses 48  # a paper index: 48 cube poses"}},
+        "radish query chair.obj --poses 48  # a paper index: 48 cube poses",
+        "radish query chair.obj -k 8 --html hits.html  # thumbnails, one "
+        "page"}},
       {"eval",
        "eval --cla F.cla [--matrix F | --from_matrix F]",
        "retrieval metrics (NN FT ST E DCG AP, PR) of the index or a matrix",

@@ -77,6 +77,9 @@ struct QueryOptions {
   // values; different keys must all match.
   std::vector<std::string> filters;
   bool payload = false;  // --payload: print each result's metadata
+  // --html: also write this self-contained page of thumbnails (the query's
+  // and its hits', from their stored paths); "" none.
+  std::string html;
 };
 
 struct ListOptions {

@@ -3,7 +3,9 @@
 // when asked) or to a stored model (spec §3). One query is printed as each
 // result arrives from radish-index's Search stream; several go over one
 // SearchStream call, each mesh described while the earlier ones are
-// searched, and print one result list each, in order.
+// searched, and print one result list each, in order. --html FILE also
+// writes a page of thumbnails: each query's and its hits' (from their stored
+// paths), drawn by radish-extractor once the results are in.
 //
 // Exit status: 0 done; 1 a service failed or refused the query; 2 bad usage.
 #include <cstdint>
@@ -22,6 +24,7 @@
 #include "clients/radish/commands.h"
 #include "clients/radish/json_line.h"
 #include "clients/radish/profile.h"
+#include "clients/radish/query_page_recorder.h"
 #include "services/common/status_to_grpc.h"
 
 namespace radish::cli {
@@ -33,7 +36,8 @@ constexpr char kQueryUsage[] =
     "                    [--component hybrid|global|local] "
     "[--poses 24|48]\n"
     "                    [--profile radish|paper] [--weight_local W] "
-    "[--context_k K] [--json]";
+    "[--context_k K] [--json]\n"
+    "                    [--payload] [--html PAGE.html]";
 
 // Everything but the ranking, which needs the index's profile.
 absl::Status FillOptions(const QueryOptions& options,
@@ -78,7 +82,8 @@ absl::Status FillOptions(const QueryOptions& options,
     }
     filter->add_values(f.substr(eq + 1));
   }
-  request->set_with_payload(options.payload);
+  // The page draws each hit from its stored path.
+  request->set_with_payload(options.payload || !options.html.empty());
   return CheckProfileFlags(options.common.profile);
 }
 
@@ -131,23 +136,32 @@ absl::StatusOr<std::vector<QuerySource>> QuerySources(
 }
 
 // Prints results as `radish query` does, with a header before the first
-// in text and each line tagged with its query's name when there are several.
+// in text and each line tagged with its query's name when there are several;
+// with a recorder, records them for the page too.
 class ResultPrinter {
  public:
-  ResultPrinter(const CommandIo& io, bool json) : io_(io), json_(json) {}
+  ResultPrinter(const CommandIo& io, bool json, bool payload,
+                QueryPageRecorder* page)
+      : io_(io), json_(json), payload_(payload), page_(page) {}
 
   void Ranking(const v1::Ranking& ranking) {
     if (!json_) io_.out << DescribeRanking(ranking) << "\n";
+    if (page_ != nullptr) page_->Ranking(DescribeRanking(ranking));
   }
-  void Query(const std::string& tag) {
-    tag_ = tag;
+  // The next query's results follow; `announce` prints its name (several
+  // queries).
+  void Query(const QuerySource& source, bool announce = true) {
+    tag_ = announce ? source.tag : "";
     header_ = false;
-    if (!json_) io_.out << "query " << tag << "\n";
+    if (announce && !json_) io_.out << "query " << source.tag << "\n";
+    if (page_ != nullptr) page_->Query(source.tag, source.mesh, source.id);
   }
   void Result(const v1::SearchResult& r) {
-    // Sorted: a protobuf map has no order of its own.
-    const std::map<std::string, std::string> metadata(r.metadata().begin(),
-                                                      r.metadata().end());
+    if (page_ != nullptr) page_->Result(r);
+    // Sorted: a protobuf map has no order of its own. The payload may have
+    // come for the page alone.
+    std::map<std::string, std::string> metadata;
+    if (payload_) metadata.insert(r.metadata().begin(), r.metadata().end());
     if (json_) {
       Json line = {{"rank", r.rank()},
                    {"id", r.id()},
@@ -178,6 +192,7 @@ class ResultPrinter {
   }
   // A query the services refused; the others go on.
   void Refused(const std::string& message) {
+    if (page_ != nullptr) page_->Refused(message);
     if (json_) {
       io_.out << JsonLine({{"query", tag_}, {"error", message}}) << "\n";
     } else {
@@ -188,6 +203,8 @@ class ResultPrinter {
  private:
   const CommandIo& io_;
   const bool json_;
+  const bool payload_;
+  QueryPageRecorder* const page_;  // null: no page
   std::string tag_;
   bool header_ = false;
 };
@@ -220,9 +237,9 @@ absl::Status FillQuery(const QuerySource& source, const CommonOptions& common,
 int RunQueries(const std::vector<QuerySource>& sources,
                const QueryOptions& options, const v1::SearchRequest& base,
                const ChosenProfile& chosen, const v1::DescriptorParams& params,
-               uint32_t poses, IndexClient& index, const CommandIo& io) {
+               uint32_t poses, IndexClient& index, ResultPrinter& printer,
+               const CommandIo& io) {
   const CommonOptions& common = options.common;
-  ResultPrinter printer(io, common.json);
   std::unique_ptr<IndexClient::SearchStream> stream = index.OpenSearchStream(
       CallDeadline(common.services) * static_cast<int>(sources.size()));
   // Queries that failed before they were sent, by source index; the writer
@@ -257,7 +274,7 @@ int RunQueries(const std::vector<QuerySource>& sources,
   auto flush_local = [&](size_t upto) {
     absl::MutexLock lock(&mu);
     for (; next < upto; ++next) {
-      printer.Query(sources[next].tag);
+      printer.Query(sources[next]);
       printer.Refused(local_errors[next]);
       ++failed;
     }
@@ -266,7 +283,7 @@ int RunQueries(const std::vector<QuerySource>& sources,
   while (stream->Read(&response)) {
     const size_t i = std::stoul(response.tag());
     flush_local(i);
-    printer.Query(sources[i].tag);
+    printer.Query(sources[i]);
     next = i + 1;
     if (response.has_error()) {
       printer.Refused(response.error().message());
@@ -285,13 +302,31 @@ int RunQueries(const std::vector<QuerySource>& sources,
   absl::MutexLock lock(&mu);
   for (size_t i = next; i < sources.size(); ++i) {
     if (!sent[i]) {
-      printer.Query(sources[i].tag);
+      printer.Query(sources[i]);
       printer.Refused(local_errors[i]);
       ++failed;
     }
   }
   if (!s.ok()) return Fail(io, "query", std::string(s.message()), 1);
   return failed > 0 ? 1 : 0;
+}
+
+// --html: the recorded queries with their thumbnails, written to the page;
+// `code` is the queries' exit status, kept unless the page fails.
+int WritePage(QueryPageRecorder& page, const QueryOptions& options,
+              const ChosenProfile& chosen, IndexClient& index, int code,
+              const CommandIo& io) {
+  ExtractorClient extractor = MakeExtractorClient(options.common, chosen);
+  page.AddThumbnails(extractor, index);
+  if (absl::Status s = WriteQueryPage(page.page(), options.html); !s.ok()) {
+    return Fail(io, "query", std::string(s.message()), 1);
+  }
+  io.err << "radish query: wrote " << options.html << " ("
+         << page.page().sections.size() << " queries, " << page.thumbnails()
+         << " thumbnails";
+  if (page.missing() > 0) io.err << ", " << page.missing() << " missing";
+  io.err << ")\n";
+  return code;
 }
 
 }  // namespace
@@ -347,9 +382,15 @@ int RunQuery(const QueryOptions& options, const Args& args,
                   2);
     }
   }
+  QueryPageRecorder recorder;
+  QueryPageRecorder* page = options.html.empty() ? nullptr : &recorder;
+  ResultPrinter printer(io, common.json, options.payload, page);
   if (sources->size() > 1) {
-    return RunQueries(*sources, options, request, *chosen, *params, *poses,
-                      index, io);
+    const int code = RunQueries(*sources, options, request, *chosen, *params,
+                                *poses, index, printer, io);
+    return page == nullptr
+               ? code
+               : WritePage(*page, options, *chosen, index, code, io);
   }
   if (absl::Status s = FillQuery(sources->front(), common, *chosen, *params,
                                  *poses, &request);
@@ -357,8 +398,8 @@ int RunQuery(const QueryOptions& options, const Args& args,
     return Fail(io, "query", std::string(s.message()), 1);
   }
   // One query: each result printed as it arrives; a refused search prints
-  // only its error.
-  ResultPrinter printer(io, common.json);
+  // only its error (and writes no page).
+  printer.Query(sources->front(), /*announce=*/false);
   absl::Status s = index.Search(
       request, [&](const v1::SearchResult& r) { printer.Result(r); },
       [&](const v1::Ranking& ranking) { printer.Ranking(ranking); });
@@ -367,7 +408,7 @@ int RunQuery(const QueryOptions& options, const Args& args,
     return Fail(io, "query",
                 absl::StrCat(s.message(), hint.empty() ? "" : "\n", hint), 1);
   }
-  return 0;
+  return page == nullptr ? 0 : WritePage(*page, options, *chosen, index, 0, io);
 }
 
 }  // namespace radish::cli

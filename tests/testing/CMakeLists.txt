@@ -11,7 +11,18 @@ target_link_libraries(radish_testing_grpc PUBLIC gRPC::grpc++ absl::statusor abs
 add_library(radish_testing_http STATIC http_get.cc prometheus_text.cc)
 target_link_libraries(radish_testing_http PUBLIC absl::statusor absl::strings)
 
-# Pictures in tests: PNG bytes decoded as RGB (png_decode).
-add_library(radish_testing_png STATIC png_decode.cc)
+# Pictures in tests: PNG bytes decoded as RGB (png_decode), radish's
+# thumbnails found in a screenshot (thumbnail_cells).
+add_library(radish_testing_png STATIC png_decode.cc thumbnail_cells.cc)
 target_link_libraries(radish_testing_png PUBLIC absl::statusor
-  PRIVATE PNG::PNG absl::strings)
+  PRIVATE radish_thumbnail PNG::PNG absl::strings)
+
+# Screenshots of the CLI's HTML pages in headless Chromium (headless_chromium).
+add_library(radish_testing_chromium STATIC headless_chromium.cc)
+target_link_libraries(radish_testing_chromium PUBLIC absl::statusor GTest::gtest
+  PRIVATE radish_testing_grpc absl::strings)
+
+# Both services in process on loopback, for CLI command tests.
+add_library(radish_testing_services STATIC in_process_services.cc)
+target_link_libraries(radish_testing_services
+  PUBLIC radish_extractor_service radish_index_service gRPC::grpc++)

@@ -24,6 +24,9 @@ add_dependencies(radish_log_level_flag_test radish)
 
 # Escaping and data: URIs of the CLI's HTML pages.
 radish_add_test(radish_html_text_test SOURCES html/html_text_test.cc LIBS radish_cli_html)
+# The query page's HTML: cards, escaping, placeholders, self-contained.
+radish_add_test(radish_query_page_test SOURCES html/query_page_test.cc
+  LIBS radish_cli_html)
 
 # The CLI's one JSON writer.
 radish_add_test(radish_json_line_test SOURCES json_line_test.cc LIBS radish_cli_json)
@@ -31,6 +34,15 @@ radish_add_test(radish_json_line_test SOURCES json_line_test.cc LIBS radish_cli_
 # The commands of radish_cli against the real services, in process.
 radish_add_test(radish_commands_test SOURCES commands_test.cc
   LIBS radish_cli radish_extractor_service radish_index_service)
+
+# radish query --html against the real services, in process: the page, and
+# (slow: a browser starts) what headless Chromium draws of it.
+radish_add_test(radish_query_html_test SOURCES query_html_test.cc
+  LIBS radish_cli radish_testing_services)
+radish_add_test(radish_query_page_screenshot_test
+  SOURCES query_page_screenshot_test.cc
+  LIBS radish_cli radish_testing_services radish_testing_chromium
+  radish_testing_png)
 
 # The CLI's help: short overview, per-command flags, every flag covered.
 radish_add_test(radish_help_test SOURCES help_test.cc LIBS radish_cli_flags)

@@ -32,10 +32,12 @@ TEST(Help, OverviewIsShortAndListsEveryCommand) {
 
 TEST(Help, ACommandShowsItsFlagsAndExamplesOnly) {
   const std::string query = TopicHelp("query");
-  for (const char* flag : {"--k=10", "--id", "--poses", "--weight_local"}) {
+  for (const char* flag :
+       {"--k=10", "--id", "--poses", "--weight_local", "--html"}) {
     EXPECT_THAT(query, HasSubstr(flag));
   }
   EXPECT_THAT(query, HasSubstr("radish query chair.obj"));
+  EXPECT_THAT(query, HasSubstr("--html hits.html"));
   EXPECT_THAT(query, Not(HasSubstr("--cla")));
   EXPECT_THAT(query, Not(HasSubstr("--tls_ca")));
   EXPECT_THAT(TopicHelp("eval"), HasSubstr("--cla"));
