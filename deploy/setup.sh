@@ -31,6 +31,9 @@ PACKAGES=(
   libgtest-dev libgmock-dev
   # TLS tests make their certificates with it
   openssl
+  # tests: headless Chromium screenshots the CLI's HTML pages (radish query
+  # --html); about 115 MB of .debs (chromium, chromium-common) plus GTK/X libs
+  chromium
   # benchmarks only: FAISS HNSW as the peer of tests/bench/index_bench
   libfaiss-dev libblas-dev liblapack-dev libgomp1
   # benchmarks only: the rotated evaluation set (make_rotated.py) and loso_defaults.py
