@@ -107,6 +107,9 @@ ABSL_FLAG(std::string, html, "",
           "query: also write this self-contained HTML page: each query's "
           "thumbnail and its hits' (drawn by the extractor from their stored "
           "paths) with rank, id and distance; images inline, no scripts");
+ABSL_FLAG(bool, thumbnail, false,
+          "render: one shaded thumbnail a mesh, DIR/<name>.png (256 px, as "
+          "query --html shows them), instead of the descriptor's views");
 ABSL_FLAG(std::string, after, "",
           "list: start after this id (a previous page's last)");
 ABSL_FLAG(int, limit, 0, "list: print at most this many models; 0: all");
@@ -231,6 +234,13 @@ CommonOptions CommonOptionsFromFlags() {
   p.context_k = absl::GetFlag(FLAGS_context_k);
   o.json = absl::GetFlag(FLAGS_json);
   o.out = absl::GetFlag(FLAGS_out);
+  return o;
+}
+
+RenderOptions RenderOptionsFromFlags() {
+  RenderOptions o;
+  o.common = CommonOptionsFromFlags();
+  o.thumbnail = absl::GetFlag(FLAGS_thumbnail);
   return o;
 }
 

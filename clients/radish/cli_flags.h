@@ -20,6 +20,7 @@ IngestOptions IngestOptionsFromFlags();
 QueryOptions QueryOptionsFromFlags();
 EvalOptions EvalOptionsFromFlags();
 ListOptions ListOptionsFromFlags();
+RenderOptions RenderOptionsFromFlags();
 ImportOptions ImportOptionsFromFlags();
 
 }  // namespace radish::cli

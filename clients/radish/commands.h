@@ -31,7 +31,7 @@ int RunQuery(const QueryOptions& options, const Args& args,
 int RunEval(const EvalOptions& options, const Args& args, const CommandIo& io);
 int RunPlot(const CommonOptions& options, const Args& files,
             const CommandIo& io);
-int RunRender(const CommonOptions& options, const Args& paths,
+int RunRender(const RenderOptions& options, const Args& paths,
               const CommandIo& io);
 int RunStats(const CommonOptions& options, const Args& args,
              const CommandIo& io);

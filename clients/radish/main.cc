@@ -38,6 +38,9 @@ int Query(const Args& args, const CommandIo& io) {
 int Eval(const Args& args, const CommandIo& io) {
   return RunEval(EvalOptionsFromFlags(), args, io);
 }
+int Render(const Args& args, const CommandIo& io) {
+  return RunRender(RenderOptionsFromFlags(), args, io);
+}
 int List(const Args& args, const CommandIo& io) {
   return RunList(ListOptionsFromFlags(), args, io);
 }
@@ -51,7 +54,7 @@ constexpr Command kCommands[] = {
     {"query", &Query},
     {"eval", &Eval},
     {"plot", &WithCommonOptions<&RunPlot>},
-    {"render", &WithCommonOptions<&RunRender>},
+    {"render", &Render},
     {"stats", &WithCommonOptions<&RunStats>},
     {"delete", &WithCommonOptions<&RunDelete>},
     {"describe", &WithCommonOptions<&RunDescribe>},

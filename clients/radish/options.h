@@ -82,6 +82,13 @@ struct QueryOptions {
   std::string html;
 };
 
+struct RenderOptions {
+  CommonOptions common;
+  // --thumbnail: one shaded picture a mesh (RenderThumbnail) instead of the
+  // descriptor's views.
+  bool thumbnail = false;
+};
+
 struct ListOptions {
   CommonOptions common;
   std::string after;  // --after: start after this id

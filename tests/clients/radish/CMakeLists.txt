@@ -39,6 +39,8 @@ radish_add_test(radish_commands_test SOURCES commands_test.cc
 # (slow: a browser starts) what headless Chromium draws of it.
 radish_add_test(radish_query_html_test SOURCES query_html_test.cc
   LIBS radish_cli radish_testing_services)
+radish_add_test(radish_render_thumbnail_test SOURCES render_thumbnail_test.cc
+  LIBS radish_cli radish_testing_services radish_testing_png)
 radish_add_test(radish_query_page_screenshot_test
   SOURCES query_page_screenshot_test.cc
   LIBS radish_cli radish_testing_services radish_testing_chromium
