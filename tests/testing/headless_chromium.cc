@@ -93,6 +93,7 @@ absl::StatusOr<std::string> ScreenshotPage(const std::string& chromium,
       "--headless=new",
       "--no-sandbox",  // root (CI containers) has no sandbox
       "--disable-gpu",
+      "--disable-dev-shm-usage",  // containers' /dev/shm is small
       "--no-first-run",
       "--disable-extensions",
       "--hide-scrollbars",

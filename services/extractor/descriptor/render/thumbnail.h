@@ -7,7 +7,9 @@
 //
 // Drawn with the CPU rasteriser whatever the worker's renderer, so the same
 // mesh gives the same bytes on every machine. Stateless and thread-safe: each
-// call has its own rasteriser and buffers.
+// call has its own rasteriser and buffers. Memory: flat shading unshares the
+// vertices, about 250 bytes a triangle while it draws (1.2 GB at the 5M-face
+// limit), plus 4 * (size * supersample)^2 bytes of samples.
 #ifndef RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_RENDER_THUMBNAIL_H_
 #define RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_RENDER_THUMBNAIL_H_
 
