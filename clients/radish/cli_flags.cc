@@ -103,6 +103,15 @@ ABSL_FLAG(std::vector<std::string>, filter, {},
           "class=chair,class=table,source=shapenet)");
 ABSL_FLAG(bool, payload, false,
           "query: print each result's metadata (path, format, bytes, tags)");
+ABSL_FLAG(std::string, html, "",
+          "query: also write this self-contained HTML page: each query's "
+          "thumbnail and its hits' (drawn by the extractor from their stored "
+          "paths) with rank, id and distance; images inline, no scripts. "
+          "eval: write a self-contained HTML report: overall and per-class "
+          "tables, the PR plot and the worst queries, e.g. report.html");
+ABSL_FLAG(bool, thumbnail, false,
+          "render: one shaded thumbnail a mesh, DIR/<name>.png (256 px, as "
+          "query --html shows them), instead of the descriptor's views");
 ABSL_FLAG(std::string, after, "",
           "list: start after this id (a previous page's last)");
 ABSL_FLAG(int, limit, 0, "list: print at most this many models; 0: all");
@@ -158,9 +167,6 @@ ABSL_FLAG(std::vector<std::string>, baseline, {},
 ABSL_FLAG(bool, per_class, false,
           "eval: also the per-class table (class, size, NN, FT, ST, DCG; "
           "baselines beside), and per_class in the JSON");
-ABSL_FLAG(std::string, html, "",
-          "eval: write a self-contained HTML report: overall and per-class "
-          "tables, the PR plot and the worst queries, e.g. report.html");
 ABSL_FLAG(int, worst, radish::cli::EvalOptions().worst,
           "eval: how many worst queries (lowest DCG) --html shows, each with "
           "its top 5 results");
@@ -246,6 +252,13 @@ CommonOptions CommonOptionsFromFlags() {
   return o;
 }
 
+RenderOptions RenderOptionsFromFlags() {
+  RenderOptions o;
+  o.common = CommonOptionsFromFlags();
+  o.thumbnail = absl::GetFlag(FLAGS_thumbnail);
+  return o;
+}
+
 ListOptions ListOptionsFromFlags() {
   ListOptions o;
   o.common = CommonOptionsFromFlags();
@@ -280,6 +293,7 @@ QueryOptions QueryOptionsFromFlags() {
   o.ids_file = absl::GetFlag(FLAGS_ids);
   o.filters = absl::GetFlag(FLAGS_filter);
   o.payload = absl::GetFlag(FLAGS_payload);
+  o.html = absl::GetFlag(FLAGS_html);
   o.k = absl::GetFlag(FLAGS_k);
   o.exact = absl::GetFlag(FLAGS_exact);
   o.normalisation = absl::GetFlag(FLAGS_normalisation);

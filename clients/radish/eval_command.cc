@@ -8,7 +8,7 @@
 // index must hold (docs/baselines.md). --baseline LABEL=M.f32 evaluates
 // other matrices of the same models beside it, in the same tables, JSON lines
 // and plot; --per_class adds the per-class table, --html the page of
-// html/eval_report.h (without thumbnails here: see RunEval).
+// html/eval_report.h (thumbnails from the extractor: see RunEval).
 //
 // Exit status: 0 done; 1 an input could not be read or is invalid (malformed
 // class file, unknown model, wrong matrix size, NaN, a model not stored) or
@@ -35,6 +35,7 @@
 #include "clients/radish/eval/worst_queries.h"
 #include "clients/radish/html/eval_report.h"
 #include "clients/radish/profile.h"
+#include "clients/radish/stored_thumbnail.h"
 
 namespace radish::cli {
 namespace {
@@ -173,9 +174,8 @@ absl::StatusOr<eval::DistanceMatrix> MatrixFromIndex(
 
 }  // namespace
 
-// Thumbnails: none yet. To show them, pass RenderEvalReportHtml a
-// ThumbnailSource that renders model `id` (the index item's payload "path"
-// through the extractor); the page builder caches one call per model.
+// Thumbnails on the --html page: each model's stored path (its payload)
+// drawn by radish-extractor; the page builder asks once per model.
 int RunEval(const EvalOptions& options, const Args& args, const CommandIo& io) {
   const std::string& cla_path = options.cla;
   const std::string& models_path = options.models;
@@ -328,9 +328,23 @@ int RunEval(const EvalOptions& options, const Args& args, const CommandIo& io) {
     report.results = results;
     report.worst =
         eval::WorstQueries(*ev, *matrix, *cla, models, options.worst);
-    report.no_thumbnails_reason =
-        "thumbnails need an extractor (not wired into radish eval yet)";
-    absl::Status s = WriteEvalReportHtml(report, options.html);
+    // Thumbnails are drawn from the index's stored paths, so only when the
+    // index gave the distances: a --from_matrix file may not be the index's.
+    const ServiceOptions& services = options.common.services;
+    IndexClient index = MakeIndexClient(services);
+    ExtractorClient extractor(services.extractor, CallDeadline(services),
+                              services.security);
+    ThumbnailSource thumbnails = nullptr;
+    if (matrix_in.empty()) {
+      thumbnails = [&](std::string_view id) {
+        return StoredThumbnailPng(extractor, index, std::string(id));
+      };
+    } else {
+      report.no_thumbnails_reason =
+          "no thumbnails: the distances come from --from_matrix, not from "
+          "radish-index's stored models";
+    }
+    absl::Status s = WriteEvalReportHtml(report, options.html, thumbnails);
     if (!s.ok()) return Fail(io, "eval", std::string(s.message()), 1);
   }
   if (options.common.json) {

@@ -77,6 +77,16 @@ struct QueryOptions {
   // values; different keys must all match.
   std::vector<std::string> filters;
   bool payload = false;  // --payload: print each result's metadata
+  // --html: also write this self-contained page of thumbnails (the query's
+  // and its hits', from their stored paths); "" none.
+  std::string html;
+};
+
+struct RenderOptions {
+  CommonOptions common;
+  // --thumbnail: one shaded picture a mesh (RenderThumbnail) instead of the
+  // descriptor's views.
+  bool thumbnail = false;
 };
 
 struct ListOptions {

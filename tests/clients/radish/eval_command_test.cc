@@ -150,7 +150,8 @@ TEST(EvalCommand, HtmlReportOnTheRealBaselines) {
   EXPECT_THAT(text, HasSubstr("<svg "));
   EXPECT_THAT(text, HasSubstr("shapesph (AP 0.414)"));
   EXPECT_THAT(text, HasSubstr("300 models"));
-  EXPECT_THAT(text, HasSubstr("thumbnails need an extractor"));
+  EXPECT_THAT(
+      text, HasSubstr("no thumbnails: the distances come from --from_matrix"));
   size_t queries = 0;
   for (size_t i = text.find("<div class=\"query\">"); i != std::string::npos;
        i = text.find("<div class=\"query\">", i + 1)) {
