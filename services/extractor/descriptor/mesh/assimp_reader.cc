@@ -7,7 +7,10 @@
 #include <limits>
 #include <string>
 
+#include "absl/strings/ascii.h"
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "services/extractor/descriptor/mesh/text_scan.h"
 #include "spdlog/spdlog.h"
 
 namespace radish {
@@ -97,12 +100,38 @@ class SceneFlattener {
   uint64_t ignored_ = 0;
 };
 
+// assimp's DXF reader stops at the end of the bytes wherever they end and
+// keeps the faces read so far, so a cut file would read as fewer faces. An
+// ASCII DXF ends with the group "0" / "EOF"; one without it is refused.
+absl::Status CheckDxfEnd(absl::string_view bytes) {
+  const auto last_line = [&bytes]() {
+    const absl::string_view trimmed = absl::StripTrailingAsciiWhitespace(bytes);
+    const size_t newline = trimmed.find_last_of('\n');
+    const absl::string_view line = newline == absl::string_view::npos
+                                       ? trimmed
+                                       : trimmed.substr(newline + 1);
+    bytes = trimmed.substr(0, trimmed.size() - line.size());
+    return absl::StripAsciiWhitespace(line);
+  };
+  const absl::string_view eof = last_line();
+  const absl::string_view code = last_line();
+  if (eof != "EOF" || code != "0") {
+    return absl::InvalidArgumentError(
+        "the DXF does not end with its EOF group (\"0\" then \"EOF\"): the "
+        "file is cut short");
+  }
+  return absl::OkStatus();
+}
+
 }  // namespace
 
 absl::StatusOr<Mesh> ReadWithAssimp(std::string_view bytes,
                                     std::string_view extension,
                                     const MeshLimits& limits,
                                     std::string_view subject) {
+  if (absl::EqualsIgnoreCase(AsAbsl(extension), "dxf")) {
+    if (absl::Status s = CheckDxfEnd(AsAbsl(bytes)); !s.ok()) return s;
+  }
   Assimp::Importer importer;
   const std::string hint(extension);
   const aiScene* scene = importer.ReadFileFromMemory(

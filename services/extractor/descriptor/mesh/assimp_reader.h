@@ -12,8 +12,15 @@
 // the file's.
 //
 // Refused with a reason (InvalidArgumentError; the caller names the file):
-// what assimp cannot import (its message), a scene with no triangles, and a
-// scene over limits.max_faces triangles. Thread-safe: one importer a call.
+// what assimp cannot import (its message), a scene with no triangles, a
+// scene over limits.max_faces triangles, and a DXF that does not end with its
+// EOF group (assimp would read a cut one as fewer faces). Thread-safe: one
+// importer a call.
+//
+// assimp converts to its frame (right-handed, Y up), and radish keeps that:
+// COLLADA with up_axis Z_UP, 3DS and DXF (Z up) are turned by
+// (x, y, z) -> (x, z, -y); DirectX .x (left-handed) has z negated and every
+// face's winding reversed; FBX and 3MF keep the file's coordinates.
 #ifndef RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_MESH_ASSIMP_READER_H_
 #define RADISH_SERVICES_EXTRACTOR_DESCRIPTOR_MESH_ASSIMP_READER_H_
 

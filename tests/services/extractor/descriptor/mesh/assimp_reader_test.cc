@@ -1,7 +1,8 @@
 // The formats read through assimp, from files the test writes: COLLADA with
 // two instances of one mesh under different node transforms (and a lines
 // primitive to ignore), a 3MF package (a zip the test assembles) whose build
-// item moves its object, and what assimp cannot read.
+// item moves its object, the frames assimp converts into (COLLADA Z_UP turned
+// to Y up, 3MF as written), and what assimp cannot read.
 #include "services/extractor/descriptor/mesh/assimp_reader.h"
 
 #include <zlib.h>
@@ -183,6 +184,44 @@ TEST(AssimpReader, ColladaInstancesAreFlattenedWithTheirTransforms) {
   absl::StatusOr<Mesh> via_table = ReadMesh(TwoInstancesDae(), o);
   ASSERT_TRUE(via_table.ok()) << via_table.status();
   EXPECT_EQ(via_table->triangles.size(), 4u);
+}
+
+double Min(const Mesh& m, int axis) {
+  double low = 1e300;
+  for (const Vec3& v : m.vertices) low = std::min(low, v[axis]);
+  return low;
+}
+double Max(const Mesh& m, int axis) {
+  double high = -1e300;
+  for (const Vec3& v : m.vertices) high = std::max(high, v[axis]);
+  return high;
+}
+
+TEST(AssimpReader, ColladaZUpIsTurnedIntoAssimpsYUp) {
+  // The quads lie in z = 0 of the file; (x, y, z) -> (x, z, -y) puts them
+  // in y = 0, the second instance (scale 2) down to z = -2.
+  absl::StatusOr<Mesh> m = ReadWithAssimp(TwoInstancesDae(), "dae", {}, "t");
+  ASSERT_TRUE(m.ok()) << m.status();
+  EXPECT_EQ(Min(*m, 1), 0);
+  EXPECT_EQ(Max(*m, 1), 0);
+  EXPECT_EQ(Min(*m, 2), -2);
+  EXPECT_EQ(Max(*m, 2), 0);
+  std::string y_up = TwoInstancesDae();
+  y_up.replace(y_up.find("Z_UP"), 4, "Y_UP");
+  m = ReadWithAssimp(y_up, "dae", {}, "t");
+  ASSERT_TRUE(m.ok()) << m.status();
+  EXPECT_EQ(Min(*m, 2), 0);
+  EXPECT_EQ(Max(*m, 2), 0);
+  EXPECT_EQ(Max(*m, 1), 2);
+}
+
+TEST(AssimpReader, ThreeMfKeepsTheFilesFrame) {
+  absl::StatusOr<Mesh> m = ReadWithAssimp(TetrahedronThreeMf(), "3mf", {}, "t");
+  ASSERT_TRUE(m.ok()) << m.status();
+  for (int axis : {1, 2}) {
+    EXPECT_NEAR(Min(*m, axis), 0, 1e-9);
+    EXPECT_NEAR(Max(*m, axis), 1, 1e-9);
+  }
 }
 
 TEST(AssimpReader, ThreeMfBuildItemsMoveTheirObjects) {

@@ -1,0 +1,232 @@
+#include "tests/testing/assimp_format_writers.h"
+
+#include <algorithm>
+#include <cstring>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+
+namespace radish::testing {
+namespace {
+
+template <typename T>
+void Append(std::string& out, T value) {
+  char buf[sizeof(T)];
+  std::memcpy(buf, &value, sizeof(T));
+  out.append(buf, sizeof(T));
+}
+
+// A 3DS chunk: id, length including this 6-byte header, then `body`.
+std::string Chunk(uint16_t id, const std::string& body) {
+  std::string out;
+  Append<uint16_t>(out, id);
+  Append<uint32_t>(out, static_cast<uint32_t>(6 + body.size()));
+  return out + body;
+}
+
+// Corners of every face as triangles (fans).
+std::vector<Triangle> Fans(const PolygonMesh& m) {
+  std::vector<Triangle> out;
+  for (const auto& f : m.faces) {
+    for (size_t i = 1; i + 1 < f.size(); ++i)
+      out.push_back({f[0], f[i], f[i + 1]});
+  }
+  return out;
+}
+
+}  // namespace
+
+PolygonMesh PolygonsOf(const Mesh& mesh) {
+  PolygonMesh out;
+  out.vertices = mesh.vertices;
+  out.faces.reserve(mesh.triangles.size());
+  for (const Triangle& t : mesh.triangles)
+    out.faces.push_back({t[0], t[1], t[2]});
+  return out;
+}
+
+std::string WriteFbxAscii(const PolygonMesh& m, const ScaleTranslate& node) {
+  std::string vertices, indices;
+  for (const Vec3& v : m.vertices) {
+    absl::StrAppendFormat(&vertices, "%s%.9g,%.9g,%.9g",
+                          vertices.empty() ? "" : ",", v.x, v.y, v.z);
+  }
+  size_t index_count = 0;
+  for (const auto& f : m.faces) {
+    for (size_t i = 0; i < f.size(); ++i) {
+      // The last corner of a polygon is written as -(index + 1).
+      const int64_t value =
+          i + 1 == f.size() ? -int64_t{f[i]} - 1 : int64_t{f[i]};
+      absl::StrAppend(&indices, index_count++ == 0 ? "" : ",", value);
+    }
+  }
+  return absl::StrFormat(
+      R"(; FBX 7.4.0 project file
+; written by radish tests
+FBXHeaderExtension:  {
+	FBXHeaderVersion: 1003
+	FBXVersion: 7400
+	Creator: "radish tests"
+}
+GlobalSettings:  {
+	Version: 1000
+	Properties70:  {
+		P: "UnitScaleFactor", "double", "Number", "",1
+	}
+}
+Definitions:  {
+	Version: 100
+	Count: 2
+	ObjectType: "Model" {
+		Count: 1
+	}
+	ObjectType: "Geometry" {
+		Count: 1
+	}
+}
+Objects:  {
+	Geometry: 1000, "Geometry::mesh", "Mesh" {
+		Vertices: *%d {
+			a: %s
+		}
+		PolygonVertexIndex: *%d {
+			a: %s
+		}
+		GeometryVersion: 124
+	}
+	Model: 2000, "Model::mesh", "Mesh" {
+		Version: 232
+		Properties70:  {
+			P: "Lcl Translation", "Lcl Translation", "", "A",%.9g,%.9g,%.9g
+			P: "Lcl Scaling", "Lcl Scaling", "", "A",%.9g,%.9g,%.9g
+		}
+		Shading: T
+		Culling: "CullingOff"
+	}
+}
+Connections:  {
+	C: "OO",2000,0
+	C: "OO",1000,2000
+}
+)",
+      3 * m.vertices.size(), vertices, index_count, indices, node.translation.x,
+      node.translation.y, node.translation.z, node.scale.x, node.scale.y,
+      node.scale.z);
+}
+
+std::string Write3ds(const PolygonMesh& m) {
+  const std::vector<Triangle> triangles = Fans(m);
+  std::string objects;
+  size_t next = 0;
+  int object = 0;
+  while (next < triangles.size()) {
+    // One object: faces until its uint16 vertex or face count would overflow.
+    std::unordered_map<uint32_t, uint16_t> local;
+    std::vector<Vec3> vertices;
+    std::string faces;
+    uint16_t face_count = 0;
+    for (; next < triangles.size() && face_count < 0xffff; ++next) {
+      const Triangle& t = triangles[next];
+      size_t fresh = 0;
+      for (uint32_t v : t) fresh += local.count(v) == 0 ? 1 : 0;
+      if (vertices.size() + fresh > 0xffff) break;
+      for (uint32_t v : t) {
+        auto [it, added] = local.emplace(v, vertices.size());
+        if (added) vertices.push_back(m.vertices[v]);
+        Append<uint16_t>(faces, it->second);
+      }
+      Append<uint16_t>(faces, 0);  // edge and wrap flags
+      ++face_count;
+    }
+    std::string points;
+    Append<uint16_t>(points, static_cast<uint16_t>(vertices.size()));
+    for (const Vec3& v : vertices) {
+      Append<float>(points, static_cast<float>(v.x));
+      Append<float>(points, static_cast<float>(v.y));
+      Append<float>(points, static_cast<float>(v.z));
+    }
+    std::string face_list;
+    Append<uint16_t>(face_list, face_count);
+    face_list += faces;
+    const std::string trimesh =
+        Chunk(0x4100, Chunk(0x4110, points) + Chunk(0x4120, face_list));
+    const std::string name = absl::StrCat("obj", object++);
+    objects +=
+        Chunk(0x4000, std::string(name.c_str(), name.size() + 1) + trimesh);
+  }
+  std::string version;
+  Append<uint32_t>(version, 3);
+  return Chunk(0x4D4D, Chunk(0x0002, version) + Chunk(0x3D3D, objects));
+}
+
+std::string WriteDirectX(const PolygonMesh& m, const ScaleTranslate& frame) {
+  std::vector<std::string> vertices, faces;
+  for (const Vec3& v : m.vertices) {
+    vertices.push_back(absl::StrFormat("%.9g;%.9g;%.9g;", v.x, v.y, v.z));
+  }
+  for (const auto& f : m.faces) {
+    faces.push_back(absl::StrCat(f.size(), ";", absl::StrJoin(f, ","), ";"));
+  }
+  // ", " and not ",": assimp's parser reads "2,0" as 2.0 (a decimal comma).
+  const Vec3& s = frame.scale;
+  const Vec3& t = frame.translation;
+  return absl::StrFormat(
+      R"(xof 0303txt 0032
+// written by radish tests
+Frame node {
+  FrameTransformMatrix {
+    %.9g, 0, 0, 0,
+    0, %.9g, 0, 0,
+    0, 0, %.9g, 0,
+    %.9g, %.9g, %.9g, 1;;
+  }
+  Mesh mesh {
+    %d;
+    %s;
+    %d;
+    %s;
+  }
+}
+)",
+      s.x, s.y, s.z, t.x, t.y, t.z, vertices.size(),
+      absl::StrJoin(vertices, ",\n    "), faces.size(),
+      absl::StrJoin(faces, ",\n    "));
+}
+
+std::string WriteDxf(const PolygonMesh& m,
+                     const std::vector<std::array<Vec3, 2>>& lines) {
+  std::string out = "0\nSECTION\n2\nENTITIES\n";
+  // Group codes 10/20/30 + corner: the corner's x, y, z.
+  const auto corner = [&out](int i, const Vec3& v) {
+    absl::StrAppendFormat(&out, "%d\n%.9g\n%d\n%.9g\n%d\n%.9g\n", 10 + i, v.x,
+                          20 + i, v.y, 30 + i, v.z);
+  };
+  for (const auto& f : m.faces) {
+    std::vector<std::vector<uint32_t>> pieces;
+    if (f.size() <= 4) {
+      pieces.push_back(f);
+    } else {
+      for (size_t i = 1; i + 1 < f.size(); ++i) {
+        pieces.push_back({f[0], f[i], f[i + 1]});
+      }
+    }
+    for (const auto& p : pieces) {
+      out += "0\n3DFACE\n8\n0\n";
+      for (int i = 0; i < 4; ++i) {
+        corner(i, m.vertices[p[std::min<size_t>(i, p.size() - 1)]]);
+      }
+    }
+  }
+  for (const auto& [a, b] : lines) {
+    out += "0\nLINE\n8\n0\n";
+    corner(0, a);
+    corner(1, b);
+  }
+  return out + "0\nENDSEC\n0\nEOF\n";
+}
+
+}  // namespace radish::testing

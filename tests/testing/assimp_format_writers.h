@@ -1,0 +1,58 @@
+// Writers for the formats radish reads through assimp (assimp_reader.h) and
+// that mesh_writers.h does not cover: FBX 7.4 ASCII, 3DS (binary chunks),
+// DirectX .x text and DXF ASCII, for tests and benchmarks that generate their
+// own files. Each writes polygons as given (no triangulation) and, where the
+// format has one, a node transform, so tests can check what assimp applies.
+// Coordinates are written with %.9g (float32 exactly, what assimp keeps);
+// 3DS stores float32.
+#ifndef RADISH_TESTS_TESTING_ASSIMP_FORMAT_WRITERS_H_
+#define RADISH_TESTS_TESTING_ASSIMP_FORMAT_WRITERS_H_
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "services/extractor/descriptor/mesh/mesh.h"
+
+namespace radish::testing {
+
+// Faces of three or more corners, as a file lists them.
+struct PolygonMesh {
+  std::vector<Vec3> vertices;
+  std::vector<std::vector<uint32_t>> faces;
+};
+PolygonMesh PolygonsOf(const Mesh& mesh);
+
+// p -> scale * p + translation, per axis.
+struct ScaleTranslate {
+  Vec3 scale{1, 1, 1};
+  Vec3 translation{0, 0, 0};
+};
+
+// One Model (the transform as Lcl Translation / Lcl Scaling) holding one
+// Mesh Geometry: Vertices and PolygonVertexIndex, a polygon's last index
+// written as -(i + 1).
+std::string WriteFbxAscii(const PolygonMesh& mesh,
+                          const ScaleTranslate& node = {});
+
+// MAIN3DS > EDIT3DS > EDIT_OBJECT > OBJ_TRIMESH > vertices, faces. 3DS
+// counts in uint16 and has only triangles: polygons are fan-triangulated and
+// a mesh over 65535 vertices or faces is split into several objects.
+std::string Write3ds(const PolygonMesh& mesh);
+
+// `xof 0303txt 0032`: one Frame whose FrameTransformMatrix is the transform
+// (Direct3D's row-vector layout, translation in the last row) holding one
+// Mesh of the vertices and faces.
+std::string WriteDirectX(const PolygonMesh& mesh,
+                         const ScaleTranslate& frame = {});
+
+// ENTITIES of one 3DFACE per face (a triangle repeats its third corner;
+// faces over 4 corners are fan-triangulated) and one LINE per entry of
+// `lines`.
+std::string WriteDxf(const PolygonMesh& mesh,
+                     const std::vector<std::array<Vec3, 2>>& lines = {});
+
+}  // namespace radish::testing
+
+#endif  // RADISH_TESTS_TESTING_ASSIMP_FORMAT_WRITERS_H_
