@@ -66,6 +66,8 @@ add_dependencies(load_gen radish-index)
 add_executable(feature_dump feature_dump.cc)
 target_link_libraries(feature_dump PRIVATE radish_descriptor absl::flags_parse absl::strings)
 
-# mesh_read_bench: OFF read time over a folder of meshes (issue 22).
+# mesh_read_bench: read time per format and reader over a folder of meshes
+# (issues 22 and 20; docs/performance.md, Reading other formats).
 add_executable(mesh_read_bench mesh_read_bench.cc)
-target_link_libraries(mesh_read_bench PRIVATE radish_testing absl::flags_parse)
+target_link_libraries(mesh_read_bench PRIVATE radish_testing radish_bench_util
+  absl::flags_parse absl::strings absl::str_format)
