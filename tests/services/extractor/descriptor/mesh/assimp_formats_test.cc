@@ -137,6 +137,18 @@ TEST(AssimpFormats, DirectXFrameMatrixAppliesAndZIsMirroredIntoRightHanded) {
             Canonical(Expected(m, to_world, /*reverse=*/true)));
 }
 
+TEST(AssimpFormats, DirectXMatrixOfBareIntegersIsRefusedNotMisread) {
+  // assimp reads "2,0" as 2.0 (a decimal comma): the 16 numbers run short.
+  std::string x = testing::WriteDirectX(QuadAndTriangle(), kNode);
+  const size_t start = x.find("FrameTransformMatrix {") + 22;
+  const size_t end = x.find(";;", start);
+  x.replace(start, end - start, "2,0,0,0,0,3,0,0,0,0,1,0,10,20,30,1");
+  absl::StatusOr<Mesh> m = ReadMesh(x, Named("bare.x"));
+  EXPECT_EQ(m.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(m.status().message()),
+              HasSubstr("assimp cannot read it"));
+}
+
 TEST(AssimpFormats, DxfFacesAreReadAndLinesDroppedWithOneWarning) {
   const PolygonMesh m = QuadAndTriangle();
   testing::CapturedLog log;
