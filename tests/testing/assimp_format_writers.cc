@@ -49,7 +49,8 @@ PolygonMesh PolygonsOf(const Mesh& mesh) {
   return out;
 }
 
-std::string WriteFbxAscii(const PolygonMesh& m, const ScaleTranslate& node) {
+std::string WriteFbxAscii(const PolygonMesh& m,
+                          const std::vector<FbxModel>& chain) {
   std::string vertices, indices;
   for (const Vec3& v : m.vertices) {
     absl::StrAppendFormat(&vertices, "%s%.9g,%.9g,%.9g",
@@ -63,6 +64,32 @@ std::string WriteFbxAscii(const PolygonMesh& m, const ScaleTranslate& node) {
           i + 1 == f.size() ? -int64_t{f[i]} - 1 : int64_t{f[i]};
       absl::StrAppend(&indices, index_count++ == 0 ? "" : ",", value);
     }
+  }
+  // Models are objects 2000, 2001, ...; the geometry is 1000.
+  std::string models, connections;
+  for (size_t i = 0; i < chain.size(); ++i) {
+    const Vec3& t = chain[i].transform.translation;
+    const Vec3& r = chain[i].rotation_degrees;
+    const Vec3& s = chain[i].transform.scale;
+    absl::StrAppendFormat(&models, R"(	Model: %d, "Model::node%d", "Mesh" {
+		Version: 232
+		Properties70:  {
+			P: "Lcl Translation", "Lcl Translation", "", "A",%.9g,%.9g,%.9g
+			P: "Lcl Rotation", "Lcl Rotation", "", "A",%.9g,%.9g,%.9g
+			P: "Lcl Scaling", "Lcl Scaling", "", "A",%.9g,%.9g,%.9g
+		}
+		Shading: T
+		Culling: "CullingOff"
+	}
+)",
+                          2000 + i, i, t.x, t.y, t.z, r.x, r.y, r.z, s.x, s.y,
+                          s.z);
+    absl::StrAppendFormat(&connections, "\tC: \"OO\",%d,%d\n", 2000 + i,
+                          i == 0 ? 0 : 2000 + i - 1);
+  }
+  if (!chain.empty()) {
+    absl::StrAppendFormat(&connections, "\tC: \"OO\",1000,%d\n",
+                          2000 + chain.size() - 1);
   }
   return absl::StrFormat(
       R"(; FBX 7.4.0 project file
@@ -80,9 +107,9 @@ GlobalSettings:  {
 }
 Definitions:  {
 	Version: 100
-	Count: 2
+	Count: %d
 	ObjectType: "Model" {
-		Count: 1
+		Count: %d
 	}
 	ObjectType: "Geometry" {
 		Count: 1
@@ -98,27 +125,30 @@ Objects:  {
 		}
 		GeometryVersion: 124
 	}
-	Model: 2000, "Model::mesh", "Mesh" {
-		Version: 232
-		Properties70:  {
-			P: "Lcl Translation", "Lcl Translation", "", "A",%.9g,%.9g,%.9g
-			P: "Lcl Scaling", "Lcl Scaling", "", "A",%.9g,%.9g,%.9g
-		}
-		Shading: T
-		Culling: "CullingOff"
-	}
-}
+%s}
 Connections:  {
-	C: "OO",2000,0
-	C: "OO",1000,2000
-}
+%s}
 )",
-      3 * m.vertices.size(), vertices, index_count, indices, node.translation.x,
-      node.translation.y, node.translation.z, node.scale.x, node.scale.y,
-      node.scale.z);
+      chain.size() + 1, chain.size(), 3 * m.vertices.size(), vertices,
+      index_count, indices, models, connections);
 }
 
-std::string Write3ds(const PolygonMesh& m) {
+std::string WriteFbxAscii(const PolygonMesh& m, const ScaleTranslate& node) {
+  return WriteFbxAscii(m, std::vector<FbxModel>{{node, {0, 0, 0}}});
+}
+
+std::string Write3ds(const PolygonMesh& m, const ScaleTranslate* mesh_matrix) {
+  std::string matrix;
+  if (mesh_matrix != nullptr) {
+    // Rows of the 3x3 part, then the translation.
+    const Vec3& s = mesh_matrix->scale;
+    const Vec3& t = mesh_matrix->translation;
+    for (double value :
+         {s.x, 0.0, 0.0, 0.0, s.y, 0.0, 0.0, 0.0, s.z, t.x, t.y, t.z}) {
+      Append<float>(matrix, static_cast<float>(value));
+    }
+    matrix = Chunk(0x4160, matrix);
+  }
   const std::vector<Triangle> triangles = Fans(m);
   std::string objects;
   size_t next = 0;
@@ -152,8 +182,8 @@ std::string Write3ds(const PolygonMesh& m) {
     std::string face_list;
     Append<uint16_t>(face_list, face_count);
     face_list += faces;
-    const std::string trimesh =
-        Chunk(0x4100, Chunk(0x4110, points) + Chunk(0x4120, face_list));
+    const std::string trimesh = Chunk(
+        0x4100, Chunk(0x4110, points) + matrix + Chunk(0x4120, face_list));
     const std::string name = absl::StrCat("obj", object++);
     objects +=
         Chunk(0x4000, std::string(name.c_str(), name.size() + 1) + trimesh);

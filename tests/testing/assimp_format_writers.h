@@ -30,16 +30,29 @@ struct ScaleTranslate {
   Vec3 translation{0, 0, 0};
 };
 
-// One Model (the transform as Lcl Translation / Lcl Scaling) holding one
-// Mesh Geometry: Vertices and PolygonVertexIndex, a polygon's last index
-// written as -(i + 1).
+// An FBX Model's transform: Lcl Translation, Lcl Rotation (degrees about x,
+// then y, then z: FBX's default order) and Lcl Scaling.
+struct FbxModel {
+  ScaleTranslate transform;
+  Vec3 rotation_degrees{0, 0, 0};
+};
+
+// A chain of Models, each the child of the one before (the first under the
+// scene's root), the last holding one Mesh Geometry: Vertices and
+// PolygonVertexIndex, a polygon's last index written as -(i + 1).
+std::string WriteFbxAscii(const PolygonMesh& mesh,
+                          const std::vector<FbxModel>& chain);
+// One Model with `node` as its translation and scaling.
 std::string WriteFbxAscii(const PolygonMesh& mesh,
                           const ScaleTranslate& node = {});
 
 // MAIN3DS > EDIT3DS > EDIT_OBJECT > OBJ_TRIMESH > vertices, faces. 3DS
 // counts in uint16 and has only triangles: polygons are fan-triangulated and
-// a mesh over 65535 vertices or faces is split into several objects.
-std::string Write3ds(const PolygonMesh& mesh);
+// a mesh over 65535 vertices or faces is split into several objects. With
+// `mesh_matrix`, each trimesh also has a MESH_MATRIX chunk (0x4160, the
+// object's local frame; its vertices stay in world coordinates, as 3DS has).
+std::string Write3ds(const PolygonMesh& mesh,
+                     const ScaleTranslate* mesh_matrix = nullptr);
 
 // `xof 0303txt 0032`: one Frame whose FrameTransformMatrix is the transform
 // (Direct3D's row-vector layout, translation in the last row) holding one

@@ -6,6 +6,7 @@
 // extension and by hint.
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <functional>
 #include <random>
 #include <string>
@@ -42,11 +43,19 @@ const ScaleTranslate kNode{{2, 3, 0.5}, {10, -20, 30}};
 using Corners = std::array<Vec3, 3>;
 
 // The triangles as corner positions, each turned to start at its least
-// corner (so the winding counts, not where a face starts), sorted.
-std::vector<std::array<double, 9>> Canonical(std::vector<Corners> triangles) {
+// corner (so the winding counts, not where a face starts), sorted. With a
+// `quantum`, coordinates are first rounded to its multiples (for transforms
+// that float32 cannot carry exactly).
+std::vector<std::array<double, 9>> Canonical(std::vector<Corners> triangles,
+                                             double quantum = 0) {
   const auto key = [](const Vec3& v) { return std::array{v.x, v.y, v.z}; };
   std::vector<std::array<double, 9>> out;
   for (Corners& c : triangles) {
+    if (quantum > 0) {
+      for (Vec3& v : c) {
+        for (int i = 0; i < 3; ++i) v[i] = std::round(v[i] / quantum) * quantum;
+      }
+    }
     const size_t first = std::min_element(c.begin(), c.end(),
                                           [&](const Vec3& a, const Vec3& b) {
                                             return key(a) < key(b);
@@ -101,12 +110,40 @@ TEST(AssimpFormats, FbxAppliesTheModelsTranslationAndScaling) {
             Canonical(Expected(m, [](Vec3 p) { return Moved(p, kNode); })));
 }
 
+TEST(AssimpFormats, FbxModelChainAppliesRotationAndTheParentsTransform) {
+  // The child: kNode's scaling and translation; its parent: a quarter turn
+  // about z, (x, y, z) -> (-y, x, z), then x + 100.
+  const PolygonMesh m = QuadAndTriangle();
+  const std::vector<testing::FbxModel> chain = {
+      {{{1, 1, 1}, {100, 0, 0}}, {0, 0, 90}}, {kNode, {0, 0, 0}}};
+  absl::StatusOr<Mesh> read =
+      ReadWithAssimp(testing::WriteFbxAscii(m, chain), "fbx", {}, "t");
+  ASSERT_TRUE(read.ok()) << read.status();
+  const auto to_world = [](Vec3 p) {
+    const Vec3 q = Moved(p, kNode);
+    return Vec3{100 - q.y, q.x, q.z};
+  };
+  EXPECT_EQ(Canonical(CornersOf(*read), 1e-4),
+            Canonical(Expected(m, to_world), 1e-4));
+}
+
 TEST(AssimpFormats, ThreeDsIsTurnedFromZUpToYUp) {
   const PolygonMesh m = QuadAndTriangle();
   absl::StatusOr<Mesh> read =
       ReadWithAssimp(testing::Write3ds(m), "3ds", {}, "t");
   ASSERT_TRUE(read.ok()) << read.status();
   EXPECT_EQ(Canonical(CornersOf(*read)), Canonical(Expected(m, ZUpToYUp)));
+}
+
+TEST(AssimpFormats, ThreeDsMeshMatrixLeavesWorldVerticesInPlace) {
+  // 3DS stores vertices in world coordinates; MESH_MATRIX is only the
+  // object's frame, which assimp undoes and applies again.
+  const PolygonMesh m = QuadAndTriangle();
+  absl::StatusOr<Mesh> read =
+      ReadWithAssimp(testing::Write3ds(m, &kNode), "3ds", {}, "t");
+  ASSERT_TRUE(read.ok()) << read.status();
+  EXPECT_EQ(Canonical(CornersOf(*read), 1e-4),
+            Canonical(Expected(m, ZUpToYUp), 1e-4));
 }
 
 TEST(AssimpFormats, ThreeDsOverUint16CountsIsWrittenAsSeveralObjects) {
