@@ -1,7 +1,8 @@
 # Test helpers: generated meshes, writers for every format, the shared data set.
 add_library(radish_testing STATIC mesh_factory.cc mesh_writers.cc
   assimp_format_writers.cc shared_data.cc)
-target_link_libraries(radish_testing PUBLIC radish_descriptor GTest::gtest)
+target_link_libraries(radish_testing PUBLIC radish_descriptor GTest::gtest
+  PRIVATE ZLIB::ZLIB)
 target_compile_definitions(radish_testing PUBLIC RADISH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # gRPC test helpers, for service and end-to-end tests.

@@ -1,5 +1,7 @@
 #include "tests/testing/assimp_format_writers.h"
 
+#include <zlib.h>
+
 #include <algorithm>
 #include <cstring>
 #include <string>
@@ -257,6 +259,123 @@ std::string WriteDxf(const PolygonMesh& m,
     corner(1, b);
   }
   return out + "0\nENDSEC\n0\nEOF\n";
+}
+
+namespace {
+
+// Raw deflate (no zlib header), as zip's method 8 stores it.
+std::string Deflate(const std::string& data) {
+  z_stream z{};
+  deflateInit2(&z, Z_BEST_COMPRESSION, Z_DEFLATED, -MAX_WBITS, 8,
+               Z_DEFAULT_STRATEGY);
+  std::string out(deflateBound(&z, data.size()), '\0');
+  z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(data.data()));
+  z.avail_in = static_cast<uInt>(data.size());
+  z.next_out = reinterpret_cast<Bytef*>(out.data());
+  z.avail_out = static_cast<uInt>(out.size());
+  deflate(&z, Z_FINISH);
+  out.resize(z.total_out);
+  deflateEnd(&z);
+  return out;
+}
+
+std::string Zip(const std::vector<std::pair<std::string, std::string>>& files,
+                bool deflate) {
+  std::string out, central;
+  for (const auto& [name, data] : files) {
+    const auto crc = static_cast<uint32_t>(
+        crc32(0, reinterpret_cast<const Bytef*>(data.data()), data.size()));
+    const std::string packed = deflate ? Deflate(data) : data;
+    const uint16_t method = deflate ? 8 : 0;
+    const auto offset = static_cast<uint32_t>(out.size());
+    const auto size = static_cast<uint32_t>(data.size());
+    const auto packed_size = static_cast<uint32_t>(packed.size());
+    const auto name_size = static_cast<uint16_t>(name.size());
+    // Local header: signature, version 2.0, no flags, the method, no time.
+    Append<uint32_t>(out, 0x04034b50);
+    for (uint16_t v :
+         {uint16_t{20}, uint16_t{0}, method, uint16_t{0}, uint16_t{0}}) {
+      Append<uint16_t>(out, v);
+    }
+    for (uint32_t v : {crc, packed_size, size}) Append<uint32_t>(out, v);
+    Append<uint16_t>(out, name_size);
+    Append<uint16_t>(out, 0);
+    out += name + packed;
+    // Its central directory entry.
+    Append<uint32_t>(central, 0x02014b50);
+    for (uint16_t v : {uint16_t{20}, uint16_t{20}, uint16_t{0}, method,
+                       uint16_t{0}, uint16_t{0}}) {
+      Append<uint16_t>(central, v);
+    }
+    for (uint32_t v : {crc, packed_size, size}) Append<uint32_t>(central, v);
+    for (uint16_t v :
+         {name_size, uint16_t{0}, uint16_t{0}, uint16_t{0}, uint16_t{0}}) {
+      Append<uint16_t>(central, v);
+    }
+    Append<uint32_t>(central, 0);  // external attributes
+    Append<uint32_t>(central, offset);
+    central += name;
+  }
+  const auto central_offset = static_cast<uint32_t>(out.size());
+  const auto count = static_cast<uint16_t>(files.size());
+  out += central;
+  Append<uint32_t>(out, 0x06054b50);
+  for (uint16_t v : {uint16_t{0}, uint16_t{0}, count, count}) {
+    Append<uint16_t>(out, v);
+  }
+  Append<uint32_t>(out, static_cast<uint32_t>(central.size()));
+  Append<uint32_t>(out, central_offset);
+  Append<uint16_t>(out, 0);
+  return out;
+}
+
+}  // namespace
+
+std::string StoredZip(
+    const std::vector<std::pair<std::string, std::string>>& files) {
+  return Zip(files, false);
+}
+
+std::string DeflatedZip(
+    const std::vector<std::pair<std::string, std::string>>& files) {
+  return Zip(files, true);
+}
+
+std::string Write3mf(const PolygonMesh& m, const ScaleTranslate& item,
+                     bool deflate) {
+  std::string model =
+      "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
+      "<model unit=\"millimeter\" xml:lang=\"en-US\" "
+      "xmlns=\"http://schemas.microsoft.com/3dmanufacturing/core/2015/02\">\n"
+      "<resources><object id=\"1\" type=\"model\"><mesh><vertices>\n";
+  for (const Vec3& v : m.vertices) {
+    absl::StrAppendFormat(
+        &model, "<vertex x=\"%.9g\" y=\"%.9g\" z=\"%.9g\"/>\n", v.x, v.y, v.z);
+  }
+  model += "</vertices><triangles>\n";
+  for (const Triangle& t : Fans(m)) {
+    absl::StrAppendFormat(&model, "<triangle v1=\"%d\" v2=\"%d\" v3=\"%d\"/>\n",
+                          t[0], t[1], t[2]);
+  }
+  const Vec3& s = item.scale;
+  const Vec3& t = item.translation;
+  absl::StrAppendFormat(&model,
+                        "</triangles></mesh></object></resources>\n"
+                        "<build><item objectid=\"1\" transform=\"%.9g 0 0 0 "
+                        "%.9g 0 0 0 %.9g %.9g %.9g %.9g\"/></build>\n"
+                        "</model>\n",
+                        s.x, s.y, s.z, t.x, t.y, t.z);
+  return Zip(
+      {
+          {"[Content_Types].xml",
+           R"(<?xml version="1.0" encoding="UTF-8"?>
+<Types xmlns="http://schemas.openxmlformats.org/package/2006/content-types"><Default Extension="rels" ContentType="application/vnd.openxmlformats-package.relationships+xml"/><Default Extension="model" ContentType="application/vnd.ms-package.3dmanufacturing-3dmodel+xml"/></Types>)"},
+          {"_rels/.rels",
+           R"(<?xml version="1.0" encoding="UTF-8"?>
+<Relationships xmlns="http://schemas.openxmlformats.org/package/2006/relationships"><Relationship Target="/3D/3dmodel.model" Id="rel0" Type="http://schemas.microsoft.com/3dmanufacturing/2013/01/3dmodel"/></Relationships>)"},
+          {"3D/3dmodel.model", model},
+      },
+      deflate);
 }
 
 }  // namespace radish::testing

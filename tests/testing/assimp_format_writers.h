@@ -1,8 +1,8 @@
 // Writers for the formats radish reads through assimp (assimp_reader.h) and
 // that mesh_writers.h does not cover: FBX 7.4 ASCII, 3DS (binary chunks),
-// DirectX .x text and DXF ASCII, for tests and benchmarks that generate their
-// own files. Each writes polygons as given (no triangulation) and, where the
-// format has one, a node transform, so tests can check what assimp applies.
+// DirectX .x text, DXF ASCII and 3MF, for tests and benchmarks that generate
+// their own files. Each writes polygons as given (no triangulation) and, where
+// the format has one, a node transform, so tests can check what assimp applies.
 // Coordinates are written with %.9g (float32 exactly, what assimp keeps);
 // 3DS stores float32.
 #ifndef RADISH_TESTS_TESTING_ASSIMP_FORMAT_WRITERS_H_
@@ -11,6 +11,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "services/extractor/descriptor/mesh/mesh.h"
@@ -65,6 +66,19 @@ std::string WriteDirectX(const PolygonMesh& mesh,
 // `lines`.
 std::string WriteDxf(const PolygonMesh& mesh,
                      const std::vector<std::array<Vec3, 2>>& lines = {});
+
+// A zip of `files` (name, bytes), stored without compression or deflated
+// (zlib), as 3MF packages are.
+std::string StoredZip(
+    const std::vector<std::pair<std::string, std::string>>& files);
+std::string DeflatedZip(
+    const std::vector<std::pair<std::string, std::string>>& files);
+
+// A 3MF package (content types, relationships, 3D/3dmodel.model) of one
+// object, its polygons fan-triangulated, placed by one build item whose
+// transform is `item`; a DeflatedZip when `deflate`, else a StoredZip.
+std::string Write3mf(const PolygonMesh& mesh, const ScaleTranslate& item = {},
+                     bool deflate = false);
 
 }  // namespace radish::testing
 

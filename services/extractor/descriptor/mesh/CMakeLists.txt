@@ -4,6 +4,7 @@
 add_library(radish_mesh STATIC
   mesh.cc
   assimp_reader.cc
+  assimp_zip_check.cc
   gltf_reader.cc
   gltf_scene.cc
   obj_reader.cc
@@ -16,7 +17,7 @@ add_library(radish_mesh STATIC
 target_link_libraries(radish_mesh
   PUBLIC radish_record absl::status absl::statusor absl::strings absl::time
   PRIVATE OpenMeshCore assimp::assimp absl::flat_hash_map absl::str_format
-  spdlog::spdlog)
+  spdlog::spdlog ZLIB::ZLIB)
 # glTF: tinygltf 2.7 is header-only (Debian's libtinygltf-dev, with
 # nlohmann-json3-dev); gltf_reader.cc compiles its implementation, so the
 # shared library the package also ships is not linked.

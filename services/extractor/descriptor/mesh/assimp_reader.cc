@@ -4,12 +4,14 @@
 #include <assimp/scene.h>
 
 #include <assimp/Importer.hpp>
+#include <exception>
 #include <limits>
 #include <string>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "services/extractor/descriptor/mesh/assimp_zip_check.h"
 #include "services/extractor/descriptor/mesh/text_scan.h"
 #include "spdlog/spdlog.h"
 
@@ -132,10 +134,23 @@ absl::StatusOr<Mesh> ReadWithAssimp(std::string_view bytes,
   if (absl::EqualsIgnoreCase(AsAbsl(extension), "dxf")) {
     if (absl::Status s = CheckDxfEnd(AsAbsl(bytes)); !s.ok()) return s;
   }
+  if (absl::EqualsIgnoreCase(AsAbsl(extension), "3mf")) {
+    if (absl::Status s = CheckThreeMfPackage(bytes, limits.max_bytes);
+        !s.ok()) {
+      return s;
+    }
+  }
   Assimp::Importer importer;
   const std::string hint(extension);
-  const aiScene* scene = importer.ReadFileFromMemory(
-      bytes.data(), bytes.size(), aiProcess_Triangulate, hint.c_str());
+  const aiScene* scene = nullptr;
+  try {
+    scene = importer.ReadFileFromMemory(bytes.data(), bytes.size(),
+                                        aiProcess_Triangulate, hint.c_str());
+  } catch (const std::exception& e) {
+    // assimp catches its own; this is for what its post-processing lets by.
+    return absl::InvalidArgumentError(
+        absl::StrCat("assimp cannot read it: ", e.what()));
+  }
   if (scene == nullptr || scene->mRootNode == nullptr) {
     return absl::InvalidArgumentError(
         absl::StrCat("assimp cannot read it: ", importer.GetErrorString()));

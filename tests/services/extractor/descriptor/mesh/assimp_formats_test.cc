@@ -1,4 +1,4 @@
-// FBX (ASCII 7.4), 3DS, DirectX .x and DXF through assimp, from files the
+// FBX (ASCII 7.4), 3DS, DirectX .x, DXF and 3MF through assimp, from files the
 // tests write (tests/testing/assimp_format_writers.h): the triangles read are
 // the ones written, after the node transform and assimp's change of frame
 // (assimp_reader.h); every cut of a file and random damage to it is refused
@@ -186,6 +186,55 @@ TEST(AssimpFormats, DirectXMatrixOfBareIntegersIsRefusedNotMisread) {
               HasSubstr("assimp cannot read it"));
 }
 
+TEST(AssimpFormats, ThreeMfBuildItemPlacesItsObjectInTheFilesFrame) {
+  const PolygonMesh m = QuadAndTriangle();
+  for (bool deflate : {false, true}) {
+    SCOPED_TRACE(deflate ? "deflated" : "stored");
+    absl::StatusOr<Mesh> read =
+        ReadWithAssimp(testing::Write3mf(m, kNode, deflate), "3mf", {}, "t");
+    ASSERT_TRUE(read.ok()) << read.status();
+    EXPECT_EQ(Canonical(CornersOf(*read)),
+              Canonical(Expected(m, [](Vec3 p) { return Moved(p, kNode); })));
+  }
+}
+
+TEST(AssimpFormats, ThreeMfEntryFailingItsCrcIsRefusedNotAborted) {
+  // assimp (Debian's, assertions on) would abort the process on it.
+  std::string stored = testing::Write3mf(QuadAndTriangle(), kNode);
+  stored[stored.find("<vertex x=\"1\"") + 10] = '7';
+  absl::StatusOr<Mesh> m = ReadMesh(stored, Named("crc.3mf"));
+  EXPECT_EQ(m.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(m.status().message()),
+              HasSubstr("entry \"3D/3dmodel.model\" fails its CRC-32 check"));
+  // A deflated entry whose compressed bytes are damaged: its CRC or its
+  // inflation fails.
+  std::string deflated = testing::Write3mf(QuadAndTriangle(), kNode, true);
+  const size_t model = deflated.find("3D/3dmodel.model") + 16;
+  deflated[model + 40] = static_cast<char>(deflated[model + 40] ^ 0x5a);
+  m = ReadMesh(deflated, Named("crc.3mf"));
+  EXPECT_EQ(m.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(m.status().message()), HasSubstr("3D/3dmodel.model"));
+}
+
+TEST(AssimpFormats, ThreeMfOverTheByteLimitOnceInflatedIsRefused) {
+  // 1000 copies of one quad deflate to a fraction of their text.
+  PolygonMesh m;
+  for (uint32_t i = 0; i < 1000; ++i) {
+    m.vertices.insert(m.vertices.end(),
+                      {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}});
+    m.faces.push_back({4 * i, 4 * i + 1, 4 * i + 2, 4 * i + 3});
+  }
+  const std::string zip = testing::Write3mf(m, kNode, /*deflate=*/true);
+  MeshLimits limits;
+  limits.max_bytes = 2 * zip.size();
+  absl::StatusOr<Mesh> read = ReadWithAssimp(zip, "3mf", limits, "t");
+  EXPECT_EQ(read.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(read.status().message()),
+              HasSubstr("inflates to over"));
+  limits.max_bytes = 100 * zip.size();
+  EXPECT_TRUE(ReadWithAssimp(zip, "3mf", limits, "t").ok());
+}
+
 TEST(AssimpFormats, DxfFacesAreReadAndLinesDroppedWithOneWarning) {
   const PolygonMesh m = QuadAndTriangle();
   testing::CapturedLog log;
@@ -213,7 +262,9 @@ std::vector<Written> EveryFormat() {
   return {{"fbx", testing::WriteFbxAscii(m, kNode)},
           {"3ds", testing::Write3ds(m)},
           {"x", testing::WriteDirectX(m, kNode)},
-          {"dxf", testing::WriteDxf(m, {{Vec3{0, 0, 0}, Vec3{1, 1, 1}}})}};
+          {"dxf", testing::WriteDxf(m, {{Vec3{0, 0, 0}, Vec3{1, 1, 1}}})},
+          {"3mf", testing::Write3mf(m, kNode)},
+          {"3mf", testing::Write3mf(m, kNode, /*deflate=*/true)}};
 }
 
 TEST(AssimpFormats, TheTablePicksAssimpByExtensionAndByHint) {
@@ -292,7 +343,8 @@ TEST(AssimpFormats, GarbageIsRefusedWithAssimpsReason) {
     EXPECT_EQ(m.status().code(), absl::StatusCode::kInvalidArgument);
     EXPECT_THAT(std::string(m.status().message()),
                 ::testing::AnyOf(HasSubstr("assimp cannot read it"),
-                                 HasSubstr("no triangles")));
+                                 HasSubstr("no triangles"),
+                                 HasSubstr("zip package is damaged")));
   }
 }
 

@@ -5,8 +5,6 @@
 // to Y up, 3MF as written), and what assimp cannot read.
 #include "services/extractor/descriptor/mesh/assimp_reader.h"
 
-#include <zlib.h>
-
 #include <algorithm>
 #include <cstdint>
 #include <string>
@@ -16,6 +14,7 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "services/extractor/descriptor/mesh/reader.h"
+#include "tests/testing/assimp_format_writers.h"
 
 namespace radish {
 namespace {
@@ -66,66 +65,6 @@ std::string TwoInstancesDae() {
 )";
 }
 
-// A zip of `files`, stored (no compression), as a 3MF package is.
-std::string StoredZip(
-    const std::vector<std::pair<std::string, std::string>>& files) {
-  std::string out, central;
-  auto u16 = [](std::string* s, uint16_t v) {
-    s->push_back(static_cast<char>(v & 0xff));
-    s->push_back(static_cast<char>(v >> 8));
-  };
-  auto u32 = [&](std::string* s, uint32_t v) {
-    u16(s, static_cast<uint16_t>(v & 0xffff));
-    u16(s, static_cast<uint16_t>(v >> 16));
-  };
-  for (const auto& [name, data] : files) {
-    const uint32_t crc = static_cast<uint32_t>(
-        crc32(0, reinterpret_cast<const Bytef*>(data.data()), data.size()));
-    const uint32_t offset = static_cast<uint32_t>(out.size());
-    u32(&out, 0x04034b50);
-    u16(&out, 20);
-    u16(&out, 0);
-    u16(&out, 0);
-    u16(&out, 0);
-    u16(&out, 0);
-    u32(&out, crc);
-    u32(&out, data.size());
-    u32(&out, data.size());
-    u16(&out, name.size());
-    u16(&out, 0);
-    out += name + data;
-    u32(&central, 0x02014b50);
-    u16(&central, 20);
-    u16(&central, 20);
-    u16(&central, 0);
-    u16(&central, 0);
-    u16(&central, 0);
-    u16(&central, 0);
-    u32(&central, crc);
-    u32(&central, data.size());
-    u32(&central, data.size());
-    u16(&central, name.size());
-    u16(&central, 0);
-    u16(&central, 0);
-    u16(&central, 0);
-    u16(&central, 0);
-    u32(&central, 0);
-    u32(&central, offset);
-    central += name;
-  }
-  const uint32_t central_offset = static_cast<uint32_t>(out.size());
-  out += central;
-  u32(&out, 0x06054b50);
-  u16(&out, 0);
-  u16(&out, 0);
-  u16(&out, files.size());
-  u16(&out, files.size());
-  u32(&out, central.size());
-  u32(&out, central_offset);
-  u16(&out, 0);
-  return out;
-}
-
 // A tetrahedron, moved by the build item's transform to x + 5.
 std::string TetrahedronThreeMf() {
   const std::string model = R"(<?xml version="1.0" encoding="UTF-8"?>
@@ -147,7 +86,7 @@ std::string TetrahedronThreeMf() {
   <build><item objectid="1" transform="1 0 0 0 1 0 0 0 1 5 0 0"/></build>
 </model>
 )";
-  return StoredZip({
+  return testing::StoredZip({
       {"[Content_Types].xml",
        R"(<?xml version="1.0" encoding="UTF-8"?>
 <Types xmlns="http://schemas.openxmlformats.org/package/2006/content-types"><Default Extension="rels" ContentType="application/vnd.openxmlformats-package.relationships+xml"/><Default Extension="model" ContentType="application/vnd.ms-package.3dmanufacturing-3dmodel+xml"/></Types>)"},
