@@ -7,15 +7,16 @@
 // Every .obj in DIR is read once (radish's OBJ reader) and written in memory
 // in each format of --format (a comma list, or "all") by the writers the
 // tests use (tests/testing/): OFF and OBJ at %.17g, binary STL (float32),
-// ASCII STL, GLB and glTF (a data: URI), COLLADA, FBX ASCII, 3DS, DirectX .x
-// and DXF. Then, one format at a time, every mesh is read --repeat times by
-// each reader of --reader (a comma list), the readers taking turns in each
-// round so that a shared machine's load falls on them alike:
+// ASCII STL, GLB and glTF (a data: URI), COLLADA, FBX ASCII, 3DS, DirectX .x,
+// DXF and 3MF (deflated). Then, one format at a time, every mesh is read
+// --repeat times by each reader of --reader (a comma list), the readers taking
+// turns in each round so that a shared machine's load falls on them alike:
 //   radish: ReadMesh with the format as hint, the reader radish's format
 //           table picks (its own for OFF, OBJ, STL; tinygltf for glTF;
 //           assimp for the rest), with its checks (ValidateMesh);
 //   assimp: ReadWithAssimp with the format as hint, then ValidateMesh, so
-//           both do the same checks.
+//           both do the same checks (for the formats radish reads through
+//           assimp the two are the same code).
 // Per format and reader: each mesh's best round; the median and p90 of those
 // over the meshes (ms), their total, MB/s and Mtriangles/s over the total;
 // meshes that failed, and meshes whose triangle count or surface area
@@ -86,6 +87,10 @@ constexpr BenchFormat kFormats[] = {
      }},
     {"dxf", "dxf",
      [](const Mesh& m) { return testing::WriteDxf(testing::PolygonsOf(m)); }},
+    {"3mf", "3mf",
+     [](const Mesh& m) {
+       return testing::Write3mf(testing::PolygonsOf(m), {}, /*deflate=*/true);
+     }},
 };
 
 // A reader the benchmark times: bytes and hint in, the checked mesh out.

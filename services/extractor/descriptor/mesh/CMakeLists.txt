@@ -3,6 +3,7 @@
 # tinygltf for glTF and assimp for COLLADA, 3MF, FBX, 3DS, .x and DXF.
 add_library(radish_mesh STATIC
   mesh.cc
+  assimp_collada_check.cc
   assimp_reader.cc
   assimp_zip_check.cc
   gltf_reader.cc

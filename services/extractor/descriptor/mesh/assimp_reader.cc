@@ -11,6 +11,7 @@
 #include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "services/extractor/descriptor/mesh/assimp_collada_check.h"
 #include "services/extractor/descriptor/mesh/assimp_zip_check.h"
 #include "services/extractor/descriptor/mesh/text_scan.h"
 #include "spdlog/spdlog.h"
@@ -133,6 +134,9 @@ absl::StatusOr<Mesh> ReadWithAssimp(std::string_view bytes,
                                     std::string_view subject) {
   if (absl::EqualsIgnoreCase(AsAbsl(extension), "dxf")) {
     if (absl::Status s = CheckDxfEnd(AsAbsl(bytes)); !s.ok()) return s;
+  }
+  if (absl::EqualsIgnoreCase(AsAbsl(extension), "dae")) {
+    if (absl::Status s = CheckColladaArrays(bytes); !s.ok()) return s;
   }
   if (absl::EqualsIgnoreCase(AsAbsl(extension), "3mf")) {
     if (absl::Status s = CheckThreeMfPackage(bytes, limits.max_bytes);

@@ -15,8 +15,9 @@
 // what assimp cannot import (its message), a scene with no triangles, a
 // scene over limits.max_faces triangles, a DXF that does not end with its
 // EOF group (assimp would read a cut one as fewer faces), and a 3MF package
-// that fails CheckThreeMfPackage (assimp_zip_check.h: what would abort the
-// process inside assimp). Thread-safe: one
+// that fails CheckThreeMfPackage and a COLLADA document that fails
+// CheckColladaArrays (assimp_zip_check.h, assimp_collada_check.h: what would
+// abort or crash the process inside assimp). Thread-safe: one
 // importer a call.
 //
 // assimp converts to its frame (right-handed, Y up), and radish keeps that:

@@ -8,3 +8,4 @@ radish_add_test(mesh_gltf_reader_test SOURCES gltf_reader_test.cc LIBS radish_de
 radish_add_test(mesh_assimp_reader_test SOURCES assimp_reader_test.cc LIBS radish_descriptor radish_testing spdlog::spdlog)
 radish_add_test(mesh_assimp_formats_test SOURCES assimp_formats_test.cc LIBS radish_descriptor radish_testing spdlog::spdlog)
 radish_add_test(mesh_assimp_zip_check_test SOURCES assimp_zip_check_test.cc LIBS radish_descriptor radish_testing)
+radish_add_test(mesh_assimp_collada_check_test SOURCES assimp_collada_check_test.cc LIBS radish_descriptor radish_testing)
