@@ -100,6 +100,28 @@ absl::Status CheckColladaArrays(std::string_view doc) {
       sizes[id] = *count;  // assimp reads `count` values
     }
   }
+  // assimp reads a <p> list with strtoul10 until the text ends: a character
+  // that is neither a digit nor a space stops it without advancing, and it
+  // appends zeros until memory runs out (found by fuzzing).
+  for (std::string_view open : {"<p>", "<p ", "<vcount>", "<v>", "<h>"}) {
+    for (size_t at = doc.find(open); at != std::string_view::npos;
+         at = doc.find(open, at + 1)) {
+      const size_t close = doc.find('>', at);
+      const size_t end = doc.find('<', close);
+      if (close == std::string_view::npos || end == std::string_view::npos) {
+        return absl::InvalidArgumentError("the COLLADA document is cut short");
+      }
+      for (size_t i = close + 1; i < end; ++i) {
+        if (!IsSpace(doc[i]) &&
+            !std::isdigit(static_cast<unsigned char>(doc[i]))) {
+          return absl::InvalidArgumentError(absl::StrCat(
+              "COLLADA ", std::string(open.substr(1, open.size() - 2)),
+              " index list holds '", std::string(1, doc[i]),
+              "', not only digits and spaces"));
+        }
+      }
+    }
+  }
   for (size_t at = doc.find("<accessor"); at != std::string_view::npos;
        at = doc.find("<accessor", at + 1)) {
     const size_t close = doc.find('>', at);

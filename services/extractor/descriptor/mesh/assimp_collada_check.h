@@ -4,8 +4,11 @@
 // more reads past the end of a vector, which crashes the process or reads
 // stray memory as coordinates (found by fuzzing). So every *_array element
 // must carry a count that its content holds, and every accessor must fit in
-// the array it names: offset + count x stride values. A light scan of the
-// text, not an XML parser: it looks at the start tags and the arrays' text.
+// the array it names: offset + count x stride values. And index lists (<p>,
+// <vcount>, <v>, <h>) must hold only digits and spaces: on any other
+// character assimp's reader loops, appending zeros until memory runs out.
+// A light scan of the text, not an XML parser: it looks at the start tags
+// and the text of arrays and index lists.
 //
 // InvalidArgumentError naming the array or accessor; OK for what it does
 // not recognise (assimp then decides).

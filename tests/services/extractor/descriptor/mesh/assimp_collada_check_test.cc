@@ -73,6 +73,17 @@ TEST(CheckColladaArrays, ArrayHoldingFewerValuesThanItsCountIsRefused) {
               HasSubstr("announces 9 values and holds 8"));
 }
 
+TEST(CheckColladaArrays, IndexListWithANonDigitIsRefused) {
+  // Fuzzing found "<p>0,1 2 </p>" making assimp 5.2 loop until memory ran
+  // out.
+  const std::string dae = With(TriangleDae(), "<p>0 1 2 </p>", "<p>0,1 2 </p>");
+  absl::Status s = CheckColladaArrays(dae);
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(s.message()), HasSubstr("p index list holds ','"));
+  EXPECT_EQ(ReadWithAssimp(dae, "dae", {}, "t").status().code(),
+            absl::StatusCode::kInvalidArgument);
+}
+
 TEST(CheckColladaArrays, UnreadableNumbersAreRefused) {
   EXPECT_EQ(
       CheckColladaArrays(With(TriangleDae(), "count=\"9\"", "count=\"9x\""))
