@@ -4,7 +4,9 @@
 # tinygltf for glTF and assimp for COLLADA, 3MF, FBX, 3DS, .x and DXF.
 add_library(radish_mesh STATIC
   mesh.cc
+  assimp_collada_check.cc
   assimp_reader.cc
+  assimp_zip_check.cc
   gltf_reader.cc
   gltf_scene.cc
   obj_reader.cc
@@ -19,7 +21,7 @@ add_library(radish_mesh STATIC
 target_link_libraries(radish_mesh
   PUBLIC radish_record absl::status absl::statusor absl::strings absl::time
   PRIVATE OpenMeshCore assimp::assimp absl::flat_hash_map absl::str_format
-  spdlog::spdlog)
+  spdlog::spdlog ZLIB::ZLIB)
 # glTF: tinygltf 2.7 is header-only (Debian's libtinygltf-dev, with
 # nlohmann-json3-dev); gltf_reader.cc compiles its implementation, so the
 # shared library the package also ships is not linked.
