@@ -31,7 +31,7 @@ inline std::string_view AsBytes(const uint8_t* data, size_t size) {
 // A refusal must be InvalidArgumentError with a non-empty message.
 void CheckRefusal(const absl::Status& status);
 
-// The reader contract above, for ReadObj, ReadStl and ReadMeshWithOpenMesh
+// The reader contract above, for ReadObj, ReadStl and ReadPly
 // (which do not run ValidateMesh themselves).
 void CheckReaderResult(const absl::StatusOr<Mesh>& mesh,
                        const MeshLimits& limits);
