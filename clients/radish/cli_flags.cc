@@ -162,8 +162,7 @@ ABSL_FLAG(std::vector<std::string>, baseline, {},
           "--models, --cla) evaluated beside the main result in every table, "
           "JSON line, plot and page, e.g. --baseline "
           "lightfield=baselines/lightfield-v1.8.f32,shapesph=baselines/"
-          "shapesph.f32 (one comma list: a second --baseline replaces the "
-          "first)");
+          "shapesph.f32 (or --baseline once for each)");
 ABSL_FLAG(bool, per_class, false,
           "eval: also the per-class table (class, size, NN, FT, ST, DCG; "
           "baselines beside), and per_class in the JSON");

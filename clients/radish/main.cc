@@ -85,6 +85,10 @@ int PrintHelp(const std::string& topic) {
 
 int main(int argc, char** argv) {
   radish::AcceptDashedFlagNames(argc, argv);
+  std::vector<std::string> joined = radish::JoinRepeatedListFlags(argc, argv);
+  std::vector<char*> joined_argv = radish::ArgvOf(joined);
+  argc = static_cast<int>(joined_argv.size());
+  argv = joined_argv.data();
   if (radish::AsksForVersion(argc, argv)) {
     std::cout << radish::VersionLine("radish") << "\n";
     return 0;

@@ -48,4 +48,4 @@ target_include_directories(radish_program_flags PRIVATE
   ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(radish_program_flags
   PUBLIC absl::status absl::strings
-  PRIVATE absl::flags absl::flags_reflection)
+  PRIVATE absl::flags absl::flags_reflection absl::flat_hash_map)

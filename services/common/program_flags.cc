@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstring>
 
+#include "absl/container/flat_hash_map.h"
 #include "absl/flags/commandlineflag.h"
 #include "absl/flags/reflection.h"
 #include "absl/strings/match.h"
@@ -95,6 +96,55 @@ std::vector<char*> WithoutHelpArguments(int argc, char** argv) {
     kept.push_back(argv[i]);
   }
   return kept;
+}
+
+std::vector<std::string> JoinRepeatedListFlags(int argc, char** argv) {
+  std::vector<std::string> out;
+  if (argc > 0) out.push_back(argv[0]);
+  absl::flat_hash_map<std::string, size_t> first_use;  // name -> index in out
+  bool positional_only = false;
+  for (int i = 1; i < argc; ++i) {
+    const absl::string_view a(argv[i]);
+    if (a == "--") positional_only = true;
+    const bool flag_like = !positional_only && a.size() > 2 && a[0] == '-';
+    if (!flag_like) {
+      out.emplace_back(a);
+      continue;
+    }
+    absl::string_view name = a.substr(a[1] == '-' ? 2 : 1);
+    std::optional<std::string> value;
+    if (const size_t eq = name.find('='); eq != absl::string_view::npos) {
+      value = std::string(name.substr(eq + 1));
+      name = name.substr(0, eq);
+    }
+    absl::CommandLineFlag* flag = absl::FindCommandLineFlag(name);
+    if (flag == nullptr || !flag->IsOfType<std::vector<std::string>>()) {
+      out.emplace_back(a);
+      continue;
+    }
+    if (!value) {
+      if (i + 1 >= argc) {  // no value: absl's error, unchanged
+        out.emplace_back(a);
+        continue;
+      }
+      value = argv[++i];
+    }
+    auto [it, first] = first_use.try_emplace(std::string(name), out.size());
+    if (first) {
+      out.push_back(absl::StrCat("--", name, "=", *value));
+    } else if (!value->empty()) {
+      std::string& joined = out[it->second];
+      if (joined.back() != '=') joined += ',';
+      joined += *value;
+    }
+  }
+  return out;
+}
+
+std::vector<char*> ArgvOf(std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  return argv;
 }
 
 absl::Status CheckFlagArguments(int argc, char** argv) {

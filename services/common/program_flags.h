@@ -32,6 +32,14 @@ bool AsksForHelp(int argc, char** argv);
 // absl has parsed the rest.
 std::vector<char*> WithoutHelpArguments(int argc, char** argv);
 
+// absl keeps only the last value of a repeated flag; for list flags
+// (std::vector<std::string>) every use counts here: `--filter a=1 --filter
+// b=2` becomes `--filter=a=1,b=2` at the first one's place. Returns the new
+// arguments (argv[0] and everything after a bare "--" as they are); ArgvOf
+// gives them as a char* vector for absl.
+std::vector<std::string> JoinRepeatedListFlags(int argc, char** argv);
+std::vector<char*> ArgvOf(std::vector<std::string>& args);
+
 // Every --flag of argv (up to a bare "--") names a defined flag and has a
 // value it accepts, so that a usage error gets exit code 2 and a message
 // naming the flag rather than absl's exit 1. InvalidArgumentError otherwise.

@@ -293,6 +293,20 @@ TEST_F(EvalErrors, SyntheticBaselinesStandBesideTheMain) {
   EXPECT_EQ((*r)[1].per_class[0].name, "A");
   EXPECT_EQ((*r)[1].per_class[0].mean.dcg, 1);
   EXPECT_EQ((*r)[1].skipped, 1);
+
+  // --baseline given twice: both stand beside the main result, in order.
+  ASSERT_EQ(Radish({"eval", "--cla", cla_, "--from_matrix", Temp("bad.f32"),
+                    "--baseline", "good=" + Temp("good.f32"), "--baseline",
+                    "again=" + Temp("bad.f32"), "--json"},
+                   &out),
+            0)
+      << out;
+  r = eval::ParseResultsJson(out);
+  ASSERT_TRUE(r.ok()) << r.status() << "\n" << out;
+  ASSERT_EQ(r->size(), 3u);
+  EXPECT_EQ((*r)[1].label, "good");
+  EXPECT_EQ((*r)[2].label, "again");
+  EXPECT_EQ((*r)[2].metrics.nn, 0);
 }
 
 TEST(EvalCommand, HelpShowsAnExample) {

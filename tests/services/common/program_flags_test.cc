@@ -9,6 +9,7 @@
 
 ABSL_FLAG(int, program_flags_test_count, 3, "a count, for the tests below");
 ABSL_FLAG(bool, program_flags_test_switch, false, "a switch");
+ABSL_FLAG(std::vector<std::string>, program_flags_test_list, {}, "a list");
 
 namespace radish {
 namespace {
@@ -56,6 +57,41 @@ TEST(WithoutHelpArguments, DropsWhatAsksForHelpSeesAndNothingElse) {
   EXPECT_THAT(std::vector<std::string>(kept.begin(), kept.end()),
               ElementsAre("prog", "query", "--k=3", "--", "--help"));
   EXPECT_FALSE(AsksForHelp(static_cast<int>(kept.size()), kept.data()));
+}
+
+TEST(JoinRepeatedListFlags, EveryUseOfAListFlagCountsAtTheFirstsPlace) {
+  Argv a({"prog", "eval", "--program_flags_test_list=a=1", "x.obj",
+          "--program_flags_test_count=4", "--program_flags_test_list", "b=2,c",
+          "--program_flags_test_count=5", "-program_flags_test_list=d", "--",
+          "--program_flags_test_list=e"});
+  std::vector<std::string> joined = JoinRepeatedListFlags(a.argc(), a.argv());
+  // Other flags stay as they are (absl keeps the last of them), and so does
+  // everything after "--".
+  EXPECT_THAT(joined, ElementsAre("prog", "eval",
+                                  "--program_flags_test_list=a=1,b=2,c,d",
+                                  "x.obj", "--program_flags_test_count=4",
+                                  "--program_flags_test_count=5", "--",
+                                  "--program_flags_test_list=e"));
+  std::vector<char*> argv = ArgvOf(joined);
+  ASSERT_EQ(argv.size(), joined.size());
+  EXPECT_STREQ(argv[2], "--program_flags_test_list=a=1,b=2,c,d");
+  EXPECT_TRUE(
+      CheckFlagArguments(static_cast<int>(argv.size()), argv.data()).ok());
+  EXPECT_THAT(absl::GetFlag(FLAGS_program_flags_test_list),
+              ElementsAre("a=1", "b=2", "c", "d"));
+}
+
+TEST(JoinRepeatedListFlags, LeavesOneUseEmptyValuesAndAMissingValueAlone) {
+  Argv once({"prog", "--program_flags_test_list", "a"});
+  EXPECT_THAT(JoinRepeatedListFlags(once.argc(), once.argv()),
+              ElementsAre("prog", "--program_flags_test_list=a"));
+  Argv empty(
+      {"prog", "--program_flags_test_list=", "--program_flags_test_list=b"});
+  EXPECT_THAT(JoinRepeatedListFlags(empty.argc(), empty.argv()),
+              ElementsAre("prog", "--program_flags_test_list=b"));
+  Argv missing({"prog", "--program_flags_test_list"});  // absl's error stays
+  EXPECT_THAT(JoinRepeatedListFlags(missing.argc(), missing.argv()),
+              ElementsAre("prog", "--program_flags_test_list"));
 }
 
 TEST(CheckFlagArguments, AcceptsDefinedFlagsInEverySpelling) {
