@@ -129,6 +129,7 @@ TEST(DescribeFlags, ShowsDefaultAndHelpOfNamedFlagsOnly) {
 TEST(FlagsDefinedUnder, FindsThisFilesFlags) {
   const std::vector<std::string> names = FlagsDefinedUnder({"tests/services/"});
   EXPECT_THAT(names, ElementsAre("program_flags_test_count",
+                                 "program_flags_test_list",
                                  "program_flags_test_switch"));
 }
 
