@@ -30,6 +30,7 @@ add_library(radish_index STATIC
   search/row_table.cc
   search/weighting.cc
   index.cc
+  index_bulk_load.cc
   index_impl.cc
   index_profile.cc
   index_search.cc

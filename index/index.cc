@@ -2,6 +2,7 @@
 
 #include <utility>
 
+#include "index/bulk_load.h"
 #include "index/index_impl.h"
 #include "index/index_testing.h"
 #include "index/storage/log_store.h"
@@ -74,6 +75,12 @@ absl::StatusOr<std::vector<SearchResult>> Index::SearchById(
 
 absl::Status Index::SetProfile(const IndexProfile& profile) {
   return impl_->SetProfile(profile);
+}
+
+absl::StatusOr<std::unique_ptr<BulkLoad>> Index::StartBulkLoad(
+    const BulkLoadOptions& options) {
+  if (absl::Status s = impl_->StartBulkLoad(); !s.ok()) return s;
+  return std::unique_ptr<BulkLoad>(new BulkLoad(impl_.get(), options));
 }
 
 absl::Status Index::RecomputeNormalisers() {

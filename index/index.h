@@ -50,6 +50,9 @@
 
 namespace radish::index {
 
+class BulkLoad;  // bulk_load.h
+struct BulkLoadOptions;
+
 struct IndexOptions {
   // The LocalBackend's options, which Open and Create hand it as they are.
   // background_rebuild also refreshes context radii in the background, over
@@ -110,6 +113,11 @@ struct IndexStats {
   uint64_t context_radii = 0;           // items with a cached context radius
   std::optional<IndexProfile> profile;  // nullopt until set or first filled
   BackendStats backend;                 // the pre-filter, memory and the store
+  // A bulk load (bulk_load.h) is in progress, and the records it stored.
+  bool bulk_loading = false;
+  uint64_t bulk_loaded = 0;
+  // Opening found a bulk load a crash interrupted and finished it.
+  bool interrupted_load_finished = false;
 };
 
 class Index {
@@ -162,6 +170,11 @@ class Index {
   // the index's for life. InvalidArgument for an invalid profile.
   absl::Status SetProfile(const IndexProfile& profile);
 
+  // Starts a bulk load (bulk_load.h): Unavailable while another runs.
+  // Searches and other writes are refused until its Commit.
+  absl::StatusOr<std::unique_ptr<BulkLoad>> StartBulkLoad(
+      const BulkLoadOptions& options);
+
   // Recomputes the global normalisers from scratch (clears `stale`).
   absl::Status RecomputeNormalisers();
   absl::Status Compact();
@@ -171,6 +184,7 @@ class Index {
 
  private:
   friend class IndexTesting;
+  friend class BulkLoad;
   class Impl;  // index_impl.h
 
   explicit Index(std::unique_ptr<Impl> impl);

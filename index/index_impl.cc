@@ -154,16 +154,17 @@ absl::Status Index::Impl::Load() {
     MutexLock l(&profile_mu_);
     profile_ = std::move(profile);
   }
-  if (!norm) return absl::OkStatus();
-  persisted_anchors_generation_ = norm->anchors_generation();
-  const Normalisers m = norm->value();
-  {
-    MutexLock l(&norm_mu_);
-    norm_ = std::move(norm);
+  if (norm) {
+    persisted_anchors_generation_ = norm->anchors_generation();
+    const Normalisers m = norm->value();
+    {
+      MutexLock l(&norm_mu_);
+      norm_ = std::move(norm);
+    }
+    // The backend's candidate space follows the loaded normalisers.
+    backend_->Rescale(m);
   }
-  // The backend's candidate space follows the loaded normalisers.
-  backend_->Rescale(m);
-  return absl::OkStatus();
+  return FinishInterruptedLoad();
 }
 
 std::optional<GlobalNormaliser> Index::Impl::NormaliserCopy() const {
@@ -234,6 +235,9 @@ absl::Status Index::Impl::CheckProfileTakes(
 absl::Status Index::Impl::SetProfile(const IndexProfile& profile) {
   if (absl::Status s = ValidateProfile(profile); !s.ok()) return s;
   MutexLock w(&write_mu_);
+  if (absl::Status s = CheckNotLoading("setting the profile"); !s.ok()) {
+    return s;
+  }
   const std::optional<IndexProfile> current = ProfileCopy();
   if (current == profile) {
     return profile_persisted_ ? absl::OkStatus()
@@ -270,6 +274,7 @@ absl::Status Index::Impl::Upsert(std::vector<DescriptorRecord> batch) {
                      " items exceeds the limit of ", options_.max_batch));
   }
   MutexLock w(&write_mu_);
+  if (absl::Status s = CheckNotLoading("an insert"); !s.ok()) return s;
   std::optional<GlobalNormaliser> next = NormaliserCopy();
   // Writers run one at a time, so the rows this reads stay as they are
   // until Commit applies the batch.
@@ -330,6 +335,7 @@ absl::Status Index::Impl::Upsert(std::vector<DescriptorRecord> batch) {
 absl::Status Index::Impl::Delete(std::vector<std::string> ids) {
   if (ids.empty()) return absl::OkStatus();
   MutexLock w(&write_mu_);
+  if (absl::Status s = CheckNotLoading("a delete"); !s.ok()) return s;
   absl::Status s = backend_->Read([&](const BackendView& view) {
     absl::flat_hash_set<absl::string_view> seen;
     for (const std::string& id : ids) {
@@ -365,6 +371,10 @@ absl::Status Index::Impl::Delete(std::vector<std::string> ids) {
 
 absl::Status Index::Impl::RecomputeNormalisers() {
   MutexLock w(&write_mu_);
+  if (absl::Status s = CheckNotLoading("recomputing the normalisers");
+      !s.ok()) {
+    return s;
+  }
   std::optional<GlobalNormaliser> next = NormaliserCopy();
   if (!next) return absl::OkStatus();
   absl::Status s = backend_->Read([&](const BackendView& view) {
@@ -431,6 +441,9 @@ IndexStats Index::Impl::Stats() const {
       })
       .IgnoreError();
   s.profile = ProfileCopy();
+  s.bulk_loading = loading_.load();
+  s.bulk_loaded = loaded_.load();
+  s.interrupted_load_finished = interrupted_load_finished_;
   ReaderMutexLock r(&norm_mu_);
   if (norm_) {
     s.normalisers = norm_->value();

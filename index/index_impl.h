@@ -12,11 +12,13 @@
 #include <vector>
 
 #include "absl/base/thread_annotations.h"
+#include "absl/container/flat_hash_set.h"
 #include "absl/functional/function_ref.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 #include "absl/types/span.h"
 #include "index/backend/vector_backend.h"
+#include "index/bulk_load.h"
 #include "index/distance/normaliser.h"
 #include "index/index.h"
 #include "index/ranker.h"
@@ -52,6 +54,15 @@ class Index::Impl {
   absl::Status Compact() { return backend_->Compact(); }
   IndexStats Stats() const;
   std::optional<IndexProfile> ProfileCopy() const;
+
+  // Bulk loads (bulk_load.h; index_bulk_load.cc). StartBulkLoad marks one
+  // as running; BulkAdd stores what passes its checks of `batch`, recording
+  // the stored ids in *seen; FinishBulkLoad ends it.
+  absl::Status StartBulkLoad();
+  absl::StatusOr<std::vector<RefusedRecord>> BulkAdd(
+      std::vector<DescriptorRecord> batch, bool upsert,
+      absl::flat_hash_set<std::string>* seen);
+  absl::Status FinishBulkLoad();
   // The identity the backend's rows are locked to, if any.
   std::optional<DescriptorIdentity> LockedIdentity() const;
 
@@ -124,6 +135,13 @@ class Index::Impl {
   // what the records must match.
   absl::Status CheckProfileTakes(
       absl::Span<const DescriptorRecord> batch) const;
+  // Unavailable while a bulk load runs, naming `what` was refused.
+  absl::Status CheckNotLoading(absl::string_view what) const;
+  // Opening found the loading mark (bulk_load.h): the normalisers over every
+  // stored row, durably, and the mark cleared.
+  absl::Status FinishInterruptedLoad() ABSL_EXCLUSIVE_LOCKS_REQUIRED(write_mu_);
+  // `next` recomputed over the backend's rows.
+  absl::Status RecomputeInto(GlobalNormaliser* next) const;
   // A copy of the normaliser state (nullopt before the first item).
   std::optional<GlobalNormaliser> NormaliserCopy() const;
 
@@ -148,6 +166,13 @@ class Index::Impl {
 
   const std::shared_ptr<PoseGroups> pose_groups_;
   const std::unique_ptr<Bounds> bounds_;
+
+  // A bulk load runs; read lock-free by searches, set with write_mu_ held.
+  std::atomic<bool> loading_{false};
+  std::atomic<uint64_t> loaded_{0};  // records the running load stored
+  // The loading mark is in the store (bulk_load.h).
+  bool load_marked_ ABSL_GUARDED_BY(write_mu_) = false;
+  bool interrupted_load_finished_ = false;  // set by Load() only
 
   // Bumped after every write; context radii computed before are stale.
   std::atomic<uint64_t> generation_{0};

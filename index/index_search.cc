@@ -42,6 +42,7 @@ absl::Status Index::Impl::ValidateSearch(const SearchOptions& o) const {
 absl::StatusOr<std::vector<SearchResult>> Index::Impl::Search(
     absl::Span<const Descriptor> poses, const SearchOptions& options) const {
   if (absl::Status s = ValidateSearch(options); !s.ok()) return s;
+  if (absl::Status s = CheckNotLoading("a search"); !s.ok()) return s;
   auto label = [&](size_t i) {
     return poses.size() == 1 ? std::string("the query")
                              : absl::StrCat("query pose ", i);
@@ -77,6 +78,7 @@ absl::StatusOr<std::vector<SearchResult>> Index::Impl::SearchById(
     absl::string_view id, const SearchOptions& options) const {
   if (absl::Status s = ValidateSearch(options); !s.ok()) return s;
   if (absl::Status s = ValidateId(id, "the query id"); !s.ok()) return s;
+  if (absl::Status s = CheckNotLoading("a search"); !s.ok()) return s;
   return ReadRanked([&](const BackendView& view)
                         -> absl::StatusOr<std::vector<SearchResult>> {
     std::optional<size_t> row = view.FindId(id);

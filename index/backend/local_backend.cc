@@ -142,17 +142,16 @@ absl::Status LocalBackend::Load() {
   if (!identity) return absl::OkStatus();
   SetIdentity(*identity);
   std::vector<float> row, key(group_ != nullptr ? group_->dim() : 0);
-  return store_->Scan([&](const DescriptorRecord& r)
-                          ABSL_NO_THREAD_SAFETY_ANALYSIS {
-                            row.clear();
-                            AppendRow(r.descriptor, &row);
-                            if (group_ != nullptr) {
-                              group_->Key(row.data(), key.data());
-                            }
-                            table_.Append(r.id, next_doc_++, row.data(),
-                                          key.data());
-                            return absl::OkStatus();
-                          });
+  return store_->Scan(
+      [&](const DescriptorRecord& r) ABSL_NO_THREAD_SAFETY_ANALYSIS {
+        row.clear();
+        AppendRow(r.descriptor, &row);
+        if (group_ != nullptr) {
+          group_->Key(row.data(), key.data());
+        }
+        table_.Append(r.id, next_doc_++, row.data(), key.data());
+        return absl::OkStatus();
+      });
 }
 
 void LocalBackend::RemoveRow(absl::string_view id) {
@@ -203,10 +202,9 @@ absl::Status LocalBackend::Write(WriteBatch batch, Normalisers normalisers) {
     for (size_t i = 0; i < put_ids.size(); ++i) {
       RemoveRow(put_ids[i]);
       const uint64_t doc = next_doc_++;
-      table_.Append(std::move(put_ids[i]), doc,
-                    put_rows.data() + i * table_.dim(),
-                    group_ != nullptr ? put_keys.data() + i * table_.dim()
-                                      : nullptr);
+      table_.Append(
+          std::move(put_ids[i]), doc, put_rows.data() + i * table_.dim(),
+          group_ != nullptr ? put_keys.data() + i * table_.dim() : nullptr);
       pending_.push_back(doc);
     }
     for (const std::string& id : deletes) RemoveRow(id);
@@ -225,6 +223,14 @@ void LocalBackend::Rescale(Normalisers normalisers) {
   MaybeRebuild();
 }
 
+void LocalBackend::HoldCandidateSource(bool hold) {
+  {
+    MutexLock l(&mu_);
+    held_ = hold;
+  }
+  if (!hold) MaybeRebuild();
+}
+
 absl::Status LocalBackend::Read(
     absl::FunctionRef<absl::Status(const BackendView&)> fn) const {
   ReaderMutexLock r(&mu_);
@@ -234,8 +240,8 @@ absl::Status LocalBackend::Read(
 bool LocalBackend::RebuildWanted() const {
   // The pre-filter's space is L1 (flann_prefilter.h); an L2 index is never
   // pre-filtered, so Propose() gives no proposal and searches scan exactly.
-  if (spec_.kind == PrefilterSpec::Kind::kExact || !identity_ || !scale_ ||
-      identity_->metric != DistanceMetric::kMeanL1 ||
+  if (held_ || spec_.kind == PrefilterSpec::Kind::kExact || !identity_ ||
+      !scale_ || identity_->metric != DistanceMetric::kMeanL1 ||
       table_.size() < options_.prefilter_min_items) {
     return false;
   }

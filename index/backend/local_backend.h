@@ -23,6 +23,9 @@
 // document numbers), builds without locks, and swaps the new one in, so no
 // read ever races FLANN and no write waits for a build.
 //
+// Bulk loads hold the pre-filter (HoldCandidateSource): their writes only
+// append rows, and releasing it builds the pre-filter once over all of them.
+//
 // Pose groups: when `pose_group` gives the identity a group, the table keeps
 // every row's pose-invariant key (search/pose_group.h) and the pre-filter is
 // built over the keys, so one proposal serves every pose of a query.
@@ -71,6 +74,7 @@ class LocalBackend final : public VectorBackend {
   }
   absl::Status Write(WriteBatch batch, Normalisers normalisers) override;
   void Rescale(Normalisers normalisers) override;
+  void HoldCandidateSource(bool hold) override;
   absl::StatusOr<DescriptorRecord> Get(absl::string_view id) const override {
     return store_->Get(id);
   }
@@ -125,6 +129,8 @@ class LocalBackend final : public VectorBackend {
   RowTable table_ ABSL_GUARDED_BY(mu_);
   // The normalisers of the last Write or Rescale; nullopt before either.
   std::optional<Normalisers> scale_ ABSL_GUARDED_BY(mu_);
+  // No rebuild is wanted while held (HoldCandidateSource).
+  bool held_ ABSL_GUARDED_BY(mu_) = false;
   uint64_t next_doc_ ABSL_GUARDED_BY(mu_) = 0;
   std::shared_ptr<const Prefilter> prefilter_ ABSL_GUARDED_BY(mu_);
   // Documents written after prefilter_'s cut, ascending.

@@ -88,6 +88,10 @@ class VectorBackend {
   // The normalisers changed without a write (after opening): the candidate
   // space must follow them (rebuild or re-scale the stored vectors).
   virtual void Rescale(Normalisers normalisers) = 0;
+  // While held (a bulk load, bulk_load.h), writes do not rebuild the
+  // candidate source; releasing it rebuilds once if wanted. A no-op where
+  // nothing is rebuilt.
+  virtual void HoldCandidateSource(bool /*hold*/) {}
 
   // NotFound for an unknown id.
   virtual absl::StatusOr<DescriptorRecord> Get(absl::string_view id) const = 0;

@@ -25,3 +25,4 @@ radish_add_test(radish_index_log_salvage_test SOURCES storage/log_salvage_test.c
 radish_add_test(radish_index_error_reason_test SOURCES error_reason_test.cc LIBS radish_index)
 radish_add_test(radish_index_profile_test SOURCES index_profile_test.cc LIBS radish_index)
 radish_add_test(radish_index_filtered_search_test SOURCES filtered_search_test.cc LIBS radish_index)
+radish_add_test(radish_index_bulk_load_test SOURCES bulk_load_test.cc LIBS radish_index)
