@@ -1,6 +1,6 @@
 # The index service: a thin gRPC adapter over radish_index.
 add_library(radish_index_service STATIC
-  convert.cc index_service.cc insert_committer.cc index_metrics.cc
+  convert.cc import_reactor.cc index_service.cc insert_committer.cc index_metrics.cc
   record_bounds.cc
   record_options.cc
   record_poses.cc

@@ -318,7 +318,13 @@ void StatsToProto(const index::IndexStats& stats, const std::string& data_dir,
   proto->set_log_bytes(stats.backend.store.log_bytes);
   proto->set_snapshot_bytes(stats.backend.store.snapshot_bytes);
   proto->set_max_k(static_cast<uint32_t>(max_k));
-  proto->set_recovery(RecoveryText(stats.backend.store.recovery));
+  std::string recovery = RecoveryText(stats.backend.store.recovery);
+  if (stats.interrupted_load_finished) {
+    absl::StrAppend(&recovery, "; finished an interrupted bulk load");
+  }
+  proto->set_recovery(recovery);
+  proto->set_bulk_loading(stats.bulk_loading);
+  proto->set_bulk_loaded(stats.bulk_loaded);
   if (stats.profile)
     IndexProfileToProto(*stats.profile, proto->mutable_profile());
 }

@@ -17,6 +17,7 @@
 #include "services/common/rejected_reactor.h"
 #include "services/common/status_to_grpc.h"
 #include "services/index/convert.h"
+#include "services/index/import_reactor.h"
 #include "services/index/search_query.h"
 #include "spdlog/spdlog.h"
 
@@ -301,6 +302,13 @@ IndexService::Insert(grpc::CallbackServerContext* context) {
         items->Take(seq, std::move(request), std::move(reply));
         return absl::OkStatus();
       });
+}
+
+grpc::ServerReadReactor<v1::ImportRequest>* IndexService::Import(
+    grpc::CallbackServerContext* context, v1::ImportResponse* response) {
+  return new ImportReactor(context, index_, pool_.get(), &tags_, response,
+                           {.batch_items = options_.import_batch},
+                           AdmitCall(options_.gate, *context));
 }
 
 grpc::ServerUnaryReactor* IndexService::Get(

@@ -1,8 +1,8 @@
 // radish.v1.Index over the callback API: a thin adapter over the index
 // library (index/index.h). Insert hands items to an InsertCommitter (group
-// commit, one fsync per group); Search and Delete run on a small WorkerPool,
-// never on a gRPC reaction thread; Get and Stats only read memory and run
-// inline.
+// commit, one fsync per group); Import is an ImportReactor over a BulkLoad;
+// Search and Delete run on a small WorkerPool, never on a gRPC reaction thread;
+// Get and Stats only read memory and run inline.
 #ifndef RADISH_SERVICES_INDEX_INDEX_SERVICE_H_
 #define RADISH_SERVICES_INDEX_INDEX_SERVICE_H_
 
@@ -34,6 +34,8 @@ struct IndexServiceOptions {
   int stream_in_flight = 1024;
   // Items one group commit may hold.
   size_t max_group = 4096;
+  // Items one durable batch of an Import holds.
+  size_t import_batch = 4096;
   // Search / delete workers (0: one per core) and calls that may wait.
   int workers = 0;
   int queue_depth = 256;
@@ -63,6 +65,9 @@ class IndexService final : public v1::Index::CallbackService {
 
   grpc::ServerBidiReactor<v1::InsertRequest, v1::InsertResponse>* Insert(
       grpc::CallbackServerContext* context) override;
+  grpc::ServerReadReactor<v1::ImportRequest>* Import(
+      grpc::CallbackServerContext* context,
+      v1::ImportResponse* response) override;
   grpc::ServerUnaryReactor* Get(grpc::CallbackServerContext* context,
                                 const v1::GetRequest* request,
                                 v1::GetResponse* response) override;

@@ -171,6 +171,12 @@ int main(int argc, char** argv) {
                  rec.tail_dropped_bytes, rec.tail_offset, rec.tail_file,
                  rec.tail_reason);
   }
+  if (stats.interrupted_load_finished) {
+    spdlog::warn(
+        "an interrupted bulk load (Import) was finished: its stored batches "
+        "are kept and the normalisers recomputed over them; import again "
+        "with --force to load the rest");
+  }
 
   radish::Metrics metrics;
   radish::AddIndexMetrics(index->get(), metrics);

@@ -30,3 +30,5 @@ radish_add_test(index_error_reason_test SOURCES index_error_reason_test.cc
   LIBS radish_index_service)
 radish_add_test(index_tag_index_test SOURCES tag_index_test.cc
   LIBS radish_index_service)
+radish_add_test(index_import_test SOURCES index_import_test.cc
+  LIBS radish_index_service radish_testing_grpc)
