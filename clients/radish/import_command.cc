@@ -1,16 +1,21 @@
 // radish import DIR: loads a folder `radish export` wrote (export_format.h)
-// into radish-index over one Insert stream, without describing anything.
-// The records keep their identity: an index of another profile refuses the
-// folder before anything is sent.
+// into radish-index over one Import call (a bulk load, index.proto: batches
+// written durably, the normalisers and the pre-filter computed once at the
+// end), without describing anything. The records keep their identity: an
+// index of another profile refuses the folder before anything is sent.
+// Items the index refuses are named and the rest load; a folder that turns
+// out damaged midway stops the import there, keeping what was sent.
 //
 // Exit status: 0 every item stored; 1 some failed (named) or a service
 // failed; 2 bad usage or a folder that is not an export.
 #include <google/protobuf/util/json_util.h>
+#include <grpcpp/grpcpp.h>
 
+#include <algorithm>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
@@ -18,6 +23,7 @@
 #include "clients/radish/commands.h"
 #include "clients/radish/export_format.h"
 #include "clients/radish/json_line.h"
+#include "clients/radish/rpc_channel.h"
 #include "services/common/descriptor_convert.h"
 
 namespace radish::cli {
@@ -25,6 +31,9 @@ namespace {
 
 // At most this many failures are named; the rest are counted.
 constexpr int kNamedFailures = 10;
+// Items an ImportRequest carries: ~0.6 MiB of the default record, well
+// under the server's 4 MiB message limit.
+constexpr int kItemsPerMessage = 128;
 
 // The parameter key of records made from `record`, as the index keys them.
 std::string KeyOf(const v1::Descriptor& record) {
@@ -171,38 +180,50 @@ int RunImport(const ImportOptions& options, const Args& args,
                              "directory)"),
                 1);
   }
-  std::unique_ptr<IndexClient::InsertStream> stream = index.OpenInsert(
-      CallDeadline(options.common.services) *
-      static_cast<int>(std::max<uint64_t>(1, reader->count() / 1000 + 1)));
+  // The Import call's stub (IndexClient has no Import yet).
+  const ServiceOptions& services = options.common.services;
+  std::unique_ptr<v1::Index::Stub> stub = v1::Index::NewStub(
+      MakeChannel(services.index, 64 << 20, 64 << 20, services.security));
+  grpc::ClientContext ctx;
+  ctx.set_deadline(
+      std::chrono::system_clock::now() +
+      CallDeadline(services) *
+          static_cast<int>(std::max<uint64_t>(1, reader->count() / 1000 + 1)));
+  v1::ImportResponse response;
+  std::unique_ptr<grpc::ClientWriter<v1::ImportRequest>> writer =
+      stub->Import(&ctx, &response);
   absl::Status read_status;
-  std::thread writer([&] {
-    v1::InsertRequest request;
-    while (true) {
-      absl::Status s = reader->Next(&request);
-      if (absl::IsOutOfRange(s)) break;
-      if (!s.ok()) {
-        read_status = s;
-        break;
-      }
-      request.set_upsert(options.force);
-      if (!stream->Write(request)) break;
+  v1::ImportRequest request;
+  request.set_upsert(options.force);
+  bool sending = true;
+  while (sending) {
+    absl::Status s = reader->Next(request.add_items());
+    const bool end = absl::IsOutOfRange(s);
+    if (!s.ok()) {
+      request.mutable_items()->RemoveLast();
+      if (!end) read_status = s;
     }
-    stream->WritesDone();
-  });
-  uint64_t stored = 0, failed = 0;
-  v1::InsertResponse ack;
-  while (stream->Read(&ack)) {
-    if (!ack.has_error()) {
-      ++stored;
-      continue;
+    if (!s.ok() || request.items_size() == kItemsPerMessage) {
+      if (request.items_size() > 0 && !writer->Write(request)) break;
+      request.clear_items();
     }
-    if (++failed <= kNamedFailures) {
-      io.err << "radish import: " << ack.id() << ": " << ack.error().message()
-             << "\n";
-    }
+    sending = s.ok();
   }
-  writer.join();
-  const absl::Status s = stream->Finish();
+  writer->WritesDone();
+  const grpc::Status finished = writer->Finish();
+  absl::Status s = absl::OkStatus();
+  if (!finished.ok()) {
+    // A load already running is UNAVAILABLE too, but the server was reached.
+    s = finished.error_message().find("bulk load") != std::string::npos
+            ? absl::UnavailableError(finished.error_message())
+            : ExplainRpcError(finished, "radish-index", services.index,
+                              "index");
+  }
+  const uint64_t stored = response.stored(), failed = response.refused();
+  for (int i = 0; i < response.errors_size() && i < kNamedFailures; ++i) {
+    io.err << "radish import: " << response.errors(i).id() << ": "
+           << response.errors(i).error().message() << "\n";
+  }
   if (failed > kNamedFailures) {
     io.err << "radish import: and " << failed - kNamedFailures
            << " more failed\n";
