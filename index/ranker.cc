@@ -85,17 +85,34 @@ struct RankJob {
   bool filtered() const { return only != nullptr; }
   const std::vector<size_t>& Allowed() const {
     if (!allowed_rows) {
-      std::vector<size_t> rows_of;
-      rows_of.reserve(only->size());
+      // Marked, then gathered in order: no sort.
+      std::vector<uint8_t> marked(rows().size(), 0);
+      size_t count = 0;
       for (const std::string& id : *only) {
         if (std::optional<size_t> row = in.view.FindId(id)) {
-          rows_of.push_back(*row);
+          count += marked[*row] == 0;
+          marked[*row] = 1;
         }
       }
-      std::sort(rows_of.begin(), rows_of.end());
+      std::vector<size_t> rows_of;
+      rows_of.reserve(count);
+      for (size_t r = 0; r < marked.size(); ++r) {
+        if (marked[r]) rows_of.push_back(r);
+      }
       allowed_rows = std::move(rows_of);
     }
     return *allowed_rows;
+  }
+  // Whether an exact scan of one row's query is cheaper tested row by row
+  // than through Allowed(): turning an id into a row costs about what
+  // scoring a row does, so past half of the set, score every row and test
+  // only those that would enter the top k (ExhaustiveTopKWhere).
+  bool MostRowsAllowed() const { return 2 * only->size() >= rows().size(); }
+  // Whether the filtered set is ranked whole rather than proposed for
+  // (Candidates).
+  bool RankedWhole(size_t m, size_t count) const {
+    return options.exact || options.component != Component::kHybrid ||
+           m <= 4 * CandidateCount() || m <= count;
   }
   // Every row, or the allowed ones.
   const std::vector<size_t>* AllOrAllowed() const {
@@ -137,10 +154,7 @@ struct RankJob {
     const size_t n = rows().size();
     const size_t m = std::max<size_t>(1, only->size());  // matching, at most
     const size_t count = std::min(n, CandidateCount() * n / m);
-    if (options.exact || options.component != Component::kHybrid ||
-        m <= 4 * CandidateCount() || m <= count) {
-      return Allowed();
-    }
+    if (RankedWhole(m, count)) return Allowed();
     absl::StatusOr<std::optional<std::vector<size_t>>> proposed =
         AllCandidates(posed, count);
     if (!proposed.ok()) return proposed.status();
@@ -174,6 +188,24 @@ absl::StatusOr<std::vector<SearchResult>> RankPerQuery(const RankJob& job) {
 // The plain exact hybrid (or one-component) distance over the candidates.
 absl::StatusOr<std::vector<SearchResult>> RankPlain(const RankJob& job) {
   const PosedQuery posed = job.Posed(job.params);
+  if (job.one_row && job.filtered()) {
+    // The filtered exact scan, never slower than the unfiltered one: over
+    // the allowed rows, or over every row testing the filter late.
+    const size_t n = job.rows().size();
+    const size_t m = std::max<size_t>(1, job.only->size());
+    if (job.RankedWhole(m, std::min(n, job.CandidateCount() * n / m))) {
+      const float* q = job.query.rows[0];
+      const RowSet& rows = job.rows();
+      std::vector<ScoredRow> ranked =
+          job.MostRowsAllowed()
+              ? ExhaustiveTopKWhere(q, rows, job.params, job.k,
+                                    [&](size_t row) {
+                                      return job.only->contains(rows.id(row));
+                                    })
+              : ScanRowsTopK(q, rows, job.Allowed(), job.params, job.k);
+      return ToResults(q, rows, job.params, ranked);
+    }
+  }
   absl::StatusOr<std::optional<std::vector<size_t>>> candidates =
       job.Candidates(posed);
   if (!candidates.ok()) return candidates.status();

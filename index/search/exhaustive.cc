@@ -57,6 +57,25 @@ std::vector<ScoredRow> Scan(const float* q, const RowSet& rows,
   return top.Take();
 }
 
+// Runs body.template operator()<C, M>() for p's component and metric.
+template <typename Body>
+std::vector<ScoredRow> Dispatched(const ScoreParams& p, const Body& body) {
+  auto of_metric = [&]<DistanceMetric M>() {
+    switch (p.component) {
+      case Component::kGlobal:
+        return body.template operator()<Component::kGlobal, M>();
+      case Component::kLocal:
+        return body.template operator()<Component::kLocal, M>();
+      case Component::kHybrid:
+        break;
+    }
+    return body.template operator()<Component::kHybrid, M>();
+  };
+  return p.metric == DistanceMetric::kL2
+             ? of_metric.template operator()<DistanceMetric::kL2>()
+             : of_metric.template operator()<DistanceMetric::kMeanL1>();
+}
+
 template <DistanceMetric M>
 std::vector<ScoredRow> ScanFor(const float* q, const RowSet& rows,
                                const ScoreParams& p, size_t k) {
@@ -79,6 +98,36 @@ std::vector<ScoredRow> ExhaustiveTopK(const float* q, const RowSet& rows,
     return ScanFor<DistanceMetric::kL2>(q, rows, p, k);
   }
   return ScanFor<DistanceMetric::kMeanL1>(q, rows, p, k);
+}
+
+std::vector<ScoredRow> ScanRowsTopK(const float* q, const RowSet& rows,
+                                    absl::Span<const size_t> sorted_rows,
+                                    const ScoreParams& p, size_t k) {
+  return Dispatched(p, [&]<Component C, DistanceMetric M>() {
+    TopK top(k, rows);
+    double score;
+    for (size_t r : sorted_rows) {
+      ScoreRows<C, M>(q, rows.row(r), 1, p.dim(), p.g_size, p.l_size, p.m,
+                      &score);
+      top.Push(score, r);
+    }
+    return top.Take();
+  });
+}
+
+std::vector<ScoredRow> ExhaustiveTopKWhere(
+    const float* q, const RowSet& rows, const ScoreParams& p, size_t k,
+    absl::FunctionRef<bool(size_t)> admit) {
+  return Dispatched(p, [&]<Component C, DistanceMetric M>() {
+    TopK top(k, rows);
+    double score;
+    for (size_t i = 0; i < rows.size(); ++i) {
+      ScoreRows<C, M>(q, rows.row(i), 1, p.dim(), p.g_size, p.l_size, p.m,
+                      &score);
+      if (top.Keeps(score, i) && admit(i)) top.Push(score, i);
+    }
+    return top.Take();
+  });
 }
 
 std::vector<ScoredRow> ExhaustivePerQueryTopK(const float* q,

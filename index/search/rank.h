@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <vector>
 
+#include "absl/functional/function_ref.h"
 #include "absl/types/span.h"
 #include "index/distance/metric.h"
 #include "index/distance/row_set.h"
@@ -52,6 +53,19 @@ std::vector<ScoredRow> RerankTopK(const float* q, const RowSet& rows,
                                   std::vector<size_t> candidates,
                                   const ScoreParams& p, size_t k);
 
+// Filtered exact scans (a filter of SearchOptions::only_ids), both as
+// ExhaustiveTopK scores. The k best of `sorted_rows` (ascending, no
+// duplicates): for a filter that admits few rows, turned into row numbers.
+std::vector<ScoredRow> ScanRowsTopK(const float* q, const RowSet& rows,
+                                    absl::Span<const size_t> sorted_rows,
+                                    const ScoreParams& p, size_t k);
+// The k best rows `admit` admits: every row is scored and `admit` asked only
+// of one that would enter the top k, so a filter that admits most rows costs
+// about the unfiltered scan plus a few tests.
+std::vector<ScoredRow> ExhaustiveTopKWhere(
+    const float* q, const RowSet& rows, const ScoreParams& p, size_t k,
+    absl::FunctionRef<bool(size_t)> admit);
+
 // Results with ids and both raw distances (p's layout and metric).
 std::vector<SearchResult> ToResults(const float* q, const RowSet& rows,
                                     const ScoreParams& p,
@@ -67,6 +81,11 @@ class TopK {
            (score == b.score && rows_.id(row) < rows_.id(b.row));
   }
   void Push(double score, size_t row);
+  // Whether Push(score, row) would keep it.
+  bool Keeps(double score, size_t row) const {
+    return k_ > 0 && (heap_.size() < k_ || (score <= heap_.front().score &&
+                                            Before(score, row, heap_.front())));
+  }
   // Whether k rows are held; then worst_score() is the k-th best score.
   bool full() const { return k_ > 0 && heap_.size() == k_; }
   double worst_score() const { return heap_.front().score; }

@@ -11,9 +11,7 @@ std::vector<ScoredRow> RerankTopK(const float* q, const RowSet& rows,
   std::sort(candidates.begin(), candidates.end());
   candidates.erase(std::unique(candidates.begin(), candidates.end()),
                    candidates.end());
-  TopK top(k, rows);
-  for (size_t r : candidates) top.Push(ScoreRow(p, q, rows.row(r)), r);
-  return top.Take();
+  return ScanRowsTopK(q, rows, candidates, p, k);
 }
 
 }  // namespace radish::index

@@ -97,6 +97,41 @@ TEST_F(FilteredSearchTest, ExactAndSmallSetsRankExactlyAmongTheSet) {
   }
 }
 
+// The filtered exact scan goes over the set's rows (a small set) or over
+// every row testing the filter late (most of the set): both rank as the
+// unfiltered scan cut to the set, for every component and by id.
+TEST_F(FilteredSearchTest, ExactScansOfEverySetSizeRankExactlyAmongTheSet) {
+  for (const double fraction : {0.01, 0.3, 0.5, 0.9, 1.0}) {
+    const auto set = Subset(fraction, 7);
+    for (const Component c :
+         {Component::kHybrid, Component::kGlobal, Component::kLocal}) {
+      for (size_t i = 0; i < 5; ++i) {
+        SearchOptions o{.k = 25, .component = c, .exact = true};
+        o.only_ids = set;
+        auto got = index_->Search(queries_[i], o);
+        ASSERT_TRUE(got.ok()) << got.status();
+        ExpectSame(*got, Reference(queries_[i], o, *set));
+      }
+    }
+    SearchOptions o{.k = 25, .exact = true};
+    o.only_ids = set;
+    const std::string id = testing::IdOf(17);
+    auto by_id = index_->SearchById(id, o);
+    ASSERT_TRUE(by_id.ok()) << by_id.status();
+    SearchOptions all = o;
+    all.k = static_cast<int>(kItems);
+    all.only_ids = nullptr;
+    absl::StatusOr<std::vector<SearchResult>> every =
+        index_->SearchById(id, all);
+    ASSERT_TRUE(every.ok()) << every.status();
+    std::vector<SearchResult> want;
+    for (const SearchResult& r : *every) {
+      if (set->contains(r.id) && want.size() < 25) want.push_back(r);
+    }
+    ExpectSame(*by_id, want);
+  }
+}
+
 TEST_F(FilteredSearchTest, AHalfSetThroughThePrefilterKeepsRecall) {
   const auto half = Subset(0.5, 2);
   size_t found = 0, wanted = 0;
