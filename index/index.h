@@ -20,6 +20,10 @@
 // durable. Searches never wait for an fsync; they wait only for the short
 // in-memory apply step.
 //
+// Bulk loads (bulk_load.h): large durable batches, the normalisers and the
+// pre-filter computed once at the end; searches and other writes are
+// Unavailable while one runs.
+//
 // Thread-safe: any number of searches, reads and writers at once (writers
 // run one at a time).
 //
