@@ -150,6 +150,7 @@ absl::Status LocalBackend::Load() {
           group_->Key(row.data(), key.data());
         }
         table_.Append(r.id, next_doc_++, row.data(), key.data());
+        if (options_.on_load) options_.on_load(r);
         return absl::OkStatus();
       });
 }

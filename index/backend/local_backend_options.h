@@ -4,7 +4,10 @@
 #define RADISH_INDEX_BACKEND_LOCAL_BACKEND_OPTIONS_H_
 
 #include <cstddef>
+#include <functional>
 #include <string>
+
+#include "index/descriptor_record.h"
 
 namespace radish::index {
 
@@ -22,6 +25,10 @@ struct LocalBackendOptions {
   double rebuild_fraction = 0.02;
   // Rebuild on a background thread (false: inside the write call, for tests).
   bool background_rebuild = true;
+  // When set, sees every record the store holds as the backend loads it
+  // (one pass over the store for both, e.g. the service's tag index), under
+  // the backend's locks: it must not call the index. Not called for writes.
+  std::function<void(const DescriptorRecord&)> on_load;
 };
 
 }  // namespace radish::index

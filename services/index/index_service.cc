@@ -249,10 +249,12 @@ class SearchReactor final
 IndexService::IndexService(index::Index* index, IndexServiceOptions options)
     : index_(index),
       options_(std::move(options)),
+      tags_(options_.tags != nullptr ? options_.tags
+                                     : std::make_shared<TagIndex>()),
       committer_(index, options_.max_group,
                  [this](const index::DescriptorRecord& record) {
                    // Decodes what RecordFromInsert encoded.
-                   tags_.Put(record).IgnoreError();
+                   tags_->Put(record).IgnoreError();
                  }),
       // Without a thread_init, Create cannot fail.
       pool_(*WorkerPool::Create(
@@ -267,9 +269,11 @@ IndexService::IndexService(index::Index* index, IndexServiceOptions options)
   }
   // Stored extras that do not decode are refused by Get too; a filter then
   // misses that item rather than the service failing to start.
-  if (absl::Status s = tags_.Load(*index_); !s.ok()) {
-    spdlog::warn("the filters' tag index is incomplete: {}",
-                 std::string(s.message()));
+  if (options_.tags == nullptr) {
+    if (absl::Status s = tags_->Load(*index_); !s.ok()) {
+      spdlog::warn("the filters' tag index is incomplete: {}",
+                   std::string(s.message()));
+    }
   }
   insert_options_ = {.max_in_flight = options_.stream_in_flight,
                      .max_items = options_.max_stream_items,
@@ -306,7 +310,7 @@ IndexService::Insert(grpc::CallbackServerContext* context) {
 
 grpc::ServerReadReactor<v1::ImportRequest>* IndexService::Import(
     grpc::CallbackServerContext* context, v1::ImportResponse* response) {
-  return new ImportReactor(context, index_, pool_.get(), &tags_, response,
+  return new ImportReactor(context, index_, pool_.get(), tags_.get(), response,
                            {.batch_items = options_.import_batch},
                            AdmitCall(options_.gate, *context));
 }
@@ -409,7 +413,7 @@ grpc::ServerUnaryReactor* IndexService::Delete(
                                                       request->ids().end()));
         }
         if (s.ok()) {
-          for (const std::string& id : request->ids()) tags_.Remove(id);
+          for (const std::string& id : request->ids()) tags_->Remove(id);
         }
         if (s.ok()) response->set_deleted(request->ids().size());
         reactor->Finish(ToGrpcStatus(s));
@@ -438,7 +442,7 @@ grpc::ServerWriteReactor<v1::SearchResponse>* IndexService::Search(
   if (!ticket.ok()) {
     return new RejectedWriteReactor<v1::SearchResponse>(ticket.status());
   }
-  return new SearchReactor(context, index_, pool_.get(), &tags_, *request,
+  return new SearchReactor(context, index_, pool_.get(), tags_.get(), *request,
                            options_.max_k, options_.results_per_message,
                            *std::move(ticket), idle_watch_.get());
 }
@@ -452,7 +456,7 @@ IndexService::SearchStream(grpc::CallbackServerContext* context) {
         v1::SearchStreamResponse response;
         response.set_tag(request.tag());
         absl::StatusOr<SearchQuery> query =
-            SearchQuery::From(request.query(), options_.max_k, *index_, tags_);
+            SearchQuery::From(request.query(), options_.max_k, *index_, *tags_);
         if (!query.ok()) {
           ToItemError(query.status(), response.mutable_error());
           reply(std::move(response));

@@ -51,6 +51,10 @@ struct IndexServiceOptions {
   // client reads nothing for this long is cancelled (--stream_idle_timeout).
   // Zero: never.
   absl::Duration stream_idle_timeout = absl::ZeroDuration();
+  // The stored items' tags, filled while the index loaded (main.cc sets
+  // LocalBackendOptions::on_load to TagIndex::Put); null: the service reads
+  // them from the index itself, a second pass over the store.
+  std::shared_ptr<TagIndex> tags;
 };
 
 class IndexService final : public v1::Index::CallbackService {
@@ -95,7 +99,7 @@ class IndexService final : public v1::Index::CallbackService {
   const IndexServiceOptions options_;
   // The stored items' metadata, for filters; declared before committer_,
   // which updates it.
-  TagIndex tags_;
+  const std::shared_ptr<TagIndex> tags_;
   InsertCommitter committer_;
   std::unique_ptr<WorkerPool> pool_;
   std::unique_ptr<IdleWatch> idle_watch_;  // null: no idle timeout

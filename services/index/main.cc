@@ -143,6 +143,15 @@ int main(int argc, char** argv) {
     std::printf("%s\n", report->Summary().c_str());
     return report->ok() ? 0 : 1;
   }
+  // The filters' tags are read in the same pass over the store as the rows.
+  auto tags = std::make_shared<radish::TagIndex>();
+  size_t untagged = 0;
+  options.backend.on_load =
+      [&tags, &untagged](const radish::index::DescriptorRecord& r) {
+        // Stored extras that do not decode are refused by Get too; a filter
+        // then misses that item rather than the service failing to start.
+        if (!tags->Put(r).ok()) ++untagged;
+      };
   absl::StatusOr<std::unique_ptr<radish::index::Index>> index =
       radish::index::Index::Open(data, options);
   if (!index.ok()) {
@@ -193,6 +202,13 @@ int main(int argc, char** argv) {
   service_options.max_stream_items = common->max_stream_items;
   service_options.gate = &gate;
   service_options.stream_idle_timeout = common->stream_idle_timeout;
+  service_options.tags = tags;
+  if (untagged > 0) {
+    spdlog::warn(
+        "the filters' tag index is incomplete: {} items' metadata does not "
+        "decode",
+        untagged);
+  }
   radish::IndexService service(index->get(), service_options);
 
   radish::ServerOptions server;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <map>
 
 #include "absl/strings/str_cat.h"
 #include "gtest/gtest.h"
@@ -279,6 +280,29 @@ TEST(Index, ReopenRecoversItemsNormalisersAndSearches) {
   EXPECT_EQ(s.identity->version, testing::kVersion);
   ExpectSameRanking(*(*index)->Search(q, {.k = 20, .exact = true}), before);
   fs::remove_all(dir);
+}
+
+// LocalBackendOptions::on_load: one pass over the store serves the index
+// and whoever else keeps something per record (the service's tags).
+TEST(Index, OnLoadSeesEveryStoredRecordOnceWithItsMetadata) {
+  auto store = NewMemoryStore();
+  DescriptorGenerator gen(28);
+  std::vector<DescriptorRecord> records = gen.Records(0, 50);
+  ASSERT_TRUE(store->Put(records).ok());
+  ASSERT_TRUE(store->Delete({testing::IdOf(7)}).ok());
+  std::map<std::string, std::string> seen;
+  IndexOptions o = TestOptions();
+  o.backend.on_load = [&](const DescriptorRecord& r) {
+    EXPECT_TRUE(seen.emplace(r.id, r.metadata).second) << r.id;
+  };
+  auto index = Index::Create(std::move(store), o);
+  ASSERT_TRUE(index.ok()) << index.status();
+  EXPECT_EQ(seen.size(), 49u);
+  EXPECT_EQ(seen.count(testing::IdOf(7)), 0u);
+  EXPECT_EQ(seen[testing::IdOf(3)], records[3].metadata);
+  // Writes after the load are not reported.
+  ASSERT_TRUE((*index)->Upsert(gen.Records(100, 1)).ok());
+  EXPECT_EQ(seen.size(), 49u);
 }
 
 TEST(Index, EmptyIndexAnswersWithNoResults) {

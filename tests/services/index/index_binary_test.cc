@@ -231,6 +231,79 @@ TEST(IndexBinary, ServesThenStopsCleanlyOnSigtermAndKeepsTheData) {
   ASSERT_TRUE(again.WaitHealthy()) << ReadAll(log);
   EXPECT_EQ(Count(again.stub()), 20u);
   for (int i = 0; i < 20; ++i) ExpectStored(again.stub(), 0, i);
+  // The tags came back in the same pass over the store as the rows.
+  for (const char* round : {"0", "1"}) {
+    v1::SearchRequest search;
+    search.set_id("r0_3");
+    search.set_k(30);
+    v1::Filter* f = search.add_filters();
+    f->set_key("round");
+    f->add_values(round);
+    std::vector<v1::SearchResponse> chunks;
+    ASSERT_TRUE(testing::SearchStream(again.stub(), search, &chunks).ok());
+    size_t found = 0;
+    for (const v1::SearchResponse& c : chunks) found += c.results_size();
+    EXPECT_EQ(found, round == std::string("0") ? 20u : 0u) << round;
+  }
+  again.process().Signal(SIGTERM);
+  EXPECT_EQ(again.process().Wait(std::chrono::seconds(15)), 0);
+  std::filesystem::remove_all(data);
+}
+
+// A bulk load (Import) SIGKILLed after its first durable batch: the restarted
+// server keeps that batch, finishes the load (normalisers over it, the mark
+// cleared, said in Stats.recovery) and serves searches at once.
+TEST(IndexBinary, AnImportKilledMidwayKeepsItsDurableBatchesAndServes) {
+  const std::string data =
+      ::testing::TempDir() + "/index_import_kill_" + std::to_string(getpid());
+  const std::string log = data + ".log";
+  std::filesystem::remove_all(data);
+  constexpr int kBatch = 4096;  // IndexServiceOptions::import_batch
+  {
+    IndexProcess server(data, log);
+    ASSERT_TRUE(server.WaitHealthy()) << ReadAll(log);
+    grpc::ClientContext ctx;
+    v1::ImportResponse response;
+    auto writer = server.stub()->Import(&ctx, &response);
+    // 512 items a message (some 2.5 MB: the server takes 4 MB at most).
+    for (int m = 0; m < 12; ++m) {
+      v1::ImportRequest request;
+      for (int i = m * 512; i < (m + 1) * 512; ++i) {
+        *request.add_items() = CrashItem(7, i);
+      }
+      ASSERT_TRUE(writer->Write(request));
+    }
+    // The first batch is durable once Stats counts it; the rest is not.
+    bool stored = false;
+    for (int i = 0; i < 500 && !stored; ++i) {
+      grpc::ClientContext c;
+      v1::StatsResponse stats;
+      stored = server.stub()->Stats(&c, {}, &stats).ok() &&
+               stats.bulk_loaded() == kBatch && stats.bulk_loading();
+      if (!stored) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    ASSERT_TRUE(stored) << ReadAll(log);
+    server.process().Signal(SIGKILL);
+    server.process().Wait(std::chrono::seconds(15));
+  }
+  IndexProcess again(data, log);
+  ASSERT_TRUE(again.WaitHealthy()) << ReadAll(log);
+  grpc::ClientContext c;
+  v1::StatsResponse stats;
+  ASSERT_TRUE(again.stub()->Stats(&c, {}, &stats).ok());
+  EXPECT_EQ(stats.count(), static_cast<uint64_t>(kBatch));
+  EXPECT_FALSE(stats.bulk_loading());
+  EXPECT_THAT(stats.recovery(), HasSubstr("interrupted bulk load"));
+  EXPECT_GT(stats.max_global(), 0);
+  for (int i : {0, 1234, kBatch - 1}) ExpectStored(again.stub(), 7, i);
+  v1::SearchRequest search;
+  search.set_id("r7_5");
+  search.set_k(3);
+  std::vector<v1::SearchResponse> chunks;
+  grpc::Status s = testing::SearchStream(again.stub(), search, &chunks);
+  ASSERT_TRUE(s.ok()) << s.error_message();
+  ASSERT_FALSE(chunks.empty());
+  EXPECT_EQ(chunks[0].results(0).id(), "r7_5");
   again.process().Signal(SIGTERM);
   EXPECT_EQ(again.process().Wait(std::chrono::seconds(15)), 0);
   std::filesystem::remove_all(data);
