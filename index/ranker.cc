@@ -108,11 +108,18 @@ struct RankJob {
   // scoring a row does, so past half of the set, score every row and test
   // only those that would enter the top k (ExhaustiveTopKWhere).
   bool MostRowsAllowed() const { return 2 * only->size() >= rows().size(); }
+  // The proposals a filtered search asks for (Candidates).
+  size_t FilteredCount() const {
+    const size_t n = rows().size();
+    const size_t m = std::max<size_t>(1, only->size());  // matching, at most
+    return std::min(n, CandidateCount() * n / m);
+  }
   // Whether the filtered set is ranked whole rather than proposed for
   // (Candidates).
-  bool RankedWhole(size_t m, size_t count) const {
+  bool RankedWhole() const {
+    const size_t m = std::max<size_t>(1, only->size());
     return options.exact || options.component != Component::kHybrid ||
-           m <= 4 * CandidateCount() || m <= count;
+           m <= 4 * CandidateCount() || m <= FilteredCount();
   }
   // Every row, or the allowed ones.
   const std::vector<size_t>* AllOrAllowed() const {
@@ -151,12 +158,9 @@ struct RankJob {
   absl::StatusOr<std::optional<std::vector<size_t>>> Candidates(
       const PosedQuery& posed) const {
     if (!filtered()) return AllCandidates(posed, CandidateCount());
-    const size_t n = rows().size();
-    const size_t m = std::max<size_t>(1, only->size());  // matching, at most
-    const size_t count = std::min(n, CandidateCount() * n / m);
-    if (RankedWhole(m, count)) return Allowed();
+    if (RankedWhole()) return Allowed();
     absl::StatusOr<std::optional<std::vector<size_t>>> proposed =
-        AllCandidates(posed, count);
+        AllCandidates(posed, FilteredCount());
     if (!proposed.ok()) return proposed.status();
     if (!proposed->has_value()) return Allowed();
     std::vector<size_t> matching;
@@ -188,23 +192,18 @@ absl::StatusOr<std::vector<SearchResult>> RankPerQuery(const RankJob& job) {
 // The plain exact hybrid (or one-component) distance over the candidates.
 absl::StatusOr<std::vector<SearchResult>> RankPlain(const RankJob& job) {
   const PosedQuery posed = job.Posed(job.params);
-  if (job.one_row && job.filtered()) {
+  if (job.one_row && job.filtered() && job.RankedWhole()) {
     // The filtered exact scan, never slower than the unfiltered one: over
     // the allowed rows, or over every row testing the filter late.
-    const size_t n = job.rows().size();
-    const size_t m = std::max<size_t>(1, job.only->size());
-    if (job.RankedWhole(m, std::min(n, job.CandidateCount() * n / m))) {
-      const float* q = job.query.rows[0];
-      const RowSet& rows = job.rows();
-      std::vector<ScoredRow> ranked =
-          job.MostRowsAllowed()
-              ? ExhaustiveTopKWhere(q, rows, job.params, job.k,
-                                    [&](size_t row) {
-                                      return job.only->contains(rows.id(row));
-                                    })
-              : ScanRowsTopK(q, rows, job.Allowed(), job.params, job.k);
-      return ToResults(q, rows, job.params, ranked);
-    }
+    const float* q = job.query.rows[0];
+    const RowSet& rows = job.rows();
+    std::vector<ScoredRow> ranked =
+        job.MostRowsAllowed()
+            ? ExhaustiveTopKWhere(
+                  q, rows, job.params, job.k,
+                  [&](size_t row) { return job.only->contains(rows.id(row)); })
+            : ScanRowsTopK(q, rows, job.Allowed(), job.params, job.k);
+    return ToResults(q, rows, job.params, ranked);
   }
   absl::StatusOr<std::optional<std::vector<size_t>>> candidates =
       job.Candidates(posed);
