@@ -27,18 +27,26 @@ ImportReactor::ImportReactor(grpc::CallbackServerContext* context,
 }
 
 void ImportReactor::OnReadDone(bool ok) {
-  if (!ok) {
-    // The end of the stream, or the client left: store what is left and
-    // commit either way (a cancelled import keeps its durable batches).
-    StoreThenContinue(/*last=*/true);
-    return;
+  // The rest runs on a worker: converting the items, starting the load
+  // (which waits for a write in progress) and storing a batch.
+  absl::Status queued =
+      pool_->Submit([this, ok] { Continue(ok); }, /*bypass_limit=*/true);
+  if (!queued.ok()) Commit(queued);
+}
+
+void ImportReactor::Continue(bool ok) {
+  // !ok: the end of the stream, or the client left. Either way what is left
+  // is stored and the load committed (a cancelled import keeps its batches).
+  absl::Status s = ok ? Take(request_) : absl::OkStatus();
+  if (s.ok() && (!ok || batch_.size() >= options_.batch_items)) {
+    s = StoreBatch();
   }
-  if (absl::Status s = Take(request_); !s.ok()) {
-    Commit(s);
-    return;
-  }
-  if (batch_.size() >= options_.batch_items) {
-    StoreThenContinue(/*last=*/false);
+  if (!s.ok() || !ok) {
+    Commit(s.ok() && context_->IsCancelled()
+               ? absl::CancelledError(
+                     "the client cancelled the import; what was stored is "
+                     "kept")
+               : s);
     return;
   }
   StartRead(&request_);
@@ -79,24 +87,6 @@ void ImportReactor::Refuse(const std::string& id, const absl::Status& status) {
   v1::InsertResponse* error = response_->add_errors();
   error->set_id(id);
   ToItemError(status, error->mutable_error());
-}
-
-void ImportReactor::StoreThenContinue(bool last) {
-  absl::Status queued = pool_->Submit(
-      [this, last] {
-        absl::Status s = StoreBatch();
-        if (!s.ok() || last) {
-          Commit(s.ok() && context_->IsCancelled()
-                     ? absl::CancelledError(
-                           "the client cancelled the import; what was stored "
-                           "is kept")
-                     : s);
-          return;
-        }
-        StartRead(&request_);
-      },
-      /*bypass_limit=*/true);
-  if (!queued.ok()) Commit(queued);
 }
 
 absl::Status ImportReactor::StoreBatch() {

@@ -1,8 +1,9 @@
 // ImportReactor: one Import call (index.proto), a client stream over an
-// index::BulkLoad (index/bulk_load.h). Items are checked alone as they
-// arrive (id, vectors; the load checks the rest) and gathered into batches
-// of `batch_items`; each batch is stored on a pool worker (one durable
-// write) before the next message is read, so gRPC flow control holds the
+// index::BulkLoad (index/bulk_load.h). Each message is handled on a pool
+// worker, never on a reaction thread: its items are checked alone (id,
+// vectors; the load checks the rest) and gathered into batches of
+// `batch_items`; a full batch is stored (one durable write) before the next
+// message is read, so gRPC flow control holds the
 // client back meanwhile and at most one batch waits in memory. When the
 // client ends its stream the load commits (normalisers, pre-filter) and the
 // call answers with the counts and the first refused items. A call the
@@ -51,9 +52,9 @@ class ImportReactor final : public grpc::ServerReadReactor<v1::ImportRequest> {
   // Checks and keeps the message's items; starts the load on the first.
   absl::Status Take(v1::ImportRequest& request);
   void Refuse(const std::string& id, const absl::Status& status);
-  // On a worker: stores the batch, then reads on (or, with `last`,
-  // commits and finishes).
-  void StoreThenContinue(bool last);
+  // On a worker, after each read: takes the message (`ok`) or ends the
+  // stream, stores a full batch, then reads on or commits and finishes.
+  void Continue(bool ok);
   // Stores batch_ through load_.
   absl::Status StoreBatch();
   void Commit(absl::Status status);
