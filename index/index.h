@@ -20,6 +20,10 @@
 // durable. Searches never wait for an fsync; they wait only for the short
 // in-memory apply step.
 //
+// Bulk loads (bulk_load.h): large durable batches, the normalisers and the
+// pre-filter computed once at the end; searches and other writes are
+// Unavailable while one runs.
+//
 // Thread-safe: any number of searches, reads and writers at once (writers
 // run one at a time).
 //
@@ -49,6 +53,9 @@
 #include "index/storage/store.h"
 
 namespace radish::index {
+
+class BulkLoad;  // bulk_load.h
+struct BulkLoadOptions;
 
 struct IndexOptions {
   // The LocalBackend's options, which Open and Create hand it as they are.
@@ -110,6 +117,11 @@ struct IndexStats {
   uint64_t context_radii = 0;           // items with a cached context radius
   std::optional<IndexProfile> profile;  // nullopt until set or first filled
   BackendStats backend;                 // the pre-filter, memory and the store
+  // A bulk load (bulk_load.h) is in progress, and the records it stored.
+  bool bulk_loading = false;
+  uint64_t bulk_loaded = 0;
+  // Opening found a bulk load a crash interrupted and finished it.
+  bool interrupted_load_finished = false;
 };
 
 class Index {
@@ -162,6 +174,11 @@ class Index {
   // the index's for life. InvalidArgument for an invalid profile.
   absl::Status SetProfile(const IndexProfile& profile);
 
+  // Starts a bulk load (bulk_load.h): Unavailable while another runs.
+  // Searches and other writes are refused until its Commit.
+  absl::StatusOr<std::unique_ptr<BulkLoad>> StartBulkLoad(
+      const BulkLoadOptions& options);
+
   // Recomputes the global normalisers from scratch (clears `stale`).
   absl::Status RecomputeNormalisers();
   absl::Status Compact();
@@ -171,6 +188,7 @@ class Index {
 
  private:
   friend class IndexTesting;
+  friend class BulkLoad;
   class Impl;  // index_impl.h
 
   explicit Index(std::unique_ptr<Impl> impl);
