@@ -31,12 +31,16 @@ enum class ErrorReason : int {
   // An id sent twice on one Insert stream, or twice in one batch (a
   // Delete's ids).
   kDuplicateId = 4,
+  // A bulk load (Index::StartBulkLoad) is running: searches and other writes
+  // wait until it commits (Unavailable).
+  kBulkLoadInProgress = 5,
 };
 
 // Every reason but kUnspecified, for tables and tests.
 inline constexpr ErrorReason kErrorReasons[] = {
     ErrorReason::kIdentityMismatch, ErrorReason::kValueOutOfRange,
-    ErrorReason::kInvalidId, ErrorReason::kDuplicateId};
+    ErrorReason::kInvalidId, ErrorReason::kDuplicateId,
+    ErrorReason::kBulkLoadInProgress};
 
 // The payload's type URL; its value is the reason's name.
 inline constexpr absl::string_view kErrorReasonTypeUrl =
@@ -55,6 +59,8 @@ constexpr absl::string_view ErrorReasonName(ErrorReason reason) {
       return "INVALID_ID";
     case ErrorReason::kDuplicateId:
       return "DUPLICATE_ID";
+    case ErrorReason::kBulkLoadInProgress:
+      return "BULK_LOAD_IN_PROGRESS";
   }
   return "REASON_UNSPECIFIED";
 }

@@ -18,9 +18,11 @@ constexpr absl::string_view kLoading = "loading";
 
 absl::Status Index::Impl::CheckNotLoading(absl::string_view what) const {
   if (!loading_.load(std::memory_order_acquire)) return absl::OkStatus();
-  return absl::UnavailableError(absl::StrCat(
-      "a bulk load is in progress (", loaded_.load(), " records so far); ",
-      what, " waits until it commits: try again then"));
+  return WithErrorReason(
+      ErrorReason::kBulkLoadInProgress,
+      absl::UnavailableError(absl::StrCat(
+          "a bulk load is in progress (", loaded_.load(), " records so far); ",
+          what, " waits until it commits: try again then")));
 }
 
 absl::Status Index::Impl::RecomputeInto(GlobalNormaliser* next) const {

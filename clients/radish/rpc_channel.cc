@@ -44,6 +44,13 @@ absl::Status ExplainRpcError(const grpc::Status& status,
                              const std::string& service,
                              const std::string& address,
                              const std::string& flag) {
+  // The server's own UNAVAILABLE (a bulk load running) is no unreachable
+  // server: its message says what to do.
+  if (status.error_code() == grpc::StatusCode::UNAVAILABLE &&
+      ErrorReasonOf(FromGrpcStatus(status)) ==
+          index::ErrorReason::kBulkLoadInProgress) {
+    return FromGrpcStatus(status);
+  }
   if (status.error_code() == grpc::StatusCode::UNAVAILABLE) {
     return absl::UnavailableError(absl::StrCat(
         "cannot reach ", service, " at ", address, " (", status.error_message(),

@@ -14,6 +14,7 @@
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "index/bulk_load.h"
 #include "index/index.h"
 #include "index/storage/memory_store.h"
 #include "services/common/status_to_grpc.h"
@@ -105,6 +106,29 @@ TEST_F(IndexClientTest, InsertOfOtherParamsIsIdentityMismatch) {
   EXPECT_EQ(first.error().code(),
             static_cast<int>(absl::StatusCode::kAlreadyExists));
   EXPECT_EQ(ErrorReasonOf(first.error()), ErrorReason::kUnspecified);
+}
+
+// A bulk load makes the server refuse searches with UNAVAILABLE: the CLI
+// says what the server says, not that it cannot reach it.
+TEST_F(IndexClientTest, ASearchDuringABulkLoadSaysSoNotThatTheServerIsDown) {
+  absl::StatusOr<std::unique_ptr<index::BulkLoad>> load =
+      index_->StartBulkLoad({});
+  ASSERT_TRUE(load.ok()) << load.status();
+  v1::SearchRequest request;
+  request.set_k(3);
+  request.set_id("first");
+  const absl::Status s =
+      client_->Search(request, [](const v1::SearchResult&) {});
+  EXPECT_EQ(s.code(), absl::StatusCode::kUnavailable);
+  EXPECT_EQ(ErrorReasonOf(s), ErrorReason::kBulkLoadInProgress);
+  EXPECT_THAT(s.message(), HasSubstr("a bulk load is in progress"));
+  EXPECT_THAT(s.message(), ::testing::Not(HasSubstr("cannot reach")));
+  ASSERT_TRUE((*load)->Commit().ok());
+  EXPECT_TRUE(client_->Search(request, [](const v1::SearchResult&) {}).ok());
+
+  // An index that is not there is still "cannot reach".
+  IndexClient nowhere("127.0.0.1:1", std::chrono::seconds(5));
+  EXPECT_THAT(nowhere.Stats().status().message(), HasSubstr("cannot reach"));
 }
 
 }  // namespace
