@@ -11,16 +11,10 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "tests/testing/append_bytes.h"
 
 namespace radish::testing {
 namespace {
-
-template <typename T>
-void Append(std::string& out, T value) {
-  char buf[sizeof(T)];
-  std::memcpy(buf, &value, sizeof(T));
-  out.append(buf, sizeof(T));
-}
 
 // A 3DS chunk: id, length including this 6-byte header, then `body`.
 std::string Chunk(uint16_t id, const std::string& body) {

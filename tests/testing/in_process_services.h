@@ -31,6 +31,9 @@ class InProcessServices {
 
   const std::string& extractor_address() const { return extractor_address_; }
   const std::string& index_address() const { return index_address_; }
+  // The index the service serves, for tests that look behind it (after
+  // Start).
+  index::Index& index() { return *index_; }
 
  private:
   std::unique_ptr<DescriberPool> pool_;

@@ -41,7 +41,7 @@ radish_add_test(radish_json_line_test SOURCES json_line_test.cc LIBS radish_cli_
 
 # The commands of radish_cli against the real services, in process.
 radish_add_test(radish_commands_test SOURCES commands_test.cc
-  LIBS radish_cli radish_extractor_service radish_index_service)
+  LIBS radish_cli radish_testing_services)
 
 # radish query --html against the real services, in process: the page, and
 # (slow: a browser starts) what headless Chromium draws of it.

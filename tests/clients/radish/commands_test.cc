@@ -4,8 +4,6 @@
 // output, messages and exit codes, as `radish` prints them.
 #include "clients/radish/commands.h"
 
-#include <grpcpp/grpcpp.h>
-
 #include <atomic>
 #include <chrono>
 #include <filesystem>
@@ -25,11 +23,7 @@
 #include "gtest/gtest.h"
 #include "index/index.h"
 #include "nlohmann/json.hpp"
-#include "services/extractor/describer_pool.h"
-#include "services/extractor/extractor_service.h"
-#include "services/index/index_service.h"
-#include "services/index/record_options.h"
-#include "tests/testing/loopback_server.h"
+#include "tests/testing/in_process_services.h"
 #include "tests/testing/mesh_factory.h"
 #include "tests/testing/mesh_writers.h"
 
@@ -77,58 +71,16 @@ class CommandsTest : public ::testing::Test {
             absl::StrCat("radish_commands_", info->name());
     fs::remove_all(root_);
     fs::create_directories(root_ / "meshes");
-    StartExtractor();
-    StartIndex();
-    common_.services.extractor = extractor_address_;
-    common_.services.index = index_address_;
+    ASSERT_TRUE(services_.Start((root_ / "data").string()).ok());
+    common_.services.extractor = services_.extractor_address();
+    common_.services.index = services_.index_address();
+    index_ = &services_.index();
+    index_address_ = services_.index_address();
     common_.services.deadline_s = 30;
     common_.profile.width = 64;  // small views: quick on the CPU renderer
   }
 
-  void TearDown() override {
-    for (grpc::Server* s : {extractor_server_.get(), index_server_.get()}) {
-      if (s != nullptr) s->Shutdown(std::chrono::system_clock::now());
-    }
-    if (index_service_) index_service_->Shutdown();
-    if (pool_) pool_->Shutdown();
-    extractor_server_.reset();
-    index_server_.reset();
-    extractor_service_.reset();
-    index_service_.reset();
-    pool_.reset();
-    index_.reset();
-    fs::remove_all(root_);
-  }
-
-  void StartExtractor() {
-    auto pool = DescriberPool::Create(
-        {.workers = 2, .queue_depth = 0, .renderer = RendererKind::kCpu});
-    ASSERT_TRUE(pool.ok()) << pool.status();
-    pool_ = *std::move(pool);
-    extractor_service_ = std::make_unique<ExtractorService>(
-        pool_.get(), ExtractorServiceOptions{});
-    extractor_server_ =
-        testing::ServeOnLoopback(extractor_service_.get(), &extractor_address_);
-    ASSERT_NE(extractor_server_, nullptr);
-  }
-
-  void StartIndex() {
-    index::IndexOptions options;
-    options.max_k = 100;
-    UseRecordLibrary(&options);
-    auto index = index::Index::Open((root_ / "data").string(), options);
-    ASSERT_TRUE(index.ok()) << index.status();
-    index_ = *std::move(index);
-    IndexServiceOptions service_options;
-    service_options.data_dir = (root_ / "data").string();
-    service_options.max_k = 100;
-    service_options.workers = 2;
-    index_service_ =
-        std::make_unique<IndexService>(index_.get(), service_options);
-    index_server_ =
-        testing::ServeOnLoopback(index_service_.get(), &index_address_);
-    ASSERT_NE(index_server_, nullptr);
-  }
+  void TearDown() override { fs::remove_all(root_); }
 
   // Writes `bytes` to root_/rel and returns its path.
   std::string WriteFile(const std::string& rel, const std::string& bytes) {
@@ -171,13 +123,8 @@ class CommandsTest : public ::testing::Test {
 
   fs::path root_;
   CommonOptions common_;
-  std::unique_ptr<DescriberPool> pool_;
-  std::unique_ptr<ExtractorService> extractor_service_;
-  std::unique_ptr<grpc::Server> extractor_server_;
-  std::string extractor_address_;
-  std::unique_ptr<index::Index> index_;
-  std::unique_ptr<IndexService> index_service_;
-  std::unique_ptr<grpc::Server> index_server_;
+  testing::InProcessServices services_;
+  index::Index* index_ = nullptr;  // the services' index
   std::string index_address_;
 };
 

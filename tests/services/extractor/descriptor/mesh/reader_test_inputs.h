@@ -19,6 +19,7 @@
 #include "absl/strings/str_format.h"
 #include "gtest/gtest.h"
 #include "services/extractor/descriptor/mesh/reader.h"
+#include "tests/testing/append_bytes.h"
 #include "tests/testing/mesh_factory.h"
 #include "tests/testing/mesh_writers.h"
 
@@ -158,13 +159,6 @@ inline std::string PolygonsPlyAscii(const Polygons& p) {
     out += "\n";
   }
   return out;
-}
-
-template <typename T>
-inline void Append(std::string& out, T value) {
-  char buf[sizeof(T)];
-  std::memcpy(buf, &value, sizeof(T));
-  out.append(buf, sizeof(T));
 }
 
 inline std::string PolygonsPlyBinary(const Polygons& p) {
