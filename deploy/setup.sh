@@ -18,8 +18,8 @@ PACKAGES=(
   libabsl-dev libspdlog-dev libfmt-dev libflann-dev liblz4-dev libopenmesh-dev
   # glTF input: tinygltf (header-only) and the JSON library it uses
   libtinygltf-dev nlohmann-json3-dev
-  # COLLADA, 3MF, FBX, 3DS, .x and DXF input
-  libassimp-dev
+  # COLLADA, 3MF, FBX, 3DS, .x and DXF input; Draco-compressed glTF
+  libassimp-dev libdraco-dev
   libeigen3-dev libpng-dev zlib1g-dev
   # the CLI's --json output and results files
   nlohmann-json3-dev

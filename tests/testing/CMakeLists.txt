@@ -5,6 +5,11 @@ target_link_libraries(radish_testing PUBLIC radish_descriptor GTest::gtest
   PRIVATE ZLIB::ZLIB)
 target_compile_definitions(radish_testing PUBLIC RADISH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+# Draco-compressed GLB files (libdraco's encoder), for the glTF reader's tests.
+add_library(radish_testing_draco STATIC draco_glb_writer.cc)
+target_link_libraries(radish_testing_draco PUBLIC radish_descriptor
+  PRIVATE draco::draco absl::strings)
+
 # gRPC test helpers, for service and end-to-end tests.
 add_library(radish_testing_grpc STATIC grpc_health.cc subprocess.cc)
 target_link_libraries(radish_testing_grpc PUBLIC gRPC::grpc++ absl::statusor absl::strings)

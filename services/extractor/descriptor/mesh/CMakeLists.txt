@@ -2,11 +2,14 @@
 # radish's own OBJ, OFF, PLY and STL readers (the OpenMesh importer for PLY
 # stays as the benchmark's peer),
 # tinygltf for glTF and assimp for COLLADA, 3MF, FBX, 3DS, .x and DXF.
+# glTF's Draco compression: Debian's libdraco-dev (libdraco7 at run time).
+find_package(draco CONFIG REQUIRED)
 add_library(radish_mesh STATIC
   mesh.cc
   assimp_collada_check.cc
   assimp_reader.cc
   assimp_zip_check.cc
+  gltf_draco.cc
   gltf_reader.cc
   gltf_scene.cc
   obj_reader.cc
@@ -21,7 +24,7 @@ add_library(radish_mesh STATIC
 target_link_libraries(radish_mesh
   PUBLIC radish_record absl::status absl::statusor absl::strings absl::time
   PRIVATE OpenMeshCore assimp::assimp absl::flat_hash_map absl::str_format
-  spdlog::spdlog ZLIB::ZLIB)
+  spdlog::spdlog ZLIB::ZLIB draco::draco)
 # glTF: tinygltf 2.7 is header-only (Debian's libtinygltf-dev, with
 # nlohmann-json3-dev); gltf_reader.cc compiles its implementation, so the
 # shared library the package also ships is not linked.

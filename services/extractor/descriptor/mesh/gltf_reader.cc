@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -14,6 +15,7 @@
 #include "absl/status/status.h"
 #include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
+#include "services/extractor/descriptor/mesh/gltf_draco.h"
 #include "services/extractor/descriptor/mesh/gltf_scene.h"
 #include "services/extractor/descriptor/mesh/text_scan.h"
 #include "services/extractor/descriptor/mesh/tinygltf_config.h"
@@ -175,6 +177,9 @@ absl::StatusOr<Mesh> ReadGltf(std::string_view bytes, GltfContainer container,
   if (container == GltfContainer::kBinary) {
     if (absl::Status s = CheckGlb(bytes); !s.ok()) return s;
   }
+  const std::optional<std::string> without_draco_indices =
+      WithoutDracoIndexAccessors(bytes, container == GltfContainer::kBinary);
+  if (without_draco_indices) bytes = *without_draco_indices;
   if (bytes.size() > std::numeric_limits<unsigned int>::max()) {
     return absl::InvalidArgumentError("glTF input over 4 GiB");
   }

@@ -5,11 +5,13 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
+#include "services/extractor/descriptor/mesh/gltf_draco.h"
 
 namespace radish {
 namespace {
@@ -207,36 +209,36 @@ class Flattener {
       return absl::InvalidArgumentError(
           absl::StrCat(where, " has mode ", prim.mode, ", which is not 0-6"));
     }
-    const auto position = prim.attributes.find("POSITION");
-    if (position == prim.attributes.end()) {
-      return absl::InvalidArgumentError(
-          absl::StrCat(where, " has no POSITION attribute"));
+    // Positions and corners: from the Draco buffer (gltf_draco.h), or from
+    // the accessors.
+    std::optional<DracoPrimitive> draco;
+    std::optional<Span> pos;
+    if (HasDracoCompression(prim)) {
+      absl::StatusOr<DracoPrimitive> d =
+          DecodeDracoPrimitive(model_, prim, where, limits_);
+      if (!d.ok()) return d.status();
+      draco = *std::move(d);
+    } else {
+      absl::StatusOr<Span> span = Positions(prim, where);
+      if (!span.ok()) return span.status();
+      pos = *span;
     }
-    const tinygltf::Accessor* pa =
-        position->second >= 0 &&
-                static_cast<size_t>(position->second) < model_.accessors.size()
-            ? &model_.accessors[position->second]
-            : nullptr;
-    if (pa && (pa->componentType != TINYGLTF_COMPONENT_TYPE_FLOAT ||
-               pa->type != TINYGLTF_TYPE_VEC3)) {
-      return absl::InvalidArgumentError(
-          absl::StrCat(where, ": POSITION is not float VEC3 (component type ",
-                       pa->componentType, ", type ", pa->type, ")"));
-    }
-    absl::StatusOr<Span> pos =
-        AccessorSpan(model_, position->second, 12, "POSITION");
-    if (!pos.ok()) return pos.status();
+    const size_t count = draco ? draco->positions.size() : pos->count;
     const size_t base = out_.mesh.vertices.size();
-    if (base + pos->count > 3 * uint64_t{limits_.max_faces} + 3 ||
-        base + pos->count > std::numeric_limits<uint32_t>::max()) {
+    if (base + count > 3 * uint64_t{limits_.max_faces} + 3 ||
+        base + count > std::numeric_limits<uint32_t>::max()) {
       return absl::InvalidArgumentError(
-          absl::StrCat("the scene has over ", base + pos->count - 1,
+          absl::StrCat("the scene has over ", base + count - 1,
                        " vertices, more than 3 per triangle of the limit of ",
                        limits_.max_faces));
     }
-    for (size_t i = 0; i < pos->count; ++i) {
+    for (size_t i = 0; i < count; ++i) {
       float v[3];
-      std::memcpy(v, pos->data + i * pos->stride, sizeof v);
+      if (draco) {
+        std::memcpy(v, draco->positions[i].data(), sizeof v);
+      } else {
+        std::memcpy(v, pos->data + i * pos->stride, sizeof v);
+      }
       Vec3 q;
       for (int r = 0; r < 3; ++r) {
         q[r] = m[r] * v[0] + m[4 + r] * v[1] + m[8 + r] * v[2] + m[12 + r];
@@ -245,17 +247,19 @@ class Flattener {
     }
     // Corner indices: the index accessor's, or 0, 1, 2, ...
     std::vector<uint32_t> corners;
-    if (prim.indices >= 0) {
+    if (draco) {
+      corners = std::move(draco->corners);
+    } else if (prim.indices >= 0) {
       absl::Status s = Indices(prim.indices, where, &corners);
       if (!s.ok()) return s;
     } else {
-      corners.resize(pos->count);
-      for (size_t i = 0; i < pos->count; ++i) corners[i] = i;
+      corners.resize(count);
+      for (size_t i = 0; i < count; ++i) corners[i] = i;
     }
     for (const uint32_t c : corners) {
-      if (c >= pos->count) {
+      if (c >= count) {
         return absl::InvalidArgumentError(
-            absl::StrCat(where, " refers to vertex ", c, " of ", pos->count));
+            absl::StrCat(where, " refers to vertex ", c, " of ", count));
       }
     }
     const auto add = [&](uint32_t a, uint32_t b, uint32_t c) {
@@ -292,6 +296,31 @@ class Flattener {
       }
     }
     return absl::OkStatus();
+  }
+
+  // The POSITION accessor of a primitive without Draco compression.
+  absl::StatusOr<Span> Positions(const tinygltf::Primitive& prim,
+                                 const std::string& where) {
+    const auto position = prim.attributes.find("POSITION");
+    if (position == prim.attributes.end()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(where, " has no POSITION attribute"));
+    }
+    const tinygltf::Accessor* pa =
+        position->second >= 0 &&
+                static_cast<size_t>(position->second) < model_.accessors.size()
+            ? &model_.accessors[position->second]
+            : nullptr;
+    if (pa && (pa->componentType != TINYGLTF_COMPONENT_TYPE_FLOAT ||
+               pa->type != TINYGLTF_TYPE_VEC3)) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(where, ": POSITION is not float VEC3 (component type ",
+                       pa->componentType, ", type ", pa->type, ")"));
+    }
+    absl::StatusOr<Span> span =
+        AccessorSpan(model_, position->second, 12, "POSITION");
+    if (!span.ok()) return span.status();
+    return *span;
   }
 
   absl::Status Indices(int index, const std::string& where,
