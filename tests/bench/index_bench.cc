@@ -5,7 +5,8 @@
 //   index_bench --n N [--k 10] [--threads T] [--queries Q] [--json]
 //               [--dev DIR] [--prefilter SPEC] [--candidate_factor C]
 //               [--checks X] [--sweep C:F,...] [--store memory|log]
-//               [--faiss_m M] [--profile paper|radish]
+//               [--faiss] [--faiss_m M] [--profile radish|paper]
+//               [--weight_local W] [--context_k K]
 //               [--faiss_ef_search 16,32,...] [--faiss_ef_construction E]
 //
 // Data. The 300 meshes of DIR/meshes are described with the descriptor
@@ -49,11 +50,15 @@
 // JSON fields are the first value whose recall reaches radish's (else the
 // most accurate).
 //
-// --profile radish: the CLI's default record (1,246 floats) with its pose
-// group (IndexOptions::pose_permutations), every search a minimum over the
-// 48 cube poses; each held-out query is given in a random pose of the group
-// (--posed_queries, seeded by --seed). FAISS has no poses, so pair it with
-// --faiss=false.
+// Profile. The documented default unless told otherwise: --profile radish,
+// the default record (1,246 floats) with its pose group
+// (IndexOptions::pose_permutations), every search a minimum over the 48 cube
+// poses, each held-out query given in a random pose of the group
+// (--posed_queries, seeded by --seed), and the profile's ranking (w 0.6,
+// contextual over k = 20: the radii of every item are computed, which takes
+// minutes at 100k); --weight_local and --context_k override it. --profile
+// paper: spec's 540 floats, w 0.5, no context. --faiss adds the FAISS peer
+// (no poses: a like-for-like peer of --profile paper only).
 //
 // With --json the last line is one JSON object (fields in PrintJson).
 #include <malloc.h>
@@ -116,12 +121,17 @@ ABSL_FLAG(int, faiss_m, 32, "FAISS HNSW M");
 ABSL_FLAG(int, faiss_ef_construction, 40, "FAISS HNSW efConstruction");
 ABSL_FLAG(std::string, faiss_ef_search, "16,32,64,128,256",
           "FAISS HNSW efSearch values to measure");
-ABSL_FLAG(bool, faiss, true, "run the FAISS comparison (when built with it)");
-ABSL_FLAG(int, context_k, 0,
+ABSL_FLAG(bool, faiss, false,
+          "run the FAISS HNSW comparison (when built with it); FAISS ranks "
+          "records as they are, so beside a record with poses (--profile "
+          "radish) it is no like-for-like peer: use --profile paper");
+ABSL_FLAG(int, context_k, -1,
           "also time contextual ranking over this many neighbours: the "
           "radii of every item (computed by the first contextual search) "
-          "and contextual searches; 0: skip");
-ABSL_FLAG(double, weight_local, 0.5, "local weight w of every search");
+          "and contextual searches; 0: skip; -1: the profile's (radish: 20)");
+ABSL_FLAG(double, weight_local, -1,
+          "local weight w of every search; -1: the profile's (radish: 0.6, "
+          "paper: 0.5)");
 ABSL_FLAG(std::string, filter_fractions, "",
           "comma list of fractions (e.g. 0.01,0.5): for each, searches "
           "restricted to that random share of the stored ids "
@@ -130,17 +140,30 @@ ABSL_FLAG(std::string, filter_fractions, "",
 ABSL_FLAG(bool, posed_queries, true,
           "with a pose group (--profile radish): each held-out query in a "
           "random pose of the group");
-ABSL_FLAG(std::string, profile, "paper",
-          "the record: paper (spec's 540 floats) or radish (the CLI's "
-          "default, 1,246 floats compared over the 48 cube poses; use "
-          "--faiss=false, FAISS has no poses)");
+ABSL_FLAG(std::string, profile, "radish",
+          "the record and ranking: radish (the documented default: 1,246 "
+          "floats compared over the 48 cube poses, w 0.6, context k 20) or "
+          "paper (spec's 540 floats, w 0.5, no context)");
 
 namespace radish {
 
-// The record of --profile (the paper record unless told radish).
+// The record of --profile (the documented default unless told paper).
 DescriptorParams BenchParams() {
-  return absl::GetFlag(FLAGS_profile) == "radish" ? bench::DefaultRecordParams()
-                                                  : DescriptorParams{};
+  return absl::GetFlag(FLAGS_profile) == "paper" ? DescriptorParams{}
+                                                 : bench::DefaultRecordParams();
+}
+
+// --profile's ranking, with --weight_local and --context_k where given.
+Ranking BenchRanking() {
+  absl::StatusOr<Profile> profile = ProfileNamed(absl::GetFlag(FLAGS_profile));
+  Ranking r = profile.ok() ? profile->ranking : Ranking{};
+  if (absl::GetFlag(FLAGS_weight_local) >= 0) {
+    r.weight_local = absl::GetFlag(FLAGS_weight_local);
+  }
+  if (absl::GetFlag(FLAGS_context_k) >= 0) {
+    r.context_k = absl::GetFlag(FLAGS_context_k);
+  }
+  return r;
 }
 namespace {
 
@@ -418,6 +441,10 @@ std::vector<std::string> Ids(
 }
 
 int Run() {
+  if (!ProfileNamed(absl::GetFlag(FLAGS_profile)).ok()) {
+    std::fprintf(stderr, "index_bench: --profile is radish or paper\n");
+    return 2;
+  }
   const int64_t n = absl::GetFlag(FLAGS_n);
   const int k = absl::GetFlag(FLAGS_k);
   const int threads = std::max(1, absl::GetFlag(FLAGS_threads));
@@ -464,7 +491,8 @@ int Run() {
     so.candidate_factor = absl::GetFlag(FLAGS_candidate_factor);
   }
   so.checks = absl::GetFlag(FLAGS_checks);
-  so.weight_local = absl::GetFlag(FLAGS_weight_local);
+  const Ranking ranking = BenchRanking();
+  so.weight_local = ranking.weight_local;
 
   // Fill the store.
   const std::string store_kind = absl::GetFlag(FLAGS_store);
@@ -581,7 +609,7 @@ int Run() {
   // exact contextual ranking, and the overlap with the plain top k says how
   // much context changes.
   std::string context_json = "null";
-  if (const int context_k = absl::GetFlag(FLAGS_context_k); context_k > 0) {
+  if (const int context_k = ranking.context_k; context_k > 0) {
     index::SearchOptions cs = so;
     cs.context_k = context_k;
     const auto t_radii = Clock::now();
@@ -720,6 +748,12 @@ int Run() {
   bool faiss_ran = false;
 #if RADISH_BENCH_HAVE_FAISS
   if (absl::GetFlag(FLAGS_faiss)) {
+    if (RecordPosePermutations(BenchParams()).size() > 1) {
+      std::fprintf(stderr,
+                   "index_bench: FAISS ranks the records without their "
+                   "poses: no like-for-like peer of --profile %s\n",
+                   absl::GetFlag(FLAGS_profile).c_str());
+    }
     faiss_ran = true;
     const int64_t frss0 = ResidentBytes();
     const auto t_faiss = Clock::now();
@@ -803,7 +837,9 @@ int Run() {
           faiss_bpd);
     }
     absl::PrintF(
-        "{\"n\": %lld, \"k\": %d, \"queries\": %d, \"threads\": %d, "
+        "{\"n\": %lld, \"dim\": %d, \"profile\": \"%s\", "
+        "\"weight_local\": %.3f, \"context_k\": %d, \"k\": %d, "
+        "\"queries\": %d, \"threads\": %d, "
         "\"prefilter\": \"%s\", \"candidate_factor\": %d, \"checks\": %d, "
         "\"store\": \"%s\", \"recall_at_k\": %.4f, \"p50_ms\": %.4f, "
         "\"p99_ms\": %.4f, \"qps\": %.1f, \"exact_p50_ms\": %.4f, "
@@ -816,10 +852,12 @@ int Run() {
         "\"sweep\": [%s], \"faiss_rows\": [%s], \"context\": %s, "
         "\"filters\": [%s], "
         "\"machine\": {\"cpu\": \"%s\", \"cores\": %u}}\n",
-        static_cast<long long>(n), k, nq, threads, stats.backend.prefilter,
-        so.candidate_factor, so.checks, store_kind, pf.recall, pf.p50_ms,
-        pf.p99_ms, pf.qps, ex.p50_ms, ex.p99_ms, ex.qps, ex.p50_ms / pf.p50_ms,
-        build_s, stats.backend.last_build_seconds, index_bpd, store_bpd,
+        static_cast<long long>(n), static_cast<int>(dim),
+        absl::GetFlag(FLAGS_profile), ranking.weight_local, ranking.context_k,
+        k, nq, threads, stats.backend.prefilter, so.candidate_factor, so.checks,
+        store_kind, pf.recall, pf.p50_ms, pf.p99_ms, pf.qps, ex.p50_ms,
+        ex.p99_ms, ex.qps, ex.p50_ms / pf.p50_ms, build_s,
+        stats.backend.last_build_seconds, index_bpd, store_bpd,
         index_bpd + store_bpd, raw_bpd,
         chosen ? absl::StrFormat("%.4f", chosen->f.recall) : "null",
         chosen ? absl::StrFormat("%.4f", chosen->f.p50_ms) : "null",
