@@ -8,7 +8,7 @@ target_compile_definitions(radish_testing PUBLIC RADISH_SOURCE_DIR="${PROJECT_SO
 # Draco-compressed GLB files (libdraco's encoder), for the glTF reader's tests.
 add_library(radish_testing_draco STATIC draco_glb_writer.cc)
 target_link_libraries(radish_testing_draco PUBLIC radish_descriptor
-  PRIVATE draco::draco absl::strings)
+  PRIVATE radish_testing draco::draco absl::strings)
 
 # gRPC test helpers, for service and end-to-end tests.
 add_library(radish_testing_grpc STATIC grpc_health.cc subprocess.cc)

@@ -3,12 +3,13 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 
 #include "absl/strings/str_cat.h"
 #include "draco/compression/encode.h"
 #include "draco/core/encoder_buffer.h"
 #include "draco/mesh/triangle_soup_mesh_builder.h"
-#include "tests/testing/append_bytes.h"
+#include "tests/testing/mesh_writers.h"
 
 namespace radish::testing {
 
@@ -60,18 +61,7 @@ std::string WriteDracoGlb(const Mesh& mesh, const DracoGlbOptions& options) {
       3 * draco_mesh->num_faces(), "}],",
       R"("bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":)", bin.size(),
       R"(}],"buffers":[{"byteLength":)", bin.size(), "}]}");
-  while (json.size() % 4 != 0) json.push_back(' ');
-  while (bin.size() % 4 != 0) bin.push_back('\0');
-  std::string out = "glTF";
-  Append(out, uint32_t{2});
-  Append(out, static_cast<uint32_t>(12 + 8 + json.size() + 8 + bin.size()));
-  Append(out, static_cast<uint32_t>(json.size()));
-  out += "JSON";
-  out += json;
-  Append(out, static_cast<uint32_t>(bin.size()));
-  out.append("BIN\0", 4);
-  out += bin;
-  return out;
+  return GlbOf(std::move(json), std::move(bin));
 }
 
 }  // namespace radish::testing

@@ -327,8 +327,10 @@ std::string GltfJson(const GltfScene& scene, const std::string& uri) {
 }
 
 std::string WriteGlb(const GltfScene& scene) {
-  std::string json = GltfJson(scene, "");
-  std::string bin = GltfBufferOf(scene);
+  return GlbOf(GltfJson(scene, ""), GltfBufferOf(scene));
+}
+
+std::string GlbOf(std::string json, std::string bin) {
   while (json.size() % 4 != 0) json.push_back(' ');
   while (bin.size() % 4 != 0) bin.push_back('\0');
   std::string out = "glTF";

@@ -60,6 +60,8 @@ std::string GltfBufferOf(const GltfScene& scene);
 std::string GltfJson(const GltfScene& scene, const std::string& uri);
 // A .glb: header, JSON chunk, BIN chunk.
 std::string WriteGlb(const GltfScene& scene);
+// The GLB container of `json` and `bin` (each padded to 4 bytes).
+std::string GlbOf(std::string json, std::string bin);
 // A .gltf whose buffer is a base64 data: URI.
 std::string WriteGltfDataUri(const GltfScene& scene);
 // A .gltf naming `bin_uri`; the bytes that file must hold go to *bin.

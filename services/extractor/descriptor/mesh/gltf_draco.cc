@@ -12,32 +12,16 @@
 
 namespace radish {
 
-namespace {
-
-uint32_t Le32(std::string_view bytes, size_t offset) {
-  const auto* p = reinterpret_cast<const unsigned char*>(bytes.data() + offset);
-  return uint32_t{p[0]} | uint32_t{p[1]} << 8 | uint32_t{p[2]} << 16 |
-         uint32_t{p[3]} << 24;
-}
-
-void AppendLe32(std::string& out, uint64_t v) {
-  for (int i = 0; i < 4; ++i) out.push_back(static_cast<char>(v >> (8 * i)));
-}
-
-}  // namespace
-
-std::optional<std::string> WithoutDracoIndexAccessors(std::string_view bytes,
-                                                      bool glb) {
-  // A GLB's JSON is its first chunk (CheckGlb has checked the container).
-  const size_t json_at = glb ? 20 : 0;
-  const size_t json_length = glb ? Le32(bytes, 12) : bytes.size();
-  const std::string_view text = bytes.substr(json_at, json_length);
-  if (text.find(kDracoExtension) == std::string_view::npos) return std::nullopt;
-  nlohmann::json json = nlohmann::json::parse(text, nullptr, false);
+std::optional<std::string> WithoutDracoIndexAccessors(
+    std::string_view json_text) {
+  if (json_text.find(kDracoExtension) == std::string_view::npos) {
+    return std::nullopt;
+  }
+  nlohmann::json json = nlohmann::json::parse(json_text, nullptr, false);
   if (json.is_discarded() || !json.is_object()) return std::nullopt;
-  bool changed = false;
   const auto meshes = json.find("meshes");
   if (meshes == json.end() || !meshes->is_array()) return std::nullopt;
+  bool changed = false;
   for (nlohmann::json& mesh : *meshes) {
     if (!mesh.is_object() || !mesh.contains("primitives") ||
         !mesh["primitives"].is_array()) {
@@ -52,18 +36,7 @@ std::optional<std::string> WithoutDracoIndexAccessors(std::string_view bytes,
     }
   }
   if (!changed) return std::nullopt;
-  std::string rewritten = json.dump();
-  if (!glb) return rewritten;
-  while (rewritten.size() % 4 != 0) rewritten.push_back(' ');
-  const std::string_view rest = bytes.substr(json_at + json_length);
-  std::string out = "glTF";
-  AppendLe32(out, 2);
-  AppendLe32(out, 20 + rewritten.size() + rest.size());
-  AppendLe32(out, rewritten.size());
-  out += "JSON";
-  out += rewritten;
-  out += rest;
-  return out;
+  return json.dump();
 }
 
 bool HasDracoCompression(const tinygltf::Primitive& prim) {

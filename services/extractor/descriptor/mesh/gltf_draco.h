@@ -32,11 +32,10 @@ struct DracoPrimitive {
 // tinygltf (built without its own Draco decoding) refuses a primitive whose
 // `indices` accessor has no buffer view, which is how Draco primitives come.
 // Their indices are Draco's, so the JSON's are dropped before tinygltf
-// parses: `bytes` (a .gltf's text, or a checked GLB) rewritten, or nullopt
-// when it has no Draco primitive (or its JSON does not parse: tinygltf says
-// why).
-std::optional<std::string> WithoutDracoIndexAccessors(std::string_view bytes,
-                                                      bool glb);
+// parses: the glTF JSON `json_text` rewritten, or nullopt when it has no
+// Draco primitive (or does not parse: tinygltf says why).
+std::optional<std::string> WithoutDracoIndexAccessors(
+    std::string_view json_text);
 
 // Whether `prim` carries the extension.
 bool HasDracoCompression(const tinygltf::Primitive& prim);

@@ -82,6 +82,33 @@ absl::Status CheckGlb(std::string_view bytes) {
   return absl::OkStatus();
 }
 
+void AppendLe32(std::string& out, uint64_t v) {
+  for (int i = 0; i < 4; ++i) out.push_back(static_cast<char>(v >> (8 * i)));
+}
+
+// The input with its JSON as WithoutDracoIndexAccessors rewrites it (a GLB's
+// JSON chunk replaced, the other chunks as they are), or nullopt for none.
+std::optional<std::string> WithoutDracoIndices(std::string_view bytes,
+                                               GltfContainer container) {
+  if (container != GltfContainer::kBinary) {
+    return WithoutDracoIndexAccessors(bytes);
+  }
+  const uint32_t json_length = Le32(bytes, 12);  // CheckGlb checked it
+  std::optional<std::string> json =
+      WithoutDracoIndexAccessors(bytes.substr(20, json_length));
+  if (!json) return std::nullopt;
+  while (json->size() % 4 != 0) json->push_back(' ');
+  const std::string_view rest = bytes.substr(20 + json_length);
+  std::string out = "glTF";
+  AppendLe32(out, 2);
+  AppendLe32(out, 20 + json->size() + rest.size());
+  AppendLe32(out, json->size());
+  out += "JSON";
+  out += *json;
+  out += rest;
+  return out;
+}
+
 // What the file-system callbacks share during one load.
 struct LoadContext {
   const ResourceResolver* resolve;
@@ -178,7 +205,7 @@ absl::StatusOr<Mesh> ReadGltf(std::string_view bytes, GltfContainer container,
     if (absl::Status s = CheckGlb(bytes); !s.ok()) return s;
   }
   const std::optional<std::string> without_draco_indices =
-      WithoutDracoIndexAccessors(bytes, container == GltfContainer::kBinary);
+      WithoutDracoIndices(bytes, container);
   if (without_draco_indices) bytes = *without_draco_indices;
   if (bytes.size() > std::numeric_limits<unsigned int>::max()) {
     return absl::InvalidArgumentError("glTF input over 4 GiB");

@@ -67,34 +67,10 @@ std::string TwoInstancesDae() {
 
 // A tetrahedron, moved by the build item's transform to x + 5.
 std::string TetrahedronThreeMf() {
-  const std::string model = R"(<?xml version="1.0" encoding="UTF-8"?>
-<model unit="millimeter" xml:lang="en-US" xmlns="http://schemas.microsoft.com/3dmanufacturing/core/2015/02">
-  <resources>
-    <object id="1" type="model">
-      <mesh>
-        <vertices>
-          <vertex x="0" y="0" z="0"/><vertex x="1" y="0" z="0"/>
-          <vertex x="0" y="1" z="0"/><vertex x="0" y="0" z="1"/>
-        </vertices>
-        <triangles>
-          <triangle v1="0" v2="2" v3="1"/><triangle v1="0" v2="1" v3="3"/>
-          <triangle v1="0" v2="3" v3="2"/><triangle v1="1" v2="2" v3="3"/>
-        </triangles>
-      </mesh>
-    </object>
-  </resources>
-  <build><item objectid="1" transform="1 0 0 0 1 0 0 0 1 5 0 0"/></build>
-</model>
-)";
-  return testing::StoredZip({
-      {"[Content_Types].xml",
-       R"(<?xml version="1.0" encoding="UTF-8"?>
-<Types xmlns="http://schemas.openxmlformats.org/package/2006/content-types"><Default Extension="rels" ContentType="application/vnd.openxmlformats-package.relationships+xml"/><Default Extension="model" ContentType="application/vnd.ms-package.3dmanufacturing-3dmodel+xml"/></Types>)"},
-      {"_rels/.rels",
-       R"(<?xml version="1.0" encoding="UTF-8"?>
-<Relationships xmlns="http://schemas.openxmlformats.org/package/2006/relationships"><Relationship Target="/3D/3dmodel.model" Id="rel0" Type="http://schemas.microsoft.com/3dmanufacturing/2013/01/3dmodel"/></Relationships>)"},
-      {"3D/3dmodel.model", model},
-  });
+  const testing::PolygonMesh tetrahedron{
+      {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}},
+      {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}}};
+  return testing::Write3mf(tetrahedron, {.translation = {5, 0, 0}});
 }
 
 double MaxX(const Mesh& m) {
