@@ -1,7 +1,7 @@
 """Errors: one item's failure in a stream, and the reason a call was refused."""
 from __future__ import annotations
 
-from typing import Any, Optional, Union
+from typing import Any, Dict, Iterable, List, Optional, Tuple, Union
 
 import grpc  # Debian: python3-grpcio
 
@@ -74,3 +74,22 @@ def error_reason(error: Union[grpc.RpcError, ItemError, item_error_pb2.ItemError
             if packed.Unpack(detail):
                 return int(detail.reason)
     return error_reason_pb2.REASON_UNSPECIFIED
+
+
+def in_input_order(answers: Iterable[Tuple[int, Any, Optional[ItemError]]],
+                   errors: str) -> List[Any]:
+    """The answers of a batch call, (position, value, error) in any order,
+    as one list in input order: each value, or its ItemError. With
+    errors="raise" the first error in input order is raised once all are in.
+    """
+    if errors not in ("raise", "return"):
+        raise ValueError("errors must be raise or return, not %r" % (errors,))
+    by_position: Dict[int, Any] = {}
+    for position, value, error in answers:
+        by_position[position] = error if error is not None else value
+    ordered = [by_position[i] for i in range(len(by_position))]
+    if errors == "raise":
+        for answer in ordered:
+            if isinstance(answer, ItemError):
+                raise answer
+    return ordered

@@ -6,7 +6,7 @@ from typing import (Any, Dict, Iterable, Iterator, List, Literal, Optional, Tupl
                     overload)
 
 from radish_client._channel import _Client
-from radish_client._errors import ItemError
+from radish_client._errors import ItemError, in_input_order
 from radish_client._proto.radish.v1 import extractor_pb2, extractor_pb2_grpc
 from radish_client._types import Descriptor, ParamsLike, params_proto
 
@@ -140,15 +140,6 @@ class Extractor(_Client):
             out = ex.describe_batch(paths, errors="return")
             bad = [e.item for e in out if isinstance(e, ItemError)]
         """
-        if errors not in ("raise", "return"):
-            raise ValueError("errors must be raise or return, not %r" % (errors,))
-        answers: Dict[int, Union[Descriptor, ItemError]] = {}
-        for position, _, descriptor, error in self._stream(inputs, params, descriptor_kind,
-                                                           timeout_s):
-            answers[position] = error if error is not None else descriptor  # type: ignore
-        ordered = [answers[i] for i in range(len(answers))]
-        if errors == "raise":
-            for answer in ordered:
-                if isinstance(answer, ItemError):
-                    raise answer
-        return ordered
+        return in_input_order(
+            ((position, descriptor, error) for position, _, descriptor, error
+             in self._stream(inputs, params, descriptor_kind, timeout_s)), errors)

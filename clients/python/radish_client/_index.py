@@ -5,7 +5,7 @@ from typing import (Any, Dict, Iterable, Iterator, List, Literal, Mapping, Optio
                     Sequence, Tuple, Union, overload)
 
 from radish_client._channel import _Client
-from radish_client._errors import ItemError
+from radish_client._errors import ItemError, in_input_order
 from radish_client._proto.radish.v1 import index_pb2, index_pb2_grpc
 from radish_client._types import (_COMPONENT, _NORMALISATION, DescriptorLike, Hit, Item,
                                   Params, Profile, Stats, _enum_value, descriptor_proto)
@@ -294,14 +294,6 @@ class Index(_Client):
             top = ix.search_batch(["chair", ex.describe("q.obj")], k=3)
             print([[h.id for h in hits] for hits in top])
         """
-        if errors not in ("raise", "return"):
-            raise ValueError("errors must be raise or return, not %r" % (errors,))
-        answers: Dict[int, Union[List[Hit], ItemError]] = {}
-        for position, _, hits, error in self._search_stream(queries, k, timeout_s, knobs):
-            answers[position] = error if error is not None else hits  # type: ignore
-        ordered = [answers[i] for i in range(len(answers))]
-        if errors == "raise":
-            for answer in ordered:
-                if isinstance(answer, ItemError):
-                    raise answer
-        return ordered
+        return in_input_order(
+            ((position, hits, error) for position, _, hits, error
+             in self._search_stream(queries, k, timeout_s, knobs)), errors)
