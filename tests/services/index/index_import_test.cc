@@ -19,6 +19,7 @@
 #include "index/index.h"
 #include "services/index/index_service.h"
 #include "tests/services/index/index_test_util.h"
+#include "tests/testing/loopback_server.h"
 
 namespace radish {
 namespace {
@@ -43,14 +44,10 @@ class Served {
     o.workers = 2;
     o.import_batch = import_batch;
     service_ = std::make_unique<IndexService>(index_.get(), o);
-    grpc::ServerBuilder builder;
-    int port = 0;
-    builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(),
-                             &port);
-    builder.RegisterService(service_.get());
-    server_ = builder.BuildAndStart();
-    stub_ = v1::Index::NewStub(grpc::CreateChannel(
-        absl::StrCat("127.0.0.1:", port), grpc::InsecureChannelCredentials()));
+    std::string address;
+    server_ = testing::ServeOnLoopback(service_.get(), &address);
+    stub_ = v1::Index::NewStub(
+        grpc::CreateChannel(address, grpc::InsecureChannelCredentials()));
   }
   ~Served() {
     server_->Shutdown(std::chrono::system_clock::now());
