@@ -74,8 +74,6 @@ class CommandsTest : public ::testing::Test {
     ASSERT_TRUE(services_.Start((root_ / "data").string()).ok());
     common_.services.extractor = services_.extractor_address();
     common_.services.index = services_.index_address();
-    index_ = &services_.index();
-    index_address_ = services_.index_address();
     common_.services.deadline_s = 30;
     common_.profile.width = 64;  // small views: quick on the CPU renderer
   }
@@ -124,8 +122,6 @@ class CommandsTest : public ::testing::Test {
   fs::path root_;
   CommonOptions common_;
   testing::InProcessServices services_;
-  index::Index* index_ = nullptr;  // the services' index
-  std::string index_address_;
 };
 
 TEST_F(CommandsTest, IngestStoresAGeneratedFolderAndARerunSkipsIt) {
@@ -402,7 +398,7 @@ TEST_F(CommandsTest, ListExportAndImportRoundTripEveryItem) {
 
   std::map<std::string, index::DescriptorRecord> before;
   for (const char* id : {"box", "sphere", "torus"}) {
-    before[id] = *index_->Get(id);
+    before[id] = *services_.index().Get(id);
   }
   CommonOptions out = common_;
   out.out = (root_ / "export").string();
@@ -420,7 +416,7 @@ TEST_F(CommandsTest, ListExportAndImportRoundTripEveryItem) {
   ASSERT_EQ(r.code, 0) << r.out << r.err;
   EXPECT_EQ(r.out, "imported 3 models\n");
   for (const auto& [id, want] : before) {
-    absl::StatusOr<index::DescriptorRecord> got = index_->Get(id);
+    absl::StatusOr<index::DescriptorRecord> got = services_.index().Get(id);
     ASSERT_TRUE(got.ok()) << id;
     EXPECT_EQ(got->descriptor.version, want.descriptor.version);
     EXPECT_EQ(got->descriptor.params, want.descriptor.params);
@@ -468,7 +464,7 @@ TEST_F(CommandsTest, IngestReadsColladaThroughAssimp) {
   Result r = Capture(&RunIngest, Ingest(), {(root_ / "scenes").string()});
   ASSERT_EQ(r.code, 0) << r.out << r.err;
   EXPECT_EQ(JsonLines(r.out).back()["ingested"], 1) << r.out;
-  absl::StatusOr<index::DescriptorRecord> stored = index_->Get("ico");
+  absl::StatusOr<index::DescriptorRecord> stored = services_.index().Get("ico");
   ASSERT_TRUE(stored.ok()) << stored.status();
   ListOptions list;
   list.common = common_;
@@ -580,19 +576,19 @@ TEST_F(CommandsTest, AQueryOfAnotherProfileIsRefusedNamingBoth) {
 TEST_F(CommandsTest, AnIndexsProfileIsWhatCommandsWithoutFlagsUse) {
   DescriptorParams params;  // spec's, at a width of 64 for speed
   params.image_size = 64;
-  ASSERT_TRUE(index_
-                  ->SetProfile({.name = "small",
-                                .version = kDescriptorVersion,
-                                .params = ParamsKey(params),
-                                .weight_local = 0.7,
-                                .context_k = 2})
+  ASSERT_TRUE(services_.index()
+                  .SetProfile({.name = "small",
+                               .version = kDescriptorVersion,
+                               .params = ParamsKey(params),
+                               .weight_local = 0.7,
+                               .context_k = 2})
                   .ok());
   common_.profile = ProfileOptions{};  // no flags
   const std::string folder = MeshFolder();
   Result r = Capture(&RunIngest, Ingest(), {folder});
   ASSERT_EQ(r.code, 0) << r.out << r.err;
   EXPECT_EQ(StoredCount(), 3);
-  const index::IndexStats stats = index_->Stats();
+  const index::IndexStats stats = services_.index().Stats();
   ASSERT_TRUE(stats.identity.has_value());
   EXPECT_EQ(stats.identity->params, ParamsKey(params));
 
@@ -623,12 +619,13 @@ TEST_F(CommandsTest, StatsAndDelete) {
   ASSERT_EQ(r.code, 0) << r.err;
   const Json stats = JsonLines(r.out).at(0);
   EXPECT_EQ(stats["count"], 3);
-  EXPECT_EQ(stats["address"], index_address_);
+  EXPECT_EQ(stats["address"], services_.index_address());
   EXPECT_EQ(stats["data_dir"], (root_ / "data").string());
   EXPECT_THAT(r.out, StartsWith("{\"count\": 3, \"descriptor_version\": "));
   r = Capture(&RunStats, common_, {});
   ASSERT_EQ(r.code, 0);
-  EXPECT_THAT(r.out, StartsWith("radish-index at " + index_address_ + "\n"));
+  EXPECT_THAT(
+      r.out, StartsWith("radish-index at " + services_.index_address() + "\n"));
   EXPECT_THAT(r.out, HasSubstr("  models       3\n"));
   // Filled with width 64, which no named profile has.
   EXPECT_THAT(r.out, HasSubstr("  profile      custom (w 0.5, no contextual "
