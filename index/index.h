@@ -75,6 +75,13 @@ struct IndexOptions {
   // Threads that compute the radii (one search per item, each reading a
   // chunk of items at a time); 0: one per core.
   int context_threads = 0;
+  // How hard each radius searches for its item's k nearest neighbours: the
+  // pre-filter proposes (k + 1) * context_candidate_factor items with
+  // context_checks (0: the pre-filter's own), each scored exactly. Radii
+  // are means of k distances, so they tolerate a lighter search than
+  // results do (docs/performance.md "Context radii at scale").
+  int context_checks = 256;
+  int context_candidate_factor = 2;
   size_t max_batch = 100000;
   // Poses (docs/retrieval.md "Pose group"): for a record identity, the
   // permutations of its row [G | L], identity first, under which two records
@@ -114,7 +121,17 @@ struct IndexStats {
   bool normaliser_approximate = false;
   bool normaliser_stale = false;
   size_t normaliser_anchors = 0;
-  uint64_t context_radii = 0;           // items with a cached context radius
+  // Context radii (search/context_cache.h): items with one; writes not yet
+  // reflected in them; whether a whole recomputation is queued or running;
+  // whether they were measured under other normalisers than the current
+  // ones (a recomputation is due); whole recomputations so far and the
+  // last one's duration.
+  uint64_t context_radii = 0;
+  uint64_t context_pending_writes = 0;
+  bool context_recomputing = false;
+  bool context_normalisers_differ = false;
+  uint64_t context_recomputations = 0;
+  double context_last_recompute_seconds = 0;
   std::optional<IndexProfile> profile;  // nullopt until set or first filled
   BackendStats backend;                 // the pre-filter, memory and the store
   // A bulk load (bulk_load.h) is in progress, and the records it stored.

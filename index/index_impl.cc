@@ -87,9 +87,13 @@ Index::Impl::Impl(std::unique_ptr<VectorBackend> backend,
       bounds_(MakeBounds(options)),
       context_(std::make_unique<ContextCache>(
           options.context_sync_max_items, options.backend.background_rebuild,
-          [this](ContextKey key, const std::atomic<bool>& stop) {
-            return ComputeContextInChunks(key, stop);
-          })) {}
+          ContextCache::Hooks{
+              [this](ContextKey key, const std::atomic<bool>& stop) {
+                return ComputeContextInChunks(key, stop);
+              },
+              [this](const ContextTable& table, const ContextWrite& write) {
+                return ApplyContextWrite(table, write);
+              }})) {}
 
 absl::StatusOr<std::unique_ptr<Index::Impl>> Index::Impl::Create(
     std::unique_ptr<DescriptorStore> store, const IndexOptions& options) {
@@ -199,6 +203,8 @@ absl::Status Index::Impl::Commit(WriteBatch batch,
   }
   if (!profile && !profile_persisted_) profile = ProfileCopy();
   if (profile) batch.meta.emplace_back(kProfileKey, EncodeProfile(*profile));
+  std::vector<ContextWrite> context_writes;
+  if (next) context_writes = ContextWritesOf(batch);
   if (absl::Status s = backend_->Write(std::move(batch),
                                        next ? next->value() : Normalisers{});
       !s.ok()) {
@@ -215,8 +221,41 @@ absl::Status Index::Impl::Commit(WriteBatch batch,
     MutexLock l(&norm_mu_);
     norm_ = std::move(next);
   }
+  // Noted before the generation moves, so no search sees a generation whose
+  // writes the radii do not know of.
+  context_->NoteWrites(std::move(context_writes),
+                       generation_.load(std::memory_order_relaxed) + 1);
   generation_.fetch_add(1, std::memory_order_release);
   return absl::OkStatus();
+}
+
+std::vector<ContextWrite> Index::Impl::ContextWritesOf(
+    const WriteBatch& batch) const {
+  std::vector<ContextWrite> writes;
+  if (!context_->tracking()) return writes;
+  backend_
+      ->Read([&](const BackendView& view) {
+        const size_t dim =
+            view.identity() ? view.identity()->g_size + view.identity()->l_size
+                            : 0;
+        auto old_row = [&](absl::string_view id) {
+          std::vector<float> row;
+          if (std::optional<size_t> r = view.FindId(id)) {
+            const float* p = view.rows().row(*r);
+            row.assign(p, p + dim);
+          }
+          return row;
+        };
+        for (const std::string& id : batch.deletes) {
+          writes.push_back({id, old_row(id), false});
+        }
+        for (const DescriptorRecord& rec : batch.puts) {
+          writes.push_back({rec.id, old_row(rec.id), true});
+        }
+        return absl::OkStatus();
+      })
+      .IgnoreError();
+  return writes;
 }
 
 absl::Status Index::Impl::CheckProfileTakes(
@@ -432,7 +471,13 @@ std::vector<float> Index::Impl::RowOf(const Descriptor& d) {
 IndexStats Index::Impl::Stats() const {
   IndexStats s;
   s.backend = backend_->Stats();
-  s.context_radii = context_->size();
+  const ContextCacheStats c = context_->Stats();
+  s.context_radii = c.radii;
+  s.context_pending_writes = c.pending;
+  s.context_recomputing = c.recomputing;
+  s.context_normalisers_differ = c.normalisers_differ;
+  s.context_recomputations = c.recomputations;
+  s.context_last_recompute_seconds = c.last_recompute_seconds;
   backend_
       ->Read([&](const BackendView& view) {
         s.count = view.rows().size();

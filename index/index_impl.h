@@ -105,20 +105,25 @@ class Index::Impl {
   absl::StatusOr<std::vector<SearchResult>> Ranked(
       const BackendView& view, const RankQuery& query,
       const SearchOptions& options) const;
-  // The background refresh of context radii: every stored item's radius,
-  // reading the backend a chunk of items at a time so writers are not held
-  // up for the whole pass.
-  absl::StatusOr<ContextRadii> ComputeContextInChunks(
+  // How hard the radii search for neighbours (IndexOptions).
+  NeighbourSearch ContextSearch() const;
+  // Threads computing radii over `work_units` chunks.
+  size_t ContextThreads(size_t work_units) const;
+  // Every row's neighbourhood in `view` for `key` under the weighted
+  // normalisers `m`, on ContextThreads() threads sharing the caller's view.
+  absl::StatusOr<ContextTable> ComputeContextOver(const BackendView& view,
+                                                  ContextKey key,
+                                                  const Normalisers& m) const;
+  // The background computation of every radius: reading the backend a
+  // chunk of items at a time so writers are not held up for the whole pass.
+  absl::StatusOr<ContextTable> ComputeContextInChunks(
       ContextKey key, const std::atomic<bool>& stop) const;
-  // The context radii of `view`'s rows for `key` under the weighted
-  // normalisers `m` (search/context_cache.h).
-  absl::StatusOr<std::shared_ptr<const ContextRadii>> ContextFor(
-      const BackendView& view, ContextKey key, const Normalisers& m) const;
-  // Stored row `row`'s context radius over its k nearest other rows under
-  // the weighted normalisers `m` (search/context.h); the neighbours are
-  // proposed by the backend when it can, scanned otherwise.
-  absl::StatusOr<double> RadiusOf(const BackendView& view, size_t row, size_t k,
-                                  const Normalisers& m) const;
+  // What one write changes in `table` (search/context_cache.h).
+  absl::StatusOr<ContextChanges> ApplyContextWrite(
+      const ContextTable& table, const ContextWrite& write) const;
+  // The context writes of `batch` (old rows of replaced and deleted items),
+  // read before it is committed; empty when no radii would use them.
+  std::vector<ContextWrite> ContextWritesOf(const WriteBatch& batch) const;
   // The poses of `identity`'s rows (IndexOptions::pose_permutations), made
   // once; null when its records compare as they are.
   std::shared_ptr<const PoseGroup> PosesOf(

@@ -114,16 +114,78 @@ absl::StatusOr<std::vector<SearchResult>> Index::Impl::Ranked(
     const SearchOptions& options) const {
   const std::shared_ptr<const PoseGroup> group = PosesOf(*view.identity());
   // Named: RankInputs refers to it.
-  auto radii = [&](ContextKey key, const Normalisers& m) {
-    return ContextFor(view, key, m);
+  auto with_context = [&](ContextKey key, const Normalisers& m,
+                          absl::FunctionRef<void(const ContextTable&)> use) {
+    return context_->Use(
+        key, generation_.load(std::memory_order_acquire), view.rows().size(), m,
+        [&] { return ComputeContextOver(view, key, m); }, use);
   };
-  return Rank(RankInputs{view, group.get(), radii}, query, options);
+  return Rank(RankInputs{view, group.get(), with_context, ContextSearch()},
+              query, options);
 }
 
-absl::StatusOr<ContextRadii> Index::Impl::ComputeContextInChunks(
+NeighbourSearch Index::Impl::ContextSearch() const {
+  NeighbourSearch effort;
+  effort.checks = options_.context_checks;
+  effort.candidate_factor = options_.context_candidate_factor;
+  return effort;
+}
+
+size_t Index::Impl::ContextThreads(size_t work_units) const {
+  return std::clamp<size_t>(
+      options_.context_threads > 0
+          ? static_cast<size_t>(options_.context_threads)
+          : std::max(1u, std::thread::hardware_concurrency()),
+      1, std::max<size_t>(work_units, 1));
+}
+
+absl::StatusOr<ContextTable> Index::Impl::ComputeContextOver(
+    const BackendView& view, ContextKey key, const Normalisers& m) const {
+  const RowSet& rows = view.rows();
+  const PoseGroup* group = PosesOf(*view.identity()).get();
+  const NeighbourSearch effort = ContextSearch();
+  std::vector<Neighbourhood> found(rows.size());
+  constexpr size_t kChunk = 256;
+  const size_t chunks = (rows.size() + kChunk - 1) / kChunk;
+  const size_t threads = ContextThreads(chunks);
+  std::vector<absl::Status> status(threads);
+  std::atomic<size_t> next{0};
+  // The caller's view stays read-locked until every thread is done.
+  auto work = [&](size_t t) {
+    for (size_t c; (c = next.fetch_add(1)) < chunks;) {
+      for (size_t r = c * kChunk; r < std::min(rows.size(), (c + 1) * kChunk);
+           ++r) {
+        absl::StatusOr<Neighbourhood> n =
+            StoredNeighbourhood(view, group, r, key.k, m, effort);
+        if (!n.ok()) {
+          status[t] = n.status();
+          return;
+        }
+        found[r] = *std::move(n);
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (size_t t = 1; t < threads; ++t) pool.emplace_back(work, t);
+  work(0);
+  for (std::thread& t : pool) t.join();
+  for (const absl::Status& st : status) {
+    if (!st.ok()) return st;
+  }
+  ContextTable out;
+  out.key = key;
+  out.m = m;
+  out.by_id.reserve(rows.size());
+  for (size_t r = 0; r < rows.size(); ++r) {
+    out.by_id.emplace(rows.id(r), std::move(found[r]));
+  }
+  return out;
+}
+
+absl::StatusOr<ContextTable> Index::Impl::ComputeContextInChunks(
     ContextKey key, const std::atomic<bool>& stop) const {
   constexpr size_t kChunk = 256;
-  ContextRadii out;
+  ContextTable out;
   out.key = key;
   out.generation = generation_.load(std::memory_order_acquire);
   std::vector<std::string> ids;
@@ -132,20 +194,19 @@ absl::StatusOr<ContextRadii> Index::Impl::ComputeContextInChunks(
     for (size_t r = 0; r < view.rows().size(); ++r) {
       ids.emplace_back(view.rows().id(r));
     }
+    out.m = WeightedNormalisers(view.normalisers(), key.weight_local);
     return absl::OkStatus();
   });
   if (!s.ok()) return s;
   // Chunks go to the threads in turn; each reads the backend for one chunk
-  // at a time, so writers wait at most one chunk.
+  // at a time, so writers wait at most one chunk. Writes meanwhile are
+  // applied after (ContextCache), under the normalisers read above.
   const size_t chunks = (ids.size() + kChunk - 1) / kChunk;
-  const size_t threads = std::clamp<size_t>(
-      options_.context_threads > 0
-          ? static_cast<size_t>(options_.context_threads)
-          : std::max(1u, std::thread::hardware_concurrency()),
-      1, std::max<size_t>(chunks, 1));
-  std::vector<double> radii(ids.size(), -1);  // -1: deleted since
+  const size_t threads = ContextThreads(chunks);
+  std::vector<std::optional<Neighbourhood>> found(ids.size());
   std::vector<absl::Status> status(threads);
   std::atomic<size_t> next{0};
+  const NeighbourSearch effort = ContextSearch();
   auto work = [&](size_t t) {
     for (size_t c; (c = next.fetch_add(1)) < chunks;) {
       if (stop.load()) {
@@ -153,15 +214,15 @@ absl::StatusOr<ContextRadii> Index::Impl::ComputeContextInChunks(
         return;
       }
       status[t] = backend_->Read([&](const BackendView& view) {
-        const Normalisers m =
-            WeightedNormalisers(view.normalisers(), key.weight_local);
+        const PoseGroup* group = PosesOf(*view.identity()).get();
         for (size_t i = c * kChunk; i < std::min(ids.size(), (c + 1) * kChunk);
              ++i) {
           std::optional<size_t> row = view.FindId(ids[i]);
-          if (!row) continue;
-          absl::StatusOr<double> radius = RadiusOf(view, *row, key.k, m);
-          if (!radius.ok()) return radius.status();
-          radii[i] = *radius;
+          if (!row) continue;  // deleted since
+          absl::StatusOr<Neighbourhood> n =
+              StoredNeighbourhood(view, group, *row, key.k, out.m, effort);
+          if (!n.ok()) return n.status();
+          found[i] = *std::move(n);
         }
         return absl::OkStatus();
       });
@@ -177,26 +238,81 @@ absl::StatusOr<ContextRadii> Index::Impl::ComputeContextInChunks(
   }
   out.by_id.reserve(ids.size());
   for (size_t i = 0; i < ids.size(); ++i) {
-    if (radii[i] >= 0) out.by_id[ids[i]] = radii[i];
+    if (found[i]) out.by_id.emplace(std::move(ids[i]), *std::move(found[i]));
   }
   return out;
 }
 
-absl::StatusOr<std::shared_ptr<const ContextRadii>> Index::Impl::ContextFor(
-    const BackendView& view, ContextKey key, const Normalisers& m) const {
-  return context_->Get(key, generation_.load(std::memory_order_acquire),
-                       view.rows().size(), [&]() {
-                         return ComputeContextRadii(
-                             view.rows(), key, [&](size_t row) {
-                               return RadiusOf(view, row, key.k, m);
-                             });
-                       });
-}
-
-absl::StatusOr<double> Index::Impl::RadiusOf(const BackendView& view,
-                                             size_t row, size_t k,
-                                             const Normalisers& m) const {
-  return ContextRadiusOf(view, PosesOf(*view.identity()).get(), row, k, m);
+absl::StatusOr<ContextChanges> Index::Impl::ApplyContextWrite(
+    const ContextTable& table, const ContextWrite& write) const {
+  const size_t k = table.key.k;
+  const NeighbourSearch effort = ContextSearch();
+  // Neighbourhoods changed so far by this write, over the table's.
+  absl::flat_hash_map<std::string, Neighbourhood> changed;
+  auto current = [&](absl::string_view id) -> const Neighbourhood* {
+    if (auto it = changed.find(id); it != changed.end()) return &it->second;
+    if (auto it = table.by_id.find(id); it != table.by_id.end()) {
+      return &it->second;
+    }
+    return nullptr;
+  };
+  ContextChanges out;
+  absl::Status s = backend_->Read([&](const BackendView& view) {
+    if (!view.identity()) return absl::OkStatus();
+    const PoseGroup* group = PosesOf(*view.identity()).get();
+    const RowSet& rows = view.rows();
+    if (!write.removed_row.empty()) {
+      // Whoever held the removed item among their k nearest (its distance
+      // at most their k-th) is searched again.
+      std::vector<size_t> held;
+      absl::Status near = ForEachNearRow(
+          view, group, write.removed_row.data(), k, table.m, effort,
+          [&](size_t r) {
+            const Neighbourhood* n = current(rows.id(r));
+            return n == nullptr ? -1.0 : EntryBound(*n, k) * (1 + 1e-9);
+          },
+          [&](size_t r, double) { held.push_back(r); });
+      if (!near.ok()) return near;
+      for (size_t r : held) {
+        absl::StatusOr<Neighbourhood> n =
+            StoredNeighbourhood(view, group, r, k, table.m, effort);
+        if (!n.ok()) return n.status();
+        changed[rows.id(r)] = *std::move(n);
+      }
+      if (!write.inserted) out.erase.push_back(write.id);
+    }
+    if (!write.inserted) return absl::OkStatus();
+    const std::optional<size_t> row = view.FindId(write.id);
+    if (!row) {  // removed again since
+      out.erase.push_back(write.id);
+      return absl::OkStatus();
+    }
+    absl::StatusOr<Neighbourhood> own =
+        StoredNeighbourhood(view, group, *row, k, table.m, effort);
+    if (!own.ok()) return own.status();
+    changed[write.id] = *std::move(own);
+    // It enters the neighbourhood of every item it is nearer to than their
+    // k-th neighbour.
+    std::vector<std::pair<size_t, double>> nearer;
+    absl::Status near = ForEachNearRow(
+        view, group, rows.row(*row), k, table.m, effort,
+        [&](size_t r) {
+          if (r == *row) return -1.0;
+          const Neighbourhood* n = current(rows.id(r));
+          return n == nullptr ? -1.0 : EntryBound(*n, k);
+        },
+        [&](size_t r, double d) { nearer.emplace_back(r, d); });
+    if (!near.ok()) return near;
+    for (const auto& [r, d] : nearer) {
+      Neighbourhood n = *current(rows.id(r));
+      if (OfferNeighbour(n, d, k)) changed[rows.id(r)] = std::move(n);
+    }
+    return absl::OkStatus();
+  });
+  if (!s.ok()) return s;
+  out.set.reserve(changed.size());
+  for (auto& [id, n] : changed) out.set.emplace_back(id, std::move(n));
+  return out;
 }
 
 }  // namespace radish::index

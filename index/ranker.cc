@@ -146,8 +146,14 @@ struct RankJob {
     }
     return ProposeFor(in.view, posed, query.rows, count, options.checks);
   }
+  // k * candidate_factor; contextual ranking proposes for k + context_k
+  // instead: the query's own radius needs its context_k nearest, and
+  // dividing by the items' radii lifts some from beyond the plain top k.
   size_t CandidateCount() const {
-    return k * static_cast<size_t>(options.candidate_factor);
+    const size_t wanted =
+        k +
+        (options.context_k > 0 ? static_cast<size_t>(options.context_k) : 0);
+    return wanted * static_cast<size_t>(options.candidate_factor);
   }
   // The rows to rank: AllCandidates, within the filter when there is one.
   // The rarer the matching items, the more are proposed (k * factor times
@@ -243,42 +249,46 @@ absl::StatusOr<std::vector<SearchResult>> RankContextual(const RankJob& job) {
     near_among = Among(*neighbours);
   }
   const ContextKey key{static_cast<size_t>(job.options.context_k), job.w};
-  absl::StatusOr<std::shared_ptr<const ContextRadii>> radii =
-      job.in.context_radii(key, job.params.m);
-  if (!radii.ok()) return radii.status();
-  return PosesToResults(
-      posed, rows, WithRowKeys(view, job.in.group, [&](const RowKeys* keys) {
-        // The candidates' bounds serve both rankings below (one set of
-        // each without a filter).
-        std::optional<std::vector<ScoredRow>> bounds, near_bounds;
-        if (keys != nullptr) {
-          bounds = PoseLowerBounds(posed, rows, among, *keys);
-          if (job.filtered()) {
-            near_bounds = PoseLowerBounds(posed, rows, near_among, *keys);
+  std::vector<ScoredRow> ranked;
+  absl::Status used =
+      job.in.with_context(key, job.params.m, [&](const ContextTable& radii) {
+        ranked = WithRowKeys(view, job.in.group, [&](const RowKeys* keys) {
+          // The candidates' bounds serve both rankings below (one set of
+          // each without a filter).
+          std::optional<std::vector<ScoredRow>> bounds, near_bounds;
+          if (keys != nullptr) {
+            bounds = PoseLowerBounds(posed, rows, among, *keys);
+            if (job.filtered()) {
+              near_bounds = PoseLowerBounds(posed, rows, near_among, *keys);
+            }
           }
-        }
-        auto top = [&](const std::vector<size_t>* set,
-                       const std::optional<std::vector<ScoredRow>>& b, size_t n,
-                       absl::FunctionRef<double(size_t)> divisor) {
-          return b ? PrunedPosesTopK(posed, rows, *b, n, divisor)
-                   : PosesTopK(posed, rows, set, n, nullptr, divisor);
-        };
-        const double query_radius = NeighbourhoodRadius(
-            top(near_among, job.filtered() ? near_bounds : bounds, key.k + 1,
-                [](size_t) { return 1.0; }),
-            key.k, job.query.self_row);
-        return top(among, bounds, job.k, [&](size_t row) {
-          auto it = (*radii)->by_id.find(rows.id(row));
-          // Written since the radii were computed: its own, or 1 (no
-          // rescaling) if the backend cannot propose for it now.
-          const double radius = it != (*radii)->by_id.end()
-                                    ? it->second
-                                    : ContextRadiusOf(view, job.in.group, row,
-                                                      key.k, job.params.m)
-                                          .value_or(1.0);
-          return ContextDivisor(query_radius, radius);
+          auto top = [&](const std::vector<size_t>* set,
+                         const std::optional<std::vector<ScoredRow>>& b,
+                         size_t n, absl::FunctionRef<double(size_t)> divisor) {
+            return b ? PrunedPosesTopK(posed, rows, *b, n, divisor)
+                     : PosesTopK(posed, rows, set, n, nullptr, divisor);
+          };
+          const double query_radius = NeighbourhoodRadius(
+              top(near_among, job.filtered() ? near_bounds : bounds, key.k + 1,
+                  [](size_t) { return 1.0; }),
+              key.k, job.query.self_row);
+          return top(among, bounds, job.k, [&](size_t row) {
+            auto it = radii.by_id.find(rows.id(row));
+            // Written since the radii were computed: its own, or 1 (no
+            // rescaling) if the backend cannot propose for it now.
+            const double radius =
+                it != radii.by_id.end()
+                    ? it->second.radius
+                    : StoredNeighbourhood(view, job.in.group, row, key.k,
+                                          job.params.m, job.in.context_search)
+                          .value_or(Neighbourhood{})
+                          .radius;
+            return ContextDivisor(query_radius, radius);
+          });
         });
-      }));
+      });
+  if (!used.ok()) return used;
+  return PosesToResults(posed, rows, ranked);
 }
 
 Ranker RankerFor(const SearchOptions& o) {
@@ -314,26 +324,64 @@ absl::StatusOr<std::vector<SearchResult>> Rank(const RankInputs& in,
   return RankerFor(options)(job);
 }
 
-absl::StatusOr<double> ContextRadiusOf(const BackendView& view,
-                                       const PoseGroup* group, size_t row,
-                                       size_t k, const Normalisers& m) {
-  const RowSet& rows = view.rows();
+namespace {
+
+// The posed query of stored-layout row `row` under `m` (hybrid component).
+PosedQuery PosedRow(const BackendView& view, const PoseGroup* group,
+                    const float* const* row, const Normalisers& m) {
   const DescriptorIdentity& identity = *view.identity();
+  return PosedQuery(group, absl::MakeConstSpan(row, 1),
+                    ScoreParams{identity.g_size, identity.l_size,
+                                identity.metric, Component::kHybrid, m});
+}
+
+}  // namespace
+
+absl::StatusOr<Neighbourhood> StoredNeighbourhood(const BackendView& view,
+                                                  const PoseGroup* group,
+                                                  size_t row, size_t k,
+                                                  const Normalisers& m,
+                                                  NeighbourSearch effort) {
+  const RowSet& rows = view.rows();
   const float* q = rows.row(row);
-  const absl::Span<const float* const> query_rows = absl::MakeConstSpan(&q, 1);
-  const PosedQuery posed(group, query_rows,
-                         ScoreParams{identity.g_size, identity.l_size,
-                                     identity.metric, Component::kHybrid, m});
+  const PosedQuery posed = PosedRow(view, group, &q, m);
   const size_t count = k + 1;  // the row itself is among its nearest
   absl::StatusOr<std::optional<std::vector<size_t>>> candidates = ProposeFor(
-      view, posed, query_rows,
-      count * static_cast<size_t>(SearchOptions{}.candidate_factor), 0);
+      view, posed, absl::MakeConstSpan(&q, 1),
+      count * static_cast<size_t>(effort.candidate_factor), effort.checks);
   if (!candidates.ok()) return candidates.status();
   const std::vector<ScoredRow> near =
       WithRowKeys(view, group, [&](const RowKeys* keys) {
         return PosesTopK(posed, rows, Among(*candidates), count, keys);
       });
-  return NeighbourhoodRadius(near, k, row);
+  return NeighbourhoodOf(near, k, row);
+}
+
+absl::Status ForEachNearRow(const BackendView& view, const PoseGroup* group,
+                            const float* row, size_t k, const Normalisers& m,
+                            NeighbourSearch effort,
+                            absl::FunctionRef<double(size_t)> bound,
+                            absl::FunctionRef<void(size_t, double)> found) {
+  const RowSet& rows = view.rows();
+  const PosedQuery posed = PosedRow(view, group, &row, m);
+  absl::StatusOr<std::optional<std::vector<size_t>>> candidates = ProposeFor(
+      view, posed, absl::MakeConstSpan(&row, 1),
+      (k + 1) * static_cast<size_t>(effort.candidate_factor), effort.checks);
+  if (!candidates.ok()) return candidates.status();
+  auto visit = [&](size_t r) {
+    const double b = bound(r);
+    const double score = posed.Score(rows.row(r), b);
+    if (score <= b) found(r, score);
+  };
+  if (!candidates->has_value()) {
+    for (size_t r = 0; r < rows.size(); ++r) visit(r);
+    return absl::OkStatus();
+  }
+  std::vector<size_t>& among = **candidates;
+  std::sort(among.begin(), among.end());
+  among.erase(std::unique(among.begin(), among.end()), among.end());
+  for (size_t r : among) visit(r);
+  return absl::OkStatus();
 }
 
 }  // namespace radish::index

@@ -35,14 +35,25 @@ struct RankQuery {
   std::optional<size_t> self_row;
 };
 
+// How hard a context radius looks for its item's neighbours: the
+// pre-filter proposes (k + 1) * candidate_factor items with `checks` (0: the
+// index's), each scored exactly (IndexOptions::context_checks,
+// context_candidate_factor).
+struct NeighbourSearch {
+  int checks = 0;
+  int candidate_factor = 8;
+};
+
 // What ranking reads beyond the view: the identity's pose group (or null)
-// and the index's context radii for a key under weighted normalisers.
+// and the index's context radii for a key under weighted normalisers,
+// handed to a callback that ranks with them.
 struct RankInputs {
   const BackendView& view;
   const PoseGroup* group;
-  absl::FunctionRef<absl::StatusOr<std::shared_ptr<const ContextRadii>>(
-      ContextKey, const Normalisers&)>
-      context_radii;
+  absl::FunctionRef<absl::Status(ContextKey, const Normalisers&,
+                                 absl::FunctionRef<void(const ContextTable&)>)>
+      with_context;
+  NeighbourSearch context_search;
 };
 
 // The k best of the view's rows for `query` under `options` (validated by
@@ -52,12 +63,24 @@ absl::StatusOr<std::vector<SearchResult>> Rank(const RankInputs& inputs,
                                                const RankQuery& query,
                                                const SearchOptions& options);
 
-// Stored row `row`'s context radius (context.h) over its k nearest other
-// rows under the weighted normalisers `m`, in every pose of `group`; the
+// Stored row `row`'s neighbourhood (context.h): its k nearest other rows
+// under the weighted normalisers `m`, in every pose of `group`; the
 // neighbours are proposed by the backend when it can, scanned otherwise.
-absl::StatusOr<double> ContextRadiusOf(const BackendView& view,
-                                       const PoseGroup* group, size_t row,
-                                       size_t k, const Normalisers& m);
+absl::StatusOr<Neighbourhood> StoredNeighbourhood(const BackendView& view,
+                                                  const PoseGroup* group,
+                                                  size_t row, size_t k,
+                                                  const Normalisers& m,
+                                                  NeighbourSearch effort);
+
+// Calls found(r, score) for every stored row r near `row` (any row of the
+// identity's layout, stored or not) whose score, the minimum over the poses
+// of `group` under `m`, is at most bound(r): the rows the backend proposes
+// for a search of `row`'s k nearest (every row when it cannot propose).
+absl::Status ForEachNearRow(const BackendView& view, const PoseGroup* group,
+                            const float* row, size_t k, const Normalisers& m,
+                            NeighbourSearch effort,
+                            absl::FunctionRef<double(size_t)> bound,
+                            absl::FunctionRef<void(size_t, double)> found);
 
 }  // namespace radish::index
 

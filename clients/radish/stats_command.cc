@@ -10,6 +10,27 @@
 #include "clients/radish/json_line.h"
 
 namespace radish::cli {
+namespace {
+
+// How far the radii lag the stored set, or nothing when they do not.
+std::string ContextLag(const v1::StatsResponse& st) {
+  std::string lag;
+  if (st.context_pending_writes() > 0) {
+    absl::StrAppend(&lag, ", ", st.context_pending_writes(),
+                    " writes to reflect");
+  }
+  if (st.context_recomputing()) absl::StrAppend(&lag, ", recomputing whole");
+  if (st.context_normalisers_differ()) {
+    absl::StrAppend(&lag, ", measured under older normalisers");
+  }
+  if (st.context_recomputations() > 0) {
+    absl::StrAppend(&lag, absl::StrFormat(" (last whole recomputation %.1f s)",
+                                          st.context_last_recompute_seconds()));
+  }
+  return lag;
+}
+
+}  // namespace
 
 int RunStats(const CommonOptions& options, const Args& args,
              const CommandIo& io) {
@@ -23,24 +44,31 @@ int RunStats(const CommonOptions& options, const Args& args,
   absl::StatusOr<v1::StatsResponse> st = index.Stats();
   if (!st.ok()) return Fail(io, "stats", std::string(st.status().message()), 1);
   if (options.json) {
-    Json stats = {{"count", st->count()},
-                  {"descriptor_version", st->descriptor_version()},
-                  {"params", st->params_key()},
-                  {"max_global", st->max_global()},
-                  {"max_local", st->max_local()},
-                  {"normalisers_approximate", st->normalisers_approximate()},
-                  {"normalisers_stale", st->normalisers_stale()},
-                  {"prefilter", st->prefilter()},
-                  {"prefilter_items", st->prefilter_items()},
-                  {"pending_items", st->pending_items()},
-                  {"max_k", st->max_k()},
-                  {"memory_bytes", st->memory_bytes()},
-                  {"log_bytes", st->log_bytes()},
-                  {"snapshot_bytes", st->snapshot_bytes()},
-                  {"data_dir", st->data_dir()},
-                  {"recovery", st->recovery()},
-                  {"context_radii", st->context_radii()},
-                  {"address", index.address()}};
+    Json stats = {
+        {"count", st->count()},
+        {"descriptor_version", st->descriptor_version()},
+        {"params", st->params_key()},
+        {"max_global", st->max_global()},
+        {"max_local", st->max_local()},
+        {"normalisers_approximate", st->normalisers_approximate()},
+        {"normalisers_stale", st->normalisers_stale()},
+        {"prefilter", st->prefilter()},
+        {"prefilter_items", st->prefilter_items()},
+        {"pending_items", st->pending_items()},
+        {"max_k", st->max_k()},
+        {"memory_bytes", st->memory_bytes()},
+        {"log_bytes", st->log_bytes()},
+        {"snapshot_bytes", st->snapshot_bytes()},
+        {"data_dir", st->data_dir()},
+        {"recovery", st->recovery()},
+        {"context_radii", st->context_radii()},
+        {"context_pending_writes", st->context_pending_writes()},
+        {"context_recomputing", st->context_recomputing()},
+        {"context_normalisers_differ", st->context_normalisers_differ()},
+        {"context_recomputations", st->context_recomputations()},
+        {"context_last_recompute_seconds",
+         st->context_last_recompute_seconds()},
+        {"address", index.address()}};
     if (st->has_profile()) {
       const v1::IndexProfile& p = st->profile();
       stats["profile"] = {{"name", p.name()},
@@ -74,8 +102,8 @@ int RunStats(const CommonOptions& options, const Args& args,
   out << absl::StrFormat("  pre-filter   %s (%lu items built, %lu pending)\n",
                          st->prefilter(), st->prefilter_items(),
                          st->pending_items());
-  out << absl::StrFormat("  context      %lu radii cached\n",
-                         st->context_radii());
+  out << absl::StrFormat("  context      %lu radii cached%s\n",
+                         st->context_radii(), ContextLag(*st));
   out << absl::StrFormat("  max k        %u\n", st->max_k());
   out << absl::StrFormat("  memory       %.1f MiB\n",
                          st->memory_bytes() / 1048576.0);

@@ -29,10 +29,14 @@ std::optional<Component> ParseComponent(absl::string_view s) {
   return std::nullopt;
 }
 
-float L1Sum(const float* a, const float* b, size_t n) {
+// Cloned per instruction set and chosen when the program loads (GCC's
+// target_clones): the hot loop of every pose score, 8 or 16 floats a step
+// where the CPU has them instead of SSE2's 4.
+__attribute__((target_clones("avx512f", "avx2", "default"))) float L1Sum(
+    const float* a, const float* b, size_t n) {
   float s = 0;
   // Reassociating the sum is what lets it vectorise; results differ from a
-  // sequential sum only in the last bits.
+  // sequential sum only in the last bits (and between instruction sets).
 #pragma omp simd reduction(+ : s)
   for (size_t i = 0; i < n; ++i) s += std::fabs(a[i] - b[i]);
   return s;

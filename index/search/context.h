@@ -10,6 +10,12 @@
 // back and items in sparse regions pulled forward, which evens out the
 // "hub" items that appear near everything. On the dev set it lifts DCG by
 // about 0.02 at k between 10 and 30 (docs/retrieval.md).
+//
+// Each item keeps its k smallest distances, not only their mean, so that a
+// write updates the radii it changes without searching for every item again
+// (search/context_cache.h): a new item x enters the neighbourhood of y
+// exactly when d(x, y) is below y's k-th distance (the distance is
+// symmetric: the pose minimum over a group of poses).
 #ifndef RADISH_INDEX_SEARCH_CONTEXT_H_
 #define RADISH_INDEX_SEARCH_CONTEXT_H_
 
@@ -17,12 +23,11 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "absl/container/flat_hash_map.h"
-#include "absl/functional/function_ref.h"
-#include "absl/status/statusor.h"
 #include "absl/types/span.h"
-#include "index/distance/row_set.h"
+#include "index/distance/metric.h"
 #include "index/search/rank.h"
 
 namespace radish::index {
@@ -38,11 +43,20 @@ struct ContextKey {
   bool operator==(const ContextKey&) const = default;
 };
 
-// Every stored item's radius, by id, and what they were computed for.
-struct ContextRadii {
+// One item's neighbourhood: its (at most k) smallest distances to other
+// stored items, ascending, and the radius they give.
+struct Neighbourhood {
+  std::vector<double> nearest;
+  double radius = 1;
+};
+
+// Every stored item's neighbourhood, by id, for one key under the weighted
+// normalisers `m` its distances were measured with.
+struct ContextTable {
   ContextKey key;
-  uint64_t generation = 0;  // the Index's write generation they describe
-  absl::flat_hash_map<std::string, double> by_id;
+  Normalisers m;
+  uint64_t generation = 0;  // the Index's last write it reflects
+  absl::flat_hash_map<std::string, Neighbourhood> by_id;
 };
 
 // The mean of the k smallest scores of `ascending` (sorted), leaving out row
@@ -51,10 +65,19 @@ struct ContextRadii {
 double NeighbourhoodRadius(absl::Span<const ScoredRow> ascending, size_t k,
                            std::optional<size_t> skip);
 
-// The radius of every row of `rows`, by id: `radius_of(row)`.
-absl::StatusOr<ContextRadii> ComputeContextRadii(
-    const RowSet& rows, ContextKey key,
-    absl::FunctionRef<absl::StatusOr<double>(size_t)> radius_of);
+// The neighbourhood of `ascending` (sorted) as NeighbourhoodRadius sees it.
+Neighbourhood NeighbourhoodOf(absl::Span<const ScoredRow> ascending, size_t k,
+                              std::optional<size_t> skip);
+
+// Offers a new neighbour at distance `d` to `n` (of size k): it enters when
+// `n` has fewer than k distances or `d` is below the k-th. A distance equal
+// to one already held (within rounding) is the same neighbour offered
+// again and is ignored. Returns whether `n` changed.
+bool OfferNeighbour(Neighbourhood& n, double d, size_t k);
+
+// The distance below which a new item enters `n` (infinity while `n` has
+// fewer than k).
+double EntryBound(const Neighbourhood& n, size_t k);
 
 // sqrt(r(q) r(x)), each radius at least kMinContextRadius: items rank by
 // d(q, x) divided by this.

@@ -18,8 +18,9 @@ enum class Normalisation { kGlobal, kPerQuery };
 struct SearchOptions {
   // Results wanted; 1..IndexOptions::max_k.
   int k = 10;
-  // The pre-filter proposes k * candidate_factor items for exact re-ranking;
-  // larger raises recall and cost. 1..IndexOptions::max_candidate_factor.
+  // The pre-filter proposes k * candidate_factor items for exact re-ranking
+  // ((k + context_k) * candidate_factor for contextual ranking); larger
+  // raises recall and cost. 1..IndexOptions::max_candidate_factor.
   int candidate_factor = 8;
   Component component = Component::kHybrid;
   // w, the local component's share of the hybrid distance, in [0, 1]:

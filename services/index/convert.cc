@@ -313,6 +313,12 @@ void StatsToProto(const index::IndexStats& stats, const std::string& data_dir,
   proto->set_prefilter_items(stats.backend.prefilter_items);
   proto->set_pending_items(stats.backend.pending_items);
   proto->set_context_radii(stats.context_radii);
+  proto->set_context_pending_writes(stats.context_pending_writes);
+  proto->set_context_recomputing(stats.context_recomputing);
+  proto->set_context_normalisers_differ(stats.context_normalisers_differ);
+  proto->set_context_recomputations(stats.context_recomputations);
+  proto->set_context_last_recompute_seconds(
+      stats.context_last_recompute_seconds);
   proto->set_memory_bytes(stats.backend.memory_bytes);
   proto->set_data_dir(data_dir);
   proto->set_log_bytes(stats.backend.store.log_bytes);

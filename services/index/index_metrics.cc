@@ -48,6 +48,18 @@ std::vector<prometheus::MetricFamily> IndexMetricFamilies(
   f.push_back(GaugeFamily("radish_index_context_radii",
                           "descriptors with a cached contextual-ranking radius",
                           static_cast<double>(s.context_radii)));
+  f.push_back(GaugeFamily("radish_index_context_pending_writes",
+                          "writes not yet reflected in the context radii",
+                          static_cast<double>(s.context_pending_writes)));
+  f.push_back(GaugeFamily("radish_index_context_recomputing",
+                          "1 while the context radii are recomputed whole",
+                          s.context_recomputing ? 1.0 : 0.0));
+  f.push_back(CounterFamily("radish_index_context_recomputations_total",
+                            "whole recomputations of the context radii",
+                            static_cast<double>(s.context_recomputations)));
+  f.push_back(GaugeFamily("radish_index_context_last_recompute_seconds",
+                          "time the latest whole recomputation took",
+                          s.context_last_recompute_seconds));
   f.push_back(CounterFamily("radish_index_prefilter_builds_total",
                             "pre-filter builds since the index opened",
                             static_cast<double>(s.backend.prefilter_builds)));

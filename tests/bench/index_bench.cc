@@ -88,6 +88,7 @@
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 #include "index/index.h"
+#include "index/index_testing.h"
 #include "index/storage/log_store.h"
 #include "index/storage/memory_store.h"
 #include "services/extractor/descriptor/describe.h"
@@ -114,7 +115,8 @@ ABSL_FLAG(int, candidate_factor, 0, "k * this are re-ranked (0: default)");
 ABSL_FLAG(int, checks, 0, "pre-filter effort override (0: the spec's)");
 ABSL_FLAG(std::string, sweep, "",
           "extra checks:candidate_factor pairs measured on the same build "
-          "(e.g. 32:2,64:3)");
+          "(e.g. 32:2,64:3); with context, contextual searches against the "
+          "exact contextual ranking");
 ABSL_FLAG(std::string, store, "memory", "memory or log (a temporary dir)");
 ABSL_FLAG(uint64_t, seed, 1, "generator seed");
 ABSL_FLAG(int, faiss_m, 32, "FAISS HNSW M");
@@ -129,6 +131,24 @@ ABSL_FLAG(int, context_k, -1,
           "also time contextual ranking over this many neighbours: the "
           "radii of every item (computed by the first contextual search) "
           "and contextual searches; 0: skip; -1: the profile's (radish: 20)");
+ABSL_FLAG(int, context_checks, 0,
+          "effort of each context radius's neighbour search "
+          "(IndexOptions::context_checks; 0: the index's default)");
+ABSL_FLAG(int, context_candidate_factor, 0,
+          "(k + 1) * this neighbours proposed per radius "
+          "(IndexOptions::context_candidate_factor; 0: the index's default)");
+ABSL_FLAG(std::string, context_reference, "",
+          "checks:candidate_factor,...: for each, also build an index whose "
+          "radii search this hard (checks 0: the pre-filter's own), and "
+          "report their time and the overlap of its contextual top k with "
+          "the main index's");
+ABSL_FLAG(int64_t, context_updates, 0,
+          "N > 0: also build an index over the first n - N items with the "
+          "radii updated in the background, insert the last N items, and "
+          "report the time to reflect them and the overlap of its contextual "
+          "top k with the main index's (radii computed whole over all n)");
+ABSL_FLAG(int, context_update_batch, 100,
+          "items per Upsert in the --context_updates run");
 ABSL_FLAG(double, weight_local, -1,
           "local weight w of every search; -1: the profile's (radish: 0.6, "
           "paper: 0.5)");
@@ -485,6 +505,13 @@ int Run() {
   };
   options.max_batch = 1 << 20;
   options.store.compact_log_bytes = 0;
+  if (absl::GetFlag(FLAGS_context_checks) > 0) {
+    options.context_checks = absl::GetFlag(FLAGS_context_checks);
+  }
+  if (absl::GetFlag(FLAGS_context_candidate_factor) > 0) {
+    options.context_candidate_factor =
+        absl::GetFlag(FLAGS_context_candidate_factor);
+  }
   index::SearchOptions so;
   so.k = k;
   if (absl::GetFlag(FLAGS_candidate_factor) > 0) {
@@ -497,26 +524,23 @@ int Run() {
   // Fill the store.
   const std::string store_kind = absl::GetFlag(FLAGS_store);
   std::string store_dir;
-  const int64_t rss0 = ResidentBytes();
-  const auto t_fill = Clock::now();
-  std::unique_ptr<index::DescriptorStore> store;
-  if (store_kind == "log") {
-    store_dir = absl::StrFormat("/tmp/radish-index-bench/store-%d", getpid());
-    fs::remove_all(store_dir);
-    auto s = index::LogStore::Open(store_dir, options.store);
-    if (!s.ok()) {
-      std::fprintf(stderr, "index_bench: %s\n", s.status().ToString().c_str());
-      return 1;
+  // A store holding items 0 .. count - 1 (a LogStore in `dir` with --store
+  // log).
+  auto fill_store = [&](int64_t count, const std::string& dir)
+      -> absl::StatusOr<std::unique_ptr<index::DescriptorStore>> {
+    std::unique_ptr<index::DescriptorStore> out;
+    if (store_kind == "log") {
+      fs::remove_all(dir);
+      auto s = index::LogStore::Open(dir, options.store);
+      if (!s.ok()) return s.status();
+      out = *std::move(s);
+    } else {
+      out = index::NewMemoryStore();
     }
-    store = *std::move(s);
-  } else {
-    store = index::NewMemoryStore();
-  }
-  {
     constexpr int64_t kBatch = 20000;
     std::vector<index::DescriptorRecord> batch;
-    for (int64_t b = 0; b < n; b += kBatch) {
-      batch.resize(std::min(kBatch, n - b));
+    for (int64_t b = 0; b < count; b += kBatch) {
+      batch.resize(std::min(kBatch, count - b));
       std::vector<std::thread> gens;
       for (int t = 0; t < 2; ++t) {
         gens.emplace_back([&, t] {
@@ -526,12 +550,25 @@ int Run() {
         });
       }
       for (auto& t : gens) t.join();
-      if (absl::Status s = store->Put(std::move(batch)); !s.ok()) {
-        std::fprintf(stderr, "index_bench: %s\n", s.ToString().c_str());
-        return 1;
-      }
+      if (absl::Status s = out->Put(std::move(batch)); !s.ok()) return s;
       batch.clear();
     }
+    return out;
+  };
+  const int64_t rss0 = ResidentBytes();
+  const auto t_fill = Clock::now();
+  if (store_kind == "log") {
+    store_dir = absl::StrFormat("/tmp/radish-index-bench/store-%d", getpid());
+  }
+  std::unique_ptr<index::DescriptorStore> store;
+  {
+    auto filled = fill_store(n, store_dir);
+    if (!filled.ok()) {
+      std::fprintf(stderr, "index_bench: %s\n",
+                   filled.status().ToString().c_str());
+      return 1;
+    }
+    store = *std::move(filled);
   }
   const double fill_s = Seconds(t_fill);
   const int64_t rss1 = ResidentBytes();
@@ -609,9 +646,14 @@ int Run() {
   // exact contextual ranking, and the overlap with the plain top k says how
   // much context changes.
   std::string context_json = "null";
+  // The main index's contextual top k per query, and its options.
+  std::vector<std::vector<std::string>> main_ctx_ids;
+  // The exact contextual ranking's top k per query.
+  std::vector<std::set<std::string>> ctx_truth;
+  index::SearchOptions cs = so;
+  cs.context_k = ranking.context_k;
+  const int64_t context_updates = absl::GetFlag(FLAGS_context_updates);
   if (const int context_k = ranking.context_k; context_k > 0) {
-    index::SearchOptions cs = so;
-    cs.context_k = context_k;
     const auto t_radii = Clock::now();
     if (auto first = idx->Search(queries.front(), cs); !first.ok()) {
       std::fprintf(stderr, "index_bench: %s\n",
@@ -629,7 +671,6 @@ int Run() {
           return Ids(idx->Search(q, cs_exact));
         },
         &ctx_truth_ids);
-    std::vector<std::set<std::string>> ctx_truth;
     for (auto& ids : ctx_truth_ids)
       ctx_truth.emplace_back(ids.begin(), ids.end());
     std::vector<std::vector<std::string>> ctx_ids;
@@ -637,6 +678,7 @@ int Run() {
         queries, &ctx_truth, threads, 1.0,
         [&](const index::Descriptor& q) { return Ids(idx->Search(q, cs)); },
         &ctx_ids);
+    main_ctx_ids = ctx_ids;
     // How far contextual ranking moves the plain top k.
     double overlap = 0;
     for (size_t i = 0; i < ctx_ids.size(); ++i) {
@@ -650,15 +692,23 @@ int Run() {
                 absl::StrCat(pf_name, " context_k=", context_k).c_str(),
                 cf.recall, cf.p50_ms, cf.p99_ms, cf.qps);
     std::printf(
-        "context radii of %lld items: %.2f s (one search each); top %d "
+        "context radii of %lld items: %.2f s (one search each, checks %d, "
+        "cf %d); top %d "
         "overlap with the plain ranking %.4f\n",
-        static_cast<long long>(n), radii_s, k, overlap);
+        static_cast<long long>(n), radii_s, options.context_checks,
+        options.context_candidate_factor, k, overlap);
     context_json = absl::StrFormat(
-        "{\"context_k\": %d, \"radii_s\": %.3f, \"recall_at_k\": %.4f, "
+        "{\"context_k\": %d, \"radii_s\": %.3f, \"radii_checks\": %d, "
+        "\"radii_candidate_factor\": %d, \"radii_threads\": %u, "
+        "\"recall_at_k\": %.4f, "
         "\"overlap_with_plain_at_k\": %.4f, \"p50_ms\": %.4f, "
         "\"p99_ms\": %.4f, \"qps\": %.1f, \"exact_p50_ms\": %.4f}",
-        context_k, radii_s, cf.recall, overlap, cf.p50_ms, cf.p99_ms, cf.qps,
-        cx.p50_ms);
+        context_k, radii_s, options.context_checks,
+        options.context_candidate_factor,
+        options.context_threads > 0
+            ? static_cast<unsigned>(options.context_threads)
+            : std::thread::hardware_concurrency(),
+        cf.recall, overlap, cf.p50_ms, cf.p99_ms, cf.qps, cx.p50_ms);
   }
   // Filtered searches: a random share of the ids, its own exact truth.
   std::vector<std::string> filter_json;
@@ -717,18 +767,25 @@ int Run() {
                    std::string(pair).c_str());
       return 2;
     }
+    // With context, the default ranking against its exact ranking.
+    const bool contextual = !ctx_truth.empty();
+    if (contextual) sw.context_k = cs.context_k;
     const Figures f = Measure(
-        queries, &truth, threads, 1.0,
+        queries, contextual ? &ctx_truth : &truth, threads, 1.0,
         [&](const index::Descriptor& q) { return Ids(idx->Search(q, sw)); });
     std::printf("%-44s %8.4f %8.3f %8.3f %9.1f\n",
-                absl::StrCat(stats.backend.prefilter,
-                             " cf=", sw.candidate_factor, " checks=", sw.checks)
+                absl::StrCat(
+                    stats.backend.prefilter, " cf=", sw.candidate_factor,
+                    " checks=", sw.checks,
+                    contextual ? absl::StrCat(" context_k=", sw.context_k) : "")
                     .c_str(),
                 f.recall, f.p50_ms, f.p99_ms, f.qps);
     sweep_json.push_back(absl::StrFormat(
-        "{\"checks\": %d, \"candidate_factor\": %d, \"recall_at_k\": %.4f, "
+        "{\"checks\": %d, \"candidate_factor\": %d, \"context_k\": %d, "
+        "\"recall_at_k\": %.4f, "
         "\"p50_ms\": %.4f, \"p99_ms\": %.4f, \"qps\": %.1f}",
-        sw.checks, sw.candidate_factor, f.recall, f.p50_ms, f.p99_ms, f.qps));
+        sw.checks, sw.candidate_factor, sw.context_k, f.recall, f.p50_ms,
+        f.p99_ms, f.qps));
   }
 
   // FAISS HNSW over the same scaled vectors.
@@ -825,6 +882,122 @@ int Run() {
     idx.reset();
     fs::remove_all(store_dir);
   }
+  idx.reset();
+
+  // Contextual results of another index against the main one's: the share
+  // of the main top k it returns.
+  auto overlap_with_main = [&](Index& other) -> absl::StatusOr<double> {
+    double hits = 0;
+    for (size_t i = 0; i < queries.size(); ++i) {
+      absl::StatusOr<std::vector<index::SearchResult>> r =
+          other.Search(queries[i], cs);
+      if (!r.ok()) return r.status();
+      std::set<std::string> want(main_ctx_ids[i].begin(),
+                                 main_ctx_ids[i].end());
+      for (const index::SearchResult& x : *r) hits += want.count(x.id);
+    }
+    return hits / std::max<double>(1, double(queries.size()) * k);
+  };
+  auto fail = [](const absl::Status& s) {
+    std::fprintf(stderr, "index_bench: %s\n", s.ToString().c_str());
+    return 1;
+  };
+  const std::string side_dir = store_dir.empty() ? "" : store_dir + "-side";
+  std::vector<std::string> reference_json;
+  for (absl::string_view ref : absl::StrSplit(
+           absl::GetFlag(FLAGS_context_reference), ',', absl::SkipEmpty())) {
+    if (main_ctx_ids.empty()) break;
+    index::IndexOptions ro = options;
+    const std::vector<std::string> parts = absl::StrSplit(ref, ':');
+    if (parts.size() != 2 || !absl::SimpleAtoi(parts[0], &ro.context_checks) ||
+        !absl::SimpleAtoi(parts[1], &ro.context_candidate_factor) ||
+        ro.context_checks < 0 || ro.context_candidate_factor <= 0) {
+      std::fprintf(stderr, "bad --context_reference '%s' (want checks:cf)\n",
+                   std::string(ref).c_str());
+      return 2;
+    }
+    auto filled = fill_store(n, side_dir);
+    if (!filled.ok()) return fail(filled.status());
+    auto other = Index::Create(*std::move(filled), ro);
+    if (!other.ok()) return fail(other.status());
+    const auto t_ref = Clock::now();
+    if (auto first = (*other)->Search(queries.front(), cs); !first.ok()) {
+      return fail(first.status());
+    }
+    const double ref_s = Seconds(t_ref);
+    absl::StatusOr<double> overlap = overlap_with_main(**other);
+    if (!overlap.ok()) return fail(overlap.status());
+    std::printf(
+        "radii with checks %d, cf %d over %lld items: %.2f s; contextual top "
+        "%d against the main index's: overlap %.4f\n",
+        ro.context_checks, ro.context_candidate_factor,
+        static_cast<long long>(n), ref_s, k, *overlap);
+    reference_json.push_back(absl::StrFormat(
+        "{\"checks\": %d, \"candidate_factor\": %d, \"radii_s\": %.3f, "
+        "\"overlap_at_k\": %.4f}",
+        ro.context_checks, ro.context_candidate_factor, ref_s, *overlap));
+    other->reset();
+    if (!side_dir.empty()) fs::remove_all(side_dir);
+  }
+  std::string updates_json = "null";
+  if (context_updates > 0 && context_updates < n && !main_ctx_ids.empty()) {
+    // Radii kept current in the background, as the service runs.
+    index::IndexOptions uo = options;
+    uo.backend.background_rebuild = true;
+    uo.context_sync_max_items = 0;
+    auto filled = fill_store(n - context_updates, side_dir);
+    if (!filled.ok()) return fail(filled.status());
+    auto other = Index::Create(*std::move(filled), uo);
+    if (!other.ok()) return fail(other.status());
+    index::IndexTesting::WaitForPrefilter(**other);
+    const auto t_whole = Clock::now();
+    if (auto first = (*other)->Search(queries.front(), cs); !first.ok()) {
+      return fail(first.status());
+    }
+    index::IndexTesting::WaitForContext(**other);
+    const double whole_s = Seconds(t_whole);
+    const int batch_size =
+        std::max(1, absl::GetFlag(FLAGS_context_update_batch));
+    const auto t_updates = Clock::now();
+    for (int64_t b = n - context_updates; b < n; b += batch_size) {
+      std::vector<index::DescriptorRecord> batch;
+      for (int64_t j = b; j < std::min<int64_t>(n, b + batch_size); ++j) {
+        batch.push_back({IdOf(j), item(j), ""});
+      }
+      if (absl::Status s = (*other)->Upsert(std::move(batch)); !s.ok()) {
+        return fail(s);
+      }
+    }
+    const double insert_s = Seconds(t_updates);
+    index::IndexTesting::WaitForContext(**other);
+    const double updates_s = Seconds(t_updates);
+    const index::IndexStats us = (*other)->Stats();
+    index::IndexTesting::WaitForPrefilter(**other);
+    absl::StatusOr<double> overlap = overlap_with_main(**other);
+    if (!overlap.ok()) return fail(overlap.status());
+    std::printf(
+        "updated radii: %lld items whole in %.2f s, then %lld inserted in "
+        "batches of %d (%.2f s to insert, %.2f s until the radii reflect "
+        "them: %.0f items/s; %llu whole recomputations, normalisers %s); "
+        "contextual top %d against the main index's (radii whole over all "
+        "%lld): overlap %.4f\n",
+        static_cast<long long>(n - context_updates), whole_s,
+        static_cast<long long>(context_updates), batch_size, insert_s,
+        updates_s, context_updates / updates_s,
+        static_cast<unsigned long long>(us.context_recomputations),
+        us.context_normalisers_differ ? "changed" : "unchanged", k,
+        static_cast<long long>(n), *overlap);
+    updates_json = absl::StrFormat(
+        "{\"items\": %lld, \"batch\": %d, \"whole_s\": %.3f, "
+        "\"insert_s\": %.3f, \"reflected_s\": %.3f, "
+        "\"items_per_s\": %.1f, \"recomputations\": %llu, "
+        "\"overlap_at_k\": %.4f}",
+        static_cast<long long>(context_updates), batch_size, whole_s, insert_s,
+        updates_s, context_updates / updates_s,
+        static_cast<unsigned long long>(us.context_recomputations), *overlap);
+    other->reset();
+    if (!side_dir.empty()) fs::remove_all(side_dir);
+  }
 
   if (absl::GetFlag(FLAGS_json)) {
     std::string faiss_json = "null";
@@ -850,6 +1023,7 @@ int Run() {
         "%.0f, \"faiss_recall_at_k\": %s, \"faiss_p50_ms\": %s, "
         "\"faiss_p99_ms\": %s, \"faiss_qps\": %s, \"faiss\": %s, "
         "\"sweep\": [%s], \"faiss_rows\": [%s], \"context\": %s, "
+        "\"context_reference\": [%s], \"context_updates\": %s, "
         "\"filters\": [%s], "
         "\"machine\": {\"cpu\": \"%s\", \"cores\": %u}}\n",
         static_cast<long long>(n), static_cast<int>(dim),
@@ -872,7 +1046,8 @@ int Run() {
                             "\"p50_ms\": %.4f, \"qps\": %.1f}",
                             r.ef, r.f.recall, r.f.p50_ms, r.f.qps);
                       }),
-        context_json, absl::StrJoin(filter_json, ", "), CpuModel(),
+        context_json, absl::StrJoin(reference_json, ", "), updates_json,
+        absl::StrJoin(filter_json, ", "), CpuModel(),
         std::thread::hardware_concurrency());
   } else if (!faiss_ran) {
     std::printf("(FAISS comparison not run)\n");

@@ -141,7 +141,8 @@ TEST(ContextSearchTest, RadiiOnSeveralThreadsEqualBruteForce) {
       const auto want = Contextual(d, items, i, 5);
       ASSERT_EQ(got->size(), 10u);
       for (size_t r = 0; r < 10; ++r) {
-        EXPECT_EQ((*got)[r].id, want[r].second) << "query " << i << " rank " << r;
+        EXPECT_EQ((*got)[r].id, want[r].second)
+            << "query " << i << " rank " << r;
         EXPECT_NEAR((*got)[r].d, want[r].first, 1e-9) << i << " " << r;
       }
     }
@@ -298,6 +299,104 @@ TEST(ContextSearchTest, LargeSetsRefreshInTheBackground) {
   ASSERT_TRUE((*index)->SearchById(items[0].id, o).ok());  // finds them stale
   IndexTesting::WaitForContext(**index);
   EXPECT_EQ((*index)->Stats().context_radii, 200u);
+  ExpectContextualEqualsBruteForce(**index, items, 10, 0.8);
+}
+
+// Above context_sync_max_items, radii are computed whole once and then each
+// write updates only what it changes (search/context_cache.h). Without a
+// pre-filter every row is a candidate, so the updates are exact: after
+// inserts, replacements and deletes the ranking still equals the brute
+// force, with no second whole computation.
+TEST(ContextSearchTest, WritesUpdateOnlyTheRadiiTheyChange) {
+  DescriptorGenerator gen(21, /*clusters=*/4);
+  std::vector<DescriptorRecord> items = gen.Records(0, 150);
+  // Two extremes fix the normalisers: no later pair is farther apart, so
+  // the writes below leave them (and the radii's distances) as they are.
+  items[0].descriptor.g.assign(testing::kG, 0.0f);
+  items[0].descriptor.l.assign(testing::kL, 0.0f);
+  items[1].descriptor.g.assign(testing::kG, 3.0f);
+  items[1].descriptor.l.assign(testing::kL, 1.0f);
+  IndexOptions options = TestOptions();
+  options.backend.background_rebuild = true;
+  options.context_sync_max_items = 50;
+  auto index = Index::Create(NewMemoryStore(), options);
+  ASSERT_TRUE(index.ok());
+  ASSERT_TRUE((*index)->Upsert(items).ok());
+  SearchOptions o;
+  o.context_k = 10;
+  o.weight_local = 0.8;
+  ASSERT_TRUE((*index)->SearchById(items[5].id, o).ok());
+  IndexTesting::WaitForContext(**index);
+  const Normalisers before = (*index)->Stats().normalisers;
+  ExpectContextualEqualsBruteForce(**index, items, 10, 0.8);
+
+  auto expect_updated = [&](size_t count) {
+    IndexTesting::WaitForContext(**index);
+    const IndexStats stats = (*index)->Stats();
+    EXPECT_EQ(stats.context_radii, count);
+    EXPECT_EQ(stats.context_pending_writes, 0u);
+    EXPECT_FALSE(stats.context_recomputing);
+    EXPECT_FALSE(stats.context_normalisers_differ);
+    EXPECT_EQ(stats.context_recomputations, 1u);  // the first, only
+    EXPECT_EQ(stats.normalisers.m_g, before.m_g);
+    EXPECT_EQ(stats.normalisers.m_l, before.m_l);
+    ExpectContextualEqualsBruteForce(**index, items, 10, 0.8);
+  };
+  std::vector<DescriptorRecord> more = gen.Records(150, 30);
+  ASSERT_TRUE((*index)->Upsert(more).ok());
+  items.insert(items.end(), more.begin(), more.end());
+  {
+    SCOPED_TRACE("inserted");
+    expect_updated(180);
+  }
+  std::vector<DescriptorRecord> replaced;
+  for (size_t i = 20; i < 30; ++i) {
+    items[i].descriptor = gen.Next();
+    replaced.push_back(items[i]);
+  }
+  ASSERT_TRUE((*index)->Upsert(replaced).ok());
+  {
+    SCOPED_TRACE("replaced");
+    expect_updated(180);
+  }
+  std::vector<std::string> gone;
+  for (size_t i = 160; i < 180; ++i) gone.push_back(items[i].id);
+  ASSERT_TRUE((*index)->Delete(gone).ok());
+  items.resize(160);
+  {
+    SCOPED_TRACE("deleted");
+    expect_updated(160);
+  }
+}
+
+// Writes that move the normalisers change every distance: the radii are
+// recomputed whole, and say so meanwhile.
+TEST(ContextSearchTest, NewNormalisersRecomputeTheRadiiWhole) {
+  DescriptorGenerator gen(22, /*clusters=*/4);
+  std::vector<DescriptorRecord> items = gen.Records(0, 120);
+  IndexOptions options = TestOptions();
+  options.backend.background_rebuild = true;
+  options.context_sync_max_items = 50;
+  auto index = Index::Create(NewMemoryStore(), options);
+  ASSERT_TRUE(index.ok());
+  ASSERT_TRUE((*index)->Upsert(items).ok());
+  SearchOptions o;
+  o.context_k = 10;
+  o.weight_local = 0.8;
+  ASSERT_TRUE((*index)->SearchById(items[0].id, o).ok());
+  IndexTesting::WaitForContext(**index);
+  ASSERT_EQ((*index)->Stats().context_recomputations, 1u);
+  // Farther from everything than any pair so far.
+  DescriptorRecord far = gen.Record(120);
+  far.descriptor.g.assign(testing::kG, 5.0f);
+  far.descriptor.l.assign(testing::kL, 2.0f);
+  ASSERT_TRUE((*index)->Upsert({far}).ok());
+  items.push_back(far);
+  ASSERT_TRUE((*index)->SearchById(items[0].id, o).ok());  // sees them differ
+  IndexTesting::WaitForContext(**index);
+  const IndexStats stats = (*index)->Stats();
+  EXPECT_EQ(stats.context_recomputations, 2u);
+  EXPECT_EQ(stats.context_radii, 121u);
   ExpectContextualEqualsBruteForce(**index, items, 10, 0.8);
 }
 

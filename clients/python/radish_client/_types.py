@@ -310,7 +310,11 @@ class Stats:
     pending_items written since and scanned exactly. memory_bytes (an
     estimate), data_dir, log_bytes (the write-ahead log), snapshot_bytes,
     max_k (the largest k a search takes), recovery (what opening the data
-    found), context_radii (items with a cached contextual radius), profile
+    found), context_radii (items with a cached contextual radius) and how far
+    those lag the stored set: context_pending_writes (writes not reflected
+    yet), context_recomputing (a whole recomputation queued or running),
+    context_normalisers_differ (measured under older normalisers),
+    context_recomputations and context_last_recompute_seconds; profile
     (None while the index has none).
 
         s = ix.stats()
@@ -334,6 +338,11 @@ class Stats:
     max_k: int
     recovery: str
     context_radii: int
+    context_pending_writes: int
+    context_recomputing: bool
+    context_normalisers_differ: bool
+    context_recomputations: int
+    context_last_recompute_seconds: float
     profile: Optional[Profile]
 
     @staticmethod
@@ -349,6 +358,11 @@ class Stats:
             memory_bytes=s.memory_bytes, data_dir=s.data_dir, log_bytes=s.log_bytes,
             snapshot_bytes=s.snapshot_bytes, max_k=s.max_k, recovery=s.recovery,
             context_radii=s.context_radii,
+            context_pending_writes=s.context_pending_writes,
+            context_recomputing=s.context_recomputing,
+            context_normalisers_differ=s.context_normalisers_differ,
+            context_recomputations=s.context_recomputations,
+            context_last_recompute_seconds=s.context_last_recompute_seconds,
             profile=Profile.from_proto(s.profile) if s.HasField("profile") else None)
 
 

@@ -39,6 +39,10 @@ TEST(IndexMetrics, PublishesEveryFigureOfStats) {
   s.backend.pending_items = 234;
   s.backend.prefilter_builds = 3;
   s.context_radii = 777;
+  s.context_pending_writes = 12;
+  s.context_recomputing = true;
+  s.context_recomputations = 4;
+  s.context_last_recompute_seconds = 61.5;
   s.backend.last_build_seconds = 0.75;
   s.backend.store.log_bytes = 4096;
   s.backend.store.last_sequence = 17;
@@ -62,6 +66,10 @@ TEST(IndexMetrics, PublishesEveryFigureOfStats) {
       {"radish_index_prefilter_pending_items", 234},
       {"radish_index_prefilter_builds_total", 3},
       {"radish_index_context_radii", 777},
+      {"radish_index_context_pending_writes", 12},
+      {"radish_index_context_recomputing", 1},
+      {"radish_index_context_recomputations_total", 4},
+      {"radish_index_context_last_recompute_seconds", 61.5},
       {"radish_index_prefilter_last_build_seconds", 0.75},
       {"radish_index_wal_bytes", 4096},
       {"radish_index_wal_last_sequence", 17},

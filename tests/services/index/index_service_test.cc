@@ -737,6 +737,9 @@ TEST_F(IndexServiceTest,
   r.set_context_k(5);
   ASSERT_TRUE(Search(r, &contextual).ok());
   EXPECT_EQ(stats().context_radii(), 40u);
+  EXPECT_EQ(stats().context_recomputations(), 1u);
+  EXPECT_EQ(stats().context_pending_writes(), 0u);
+  EXPECT_FALSE(stats().context_recomputing());
   ASSERT_EQ(contextual.size(), 40u);
   EXPECT_EQ(contextual[0].id(), "m5");
   EXPECT_EQ(contextual[0].distance(), 0.0);
