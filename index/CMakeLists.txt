@@ -24,6 +24,7 @@ add_library(radish_index STATIC
   search/exhaustive.cc
   search/factory.cc
   search/flann_prefilter.cc
+  search/orbit_ranks.cc
   search/pose_group.cc
   search/pose_rank.cc
   search/rerank.cc

@@ -87,7 +87,7 @@ absl::StatusOr<std::vector<SearchResult>> Index::Impl::SearchById(
     }
     const RowSet& rows = view.rows();
     const size_t dim = view.identity()->g_size + view.identity()->l_size;
-    std::vector<float> q(rows.row(*row), rows.row(*row) + dim);
+    const std::vector<float> q = RowCopy(rows, *row, dim);
     const float* pose = q.data();
     return Ranked(view, RankQuery{absl::MakeConstSpan(&pose, 1), *row},
                   options);

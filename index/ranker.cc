@@ -54,9 +54,11 @@ template <typename RankFn>
 std::vector<ScoredRow> WithRowKeys(const BackendView& view,
                                    const PoseGroup* group, RankFn rank) {
   if (group == nullptr) return rank(nullptr);
+  // Rows read for their keys; `scratch` holds the key.
+  std::vector<float> row_scratch(view.keyed() ? 0 : group->dim());
   auto key_of = [&](size_t row, float* scratch) -> const float* {
     if (view.keyed()) return view.key(row);
-    group->Key(view.rows().row(row), scratch);
+    group->Key(view.rows().row(row, row_scratch.data()), scratch);
     return scratch;
   };
   const RowKeys keys(key_of);
@@ -319,7 +321,9 @@ absl::StatusOr<double> ContextRadiusOf(const BackendView& view,
                                        size_t k, const Normalisers& m) {
   const RowSet& rows = view.rows();
   const DescriptorIdentity& identity = *view.identity();
-  const float* q = rows.row(row);
+  const std::vector<float> query =
+      RowCopy(rows, row, identity.g_size + identity.l_size);
+  const float* q = query.data();
   const absl::Span<const float* const> query_rows = absl::MakeConstSpan(&q, 1);
   const PosedQuery posed(group, query_rows,
                          ScoreParams{identity.g_size, identity.l_size,

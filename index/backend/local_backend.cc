@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 
+#include "index/search/orbit_ranks.h"
+
 namespace radish::index {
 namespace {
 
@@ -123,16 +125,18 @@ std::shared_ptr<const PoseGroup> LocalBackend::GroupOf(
     const DescriptorIdentity& identity) const {
   if (!pose_group_) return nullptr;
   std::shared_ptr<const PoseGroup> group = pose_group_(identity);
-  return group != nullptr && group->dim() == identity.g_size + identity.l_size
+  return group != nullptr &&
+                 group->dim() == identity.g_size + identity.l_size &&
+                 RanksFit(*group)
              ? group
              : nullptr;
 }
 
-void LocalBackend::SetIdentity(const DescriptorIdentity& identity) {
+void LocalBackend::SetIdentity(const DescriptorIdentity& identity,
+                               std::shared_ptr<const PoseGroup> group) {
   identity_ = identity;
-  group_ = GroupOf(identity);
-  const size_t dim = identity.g_size + identity.l_size;
-  table_ = RowTable(dim, group_ != nullptr ? dim : 0);
+  group_ = std::move(group);
+  table_ = RowTable(identity.g_size + identity.l_size, group_);
 }
 
 absl::Status LocalBackend::Load() {
@@ -140,19 +144,16 @@ absl::Status LocalBackend::Load() {
   MutexLock l(&mu_);
   std::optional<DescriptorIdentity> identity = store_->Identity();
   if (!identity) return absl::OkStatus();
-  SetIdentity(*identity);
-  std::vector<float> row, key(group_ != nullptr ? group_->dim() : 0);
-  return store_->Scan(
-      [&](const DescriptorRecord& r) ABSL_NO_THREAD_SAFETY_ANALYSIS {
-        row.clear();
-        AppendRow(r.descriptor, &row);
-        if (group_ != nullptr) {
-          group_->Key(row.data(), key.data());
-        }
-        table_.Append(r.id, next_doc_++, row.data(), key.data());
-        if (options_.on_load) options_.on_load(r);
-        return absl::OkStatus();
-      });
+  SetIdentity(*identity, GroupOf(*identity));
+  std::vector<float> row;
+  return store_->Scan([&](const DescriptorRecord& r)
+                          ABSL_NO_THREAD_SAFETY_ANALYSIS {
+                            row.clear();
+                            AppendRow(r.descriptor, &row);
+                            table_.Append(r.id, next_doc_++, row.data());
+                            if (options_.on_load) options_.on_load(r);
+                            return absl::OkStatus();
+                          });
 }
 
 void LocalBackend::RemoveRow(absl::string_view id) {
@@ -178,8 +179,8 @@ absl::Status LocalBackend::Write(WriteBatch batch, Normalisers normalisers) {
         AppendRow(rec.descriptor, &put_rows);
       }
     }
-    // Keys before the lock (writes are serialised by write_mu_, so the
-    // identity and its group cannot change meanwhile).
+    // Keys and ranks before the lock (writes are serialised by write_mu_,
+    // so the identity and its group cannot change meanwhile).
     std::shared_ptr<const PoseGroup> group;
     bool first = false;
     {
@@ -189,23 +190,31 @@ absl::Status LocalBackend::Write(WriteBatch batch, Normalisers normalisers) {
     }
     if (first && ident) group = GroupOf(*ident);
     std::vector<float> put_keys;
+    std::vector<uint8_t> put_ranks;
     if (group != nullptr) {
-      const size_t dim = group->dim();
+      const size_t dim = group->dim(), moving = group->moving_count();
       put_keys.resize(put_rows.size());
+      put_ranks.resize(put_ids.size() * moving);
       for (size_t i = 0; i < put_ids.size(); ++i) {
-        group->Key(put_rows.data() + i * dim, put_keys.data() + i * dim);
+        EncodeRow(*group, put_rows.data() + i * dim, put_keys.data() + i * dim,
+                  put_ranks.data() + i * moving);
       }
     }
     std::vector<std::string> deletes = batch.deletes;
     if (absl::Status s = store_->Write(std::move(batch)); !s.ok()) return s;
     MutexLock l(&mu_);
-    if (!identity_ && ident) SetIdentity(*ident);
+    if (!identity_ && ident) SetIdentity(*ident, group);
+    const size_t dim = table_.dim();
     for (size_t i = 0; i < put_ids.size(); ++i) {
       RemoveRow(put_ids[i]);
       const uint64_t doc = next_doc_++;
-      table_.Append(
-          std::move(put_ids[i]), doc, put_rows.data() + i * table_.dim(),
-          group_ != nullptr ? put_keys.data() + i * table_.dim() : nullptr);
+      if (group_ != nullptr) {
+        table_.AppendEncoded(std::move(put_ids[i]), doc,
+                             put_keys.data() + i * dim,
+                             put_ranks.data() + i * group_->moving_count());
+      } else {
+        table_.Append(std::move(put_ids[i]), doc, put_rows.data() + i * dim);
+      }
       pending_.push_back(doc);
     }
     for (const std::string& id : deletes) RemoveRow(id);
@@ -291,7 +300,7 @@ void LocalBackend::Rebuild() {
     pf->docs.resize(n);
     for (size_t i = 0; i < n; ++i) pf->docs[i] = table_.doc(i);
     // With a pose group the pre-filter indexes the keys (file comment).
-    rows = group_ != nullptr ? table_.FreezeKeys() : table_.Freeze();
+    rows = table_.Freeze();
     building_cut_ = pf->cut;
     building_dead_ = 0;
   }

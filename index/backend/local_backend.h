@@ -9,7 +9,8 @@
 //
 // Memory: the RowTable holds the only in-memory copy of the rows. The
 // pre-filter does not copy them: it is built over a frozen view that shares
-// the table's chunks (row_table.h) and searches raw rows in the weighted L1
+// the table's chunks (row_table.h) and searches raw rows (or keys, below) in
+// the weighted L1
 // space w_g L1(G) + w_l L1(L), w_c = 1 / (n_c M_c) with the normalisers of
 // its build (flann_prefilter.h), which is the scaled L1 space without a
 // scaled copy. A write to a row the view still shares copies that row's chunk
@@ -27,8 +28,11 @@
 // append rows, and releasing it builds the pre-filter once over all of them.
 //
 // Pose groups: when `pose_group` gives the identity a group, the table keeps
-// every row's pose-invariant key (search/pose_group.h) and the pre-filter is
-// built over the keys, so one proposal serves every pose of a query.
+// every row as its pose-invariant key (search/pose_group.h) and its orbit
+// ranks (search/orbit_ranks.h), from which it rebuilds the row exactly, and
+// the pre-filter is built over the keys, so one proposal serves every pose
+// of a query. That costs no second copy: 4 dim + (moving coordinates) bytes
+// a row instead of 4 dim for the row alone.
 //
 // Thread-safe (vector_backend.h).
 #ifndef RADISH_INDEX_BACKEND_LOCAL_BACKEND_H_
@@ -98,11 +102,14 @@ class LocalBackend final : public VectorBackend {
                const LocalBackendOptions& options, PoseGroupOf pose_group,
                PrefilterSpec spec);
   absl::Status Load();
-  // Locks the identity: the table's layout and the pose group.
-  void SetIdentity(const DescriptorIdentity& identity)
+  // Locks the identity: the table's layout and the pose group (GroupOf's).
+  void SetIdentity(const DescriptorIdentity& identity,
+                   std::shared_ptr<const PoseGroup> group)
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
-  // pose_group_'s group for `identity`; null when none or not of the
-  // identity's row length.
+  // pose_group_'s group for `identity`; null when none, not of the
+  // identity's row length, or with an orbit too large for one-byte ranks
+  // (search/orbit_ranks.h; the Index still ranks in every pose, and the
+  // pre-filter proposes for each pose of a query).
   std::shared_ptr<const PoseGroup> GroupOf(
       const DescriptorIdentity& identity) const;
   bool RebuildWanted() const ABSL_SHARED_LOCKS_REQUIRED(mu_);
@@ -124,7 +131,7 @@ class LocalBackend final : public VectorBackend {
 
   mutable Mutex mu_;
   std::optional<DescriptorIdentity> identity_ ABSL_GUARDED_BY(mu_);
-  // The identity's pose group; the table keeps keys when set.
+  // The identity's pose group; the table is keyed when set.
   std::shared_ptr<const PoseGroup> group_ ABSL_GUARDED_BY(mu_);
   RowTable table_ ABSL_GUARDED_BY(mu_);
   // The normalisers of the last Write or Rescale; nullopt before either.

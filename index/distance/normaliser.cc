@@ -52,16 +52,17 @@ double GlobalNormaliser::BuildChain(const RowSet& rows, size_t offset,
   }
   double best_all = 0;
   std::vector<size_t> picked;
+  std::vector<float> scratch(g_size_ + l_size_);
   for (int k = 0; k < std::max(1, options_.anchors); ++k) {
     picked.push_back(cur);
-    const float* a = rows.row(cur) + offset;
     chain->push_back(
-        {std::string(rows.id(cur)),
-         std::vector<float>(rows.row(cur), rows.row(cur) + g_size_ + l_size_)});
+        {std::string(rows.id(cur)), RowCopy(rows, cur, g_size_ + l_size_)});
+    const float* a = chain->back().row.data() + offset;
     double best = -1;
     size_t arg = cur;
     for (size_t j = 0; j < n; ++j) {
-      const double d = DistanceUnder(metric_, a, rows.row(j) + offset, len);
+      const double d =
+          DistanceUnder(metric_, a, rows.row(j, scratch.data()) + offset, len);
       if (d > best || (d == best && rows.id(j) < rows.id(arg))) {
         best = d;
         arg = j;
@@ -84,10 +85,13 @@ void GlobalNormaliser::Recompute(const RowSet& rows) {
   ++anchors_generation_;
   if (n <= options_.exact_limit) {
     approximate_ = false;
+    std::vector<float> scratch_i(g_size_ + l_size_),
+        scratch_j(scratch_i.size());
     for (size_t i = 0; i < n; ++i) {
+      const float* a = rows.row(i, scratch_i.data());
       for (size_t j = i + 1; j < n; ++j) {
-        ComponentDistances d =
-            RowDistances(rows.row(i), rows.row(j), g_size_, l_size_, metric_);
+        ComponentDistances d = RowDistances(a, rows.row(j, scratch_j.data()),
+                                            g_size_, l_size_, metric_);
         m_g_ = std::max(m_g_, d.d_g);
         m_l_ = std::max(m_l_, d.d_l);
       }
@@ -116,8 +120,9 @@ void GlobalNormaliser::Add(const RowSet& existing, const RowSet& added) {
     stale_ = stale;
     return;
   }
+  std::vector<float> scratch_x(g_size_ + l_size_), scratch_y(scratch_x.size());
   for (size_t i = 0; i < added.size(); ++i) {
-    const float* x = added.row(i);
+    const float* x = added.row(i, scratch_x.data());
     if (approximate_) {
       for (const Anchor& a : anchors_g_) {
         m_g_ = std::max(m_g_, DistanceUnder(metric_, a.row.data(), x, g_size_));
@@ -133,8 +138,12 @@ void GlobalNormaliser::Add(const RowSet& existing, const RowSet& added) {
       m_g_ = std::max(m_g_, d.d_g);
       m_l_ = std::max(m_l_, d.d_l);
     };
-    for (size_t j = 0; j < existing.size(); ++j) against(existing.row(j));
-    for (size_t j = i + 1; j < added.size(); ++j) against(added.row(j));
+    for (size_t j = 0; j < existing.size(); ++j) {
+      against(existing.row(j, scratch_y.data()));
+    }
+    for (size_t j = i + 1; j < added.size(); ++j) {
+      against(added.row(j, scratch_y.data()));
+    }
   }
 }
 
@@ -217,8 +226,10 @@ PerQueryResult PerQueryScan(const float* q, const RowSet& rows, size_t g_size,
   PerQueryResult r;
   r.distances.resize(rows.size());
   r.normalisers = {0, 0};
+  std::vector<float> scratch(g_size + l_size);
   for (size_t i = 0; i < rows.size(); ++i) {
-    r.distances[i] = RowDistances(q, rows.row(i), g_size, l_size, metric);
+    r.distances[i] =
+        RowDistances(q, rows.row(i, scratch.data()), g_size, l_size, metric);
     r.normalisers.m_g = std::max(r.normalisers.m_g, r.distances[i].d_g);
     r.normalisers.m_l = std::max(r.normalisers.m_l, r.distances[i].d_l);
   }

@@ -1,8 +1,15 @@
 // RowSet: read access to descriptors laid out as rows [G | L] with their ids,
 // the view the normalisers and scans take of whatever holds the rows.
+//
+// A set need not store its rows as floats (a keyed RowTable rebuilds them,
+// search/row_table.h), so row(i, scratch) takes room for one row from the
+// caller: a loop over rows passes one buffer for all of them (made once per
+// scan, not per row), and a caller that keeps a row while reading another
+// copies it or reads the other into a second buffer.
 #ifndef RADISH_INDEX_DISTANCE_ROW_SET_H_
 #define RADISH_INDEX_DISTANCE_ROW_SET_H_
 
+#include <algorithm>
 #include <cstddef>
 #include <string>
 #include <vector>
@@ -15,12 +22,23 @@ class RowSet {
  public:
   virtual ~RowSet() = default;
   virtual size_t size() const = 0;
-  // g_size + l_size floats, valid while the set is unchanged.
-  virtual const float* row(size_t i) const = 0;
+  // Row i, g_size + l_size floats: a pointer into the set, valid while the
+  // set is unchanged, or row i written into `scratch` (room for g_size +
+  // l_size floats) and `scratch` returned, valid until it is written again.
+  virtual const float* row(size_t i, float* scratch) const = 0;
   virtual absl::string_view id(size_t i) const = 0;
 };
 
-// Rows in one contiguous buffer, for tests and small batches.
+// Row i of `rows` (`dim` floats) as a vector of its own.
+inline std::vector<float> RowCopy(const RowSet& rows, size_t i, size_t dim) {
+  std::vector<float> out(dim);
+  const float* row = rows.row(i, out.data());
+  if (row != out.data()) std::copy(row, row + dim, out.begin());
+  return out;
+}
+
+// Rows in one contiguous buffer, for tests and small batches. Never uses
+// scratch: row(i) needs none.
 class DenseRowSet final : public RowSet {
  public:
   DenseRowSet(size_t dim) : dim_(dim) {}
@@ -29,7 +47,10 @@ class DenseRowSet final : public RowSet {
     data_.insert(data_.end(), row, row + dim_);
   }
   size_t size() const override { return ids_.size(); }
-  const float* row(size_t i) const override { return data_.data() + i * dim_; }
+  const float* row(size_t i) const { return data_.data() + i * dim_; }
+  const float* row(size_t i, float* /*scratch*/) const override {
+    return row(i);
+  }
   absl::string_view id(size_t i) const override { return ids_[i]; }
 
  private:
@@ -43,8 +64,8 @@ class ConcatRowSet final : public RowSet {
  public:
   ConcatRowSet(const RowSet& a, const RowSet& b) : a_(a), b_(b) {}
   size_t size() const override { return a_.size() + b_.size(); }
-  const float* row(size_t i) const override {
-    return i < a_.size() ? a_.row(i) : b_.row(i - a_.size());
+  const float* row(size_t i, float* scratch) const override {
+    return i < a_.size() ? a_.row(i, scratch) : b_.row(i - a_.size(), scratch);
   }
   absl::string_view id(size_t i) const override {
     return i < a_.size() ? a_.id(i) : b_.id(i - a_.size());

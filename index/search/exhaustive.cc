@@ -48,10 +48,11 @@ template <Component C, DistanceMetric M>
 std::vector<ScoredRow> Scan(const float* q, const RowSet& rows,
                             const ScoreParams& p, size_t k) {
   TopK top(k, rows);
+  std::vector<float> scratch(p.dim());
   double score;
   for (size_t i = 0; i < rows.size(); ++i) {
-    ScoreRows<C, M>(q, rows.row(i), 1, p.dim(), p.g_size, p.l_size, p.m,
-                    &score);
+    ScoreRows<C, M>(q, rows.row(i, scratch.data()), 1, p.dim(), p.g_size,
+                    p.l_size, p.m, &score);
     top.Push(score, i);
   }
   return top.Take();
@@ -105,10 +106,11 @@ std::vector<ScoredRow> ScanRowsTopK(const float* q, const RowSet& rows,
                                     const ScoreParams& p, size_t k) {
   return Dispatched(p, [&]<Component C, DistanceMetric M>() {
     TopK top(k, rows);
+    std::vector<float> scratch(p.dim());
     double score;
     for (size_t r : sorted_rows) {
-      ScoreRows<C, M>(q, rows.row(r), 1, p.dim(), p.g_size, p.l_size, p.m,
-                      &score);
+      ScoreRows<C, M>(q, rows.row(r, scratch.data()), 1, p.dim(), p.g_size,
+                      p.l_size, p.m, &score);
       top.Push(score, r);
     }
     return top.Take();
@@ -120,10 +122,11 @@ std::vector<ScoredRow> ExhaustiveTopKWhere(
     absl::FunctionRef<bool(size_t)> admit) {
   return Dispatched(p, [&]<Component C, DistanceMetric M>() {
     TopK top(k, rows);
+    std::vector<float> scratch(p.dim());
     double score;
     for (size_t i = 0; i < rows.size(); ++i) {
-      ScoreRows<C, M>(q, rows.row(i), 1, p.dim(), p.g_size, p.l_size, p.m,
-                      &score);
+      ScoreRows<C, M>(q, rows.row(i, scratch.data()), 1, p.dim(), p.g_size,
+                      p.l_size, p.m, &score);
       if (top.Keeps(score, i) && admit(i)) top.Push(score, i);
     }
     return top.Take();
@@ -146,9 +149,10 @@ std::vector<SearchResult> ToResults(const float* q, const RowSet& rows,
                                     absl::Span<const ScoredRow> ranked) {
   std::vector<SearchResult> out;
   out.reserve(ranked.size());
+  std::vector<float> scratch(p.dim());
   for (const ScoredRow& s : ranked) {
-    ComponentDistances d =
-        RowDistances(q, rows.row(s.row), p.g_size, p.l_size, p.metric);
+    ComponentDistances d = RowDistances(q, rows.row(s.row, scratch.data()),
+                                        p.g_size, p.l_size, p.metric);
     out.push_back({std::string(rows.id(s.row)), s.score, d.d_g, d.d_l});
   }
   return out;

@@ -32,9 +32,9 @@ absl::StatusOr<std::shared_ptr<const PoseGroup>> PoseGroup::Create(
     std::vector<Permutation> permutations, size_t g_size, size_t l_size) {
   const size_t dim = g_size + l_size;
   if (permutations.size() < 2) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "a pose group needs at least two permutations, got ",
-        permutations.size()));
+    return absl::InvalidArgumentError(
+        absl::StrCat("a pose group needs at least two permutations, got ",
+                     permutations.size()));
   }
   for (size_t p = 0; p < permutations.size(); ++p) {
     const Permutation& perm = permutations[p];
@@ -47,14 +47,12 @@ absl::StatusOr<std::shared_ptr<const PoseGroup>> PoseGroup::Create(
     for (size_t i = 0; i < dim; ++i) {
       const uint32_t j = perm[i];
       if (j >= dim || seen[j]) {
-        return absl::InvalidArgumentError(
-            absl::StrCat("pose ", p, " is not a permutation (value ", j,
-                         " at ", i, ")"));
+        return absl::InvalidArgumentError(absl::StrCat(
+            "pose ", p, " is not a permutation (value ", j, " at ", i, ")"));
       }
       if ((i < g_size) != (j < g_size)) {
         return absl::InvalidArgumentError(absl::StrCat(
-            "pose ", p, " moves a value between G and L (", j, " to ", i,
-            ")"));
+            "pose ", p, " moves a value between G and L (", j, " to ", i, ")"));
       }
       seen[j] = true;
     }
@@ -83,6 +81,7 @@ absl::StatusOr<std::shared_ptr<const PoseGroup>> PoseGroup::Create(
                                 orbit.end());
     group->orbit_begin_.push_back(
         static_cast<uint32_t>(group->orbit_coords_.size()));
+    group->largest_orbit_ = std::max(group->largest_orbit_, orbit.size());
   }
   // Runs of fixed and of moving coordinates, never across G | L.
   for (uint32_t i = 0; i < dim;) {

@@ -15,7 +15,9 @@
 // normalisers) is bounded the same way. The key is invariant under the
 // group, so one proposal in key space serves every pose (the pre-filter
 // indexes keys), and the bound lets exact ranking skip most rows
-// (pose_rank.h).
+// (pose_rank.h). Nor does the key cost a second copy of the rows: the key
+// and each moving value's rank within its orbit (orbit_ranks.h, a byte)
+// give the row back exactly, so a keyed RowTable keeps those instead.
 //
 // Immutable after Create; thread-safe.
 #ifndef RADISH_INDEX_SEARCH_POSE_GROUP_H_
@@ -62,6 +64,16 @@ class PoseGroup {
   // The key of `row` (file comment) into `key` (dim() floats).
   void Key(const float* row, float* key) const;
 
+  // The orbits of two or more coordinates (file comment), each ascending.
+  size_t orbit_count() const { return orbit_begin_.size() - 1; }
+  absl::Span<const uint32_t> orbit(size_t o) const {
+    return absl::MakeConstSpan(orbit_coords_.data() + orbit_begin_[o],
+                               orbit_begin_[o + 1] - orbit_begin_[o]);
+  }
+  // How many coordinates those orbits hold, and the largest one's size.
+  size_t moving_count() const { return orbit_coords_.size(); }
+  size_t largest_orbit() const { return largest_orbit_; }
+
   // Coordinates no pose moves (orbits of one), as runs: their distance is
   // the same in every pose.
   const std::vector<Run>& fixed() const { return fixed_; }
@@ -79,6 +91,7 @@ class PoseGroup {
   // orbit_coords_[orbit_begin_[o] .. orbit_begin_[o + 1]), ascending.
   std::vector<uint32_t> orbit_coords_;
   std::vector<uint32_t> orbit_begin_;
+  size_t largest_orbit_ = 0;
   std::vector<Run> fixed_;
   std::vector<Run> moving_;
 };

@@ -160,6 +160,7 @@ std::vector<ScoredRow> PrunedPosesTopK(
     return a.bound < b.bound || (a.bound == b.bound && a.row < b.row);
   });
   TopK top(k, rows);
+  std::vector<float> scratch(q.dim());
   for (const Bound& b : order) {
     double bound = kInfinity;
     if (top.full()) {
@@ -167,7 +168,8 @@ std::vector<ScoredRow> PrunedPosesTopK(
       if (b.bound > worst * (1 + kSlack)) break;  // so are all after it
       bound = worst * b.divisor * (1 + kSlack);
     }
-    top.Push(q.Score(rows.row(b.row), bound) / b.divisor, b.row);
+    top.Push(q.Score(rows.row(b.row, scratch.data()), bound) / b.divisor,
+             b.row);
   }
   return top.Take();
 }
@@ -182,21 +184,24 @@ std::vector<ScoredRow> PosesTopK(const PosedQuery& q, const RowSet& rows,
                            k, divisor);
   }
   TopK top(k, rows);
+  std::vector<float> scratch(q.dim());
   for (size_t r : DistinctRows(candidates, rows)) {
-    top.Push(q.Score(rows.row(r)) / divisor(r), r);
+    top.Push(q.Score(rows.row(r, scratch.data())) / divisor(r), r);
   }
   return top.Take();
 }
 
 Normalisers PosesMaxima(const PosedQuery& q, const RowSet& rows) {
   // Two passes (maxima, then scores) keep memory O(1) per row whatever the
-  // number of poses.
+  // number of poses. Rows outside, so that each is read once.
   Normalisers maxima{0, 0};
   const ScoreParams& p = q.params();
-  for (const float* pose : q.poses()) {
-    for (size_t r = 0; r < rows.size(); ++r) {
+  std::vector<float> scratch(q.dim());
+  for (size_t r = 0; r < rows.size(); ++r) {
+    const float* row = rows.row(r, scratch.data());
+    for (const float* pose : q.poses()) {
       const ComponentDistances d =
-          RowDistances(pose, rows.row(r), p.g_size, p.l_size, p.metric);
+          RowDistances(pose, row, p.g_size, p.l_size, p.metric);
       maxima.m_g = std::max(maxima.m_g, d.d_g);
       maxima.m_l = std::max(maxima.m_l, d.d_l);
     }
@@ -210,8 +215,9 @@ std::vector<SearchResult> PosesToResults(const PosedQuery& q,
   std::vector<SearchResult> out;
   out.reserve(ranked.size());
   const ScoreParams& p = q.params();
+  std::vector<float> scratch(q.dim());
   for (const ScoredRow& s : ranked) {
-    const float* row = rows.row(s.row);
+    const float* row = rows.row(s.row, scratch.data());
     const ComponentDistances d = RowDistances(q.poses()[q.BestPose(row)], row,
                                               p.g_size, p.l_size, p.metric);
     out.push_back({std::string(rows.id(s.row)), s.score, d.d_g, d.d_l});

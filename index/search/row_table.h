@@ -6,17 +6,22 @@
 //
 // Removal moves the last row into the hole (rows stay dense for scans).
 //
-// Keys: a table made with a key size keeps a second vector per row (a
-// pose-invariant key, search/pose_group.h, that the pre-filter indexes),
-// stored, moved and shared exactly as the rows are.
+// Keyed tables: a table made with a pose group keeps each row as its
+// pose-invariant key (search/pose_group.h, the vectors the pre-filter
+// indexes) and its orbit ranks (orbit_ranks.h, one byte per moving
+// coordinate) instead of its floats: row(i, scratch) rebuilds the row
+// exactly into scratch, and the table holds 4 dim + moving bytes a row
+// rather than 8 dim for row and key. Other tables keep the rows as floats
+// and row(i, scratch) points into them.
 //
-// Sharing: Freeze() hands out the chunks holding rows 0..size()-1 (shared
-// ownership, no copy) to a reader that needs them unchanged for a while
-// without the owner's lock: the pre-filter builds over them and keeps
-// pointing into them, so the index holds one copy of each descriptor.
-// Writes to a frozen row of a chunk still shared copy that chunk first
-// (copy-on-write), so a frozen view never changes; appends past the frozen
-// rows write in place (no reader looks there).
+// Sharing: Freeze() hands out the float chunks (the rows, or a keyed table's
+// keys) holding rows 0..size()-1 (shared ownership, no copy) to a reader
+// that needs them unchanged for a while without the owner's lock: the
+// pre-filter builds over them and keeps pointing into them, so the index
+// holds one copy of each vector. Writes to a frozen row of a chunk still
+// shared copy that chunk first (copy-on-write; rank chunks alike, though
+// nothing shares them now), so a frozen view never changes; appends past
+// the frozen rows write in place (no reader looks there).
 //
 // Not thread-safe: the Index guards it (Freeze and writes exclusively).
 #ifndef RADISH_INDEX_SEARCH_ROW_TABLE_H_
@@ -31,6 +36,7 @@
 #include "absl/container/flat_hash_map.h"
 #include "absl/strings/string_view.h"
 #include "index/distance/row_set.h"
+#include "index/search/pose_group.h"
 
 namespace radish::index {
 
@@ -49,52 +55,65 @@ class RowTable final : public RowSet {
   };
 
   RowTable() = default;
-  explicit RowTable(size_t dim, size_t key_dim = 0)
-      : dim_(dim), key_dim_(key_dim) {}
+  // Rows of `dim` floats; with `group` (of that dim, RanksFit), keyed (file
+  // comment).
+  explicit RowTable(size_t dim,
+                    std::shared_ptr<const PoseGroup> group = nullptr);
 
   size_t dim() const { return dim_; }
-  size_t key_dim() const { return key_dim_; }
+  bool keyed() const { return group_ != nullptr; }
   size_t size() const override { return ids_.size(); }
-  const float* row(size_t i) const override {
-    return chunks_[i / kChunkRows].get() + (i % kChunkRows) * dim_;
-  }
-  // Row i's key; key_dim() > 0 only.
-  const float* key(size_t i) const {
-    return key_chunks_[i / kChunkRows].get() + (i % kChunkRows) * key_dim_;
-  }
+  // Points into the table, or (keyed) rebuilds row i into `scratch`.
+  const float* row(size_t i, float* scratch) const override;
+  // Row i's key; keyed() only.
+  const float* key(size_t i) const { return vector(i); }
   absl::string_view id(size_t i) const override { return ids_[i]; }
   uint64_t doc(size_t i) const { return docs_[i]; }
 
-  // The id must not be present; `key` (key_dim() floats) is read only when
-  // the table keeps keys.
-  void Append(std::string id, uint64_t doc, const float* row,
-              const float* key = nullptr);
+  // The id must not be present. A keyed table encodes the row
+  // (EncodeRow); AppendEncoded takes what EncodeRow made of it under the
+  // table's group (keyed() only), for writers that encode before taking the
+  // table's lock.
+  void Append(std::string id, uint64_t doc, const float* row);
+  void AppendEncoded(std::string id, uint64_t doc, const float* key,
+                     const uint8_t* ranks);
   // Removes the row of `id` if present; returns its document number.
   std::optional<uint64_t> Remove(absl::string_view id);
   std::optional<size_t> FindId(absl::string_view id) const;
   std::optional<size_t> FindDoc(uint64_t doc) const;
 
-  // Shares rows 0..size()-1 (file comment).
+  // Shares the rows (keyed: the keys) of rows 0..size()-1 (file comment).
   Frozen Freeze();
-  // Shares the keys of rows 0..size()-1 the same way.
-  Frozen FreezeKeys();
 
-  // Rows, ids and maps; chunks shared with a frozen view count once here.
+  // Rows (or keys and ranks), ids and maps; chunks shared with a frozen
+  // view count once here.
   size_t memory_bytes() const;
   // Chunks copied because a frozen view still shared them.
   uint64_t copied_chunks() const { return copied_chunks_; }
 
  private:
-  using Chunks = std::vector<std::shared_ptr<float[]>>;
-  // For writing entry i of `chunks` (rows or keys, `dim` floats each):
-  // copies its chunk first if a frozen view shares it.
-  float* Writable(Chunks& chunks, size_t dim, size_t i);
-  Frozen FreezeChunks(const Chunks& chunks, size_t dim);
+  template <typename T>
+  using Chunks = std::vector<std::shared_ptr<T[]>>;
+  // For writing entry i of `chunks` (`width` values each): copies its chunk
+  // first if a frozen view shares it.
+  template <typename T>
+  T* Writable(Chunks<T>& chunks, size_t width, size_t i);
+  // The floats of row i: the row, or (keyed) its key.
+  const float* vector(size_t i) const {
+    return chunks_[i / kChunkRows].get() + (i % kChunkRows) * dim_;
+  }
+  const uint8_t* ranks(size_t i) const {
+    return rank_chunks_[i / kChunkRows].get() + (i % kChunkRows) * rank_size_;
+  }
+  // Makes room for row size(), then the ids and maps of it.
+  void Grow();
+  void AddId(std::string id, uint64_t doc);
 
   size_t dim_ = 0;
-  size_t key_dim_ = 0;
-  Chunks chunks_;
-  Chunks key_chunks_;
+  std::shared_ptr<const PoseGroup> group_;
+  size_t rank_size_ = 0;  // bytes of ranks per row; keyed only
+  Chunks<float> chunks_;
+  Chunks<uint8_t> rank_chunks_;
   // Rows below this may be shared with a frozen view.
   size_t frozen_rows_ = 0;
   uint64_t copied_chunks_ = 0;

@@ -38,7 +38,10 @@ class ExhaustiveEngine {
   class Rows final : public RowSet {
    public:
     size_t size() const override { return ids.size(); }
-    const float* row(size_t i) const override { return raw.data() + i * dim; }
+    const float* row(size_t i) const { return raw.data() + i * dim; }
+    const float* row(size_t i, float* /*scratch*/) const override {
+      return row(i);
+    }
     absl::string_view id(size_t i) const override { return ids[i]; }
 
     size_t dim = 0;

@@ -23,9 +23,11 @@ DenseRowSet MakeRows(DescriptorGenerator& gen, size_t first, size_t n) {
 
 Normalisers BruteForceMax(const RowSet& rows) {
   Normalisers m{0, 0};
+  std::vector<float> a(kG + kL), b(kG + kL);
   for (size_t i = 0; i < rows.size(); ++i) {
     for (size_t j = 0; j < rows.size(); ++j) {
-      ComponentDistances d = RowDistances(rows.row(i), rows.row(j), kG, kL);
+      ComponentDistances d =
+          RowDistances(rows.row(i, a.data()), rows.row(j, b.data()), kG, kL);
       m.m_g = std::max(m.m_g, d.d_g);
       m.m_l = std::max(m.m_l, d.d_l);
     }

@@ -56,9 +56,11 @@ TEST(FlannPrefilter, FindsStoredRowsInTheSharedTable) {
     EXPECT_LT((*source)->memory_bytes(), 3000 * (kG + kL) * sizeof(float))
         << spec;
     int found = 0;
+    std::vector<float> scratch(kG + kL);
     for (size_t i = 0; i < 3000; i += 100) {
       std::vector<uint32_t> points;
-      ASSERT_TRUE((*source)->Propose(table.row(i), 5, 0, &points).ok());
+      ASSERT_TRUE(
+          (*source)->Propose(table.row(i, scratch.data()), 5, 0, &points).ok());
       for (uint32_t p : points) found += p == i;
     }
     EXPECT_EQ(found, 30) << spec;

@@ -54,7 +54,10 @@ class Rows final : public RowSet {
     }
   }
   size_t size() const override { return rows_.size(); }
-  const float* row(size_t i) const override { return rows_[i].data(); }
+  const float* row(size_t i) const { return rows_[i].data(); }
+  const float* row(size_t i, float* /*scratch*/) const override {
+    return row(i);
+  }
   absl::string_view id(size_t i) const override { return ids_[i]; }
 
  private:
