@@ -146,14 +146,14 @@ absl::Status LocalBackend::Load() {
   if (!identity) return absl::OkStatus();
   SetIdentity(*identity, GroupOf(*identity));
   std::vector<float> row;
-  return store_->Scan([&](const DescriptorRecord& r)
-                          ABSL_NO_THREAD_SAFETY_ANALYSIS {
-                            row.clear();
-                            AppendRow(r.descriptor, &row);
-                            table_.Append(r.id, next_doc_++, row.data());
-                            if (options_.on_load) options_.on_load(r);
-                            return absl::OkStatus();
-                          });
+  auto append = [&](const DescriptorRecord& r) ABSL_NO_THREAD_SAFETY_ANALYSIS {
+    row.clear();
+    AppendRow(r.descriptor, &row);
+    table_.Append(r.id, next_doc_++, row.data());
+    if (options_.on_load) options_.on_load(r);
+    return absl::OkStatus();
+  };
+  return store_->Scan(append);
 }
 
 void LocalBackend::RemoveRow(absl::string_view id) {
