@@ -239,12 +239,8 @@ std::vector<ContextWrite> Index::Impl::ContextWritesOf(
             view.identity() ? view.identity()->g_size + view.identity()->l_size
                             : 0;
         auto old_row = [&](absl::string_view id) {
-          std::vector<float> row;
-          if (std::optional<size_t> r = view.FindId(id)) {
-            const float* p = view.rows().row(*r);
-            row.assign(p, p + dim);
-          }
-          return row;
+          std::optional<size_t> r = view.FindId(id);
+          return r ? RowCopy(view.rows(), *r, dim) : std::vector<float>();
         };
         for (const std::string& id : batch.deletes) {
           writes.push_back({id, old_row(id), false});

@@ -87,7 +87,7 @@ absl::StatusOr<std::vector<SearchResult>> Index::Impl::SearchById(
     }
     const RowSet& rows = view.rows();
     const size_t dim = view.identity()->g_size + view.identity()->l_size;
-    std::vector<float> q(rows.row(*row), rows.row(*row) + dim);
+    const std::vector<float> q = RowCopy(rows, *row, dim);
     const float* pose = q.data();
     return Ranked(view, RankQuery{absl::MakeConstSpan(&pose, 1), *row},
                   options);
@@ -294,8 +294,10 @@ absl::StatusOr<ContextChanges> Index::Impl::ApplyContextWrite(
     // It enters the neighbourhood of every item it is nearer to than their
     // k-th neighbour.
     std::vector<std::pair<size_t, double>> nearer;
+    const std::vector<float> inserted = RowCopy(
+        rows, *row, view.identity()->g_size + view.identity()->l_size);
     absl::Status near = ForEachNearRow(
-        view, group, rows.row(*row), k, table.m, effort,
+        view, group, inserted.data(), k, table.m, effort,
         [&](size_t r) {
           if (r == *row) return -1.0;
           const Neighbourhood* n = current(rows.id(r));

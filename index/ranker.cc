@@ -54,9 +54,11 @@ template <typename RankFn>
 std::vector<ScoredRow> WithRowKeys(const BackendView& view,
                                    const PoseGroup* group, RankFn rank) {
   if (group == nullptr) return rank(nullptr);
+  // Rows read for their keys; `scratch` holds the key.
+  std::vector<float> row_scratch(view.keyed() ? 0 : group->dim());
   auto key_of = [&](size_t row, float* scratch) -> const float* {
     if (view.keyed()) return view.key(row);
-    group->Key(view.rows().row(row), scratch);
+    group->Key(view.rows().row(row, row_scratch.data()), scratch);
     return scratch;
   };
   const RowKeys keys(key_of);
@@ -343,7 +345,9 @@ absl::StatusOr<Neighbourhood> StoredNeighbourhood(const BackendView& view,
                                                   const Normalisers& m,
                                                   NeighbourSearch effort) {
   const RowSet& rows = view.rows();
-  const float* q = rows.row(row);
+  const std::vector<float> query =
+      RowCopy(rows, row, view.identity()->g_size + view.identity()->l_size);
+  const float* q = query.data();
   const PosedQuery posed = PosedRow(view, group, &q, m);
   const size_t count = k + 1;  // the row itself is among its nearest
   absl::StatusOr<std::optional<std::vector<size_t>>> candidates = ProposeFor(
@@ -368,9 +372,10 @@ absl::Status ForEachNearRow(const BackendView& view, const PoseGroup* group,
       view, posed, absl::MakeConstSpan(&row, 1),
       (k + 1) * static_cast<size_t>(effort.candidate_factor), effort.checks);
   if (!candidates.ok()) return candidates.status();
+  std::vector<float> scratch(posed.dim());
   auto visit = [&](size_t r) {
     const double b = bound(r);
-    const double score = posed.Score(rows.row(r), b);
+    const double score = posed.Score(rows.row(r, scratch.data()), b);
     if (score <= b) found(r, score);
   };
   if (!candidates->has_value()) {
