@@ -9,6 +9,31 @@
 #include "index/search/weighting.h"
 
 namespace radish::index {
+namespace {
+
+// Runs run(c) for every chunk c < chunks on `threads` threads taking chunks
+// in turn; the first error any of them met (each stops at its own).
+absl::Status ForEachChunk(size_t chunks, size_t threads,
+                          absl::FunctionRef<absl::Status(size_t)> run) {
+  std::vector<absl::Status> status(threads);
+  std::atomic<size_t> next{0};
+  auto work = [&](size_t t) {
+    for (size_t c; (c = next.fetch_add(1)) < chunks;) {
+      status[t] = run(c);
+      if (!status[t].ok()) return;
+    }
+  };
+  std::vector<std::thread> pool;
+  for (size_t t = 1; t < threads; ++t) pool.emplace_back(work, t);
+  work(0);
+  for (std::thread& t : pool) t.join();
+  for (const absl::Status& st : status) {
+    if (!st.ok()) return st;
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
 
 absl::Status Index::Impl::ValidateSearch(const SearchOptions& o) const {
   if (o.k < 1 || o.k > options_.max_k) {
@@ -147,31 +172,18 @@ absl::StatusOr<ContextTable> Index::Impl::ComputeContextOver(
   std::vector<Neighbourhood> found(rows.size());
   constexpr size_t kChunk = 256;
   const size_t chunks = (rows.size() + kChunk - 1) / kChunk;
-  const size_t threads = ContextThreads(chunks);
-  std::vector<absl::Status> status(threads);
-  std::atomic<size_t> next{0};
   // The caller's view stays read-locked until every thread is done.
-  auto work = [&](size_t t) {
-    for (size_t c; (c = next.fetch_add(1)) < chunks;) {
-      for (size_t r = c * kChunk; r < std::min(rows.size(), (c + 1) * kChunk);
-           ++r) {
-        absl::StatusOr<Neighbourhood> n =
-            StoredNeighbourhood(view, group, r, key.k, m, effort);
-        if (!n.ok()) {
-          status[t] = n.status();
-          return;
-        }
-        found[r] = *std::move(n);
-      }
+  absl::Status s = ForEachChunk(chunks, ContextThreads(chunks), [&](size_t c) {
+    for (size_t r = c * kChunk; r < std::min(rows.size(), (c + 1) * kChunk);
+         ++r) {
+      absl::StatusOr<Neighbourhood> n =
+          StoredNeighbourhood(view, group, r, key.k, m, effort);
+      if (!n.ok()) return n.status();
+      found[r] = *std::move(n);
     }
-  };
-  std::vector<std::thread> pool;
-  for (size_t t = 1; t < threads; ++t) pool.emplace_back(work, t);
-  work(0);
-  for (std::thread& t : pool) t.join();
-  for (const absl::Status& st : status) {
-    if (!st.ok()) return st;
-  }
+    return absl::OkStatus();
+  });
+  if (!s.ok()) return s;
   ContextTable out;
   out.key = key;
   out.m = m;
@@ -202,40 +214,25 @@ absl::StatusOr<ContextTable> Index::Impl::ComputeContextInChunks(
   // at a time, so writers wait at most one chunk. Writes meanwhile are
   // applied after (ContextCache), under the normalisers read above.
   const size_t chunks = (ids.size() + kChunk - 1) / kChunk;
-  const size_t threads = ContextThreads(chunks);
   std::vector<std::optional<Neighbourhood>> found(ids.size());
-  std::vector<absl::Status> status(threads);
-  std::atomic<size_t> next{0};
   const NeighbourSearch effort = ContextSearch();
-  auto work = [&](size_t t) {
-    for (size_t c; (c = next.fetch_add(1)) < chunks;) {
-      if (stop.load()) {
-        status[t] = absl::CancelledError("the index is closing");
-        return;
+  s = ForEachChunk(chunks, ContextThreads(chunks), [&](size_t c) {
+    if (stop.load()) return absl::CancelledError("the index is closing");
+    return backend_->Read([&](const BackendView& view) {
+      const PoseGroup* group = PosesOf(*view.identity()).get();
+      for (size_t i = c * kChunk; i < std::min(ids.size(), (c + 1) * kChunk);
+           ++i) {
+        std::optional<size_t> row = view.FindId(ids[i]);
+        if (!row) continue;  // deleted since
+        absl::StatusOr<Neighbourhood> n =
+            StoredNeighbourhood(view, group, *row, key.k, out.m, effort);
+        if (!n.ok()) return n.status();
+        found[i] = *std::move(n);
       }
-      status[t] = backend_->Read([&](const BackendView& view) {
-        const PoseGroup* group = PosesOf(*view.identity()).get();
-        for (size_t i = c * kChunk; i < std::min(ids.size(), (c + 1) * kChunk);
-             ++i) {
-          std::optional<size_t> row = view.FindId(ids[i]);
-          if (!row) continue;  // deleted since
-          absl::StatusOr<Neighbourhood> n =
-              StoredNeighbourhood(view, group, *row, key.k, out.m, effort);
-          if (!n.ok()) return n.status();
-          found[i] = *std::move(n);
-        }
-        return absl::OkStatus();
-      });
-      if (!status[t].ok()) return;
-    }
-  };
-  std::vector<std::thread> pool;
-  for (size_t t = 1; t < threads; ++t) pool.emplace_back(work, t);
-  work(0);
-  for (std::thread& t : pool) t.join();
-  for (const absl::Status& st : status) {
-    if (!st.ok()) return st;
-  }
+      return absl::OkStatus();
+    });
+  });
+  if (!s.ok()) return s;
   out.by_id.reserve(ids.size());
   for (size_t i = 0; i < ids.size(); ++i) {
     if (found[i]) out.by_id.emplace(std::move(ids[i]), *std::move(found[i]));
@@ -294,8 +291,8 @@ absl::StatusOr<ContextChanges> Index::Impl::ApplyContextWrite(
     // It enters the neighbourhood of every item it is nearer to than their
     // k-th neighbour.
     std::vector<std::pair<size_t, double>> nearer;
-    const std::vector<float> inserted = RowCopy(
-        rows, *row, view.identity()->g_size + view.identity()->l_size);
+    const std::vector<float> inserted =
+        RowCopy(rows, *row, view.identity()->g_size + view.identity()->l_size);
     absl::Status near = ForEachNearRow(
         view, group, inserted.data(), k, table.m, effort,
         [&](size_t r) {

@@ -302,6 +302,24 @@ TEST(ContextSearchTest, LargeSetsRefreshInTheBackground) {
   ExpectContextualEqualsBruteForce(**index, items, 10, 0.8);
 }
 
+// An index of `items` above the synchronous limit (its radii computed whole
+// once, then updated in the background), after its first contextual search
+// (k 10, w 0.8) and the radii it started; null on failure.
+std::unique_ptr<Index> IndexWithUpdatedRadii(
+    const std::vector<DescriptorRecord>& items) {
+  IndexOptions options = TestOptions();
+  options.backend.background_rebuild = true;
+  options.context_sync_max_items = 50;
+  auto index = Index::Create(NewMemoryStore(), options);
+  if (!index.ok() || !(*index)->Upsert(items).ok()) return nullptr;
+  SearchOptions o;
+  o.context_k = 10;
+  o.weight_local = 0.8;
+  if (!(*index)->SearchById(items[0].id, o).ok()) return nullptr;
+  IndexTesting::WaitForContext(**index);
+  return *std::move(index);
+}
+
 // Above context_sync_max_items, radii are computed whole once and then each
 // write updates only what it changes (search/context_cache.h). Without a
 // pre-filter every row is a candidate, so the updates are exact: after
@@ -316,23 +334,14 @@ TEST(ContextSearchTest, WritesUpdateOnlyTheRadiiTheyChange) {
   items[0].descriptor.l.assign(testing::kL, 0.0f);
   items[1].descriptor.g.assign(testing::kG, 3.0f);
   items[1].descriptor.l.assign(testing::kL, 1.0f);
-  IndexOptions options = TestOptions();
-  options.backend.background_rebuild = true;
-  options.context_sync_max_items = 50;
-  auto index = Index::Create(NewMemoryStore(), options);
-  ASSERT_TRUE(index.ok());
-  ASSERT_TRUE((*index)->Upsert(items).ok());
-  SearchOptions o;
-  o.context_k = 10;
-  o.weight_local = 0.8;
-  ASSERT_TRUE((*index)->SearchById(items[5].id, o).ok());
-  IndexTesting::WaitForContext(**index);
-  const Normalisers before = (*index)->Stats().normalisers;
-  ExpectContextualEqualsBruteForce(**index, items, 10, 0.8);
+  std::unique_ptr<Index> index = IndexWithUpdatedRadii(items);
+  ASSERT_NE(index, nullptr);
+  const Normalisers before = index->Stats().normalisers;
+  ExpectContextualEqualsBruteForce(*index, items, 10, 0.8);
 
   auto expect_updated = [&](size_t count) {
-    IndexTesting::WaitForContext(**index);
-    const IndexStats stats = (*index)->Stats();
+    IndexTesting::WaitForContext(*index);
+    const IndexStats stats = index->Stats();
     EXPECT_EQ(stats.context_radii, count);
     EXPECT_EQ(stats.context_pending_writes, 0u);
     EXPECT_FALSE(stats.context_recomputing);
@@ -340,10 +349,10 @@ TEST(ContextSearchTest, WritesUpdateOnlyTheRadiiTheyChange) {
     EXPECT_EQ(stats.context_recomputations, 1u);  // the first, only
     EXPECT_EQ(stats.normalisers.m_g, before.m_g);
     EXPECT_EQ(stats.normalisers.m_l, before.m_l);
-    ExpectContextualEqualsBruteForce(**index, items, 10, 0.8);
+    ExpectContextualEqualsBruteForce(*index, items, 10, 0.8);
   };
   std::vector<DescriptorRecord> more = gen.Records(150, 30);
-  ASSERT_TRUE((*index)->Upsert(more).ok());
+  ASSERT_TRUE(index->Upsert(more).ok());
   items.insert(items.end(), more.begin(), more.end());
   {
     SCOPED_TRACE("inserted");
@@ -354,14 +363,14 @@ TEST(ContextSearchTest, WritesUpdateOnlyTheRadiiTheyChange) {
     items[i].descriptor = gen.Next();
     replaced.push_back(items[i]);
   }
-  ASSERT_TRUE((*index)->Upsert(replaced).ok());
+  ASSERT_TRUE(index->Upsert(replaced).ok());
   {
     SCOPED_TRACE("replaced");
     expect_updated(180);
   }
   std::vector<std::string> gone;
   for (size_t i = 160; i < 180; ++i) gone.push_back(items[i].id);
-  ASSERT_TRUE((*index)->Delete(gone).ok());
+  ASSERT_TRUE(index->Delete(gone).ok());
   items.resize(160);
   {
     SCOPED_TRACE("deleted");
@@ -374,30 +383,24 @@ TEST(ContextSearchTest, WritesUpdateOnlyTheRadiiTheyChange) {
 TEST(ContextSearchTest, NewNormalisersRecomputeTheRadiiWhole) {
   DescriptorGenerator gen(22, /*clusters=*/4);
   std::vector<DescriptorRecord> items = gen.Records(0, 120);
-  IndexOptions options = TestOptions();
-  options.backend.background_rebuild = true;
-  options.context_sync_max_items = 50;
-  auto index = Index::Create(NewMemoryStore(), options);
-  ASSERT_TRUE(index.ok());
-  ASSERT_TRUE((*index)->Upsert(items).ok());
-  SearchOptions o;
-  o.context_k = 10;
-  o.weight_local = 0.8;
-  ASSERT_TRUE((*index)->SearchById(items[0].id, o).ok());
-  IndexTesting::WaitForContext(**index);
-  ASSERT_EQ((*index)->Stats().context_recomputations, 1u);
+  std::unique_ptr<Index> index = IndexWithUpdatedRadii(items);
+  ASSERT_NE(index, nullptr);
+  ASSERT_EQ(index->Stats().context_recomputations, 1u);
   // Farther from everything than any pair so far.
   DescriptorRecord far = gen.Record(120);
   far.descriptor.g.assign(testing::kG, 5.0f);
   far.descriptor.l.assign(testing::kL, 2.0f);
-  ASSERT_TRUE((*index)->Upsert({far}).ok());
+  ASSERT_TRUE(index->Upsert({far}).ok());
   items.push_back(far);
-  ASSERT_TRUE((*index)->SearchById(items[0].id, o).ok());  // sees them differ
-  IndexTesting::WaitForContext(**index);
-  const IndexStats stats = (*index)->Stats();
+  SearchOptions o;
+  o.context_k = 10;
+  o.weight_local = 0.8;
+  ASSERT_TRUE(index->SearchById(items[0].id, o).ok());  // sees them differ
+  IndexTesting::WaitForContext(*index);
+  const IndexStats stats = index->Stats();
   EXPECT_EQ(stats.context_recomputations, 2u);
   EXPECT_EQ(stats.context_radii, 121u);
-  ExpectContextualEqualsBruteForce(**index, items, 10, 0.8);
+  ExpectContextualEqualsBruteForce(*index, items, 10, 0.8);
 }
 
 TEST(ContextSearchTest, ClosingDuringARefreshIsClean) {
