@@ -70,6 +70,7 @@ absl::Status ContextCache::Use(
       ReaderMutexLock r(&mu_);
       computed = fresh(table_.get());  // another search may have done it
     }
+    std::shared_ptr<ContextTable> mine;
     if (!computed) {
       const auto start = std::chrono::steady_clock::now();
       absl::StatusOr<ContextTable> table = compute_now();
@@ -77,11 +78,13 @@ absl::Status ContextCache::Use(
       table->key = key;
       table->m = m;
       table->generation = generation;
-      Publish(std::make_shared<ContextTable>(*std::move(table)));
+      mine = std::make_shared<ContextTable>(*std::move(table));
+      Publish(mine);
       CountRecomputation(start);
     }
+    // Under the lock, so the background thread does not change it meanwhile.
     ReaderMutexLock r(&mu_);
-    use(*table_);
+    use(mine ? *mine : *table_);
     return absl::OkStatus();
   }
   ReaderMutexLock r(&mu_);
@@ -90,8 +93,11 @@ absl::Status ContextCache::Use(
     MutexLock b(&bg_mu_);
     normalisers_differ_ = t != nullptr && !SameNormalisers(t->m, m);
     // Whole: nothing for this key, other normalisers, or writes that were
-    // never noted (a bulk load).
-    if (t == nullptr || normalisers_differ_ || noted_generation_ < generation) {
+    // never noted (a bulk load); unless one for this key is running (its
+    // result is checked again by the next search).
+    if ((t == nullptr || normalisers_differ_ ||
+         noted_generation_ < generation) &&
+        recomputing_ != key) {
       requested_ = key;
       bg_cv_.notify_all();
     }
@@ -112,7 +118,7 @@ bool ContextCache::tracking() const {
     if (table_) return true;
   }
   MutexLock b(&bg_mu_);
-  return recomputing_ || requested_.has_value();
+  return recomputing_.has_value() || requested_.has_value();
 }
 
 void ContextCache::NoteWrites(std::vector<ContextWrite> writes,
@@ -138,12 +144,12 @@ void ContextCache::Loop() {
     std::optional<ContextKey> recompute = requested_;
     requested_.reset();
     busy_ = true;
-    recomputing_ = recompute.has_value();
+    recomputing_ = recompute;
     bg_mu_.Unlock();
     Step(recompute);
     bg_mu_.Lock();
     busy_ = false;
-    recomputing_ = false;
+    recomputing_.reset();
     bg_cv_.notify_all();
   }
 }
@@ -218,7 +224,7 @@ ContextCacheStats ContextCache::Stats() const {
   }
   MutexLock b(&bg_mu_);
   s.pending = pending_.size();
-  s.recomputing = recomputing_ || requested_.has_value();
+  s.recomputing = recomputing_.has_value() || requested_.has_value();
   s.normalisers_differ = normalisers_differ_;
   s.recomputations = recomputations_;
   s.last_recompute_seconds = last_recompute_seconds_;

@@ -152,7 +152,8 @@ class ContextCache {
   bool normalisers_differ_ ABSL_GUARDED_BY(bg_mu_) = false;
   uint64_t recomputations_ ABSL_GUARDED_BY(bg_mu_) = 0;
   double last_recompute_seconds_ ABSL_GUARDED_BY(bg_mu_) = 0;
-  bool recomputing_ ABSL_GUARDED_BY(bg_mu_) = false;
+  // The key of the whole recomputation running, if one is.
+  std::optional<ContextKey> recomputing_ ABSL_GUARDED_BY(bg_mu_);
   std::atomic<bool> stop_{false};
   std::thread thread_;
 };

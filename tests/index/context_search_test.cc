@@ -403,6 +403,29 @@ TEST(ContextSearchTest, NewNormalisersRecomputeTheRadiiWhole) {
   ExpectContextualEqualsBruteForce(*index, items, 10, 0.8);
 }
 
+// Searches that find the radii missing while their whole computation runs
+// rank without them and do not queue another.
+TEST(ContextSearchTest, SearchesDuringAWholeRecomputationDoNotRepeatIt) {
+  DescriptorGenerator gen(23, /*clusters=*/4);
+  IndexOptions options = TestOptions();
+  options.backend.background_rebuild = true;
+  options.context_sync_max_items = 10;
+  auto index = Index::Create(NewMemoryStore(), options);
+  ASSERT_TRUE(index.ok());
+  ASSERT_TRUE((*index)->Upsert(gen.Records(0, 1500)).ok());
+  SearchOptions o;
+  o.k = 5;
+  o.context_k = 10;
+  for (int i = 0; i < 20; ++i) {
+    ASSERT_TRUE((*index)->SearchById(testing::IdOf(i), o).ok());
+  }
+  IndexTesting::WaitForContext(**index);
+  const IndexStats stats = (*index)->Stats();
+  EXPECT_EQ(stats.context_recomputations, 1u);
+  EXPECT_EQ(stats.context_radii, 1500u);
+  EXPECT_FALSE(stats.context_recomputing);
+}
+
 TEST(ContextSearchTest, ClosingDuringARefreshIsClean) {
   DescriptorGenerator gen(14, /*clusters=*/4);
   IndexOptions options = TestOptions();
