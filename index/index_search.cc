@@ -150,10 +150,7 @@ absl::StatusOr<std::vector<SearchResult>> Index::Impl::Ranked(
 }
 
 NeighbourSearch Index::Impl::ContextSearch() const {
-  NeighbourSearch effort;
-  effort.checks = options_.context_checks;
-  effort.candidate_factor = options_.context_candidate_factor;
-  return effort;
+  return {options_.context_checks, options_.context_candidate_factor};
 }
 
 size_t Index::Impl::ContextThreads(size_t work_units) const {

@@ -37,11 +37,11 @@ struct RankQuery {
 
 // How hard a context radius looks for its item's neighbours: the
 // pre-filter proposes (k + 1) * candidate_factor items with `checks` (0: the
-// index's), each scored exactly (IndexOptions::context_checks,
-// context_candidate_factor).
+// pre-filter's own), each scored exactly. The index takes both from
+// IndexOptions::context_checks and context_candidate_factor.
 struct NeighbourSearch {
   int checks = 0;
-  int candidate_factor = 8;
+  int candidate_factor = 1;
 };
 
 // What ranking reads beyond the view: the identity's pose group (or null)

@@ -108,8 +108,6 @@ class ContextCache {
   bool tracking() const;
 
   ContextCacheStats Stats() const;
-  // Items with a radius (0 before the first contextual search).
-  size_t size() const { return Stats().radii; }
 
   // Blocks until no recomputation or write is pending or running.
   void WaitForIdleForTesting();

@@ -44,20 +44,6 @@ double ScoreRow(const ScoreParams& p, const float* q, const float* row) {
 
 namespace {
 
-template <Component C, DistanceMetric M>
-std::vector<ScoredRow> Scan(const float* q, const RowSet& rows,
-                            const ScoreParams& p, size_t k) {
-  TopK top(k, rows);
-  std::vector<float> scratch(p.dim());
-  double score;
-  for (size_t i = 0; i < rows.size(); ++i) {
-    ScoreRows<C, M>(q, rows.row(i, scratch.data()), 1, p.dim(), p.g_size,
-                    p.l_size, p.m, &score);
-    top.Push(score, i);
-  }
-  return top.Take();
-}
-
 // Runs body.template operator()<C, M>() for p's component and metric.
 template <typename Body>
 std::vector<ScoredRow> Dispatched(const ScoreParams& p, const Body& body) {
@@ -77,28 +63,11 @@ std::vector<ScoredRow> Dispatched(const ScoreParams& p, const Body& body) {
              : of_metric.template operator()<DistanceMetric::kMeanL1>();
 }
 
-template <DistanceMetric M>
-std::vector<ScoredRow> ScanFor(const float* q, const RowSet& rows,
-                               const ScoreParams& p, size_t k) {
-  switch (p.component) {
-    case Component::kGlobal:
-      return Scan<Component::kGlobal, M>(q, rows, p, k);
-    case Component::kLocal:
-      return Scan<Component::kLocal, M>(q, rows, p, k);
-    case Component::kHybrid:
-      break;
-  }
-  return Scan<Component::kHybrid, M>(q, rows, p, k);
-}
-
 }  // namespace
 
 std::vector<ScoredRow> ExhaustiveTopK(const float* q, const RowSet& rows,
                                       const ScoreParams& p, size_t k) {
-  if (p.metric == DistanceMetric::kL2) {
-    return ScanFor<DistanceMetric::kL2>(q, rows, p, k);
-  }
-  return ScanFor<DistanceMetric::kMeanL1>(q, rows, p, k);
+  return ExhaustiveTopKWhere(q, rows, p, k, [](size_t) { return true; });
 }
 
 std::vector<ScoredRow> ScanRowsTopK(const float* q, const RowSet& rows,
