@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <limits>
+#include <span>
 #include <utility>
 
 #include "services/extractor/descriptor/render/render_inputs.h"
@@ -146,11 +147,27 @@ __m128i Ramp(int32_t a) {
       _mm_slli_si128(x, 12));
 }
 
+// What FillSse2 also draws for the opposite view: its setup (planes and box
+// from its own vertices) and buffers, in its own, mirrored, columns.
+struct BackTarget {
+  const Setup* s;
+  float* image;
+  float* depth;
+};
+
 // FillScalar four pixels at a time, in groups aligned to multiples of 4
 // columns: a load then never straddles an earlier triangle's store, which
 // would stall store forwarding. Requires width % 4 == 0 (a group never
 // crosses a row) and a mesh within kMaxSimdSpan.
-void FillSse2(const Setup& s, int width, float* image, float* depth) {
+//
+// kWithBack: also draws the triangle into the opposite view `back`, whose
+// coverage is this one mirrored (the caller has checked it is). Columns
+// [g, g + 3] here are [width - 4 - g, width - 1 - g] there, lanes reversed;
+// depth and gray come from the back view's own planes, so its pixels are
+// those it gets drawn alone.
+template <bool kWithBack>
+void FillSse2(const Setup& s, int width, float* image, float* depth,
+              const BackTarget& back) {
   const int first = s.c0 & ~3;  // the first group's column, in [c0 - 3, c0]
   // Per edge: the value at column `first` of the current row (scalar, for the
   // row's run, and as 4 lanes), and its steps.
@@ -177,6 +194,11 @@ void FillSse2(const Setup& s, int width, float* image, float* depth) {
   const __m128 dzdx = _mm_set1_ps(s.dzdx);
   const __m128 g_min = _mm_set1_ps(s.g_min);
   const __m128 g_max = _mm_set1_ps(s.g_max);
+  const Setup& back_setup = kWithBack ? *back.s : s;
+  const __m128 back_dgdx = _mm_set1_ps(back_setup.dgdx);
+  const __m128 back_dzdx = _mm_set1_ps(back_setup.dzdx);
+  const __m128 back_g_min = _mm_set1_ps(back_setup.g_min);
+  const __m128 back_g_max = _mm_set1_ps(back_setup.g_max);
   for (int r = s.r0; r <= s.r1; ++r) {
     // Columns first + [lo, hi] hold the row's run (a superset: exact tests
     // follow). Edge i is inside where f + a k >= 0.
@@ -211,6 +233,20 @@ void FillSse2(const Setup& s, int width, float* image, float* depth) {
       // k counts columns from c0, the planes' origin.
       __m128 k = _mm_add_ps(_mm_set1_ps(static_cast<float>(first + lo - s.c0)),
                             lane_k);
+      // The back view's row, and its k from its own origin back_setup.c0.
+      float* back_image_row = nullptr;
+      float* back_depth_row = nullptr;
+      __m128 back_g_row = g_row, back_z_row = z_row, back_k = k;
+      if constexpr (kWithBack) {
+        const RowStart back_start = RowAt(back_setup, r);
+        back_g_row = _mm_set1_ps(back_start.g);
+        back_z_row = _mm_set1_ps(back_start.z);
+        back_image_row = back.image + static_cast<size_t>(r) * width;
+        back_depth_row = back.depth + static_cast<size_t>(r) * width;
+        back_k = _mm_add_ps(_mm_set1_ps(static_cast<float>(
+                                width - 4 - (first + lo) - back_setup.c0)),
+                            lane_k);
+      }
       for (int c = lo; c <= hi; c += 4) {
         // All ones in a lane where some edge is negative.
         const __m128i outside =
@@ -228,7 +264,30 @@ void FillSse2(const Setup& s, int width, float* image, float* depth) {
             _mm_storeu_ps(image_row + c,
                           Select(pass, g, _mm_loadu_ps(image_row + c)));
           }
+          if constexpr (kWithBack) {
+            const __m128 back_outside = _mm_castsi128_ps(
+                _mm_shuffle_epi32(outside, _MM_SHUFFLE(0, 1, 2, 3)));
+            const int at = width - 4 - (first + c);
+            const __m128 back_z =
+                _mm_add_ps(back_z_row, _mm_mul_ps(back_dzdx, back_k));
+            const __m128 old_back_z = _mm_loadu_ps(back_depth_row + at);
+            const __m128 back_pass =
+                _mm_andnot_ps(back_outside, _mm_cmplt_ps(back_z, old_back_z));
+            if (_mm_movemask_ps(back_pass) != 0) {
+              const __m128 back_g = _mm_min_ps(
+                  _mm_max_ps(
+                      _mm_add_ps(back_g_row, _mm_mul_ps(back_dgdx, back_k)),
+                      back_g_min),
+                  back_g_max);
+              _mm_storeu_ps(back_depth_row + at,
+                            Select(back_pass, back_z, old_back_z));
+              _mm_storeu_ps(
+                  back_image_row + at,
+                  Select(back_pass, back_g, _mm_loadu_ps(back_image_row + at)));
+            }
+          }
         }
+        if constexpr (kWithBack) back_k = _mm_sub_ps(back_k, four);
         e0 = _mm_add_epi32(e0, col_step[0]);
         e1 = _mm_add_epi32(e1, col_step[1]);
         e2 = _mm_add_epi32(e2, col_step[2]);
@@ -242,6 +301,204 @@ void FillSse2(const Setup& s, int width, float* image, float* depth) {
   }
 }
 #endif
+
+using raster_internal::Projected;
+
+// Pixel centre c lies at c * kSubpixelOne: the centres in [lo, hi] are
+// ceil(lo / one) .. floor(hi / one).
+int FirstCentre(int32_t lo) { return (lo + kSubpixelOne - 1) >> kSubpixelBits; }
+int LastCentre(int32_t hi) { return hi >> kSubpixelBits; }
+
+// The snapped positions' extent in one view.
+struct SnappedBox {
+  int32_t min_x = std::numeric_limits<int32_t>::max();
+  int32_t min_y = std::numeric_limits<int32_t>::max();
+  int32_t max_x = std::numeric_limits<int32_t>::min();
+  int32_t max_y = std::numeric_limits<int32_t>::min();
+};
+
+// Projects every vertex into `view` (out[i].gray is kept); returns the box.
+SnappedBox Project(std::span<const float> positions, const ViewCamera& view,
+                   int width, std::span<Projected> out) {
+  // Float arithmetic as the vertex shader does it, so that the snapped
+  // positions match the GL ones (in every case measured).
+  const float rx = static_cast<float>(view.right.x);
+  const float ry = static_cast<float>(view.right.y);
+  const float rz = static_cast<float>(view.right.z);
+  const float ux = static_cast<float>(view.up.x);
+  const float uy = static_cast<float>(view.up.y);
+  const float uz = static_cast<float>(view.up.z);
+  const float tx = static_cast<float>(view.toward_camera.x);
+  const float ty = static_cast<float>(view.toward_camera.y);
+  const float tz = static_cast<float>(view.toward_camera.z);
+  const float half = 0.5f * static_cast<float>(width);
+  SnappedBox box;
+  for (size_t i = 0; i < out.size(); ++i) {
+    const float px = positions[3 * i + 0];
+    const float py = positions[3 * i + 1];
+    const float pz = positions[3 * i + 2];
+    const float sx = px * rx + py * ry + pz * rz;
+    const float sy = px * ux + py * uy + pz * uz;
+    Projected& v = out[i];
+    // Window y grows downwards: the EGL renderer's projection negates sy.
+    v.x = sx * half + half;
+    v.y = -sy * half + half;
+    // GL's window depth, with its float rounding: clip z = -Dot(p, toward) / 2
+    // then z * 0.5 + 0.5 (depth range [0, 1]).
+    v.depth = (-0.5f * (px * tx + py * ty + pz * tz)) * 0.5f + 0.5f;
+    v.fixed_x = Snap(v.x);
+    v.fixed_y = Snap(v.y);
+    box.min_x = std::min(box.min_x, v.fixed_x);
+    box.max_x = std::max(box.max_x, v.fixed_x);
+    box.min_y = std::min(box.min_y, v.fixed_y);
+    box.max_y = std::max(box.max_y, v.fixed_y);
+  }
+  return box;
+}
+
+// GL's glClearDepth(1), over only the box: nothing outside it is drawn.
+void ClearDepth(const SnappedBox& box, int width, float* depth) {
+  const int last = width - 1;
+  const int c0 = std::max(FirstCentre(box.min_x), 0);
+  const int c1 = std::min(LastCentre(box.max_x), last);
+  const int r0 = std::max(FirstCentre(box.min_y), 0);
+  const int r1 = std::min(LastCentre(box.max_y), last);
+  for (int r = r0; r <= r1; ++r) {
+    float* row = depth + static_cast<size_t>(r) * width;
+    std::fill(row + c0, row + c1 + 1, 1.0f);
+  }
+}
+
+// Whether FillSse2 can draw every triangle of a view with this box.
+bool FitsSimd(const SnappedBox& box, int width) {
+#if defined(__SSE2__)
+  const int64_t span = (std::max<int64_t>(int64_t{box.max_x} - box.min_x,
+                                          int64_t{box.max_y} - box.min_y) >>
+                        kSubpixelBits) +
+                       1;
+  return width % 4 == 0 && span <= kMaxSimdSpan;
+#else
+  (void)box;
+  (void)width;
+  return false;
+#endif
+}
+
+// Orders the triangle's vertices so that its snapped area is positive and
+// finds its pixel box; false when it covers no pixel centre.
+bool Orient(const Projected*& v0, const Projected*& v1, const Projected*& v2,
+            int last, Setup* s) {
+  const int64_t area = (static_cast<int64_t>(v1->fixed_x) - v0->fixed_x) *
+                           (static_cast<int64_t>(v2->fixed_y) - v0->fixed_y) -
+                       (static_cast<int64_t>(v2->fixed_x) - v0->fixed_x) *
+                           (static_cast<int64_t>(v1->fixed_y) - v0->fixed_y);
+  if (area == 0) return false;  // GL draws nothing for a zero-area triangle
+  if (area < 0) std::swap(v1, v2);
+  s->c0 = std::max(
+      FirstCentre(std::min({v0->fixed_x, v1->fixed_x, v2->fixed_x})), 0);
+  s->c1 = std::min(
+      LastCentre(std::max({v0->fixed_x, v1->fixed_x, v2->fixed_x})), last);
+  s->r0 = std::max(
+      FirstCentre(std::min({v0->fixed_y, v1->fixed_y, v2->fixed_y})), 0);
+  s->r1 = std::min(
+      LastCentre(std::max({v0->fixed_y, v1->fixed_y, v2->fixed_y})), last);
+  return s->c0 <= s->c1 && s->r0 <= s->r1;  // else between pixel centres
+}
+
+void SetEdges(const Projected& v0, const Projected& v1, const Projected& v2,
+              Setup* s) {
+  s->edge[0] =
+      MakeEdge(v1.fixed_x, v1.fixed_y, v2.fixed_x, v2.fixed_y, s->c0, s->r0);
+  s->edge[1] =
+      MakeEdge(v2.fixed_x, v2.fixed_y, v0.fixed_x, v0.fixed_y, s->c0, s->r0);
+  s->edge[2] =
+      MakeEdge(v0.fixed_x, v0.fixed_y, v1.fixed_x, v1.fixed_y, s->c0, s->r0);
+}
+
+// The gray and depth planes, on the unsnapped positions as GL interpolates
+// them; in double, so that only the final float rounding remains.
+void SetPlanes(const Projected& v0, const Projected& v1, const Projected& v2,
+               Setup* s) {
+  constexpr double kInvOne = 1.0 / kSubpixelOne;
+  const double wx0 = v0.x, wy0 = v0.y;
+  double dx1 = v1.x - wx0, dy1 = v1.y - wy0;
+  double dx2 = v2.x - wx0, dy2 = v2.y - wy0;
+  double det = dx1 * dy2 - dx2 * dy1;
+  if (det == 0) {
+    // Collinear before snapping but not after: the snapped plane is finite.
+    dx1 = (v1.fixed_x - v0.fixed_x) * kInvOne;
+    dy1 = (v1.fixed_y - v0.fixed_y) * kInvOne;
+    dx2 = (v2.fixed_x - v0.fixed_x) * kInvOne;
+    dy2 = (v2.fixed_y - v0.fixed_y) * kInvOne;
+    det = dx1 * dy2 - dx2 * dy1;
+  }
+  const double inv_det = 1.0 / det;
+  const double g0 = v0.gray;
+  const double dg1 = v1.gray - g0, dg2 = v2.gray - g0;
+  const double z0 = v0.depth;
+  const double dz1 = v1.depth - z0, dz2 = v2.depth - z0;
+  const double dgdx = (dg1 * dy2 - dg2 * dy1) * inv_det;
+  const double dgdy = (dg2 * dx1 - dg1 * dx2) * inv_det;
+  const double dzdx = (dz1 * dy2 - dz2 * dy1) * inv_det;
+  const double dzdy = (dz2 * dx1 - dz1 * dx2) * inv_det;
+  // Pixel (c, r) has its centre at window (c + 0.5, r + 0.5).
+  const double ox = s->c0 + 0.5 - wx0, oy = s->r0 + 0.5 - wy0;
+  s->g = static_cast<float>(g0 + dgdx * ox + dgdy * oy);
+  s->z = static_cast<float>(z0 + dzdx * ox + dzdy * oy);
+  s->dgdx = static_cast<float>(dgdx);
+  s->dgdy = static_cast<float>(dgdy);
+  s->dzdx = static_cast<float>(dzdx);
+  s->dzdy = static_cast<float>(dzdy);
+  s->g_min = std::max(std::min({v0.gray, v1.gray, v2.gray}), 0.0f);
+  s->g_max = std::min(std::max({v0.gray, v1.gray, v2.gray}), 1.0f);
+}
+
+// Orient, edges and planes: false when the triangle draws nothing.
+bool SetUp(const Projected* v0, const Projected* v1, const Projected* v2,
+           int last, Setup* s) {
+  if (!Orient(v0, v1, v2, last, s)) return false;
+  SetEdges(*v0, *v1, *v2, s);
+  SetPlanes(*v0, *v1, *v2, s);
+  return true;
+}
+
+void Fill(const Setup& s, bool simd, int width, float* image, float* depth) {
+#if defined(__SSE2__)
+  if (simd) return FillSse2<false>(s, width, image, depth, {});
+#endif
+  (void)simd;
+  FillScalar(s, width, image, depth);
+}
+
+// Whether the top-left rule could decide a pixel centre differently in the
+// mirrored view: it reverses the tie of every edge not along a row, which
+// matters only where such an edge passes through a pixel centre, i.e. where
+// its exact value at (c0, r0) is a multiple of kSubpixelOne (value is that
+// less a bias of 0 or 1).
+bool MirrorMayBreakTies(const Setup& s) {
+  for (const Edge& e : s.edge) {
+    if (e.dx != 0 && ((e.value + 1) & (kSubpixelOne - 1)) <= 1) return true;
+  }
+  return false;
+}
+
+// Whether `back` looks at the mesh from the opposite side of `front`: its
+// window x is the negation of front's and its depth axis reversed, in the
+// float arithmetic Project uses.
+bool IsOpposite(const ViewCamera& front, const ViewCamera& back) {
+  auto negated = [](const Vec3& a, const Vec3& b) {
+    return static_cast<float>(b.x) == -static_cast<float>(a.x) &&
+           static_cast<float>(b.y) == -static_cast<float>(a.y) &&
+           static_cast<float>(b.z) == -static_cast<float>(a.z);
+  };
+  auto same = [](const Vec3& a, const Vec3& b) {
+    return static_cast<float>(b.x) == static_cast<float>(a.x) &&
+           static_cast<float>(b.y) == static_cast<float>(a.y) &&
+           static_cast<float>(b.z) == static_cast<float>(a.z);
+  };
+  return negated(front.right, back.right) && same(front.up, back.up) &&
+         negated(front.toward_camera, back.toward_camera);
+}
 
 }  // namespace
 
@@ -265,148 +522,94 @@ absl::Status CpuRasterizer::Render(const Mesh& mesh,
     positions_[3 * i + 2] = static_cast<float>(mesh.vertices[i].z);
     projected_[i].gray = gray[i];
   }
+  // Each view is drawn once: with the first later view opposite it, or alone.
+  std::vector<int> partner(views.size(), -1);
   for (size_t i = 0; i < views.size(); ++i) {
-    RenderView(mesh, width, views[i], images->data() + i * pixels);
+    for (size_t j = i + 1; j < views.size() && partner[i] < 0; ++j) {
+      if (partner[j] < 0 && IsOpposite(views[i], views[j])) {
+        partner[i] = static_cast<int>(j);
+        partner[j] = static_cast<int>(i);
+      }
+    }
+  }
+  for (size_t i = 0; i < views.size(); ++i) {
+    float* image = images->data() + i * pixels;
+    if (partner[i] < 0) {
+      RenderView(mesh, width, views[i], image);
+    } else if (static_cast<size_t>(partner[i]) > i) {
+      RenderPair(mesh, width, views[i], views[partner[i]], image,
+                 images->data() + partner[i] * pixels);
+    }
   }
   return absl::OkStatus();
 }
 
 void CpuRasterizer::RenderView(const Mesh& mesh, int width,
                                const ViewCamera& view, float* image) {
-  // Float arithmetic as the vertex shader does it, so that the snapped
-  // positions match the GL ones (in every case measured).
-  const float rx = static_cast<float>(view.right.x);
-  const float ry = static_cast<float>(view.right.y);
-  const float rz = static_cast<float>(view.right.z);
-  const float ux = static_cast<float>(view.up.x);
-  const float uy = static_cast<float>(view.up.y);
-  const float uz = static_cast<float>(view.up.z);
-  const float tx = static_cast<float>(view.toward_camera.x);
-  const float ty = static_cast<float>(view.toward_camera.y);
-  const float tz = static_cast<float>(view.toward_camera.z);
-  const float half = 0.5f * static_cast<float>(width);
-
-  int32_t min_x = std::numeric_limits<int32_t>::max();
-  int32_t min_y = std::numeric_limits<int32_t>::max();
-  int32_t max_x = std::numeric_limits<int32_t>::min();
-  int32_t max_y = std::numeric_limits<int32_t>::min();
-  const size_t vertex_count = projected_.size();
-  for (size_t i = 0; i < vertex_count; ++i) {
-    const float px = positions_[3 * i + 0];
-    const float py = positions_[3 * i + 1];
-    const float pz = positions_[3 * i + 2];
-    const float sx = px * rx + py * ry + pz * rz;
-    const float sy = px * ux + py * uy + pz * uz;
-    Projected& v = projected_[i];
-    // Window y grows downwards: the EGL renderer's projection negates sy.
-    v.x = sx * half + half;
-    v.y = -sy * half + half;
-    // GL's window depth, with its float rounding: clip z = -Dot(p, toward) / 2
-    // then z * 0.5 + 0.5 (depth range [0, 1]).
-    v.depth = (-0.5f * (px * tx + py * ty + pz * tz)) * 0.5f + 0.5f;
-    v.fixed_x = Snap(v.x);
-    v.fixed_y = Snap(v.y);
-    min_x = std::min(min_x, v.fixed_x);
-    max_x = std::max(max_x, v.fixed_x);
-    min_y = std::min(min_y, v.fixed_y);
-    max_y = std::max(max_y, v.fixed_y);
-  }
-  if (vertex_count == 0 || mesh.triangles.empty()) return;
-
-  // Pixel centre c lies at c * kSubpixelOne: the centres in [lo, hi] are
-  // ceil(lo / one) .. floor(hi / one).
-  const int last = width - 1;
-  auto first_centre = [](int32_t lo) {
-    return (lo + kSubpixelOne - 1) >> kSubpixelBits;
-  };
-  auto last_centre = [](int32_t hi) { return hi >> kSubpixelBits; };
-
-  // Only the mesh's bounding box can be drawn, so only it needs a clear.
-  {
-    const int c0 = std::max(first_centre(min_x), 0);
-    const int c1 = std::min(last_centre(max_x), last);
-    const int r0 = std::max(first_centre(min_y), 0);
-    const int r1 = std::min(last_centre(max_y), last);
-    for (int r = r0; r <= r1; ++r) {
-      float* row = depth_.data() + static_cast<size_t>(r) * width;
-      std::fill(row + c0, row + c1 + 1, 1.0f);  // GL's glClearDepth(1)
-    }
-  }
-#if defined(__SSE2__)
+  const SnappedBox box = Project(positions_, view, width, projected_);
+  if (projected_.empty() || mesh.triangles.empty()) return;
+  ClearDepth(box, width, depth_.data());
   // FillSse2's 32-bit edges hold for every triangle when the whole mesh spans
   // at most kMaxSimdSpan pixels.
-  const int64_t span =
-      (std::max<int64_t>(int64_t{max_x} - min_x, int64_t{max_y} - min_y) >>
-       kSubpixelBits) +
-      1;
-  const bool simd = width % 4 == 0 && span <= kMaxSimdSpan;
-#endif
-
-  constexpr double kInvOne = 1.0 / kSubpixelOne;
+  const bool simd = FitsSimd(box, width);
+  const int last = width - 1;
   Setup s;
   for (const Triangle& t : mesh.triangles) {
-    const Projected* v0 = &projected_[t[0]];
-    const Projected* v1 = &projected_[t[1]];
-    const Projected* v2 = &projected_[t[2]];
-    const int64_t area = (static_cast<int64_t>(v1->fixed_x) - v0->fixed_x) *
-                             (static_cast<int64_t>(v2->fixed_y) - v0->fixed_y) -
-                         (static_cast<int64_t>(v2->fixed_x) - v0->fixed_x) *
-                             (static_cast<int64_t>(v1->fixed_y) - v0->fixed_y);
-    if (area == 0) continue;  // GL draws nothing for a zero-area triangle
-    if (area < 0) std::swap(v1, v2);
-    const int32_t x0 = v0->fixed_x, y0 = v0->fixed_y;
-    const int32_t x1 = v1->fixed_x, y1 = v1->fixed_y;
-    const int32_t x2 = v2->fixed_x, y2 = v2->fixed_y;
-
-    s.c0 = std::max(first_centre(std::min({x0, x1, x2})), 0);
-    s.c1 = std::min(last_centre(std::max({x0, x1, x2})), last);
-    s.r0 = std::max(first_centre(std::min({y0, y1, y2})), 0);
-    s.r1 = std::min(last_centre(std::max({y0, y1, y2})), last);
-    if (s.c0 > s.c1 || s.r0 > s.r1) continue;  // between pixel centres
-    s.edge[0] = MakeEdge(x1, y1, x2, y2, s.c0, s.r0);
-    s.edge[1] = MakeEdge(x2, y2, x0, y0, s.c0, s.r0);
-    s.edge[2] = MakeEdge(x0, y0, x1, y1, s.c0, s.r0);
-
-    // Attribute planes on the unsnapped positions, as GL interpolates them;
-    // in double, so that only the final float rounding remains.
-    const double wx0 = v0->x, wy0 = v0->y;
-    double dx1 = v1->x - wx0, dy1 = v1->y - wy0;
-    double dx2 = v2->x - wx0, dy2 = v2->y - wy0;
-    double det = dx1 * dy2 - dx2 * dy1;
-    if (det == 0) {
-      // Collinear before snapping but not after: the snapped plane is finite.
-      dx1 = (x1 - x0) * kInvOne, dy1 = (y1 - y0) * kInvOne;
-      dx2 = (x2 - x0) * kInvOne, dy2 = (y2 - y0) * kInvOne;
-      det = dx1 * dy2 - dx2 * dy1;
+    if (SetUp(&projected_[t[0]], &projected_[t[1]], &projected_[t[2]], last,
+              &s)) {
+      Fill(s, simd, width, image, depth_.data());
     }
-    const double inv_det = 1.0 / det;
-    const double g0 = v0->gray;
-    const double dg1 = v1->gray - g0, dg2 = v2->gray - g0;
-    const double z0 = v0->depth;
-    const double dz1 = v1->depth - z0, dz2 = v2->depth - z0;
-    const double dgdx = (dg1 * dy2 - dg2 * dy1) * inv_det;
-    const double dgdy = (dg2 * dx1 - dg1 * dx2) * inv_det;
-    const double dzdx = (dz1 * dy2 - dz2 * dy1) * inv_det;
-    const double dzdy = (dz2 * dx1 - dz1 * dx2) * inv_det;
-    // Pixel (c, r) has its centre at window (c + 0.5, r + 0.5).
-    const double ox = s.c0 + 0.5 - wx0, oy = s.r0 + 0.5 - wy0;
-    s.g = static_cast<float>(g0 + dgdx * ox + dgdy * oy);
-    s.z = static_cast<float>(z0 + dzdx * ox + dzdy * oy);
-    s.dgdx = static_cast<float>(dgdx);
-    s.dgdy = static_cast<float>(dgdy);
-    s.dzdx = static_cast<float>(dzdx);
-    s.dzdy = static_cast<float>(dzdy);
-    s.g_min = std::max(std::min({v0->gray, v1->gray, v2->gray}), 0.0f);
-    s.g_max = std::min(std::max({v0->gray, v1->gray, v2->gray}), 1.0f);
+  }
+}
 
+void CpuRasterizer::RenderPair(const Mesh& mesh, int width,
+                               const ViewCamera& front, const ViewCamera& back,
+                               float* front_image, float* back_image) {
+  back_projected_.resize(projected_.size());
+  for (size_t i = 0; i < projected_.size(); ++i) {
+    back_projected_[i].gray = projected_[i].gray;
+  }
+  const SnappedBox front_box = Project(positions_, front, width, projected_);
+  const SnappedBox back_box = Project(positions_, back, width, back_projected_);
+  if (!FitsSimd(front_box, width) || !FitsSimd(back_box, width)) {
+    RenderView(mesh, width, front, front_image);
+    RenderView(mesh, width, back, back_image);
+    return;
+  }
+  if (projected_.empty() || mesh.triangles.empty()) return;
+  back_depth_.resize(depth_.size());
+  ClearDepth(front_box, width, depth_.data());
+  ClearDepth(back_box, width, back_depth_.data());
 #if defined(__SSE2__)
-    if (simd) {
-      FillSse2(s, width, image, depth_.data());
+  // Pixel centre c here is width - 1 - c there.
+  const int32_t mirror = (width - 1) * kSubpixelOne;
+  const int last = width - 1;
+  Setup s, b;
+  const BackTarget target{&b, back_image, back_depth_.data()};
+  for (const Triangle& t : mesh.triangles) {
+    const Projected* f0 = &projected_[t[0]];
+    const Projected* f1 = &projected_[t[1]];
+    const Projected* f2 = &projected_[t[2]];
+    const Projected* b0 = &back_projected_[t[0]];
+    const Projected* b1 = &back_projected_[t[1]];
+    const Projected* b2 = &back_projected_[t[2]];
+    // Float rounding rarely leaves a snapped x one step off the mirror.
+    const bool mirrored = f0->fixed_x + b0->fixed_x == mirror &&
+                          f1->fixed_x + b1->fixed_x == mirror &&
+                          f2->fixed_x + b2->fixed_x == mirror;
+    const bool front_drawn = SetUp(f0, f1, f2, last, &s);
+    if (front_drawn && mirrored && !MirrorMayBreakTies(s) &&
+        Orient(b0, b1, b2, last, &b)) {
+      SetPlanes(*b0, *b1, *b2, &b);
+      FillSse2<true>(s, width, front_image, depth_.data(), target);
       continue;
     }
-#endif
-    FillScalar(s, width, image, depth_.data());
+    if (front_drawn) FillSse2<false>(s, width, front_image, depth_.data(), {});
+    if (SetUp(b0, b1, b2, last, &b)) {
+      FillSse2<false>(b, width, back_image, back_depth_.data(), {});
+    }
   }
+#endif
 }
 
 }  // namespace radish

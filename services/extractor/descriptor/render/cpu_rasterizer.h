@@ -24,7 +24,13 @@
 //  - no anti-aliasing, background 0.
 // Speed: transform once per view, then per triangle a box walk over edge
 // functions, 4 pixels at a time with SSE2; one float depth buffer reused,
-// cleared only over the mesh's box.
+// cleared only over the mesh's box. A view and its opposite (right and
+// toward_camera negated, as in StandardAndOppositeViews) see mirrored
+// images: they are drawn in one pass that shares each triangle's coverage,
+// and give bit for bit the images each view gives alone. A triangle whose
+// coverage might not mirror exactly (a vertex whose snapped position does not,
+// or a pixel centre on an edge, where the top-left rule picks the other side)
+// is drawn into each view on its own.
 //
 // Thread-safety: one thread at a time (it keeps scratch buffers between
 // calls); it never spawns threads. Create one per worker.
@@ -38,10 +44,21 @@
 
 #include "absl/status/status.h"
 #include "services/extractor/descriptor/mesh/mesh.h"
-#include "services/extractor/descriptor/render/renderer.h"
 #include "services/extractor/descriptor/record/views.h"
+#include "services/extractor/descriptor/render/renderer.h"
 
 namespace radish {
+namespace raster_internal {
+
+// A vertex in one view.
+struct Projected {
+  int32_t fixed_x, fixed_y;  // window coordinates snapped to 1/256 pixel
+  float x, y;                // window coordinates, pixels
+  float depth;               // GL's window depth, 0.5 - Dot(p, toward) / 4
+  float gray;
+};
+
+}  // namespace raster_internal
 
 class CpuRasterizer final : public Renderer {
  public:
@@ -59,19 +76,17 @@ class CpuRasterizer final : public Renderer {
   // Draws one view into `image` (width * width floats, already zero).
   void RenderView(const Mesh& mesh, int width, const ViewCamera& view,
                   float* image);
-
-  // A vertex in one view.
-  struct Projected {
-    int32_t fixed_x, fixed_y;  // window coordinates snapped to 1/256 pixel
-    float x, y;                // window coordinates, pixels
-    float depth;               // GL's window depth, 0.5 - Dot(p, toward) / 4
-    float gray;
-  };
+  // Draws `front` and its opposite `back` into their images in one pass.
+  void RenderPair(const Mesh& mesh, int width, const ViewCamera& front,
+                  const ViewCamera& back, float* front_image,
+                  float* back_image);
 
   // Kept between calls so that a call allocates nothing in steady state.
   std::vector<float> positions_;  // x, y, z per vertex, as float like GL's
-  std::vector<Projected> projected_;
+  std::vector<raster_internal::Projected> projected_;
+  std::vector<raster_internal::Projected> back_projected_;  // RenderPair's
   std::vector<float> depth_;  // window depth of the nearest surface so far
+  std::vector<float> back_depth_;
 };
 
 }  // namespace radish

@@ -13,3 +13,6 @@ radish_add_test(png_encode_test
 # The shaded thumbnail: placement, light, refusals, determinism.
 radish_add_test(thumbnail_test SOURCES thumbnail_test.cc
   LIBS radish_thumbnail radish_testing_png)
+# The CPU rasteriser's paired views against each view drawn alone.
+radish_add_test(cpu_rasterizer_test SOURCES cpu_rasterizer_test.cc
+  LIBS radish_descriptor)
