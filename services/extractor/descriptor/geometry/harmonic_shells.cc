@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <vector>
 
 namespace radish {
 namespace {
@@ -89,8 +90,21 @@ struct LegendreTable {
   std::vector<double> diagonal, first, a, b;
 };
 
-void AddHarmonicsWith(const LegendreTable& t, const Vec3& direction,
-                      double weight, double* out) {
+// Index of (l, m) in the order-major layout of HarmonicValues and Shell: each
+// order's run of l is contiguous.
+int OrderMajor(int bands, int l, int m) { return m * bands + l; }
+
+// The functions of one direction for every l, m < bands: p the fully
+// normalised associated Legendre values (order-major; l >= m only), and
+// cos(m phi), sin(m phi).
+struct HarmonicValues {
+  explicit HarmonicValues(int bands)
+      : p(static_cast<size_t>(bands) * bands), cos_m(bands), sin_m(bands) {}
+  std::vector<double> p, cos_m, sin_m;
+};
+
+void EvaluateHarmonics(const LegendreTable& t, const Vec3& direction,
+                       HarmonicValues& out) {
   const int bands = t.bands;
   const double x = direction.z;  // cos(polar angle), polar axis +z
   const double rho = std::hypot(direction.x, direction.y);  // sin(polar)
@@ -107,7 +121,8 @@ void AddHarmonicsWith(const LegendreTable& t, const Vec3& direction,
       sin_m = sin_m * cos_phi + cos_m * sin_phi;
       cos_m = c;
     }
-    const double wc = weight * cos_m, ws = weight * sin_m;
+    out.cos_m[m] = cos_m;
+    out.sin_m[m] = sin_m;
     double p_prev = 0, p = pmm;
     for (int l = m; l < bands; ++l) {
       if (l == m + 1) {
@@ -119,18 +134,51 @@ void AddHarmonicsWith(const LegendreTable& t, const Vec3& direction,
         p_prev = p;
         p = next;
       }
-      double* c = out + 2 * PackedIndex(l, m);
-      c[0] += wc * p;
-      c[1] -= ws * p;
+      out.p[OrderMajor(bands, l, m)] = p;
     }
   }
 }
+
+// (re, im) += weight * conj(Y_lm), order-major, 4 or 8 doubles a step where
+// the CPU has them (the same products and sums, so the same result).
+__attribute__((target_clones("avx512f", "avx2", "default"))) void AddWeighted(
+    const double* p, const double* cos_m, const double* sin_m, int bands,
+    double weight, double* re, double* im) {
+  for (int m = 0; m < bands; ++m) {
+    const double wc = weight * cos_m[m], ws = weight * sin_m[m];
+    const int row = m * bands;
+    for (int l = m; l < bands; ++l) {
+      re[row + l] += wc * p[row + l];
+      im[row + l] -= ws * p[row + l];
+    }
+  }
+}
+
+// One shell's coefficients c_lm (m >= 0), order-major like HarmonicValues.
+struct Shell {
+  explicit Shell(int bands)
+      : re(static_cast<size_t>(bands) * bands), im(re.size()) {}
+  void Add(const HarmonicValues& h, int bands, double weight) {
+    AddWeighted(h.p.data(), h.cos_m.data(), h.sin_m.data(), bands, weight,
+                re.data(), im.data());
+  }
+  std::vector<double> re, im;
+};
 
 }  // namespace
 
 void AddHarmonics(const Vec3& direction, double weight, int bands,
                   double* out) {
-  AddHarmonicsWith(LegendreTable(bands), direction, weight, out);
+  HarmonicValues values(bands);
+  EvaluateHarmonics(LegendreTable(bands), direction, values);
+  Shell added(bands);
+  added.Add(values, bands, weight);
+  for (int l = 0; l < bands; ++l) {
+    for (int m = 0; m <= l; ++m) {
+      out[2 * PackedIndex(l, m)] += added.re[OrderMajor(bands, l, m)];
+      out[2 * PackedIndex(l, m) + 1] += added.im[OrderMajor(bands, l, m)];
+    }
+  }
 }
 
 std::vector<float> HarmonicShellEnergies(const Mesh& mesh,
@@ -147,17 +195,17 @@ std::vector<float> HarmonicShellEnergies(const Mesh& mesh,
 
   const int shells = params.shells;
   const int bands = params.bands;
-  const int per_shell = bands * (bands + 1);  // packed (re, im) pairs
-  std::vector<double> coeffs(static_cast<size_t>(shells) * per_shell, 0.0);
+  std::vector<Shell> coeffs(shells, Shell(bands));
   const double weight = 1.0 / samples.size();
   const double shell_width = 2 * rms / shells;
   const LegendreTable table(bands);
+  HarmonicValues values(bands);  // evaluated once a sample, for both shells
   for (const Vec3& p : samples) {
     const Vec3 d = p - centre;
     const double r = Norm(d);
     if (!(r > 0) || !(shell_width > 0)) {
       // The centre itself has no direction: only band 0 sees it.
-      coeffs[0] += weight / std::sqrt(4 * std::numbers::pi);
+      coeffs[0].re[0] += weight / std::sqrt(4 * std::numbers::pi);
       continue;
     }
     const Vec3 u = (1.0 / r) * d;
@@ -165,22 +213,21 @@ std::vector<float> HarmonicShellEnergies(const Mesh& mesh,
     const double t = std::clamp(r / shell_width - 0.5, 0.0, shells - 1.0);
     const int s0 = std::min(static_cast<int>(t), shells - 1);
     const double f = t - s0;
-    AddHarmonicsWith(table, u, weight * (1 - f), &coeffs[s0 * per_shell]);
-    if (f > 0 && s0 + 1 < shells) {
-      AddHarmonicsWith(table, u, weight * f, &coeffs[(s0 + 1) * per_shell]);
-    }
+    EvaluateHarmonics(table, u, values);
+    coeffs[s0].Add(values, bands, weight * (1 - f));
+    if (f > 0 && s0 + 1 < shells) coeffs[s0 + 1].Add(values, bands, weight * f);
   }
 
   std::vector<float> energies(static_cast<size_t>(shells) * bands);
   for (int s = 0; s < shells; ++s) {
-    const double* c = &coeffs[s * per_shell];
+    const Shell& c = coeffs[s];
     for (int l = 0; l < bands; ++l) {
       // A real function's coefficients satisfy c_{l,-m} = ±conj(c_lm): the
       // band's energy counts m > 0 twice.
       double e = 0;
       for (int m = 0; m <= l; ++m) {
-        const double* z = c + 2 * PackedIndex(l, m);
-        e += (m == 0 ? 1 : 2) * (z[0] * z[0] + z[1] * z[1]);
+        const int i = OrderMajor(bands, l, m);
+        e += (m == 0 ? 1 : 2) * (c.re[i] * c.re[i] + c.im[i] * c.im[i]);
       }
       energies[s * bands + l] = static_cast<float>(std::sqrt(e));
     }
