@@ -71,3 +71,13 @@ target_link_libraries(feature_dump PRIVATE radish_descriptor absl::flags_parse a
 add_executable(mesh_read_bench mesh_read_bench.cc)
 target_link_libraries(mesh_read_bench PRIVATE radish_testing radish_bench_util
   absl::flags_parse absl::strings absl::str_format)
+
+# plot_recall_qps.py: the recall-qps SVG of an index_bench --faiss run
+# (docs/performance.md), on a made-up run.
+find_program(RADISH_BENCH_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(RADISH_BENCH_PYTHON)
+  add_test(NAME plot_recall_qps_test
+    COMMAND ${RADISH_BENCH_PYTHON} -m unittest -v plot_recall_qps_test
+    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  set_tests_properties(plot_recall_qps_test PROPERTIES TIMEOUT 60 LABELS unit)
+endif()

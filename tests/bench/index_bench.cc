@@ -5,9 +5,9 @@
 //   index_bench --n N [--k 10] [--threads T] [--queries Q] [--json]
 //               [--dev DIR] [--prefilter SPEC] [--candidate_factor C]
 //               [--checks X] [--sweep C:F,...] [--store memory|log]
-//               [--faiss] [--faiss_m M] [--profile radish|paper]
+//               [--faiss] [--faiss_m 16,32,48] [--profile radish|paper]
 //               [--weight_local W] [--context_k K]
-//               [--faiss_ef_search 16,32,...] [--faiss_ef_construction E]
+//               [--faiss_ef_search 16,32,...] [--faiss_ef_construction 100,200]
 //
 // Data. The 300 meshes of DIR/meshes are described with the descriptor
 // library (CPU renderer, default DescriptorParams) and cached in
@@ -45,10 +45,16 @@
 // --threads searchers sharing the index, over the query list repeated until
 // about a second has passed. FAISS gets the same vectors in the scaled L1
 // space [G / (72 M_g), L / (468 M_l)] with the index's normalisers, where L1
-// is the hybrid distance; it is searched one query per call with one OpenMP
-// thread per searcher. Each --faiss_ef_search value is measured; the faiss_*
-// JSON fields are the first value whose recall reaches radish's (else the
-// most accurate).
+// is the hybrid distance; it is searched with one OpenMP thread per
+// searcher. One IndexHNSWFlat is built for each --faiss_m and
+// --faiss_ef_construction (build time and resident growth each), and each is
+// measured at every --faiss_ef_search. With a pose group a query is searched
+// in all its poses in one call and the results merged by their smallest
+// distance: the pose minimum, the same ranking as radish's plain search
+// (exact where each per-pose search is). The comparison (versus_faiss) takes,
+// for recall@k 0.95 and 0.99, the most queries per second of radish's plain
+// rows (the default and --sweep) and of every FAISS setting that reach it.
+// Whether IndexIVFFlat takes METRIC_L1 is probed and reported (ivf_l1).
 //
 // Profile. The documented default unless told otherwise: --profile radish,
 // the default record (1,246 floats) with its pose group
@@ -58,7 +64,7 @@
 // contextual over k = 20: the radii of every item are computed, which takes
 // minutes at 100k); --weight_local and --context_k override it. --profile
 // paper: spec's 540 floats, w 0.5, no context. --faiss adds the FAISS peer
-// (no poses: a like-for-like peer of --profile paper only).
+// of the plain search (contextual ranking has none: use --context_k 0).
 //
 // With --json the last line is one JSON object (fields in PrintJson).
 #include <malloc.h>
@@ -72,6 +78,7 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <optional>
 #include <random>
 #include <set>
 #include <string>
@@ -100,7 +107,10 @@
 #if RADISH_BENCH_HAVE_FAISS
 #include <omp.h>
 
+#include "faiss/IndexFlat.h"
 #include "faiss/IndexHNSW.h"
+#include "faiss/IndexIVFFlat.h"
+#include "faiss/impl/FaissException.h"
 #endif
 
 ABSL_FLAG(int64_t, n, 10000, "descriptors in the index");
@@ -119,14 +129,20 @@ ABSL_FLAG(std::string, sweep, "",
           "exact contextual ranking");
 ABSL_FLAG(std::string, store, "memory", "memory or log (a temporary dir)");
 ABSL_FLAG(uint64_t, seed, 1, "generator seed");
-ABSL_FLAG(int, faiss_m, 32, "FAISS HNSW M");
-ABSL_FLAG(int, faiss_ef_construction, 40, "FAISS HNSW efConstruction");
-ABSL_FLAG(std::string, faiss_ef_search, "16,32,64,128,256",
-          "FAISS HNSW efSearch values to measure");
+ABSL_FLAG(std::string, faiss_m, "16,32,48",
+          "FAISS HNSW M values: one index is built for each M and each "
+          "--faiss_ef_construction");
+ABSL_FLAG(std::string, faiss_ef_construction, "100,200",
+          "FAISS HNSW efConstruction values");
+ABSL_FLAG(std::string, faiss_ef_search, "16,32,64,128,256,512",
+          "FAISS HNSW efSearch values measured on each index");
 ABSL_FLAG(bool, faiss, false,
-          "run the FAISS HNSW comparison (when built with it); FAISS ranks "
-          "records as they are, so beside a record with poses (--profile "
-          "radish) it is no like-for-like peer: use --profile paper");
+          "run the FAISS HNSW comparison (when built with it): every "
+          "--faiss_m x --faiss_ef_construction index, each with its "
+          "--faiss_ef_search curve, against radish's plain search (the "
+          "default and the --sweep rows); with a pose group each query is "
+          "searched in all its poses and merged, the pose minimum. "
+          "Contextual ranking has no FAISS peer: use --context_k 0");
 ABSL_FLAG(int, context_k, -1,
           "also time contextual ranking over this many neighbours: the "
           "radii of every item (computed by the first contextual search) "
@@ -460,6 +476,112 @@ std::vector<std::string> Ids(
   return ids;
 }
 
+// One radish setting on the plain search's recall-qps curve.
+struct CurvePoint {
+  std::string setting;
+  Figures f;
+};
+
+// One FAISS HNSW index: its build and its efSearch curve.
+struct FaissIndexFigures {
+  struct Row {
+    int ef_search;
+    Figures f;
+  };
+  int m = 0, ef_construction = 0;
+  double build_s = 0, bytes_per_descriptor = 0;
+  std::vector<Row> rows;
+};
+
+// "16,32,48" -> {16, 32, 48}; nullopt for anything but positive integers.
+std::optional<std::vector<int>> PositiveInts(absl::string_view list) {
+  std::vector<int> out;
+  for (absl::string_view part : absl::StrSplit(list, ',')) {
+    int v = 0;
+    if (!absl::SimpleAtoi(part, &v) || v <= 0) return std::nullopt;
+    out.push_back(v);
+  }
+  return out;
+}
+
+// The k smallest (distance, label) pairs of several searches' results, each
+// label once at its smallest distance, as ids.
+std::vector<std::string> MergedByMinimum(const std::vector<float>& dist,
+                                         const std::vector<int64_t>& labels,
+                                         size_t k) {
+  std::map<int64_t, float> best;
+  for (size_t i = 0; i < labels.size(); ++i) {
+    if (labels[i] < 0) continue;
+    auto [it, inserted] = best.emplace(labels[i], dist[i]);
+    if (!inserted) it->second = std::min(it->second, dist[i]);
+  }
+  std::vector<std::pair<float, int64_t>> order;
+  for (const auto& [label, d] : best) order.push_back({d, label});
+  std::sort(order.begin(), order.end());
+  std::vector<std::string> ids;
+  for (size_t i = 0; i < order.size() && i < k; ++i) {
+    ids.push_back(IdOf(static_cast<uint64_t>(order[i].second)));
+  }
+  return ids;
+}
+
+// The most queries per second among settings whose recall reaches a target.
+struct Fastest {
+  std::string setting;
+  double recall = 0, qps = 0, p50_ms = 0;
+};
+
+std::optional<Fastest> FastestRadish(const std::vector<CurvePoint>& curve,
+                                     double target) {
+  std::optional<Fastest> out;
+  for (const CurvePoint& c : curve) {
+    if (c.f.recall >= target && (!out || c.f.qps > out->qps)) {
+      out = Fastest{c.setting, c.f.recall, c.f.qps, c.f.p50_ms};
+    }
+  }
+  return out;
+}
+
+std::optional<Fastest> FastestFaiss(
+    const std::vector<FaissIndexFigures>& indexes, double target) {
+  std::optional<Fastest> out;
+  for (const FaissIndexFigures& x : indexes) {
+    for (const FaissIndexFigures::Row& r : x.rows) {
+      if (r.f.recall >= target && (!out || r.f.qps > out->qps)) {
+        out = Fastest{absl::StrFormat("M=%d efC=%d efSearch=%d", x.m,
+                                      x.ef_construction, r.ef_search),
+                      r.f.recall, r.f.qps, r.f.p50_ms};
+      }
+    }
+  }
+  return out;
+}
+
+std::string FastestJson(const std::optional<Fastest>& f) {
+  if (!f) return "null";
+  return absl::StrFormat(
+      "{\"setting\": \"%s\", \"recall_at_k\": %.4f, \"qps\": %.1f, "
+      "\"p50_ms\": %.4f}",
+      f->setting, f->recall, f->qps, f->p50_ms);
+}
+
+#if RADISH_BENCH_HAVE_FAISS
+// Whether this FAISS's IndexIVFFlat ranks by L1 (1.7.3 refuses it when a
+// search asks for its list scanner, which is asked for here, outside the
+// OpenMP region a search would throw from).
+std::string FaissIvfL1Support(int dim) {
+  try {
+    faiss::IndexFlat quantizer(dim, faiss::METRIC_L1);
+    faiss::IndexIVFFlat ivf(&quantizer, dim, 1, faiss::METRIC_L1);
+    std::unique_ptr<faiss::InvertedListScanner> scanner(
+        ivf.get_InvertedListScanner(false, nullptr));
+    return "supported (not measured by this bench)";
+  } catch (const faiss::FaissException& e) {
+    return absl::StrCat("unsupported (", e.what(), ")");
+  }
+}
+#endif
+
 int Run() {
   if (!ProfileNamed(absl::GetFlag(FLAGS_profile)).ok()) {
     std::fprintf(stderr, "index_bench: --profile is radish or paper\n");
@@ -755,6 +877,12 @@ int Run() {
         fx.p50_ms));
   }
   // Further effort settings on the same structure: one run gives a curve.
+  // The plain ones, with the default, are what FAISS is compared with.
+  std::vector<CurvePoint> radish_curve = {
+      {so.checks > 0 ? absl::StrFormat("default, checks=%d cf=%d", so.checks,
+                                       so.candidate_factor)
+                     : absl::StrFormat("default, cf=%d", so.candidate_factor),
+       pf}};
   std::vector<std::string> sweep_json;
   for (absl::string_view pair :
        absl::StrSplit(absl::GetFlag(FLAGS_sweep), ',', absl::SkipEmpty())) {
@@ -780,6 +908,11 @@ int Run() {
                     contextual ? absl::StrCat(" context_k=", sw.context_k) : "")
                     .c_str(),
                 f.recall, f.p50_ms, f.p99_ms, f.qps);
+    if (!contextual) {
+      radish_curve.push_back(
+          {absl::StrFormat("checks=%d cf=%d", sw.checks, sw.candidate_factor),
+           f});
+    }
     sweep_json.push_back(absl::StrFormat(
         "{\"checks\": %d, \"candidate_factor\": %d, \"context_k\": %d, "
         "\"recall_at_k\": %.4f, "
@@ -788,13 +921,8 @@ int Run() {
         f.p99_ms, f.qps));
   }
 
-  // FAISS HNSW over the same scaled vectors.
-  struct FaissRow {
-    int ef;
-    Figures f;
-  };
-  std::vector<FaissRow> faiss_rows;
-  double faiss_build_s = 0, faiss_bpd = 0;
+  // FAISS HNSW over the same scaled vectors: one index per M and
+  // efConstruction, each measured at every efSearch.
   const index::Normalisers m = stats.normalisers;
   auto scaled = [&](const index::Descriptor& d, float* out) {
     const float wg = m.m_g > 0 ? float(1 / (m.m_g * gs)) : 0.f;
@@ -802,81 +930,127 @@ int Run() {
     for (size_t i = 0; i < gs; ++i) out[i] = d.g[i] * wg;
     for (size_t i = 0; i < ls; ++i) out[gs + i] = d.l[i] * wl;
   };
+  std::vector<FaissIndexFigures> faiss_indexes;
+  std::string faiss_ivf_l1 = "not probed";
   bool faiss_ran = false;
 #if RADISH_BENCH_HAVE_FAISS
   if (absl::GetFlag(FLAGS_faiss)) {
-    if (RecordPosePermutations(BenchParams()).size() > 1) {
+    const std::optional<std::vector<int>> ms =
+        PositiveInts(absl::GetFlag(FLAGS_faiss_m));
+    const std::optional<std::vector<int>> efcs =
+        PositiveInts(absl::GetFlag(FLAGS_faiss_ef_construction));
+    const std::optional<std::vector<int>> efs =
+        PositiveInts(absl::GetFlag(FLAGS_faiss_ef_search));
+    if (!ms || !efcs || !efs) {
       std::fprintf(stderr,
-                   "index_bench: FAISS ranks the records without their "
-                   "poses: no like-for-like peer of --profile %s\n",
-                   absl::GetFlag(FLAGS_profile).c_str());
+                   "index_bench: --faiss_m, --faiss_ef_construction and "
+                   "--faiss_ef_search take comma lists of positive integers\n");
+      return 2;
+    }
+    if (ranking.context_k > 0) {
+      std::fprintf(stderr,
+                   "index_bench: FAISS is compared with the plain search "
+                   "(contextual ranking has no FAISS peer); the contextual "
+                   "rows above are not part of the comparison\n");
     }
     faiss_ran = true;
-    const int64_t frss0 = ResidentBytes();
-    const auto t_faiss = Clock::now();
-    faiss::IndexHNSWFlat hnsw(static_cast<int>(dim),
-                              absl::GetFlag(FLAGS_faiss_m), faiss::METRIC_L1);
-    hnsw.hnsw.efConstruction = absl::GetFlag(FLAGS_faiss_ef_construction);
-    omp_set_num_threads(static_cast<int>(std::thread::hardware_concurrency()));
-    constexpr int64_t kBatch = 50000;
-    std::vector<float> buf;
-    for (int64_t b = 0; b < n; b += kBatch) {
-      const int64_t cnt = std::min(kBatch, n - b);
-      buf.resize(cnt * dim);
-      for (int64_t i = 0; i < cnt; ++i) {
-        scaled(item(b + i), buf.data() + i * dim);
+    faiss_ivf_l1 = FaissIvfL1Support(static_cast<int>(dim));
+    std::printf("faiss IndexIVFFlat with METRIC_L1: %s\n",
+                faiss_ivf_l1.c_str());
+    // The pose minimum as FAISS can give it: every pose of the query
+    // searched, the results merged by their smallest distance. An item of
+    // the pose-minimum top k is in the top k of its best pose, so with exact
+    // per-pose searches the merge is exact.
+    const std::vector<RecordPermutation> group =
+        RecordPosePermutations(BenchParams());
+    const size_t pose_count = std::max<size_t>(1, group.size());
+    for (int faiss_m : *ms) {
+      for (int ef_construction : *efcs) {
+        FaissIndexFigures fig;
+        fig.m = faiss_m;
+        fig.ef_construction = ef_construction;
+        malloc_trim(0);
+        const int64_t frss0 = ResidentBytes();
+        const auto t_faiss = Clock::now();
+        faiss::IndexHNSWFlat hnsw(static_cast<int>(dim), faiss_m,
+                                  faiss::METRIC_L1);
+        hnsw.hnsw.efConstruction = ef_construction;
+        omp_set_num_threads(
+            static_cast<int>(std::thread::hardware_concurrency()));
+        constexpr int64_t kBatch = 50000;
+        std::vector<float> buf;
+        for (int64_t b = 0; b < n; b += kBatch) {
+          const int64_t cnt = std::min(kBatch, n - b);
+          buf.resize(cnt * dim);
+          for (int64_t i = 0; i < cnt; ++i) {
+            scaled(item(b + i), buf.data() + i * dim);
+          }
+          hnsw.add(cnt, buf.data());
+        }
+        buf.clear();
+        buf.shrink_to_fit();
+        fig.build_s = Seconds(t_faiss);
+        fig.bytes_per_descriptor = double(ResidentBytes() - frss0) / n;
+        for (int ef : *efs) {
+          // Set on the index: the searches below only read it.
+          hnsw.hnsw.efSearch = ef;
+          const Figures f = Measure(
+              queries, &truth, threads, 1.0, [&](const index::Descriptor& q) {
+                omp_set_num_threads(1);  // one thread per searcher
+                std::vector<float> base(dim), posed(pose_count * dim);
+                scaled(q, base.data());
+                for (size_t p = 0; p < pose_count; ++p) {
+                  for (size_t j = 0; j < dim; ++j) {
+                    posed[p * dim + j] =
+                        group.empty() ? base[j] : base[group[p][j]];
+                  }
+                }
+                std::vector<float> dist(pose_count * k);
+                std::vector<faiss::Index::idx_t> labels(pose_count * k);
+                hnsw.search(static_cast<faiss::Index::idx_t>(pose_count),
+                            posed.data(), k, dist.data(), labels.data());
+                return MergedByMinimum(dist, labels, k);
+              });
+          fig.rows.push_back({ef, f});
+          std::printf("%-44s %8.4f %8.3f %8.3f %9.1f\n",
+                      absl::StrFormat("faiss-hnsw M=%d efC=%d efSearch=%d",
+                                      faiss_m, ef_construction, ef)
+                          .c_str(),
+                      f.recall, f.p50_ms, f.p99_ms, f.qps);
+        }
+        std::printf(
+            "faiss M=%d efC=%d: build %.1f s, resident %.0f B per "
+            "descriptor\n",
+            faiss_m, ef_construction, fig.build_s, fig.bytes_per_descriptor);
+        faiss_indexes.push_back(std::move(fig));
       }
-      hnsw.add(cnt, buf.data());
     }
-    buf.clear();
-    buf.shrink_to_fit();
-    faiss_build_s = Seconds(t_faiss);
-    faiss_bpd = double(ResidentBytes() - frss0) / n;
-    omp_set_num_threads(1);
-    for (absl::string_view ef_s :
-         absl::StrSplit(absl::GetFlag(FLAGS_faiss_ef_search), ',')) {
-      int ef;
-      if (!absl::SimpleAtoi(ef_s, &ef)) continue;
-      // Set on the index: the searches below only read it.
-      hnsw.hnsw.efSearch = ef;
-      const Figures f = Measure(
-          queries, &truth, threads, 1.0, [&](const index::Descriptor& q) {
-            std::vector<float> qv(dim);
-            scaled(q, qv.data());
-            std::vector<float> dist(k);
-            std::vector<faiss::Index::idx_t> labels(k);
-            hnsw.search(1, qv.data(), k, dist.data(), labels.data());
-            std::vector<std::string> ids;
-            for (faiss::Index::idx_t l : labels) {
-              if (l >= 0) ids.push_back(IdOf(l));
-            }
-            return ids;
-          });
-      faiss_rows.push_back({ef, f});
-      std::printf("%-44s %8.4f %8.3f %8.3f %9.1f\n",
-                  absl::StrFormat("faiss-hnsw M=%d efC=%d efSearch=%d",
-                                  absl::GetFlag(FLAGS_faiss_m),
-                                  hnsw.hnsw.efConstruction, ef)
-                      .c_str(),
-                  f.recall, f.p50_ms, f.p99_ms, f.qps);
-    }
-    std::printf("faiss build %.1f s, resident %.0f B per descriptor\n",
-                faiss_build_s, faiss_bpd);
   }
 #endif
-  // The FAISS row compared: the first at or above radish's recall.
-  const FaissRow* chosen = nullptr;
-  for (const FaissRow& r : faiss_rows) {
-    if (r.f.recall >= pf.recall) {
-      chosen = &r;
-      break;
+  // radish against the best FAISS setting at each recall target.
+  std::vector<std::string> versus_json;
+  for (double target : {0.95, 0.99}) {
+    const std::optional<Fastest> ours = FastestRadish(radish_curve, target);
+    const std::optional<Fastest> theirs = FastestFaiss(faiss_indexes, target);
+    if (faiss_ran) {
+      std::printf(
+          "at recall >= %.2f: radish %s, FAISS %s%s\n", target,
+          ours ? absl::StrFormat("%.1f qps (%s, recall %.4f)", ours->qps,
+                                 ours->setting, ours->recall)
+                     .c_str()
+               : "not reached",
+          theirs ? absl::StrFormat("%.1f qps (%s, recall %.4f)", theirs->qps,
+                                   theirs->setting, theirs->recall)
+                       .c_str()
+                 : "not reached",
+          ours && theirs
+              ? absl::StrFormat(": %.2fx FAISS", ours->qps / theirs->qps)
+                    .c_str()
+              : "");
     }
-  }
-  if (chosen == nullptr && !faiss_rows.empty()) {
-    chosen = &*std::max_element(faiss_rows.begin(), faiss_rows.end(),
-                                [](const FaissRow& a, const FaissRow& b) {
-                                  return a.f.recall < b.f.recall;
-                                });
+    versus_json.push_back(absl::StrFormat(
+        "{\"recall_at_least\": %.2f, \"radish\": %s, \"faiss\": %s}", target,
+        FastestJson(ours), FastestJson(theirs)));
   }
   if (!store_dir.empty()) {
     idx.reset();
@@ -1000,15 +1174,36 @@ int Run() {
   }
 
   if (absl::GetFlag(FLAGS_json)) {
-    std::string faiss_json = "null";
-    if (chosen != nullptr) {
-      faiss_json = absl::StrFormat(
-          "{\"m\": %d, \"ef_construction\": %d, \"ef_search\": %d, "
-          "\"build_s\": %.2f, \"bytes_per_descriptor\": %.1f}",
-          absl::GetFlag(FLAGS_faiss_m),
-          absl::GetFlag(FLAGS_faiss_ef_construction), chosen->ef, faiss_build_s,
-          faiss_bpd);
-    }
+    const std::string faiss_json = absl::StrFormat(
+        "{\"ivf_l1\": \"%s\", \"indexes\": [%s]}", faiss_ivf_l1,
+        absl::StrJoin(
+            faiss_indexes, ", ",
+            [](std::string* out, const FaissIndexFigures& x) {
+              absl::StrAppendFormat(
+                  out,
+                  "{\"m\": %d, \"ef_construction\": %d, \"build_s\": %.2f, "
+                  "\"bytes_per_descriptor\": %.1f, \"rows\": [%s]}",
+                  x.m, x.ef_construction, x.build_s, x.bytes_per_descriptor,
+                  absl::StrJoin(
+                      x.rows, ", ",
+                      [](std::string* o, const FaissIndexFigures::Row& r) {
+                        absl::StrAppendFormat(
+                            o,
+                            "{\"ef_search\": %d, \"recall_at_k\": "
+                            "%.4f, \"p50_ms\": %.4f, \"p99_ms\": "
+                            "%.4f, \"qps\": %.1f}",
+                            r.ef_search, r.f.recall, r.f.p50_ms, r.f.p99_ms,
+                            r.f.qps);
+                      }));
+            }));
+    const std::string curve_json = absl::StrJoin(
+        radish_curve, ", ", [](std::string* out, const CurvePoint& c) {
+          absl::StrAppendFormat(
+              out,
+              "{\"setting\": \"%s\", \"recall_at_k\": %.4f, \"p50_ms\": "
+              "%.4f, \"p99_ms\": %.4f, \"qps\": %.1f}",
+              c.setting, c.f.recall, c.f.p50_ms, c.f.p99_ms, c.f.qps);
+        });
     absl::PrintF(
         "{\"n\": %lld, \"dim\": %d, \"profile\": \"%s\", "
         "\"weight_local\": %.3f, \"context_k\": %d, \"k\": %d, "
@@ -1020,9 +1215,9 @@ int Run() {
         "%.2f, \"build_s\": %.2f, \"prefilter_build_s\": %.2f, "
         "\"bytes_per_descriptor\": %.1f, \"store_bytes_per_descriptor\": %.1f, "
         "\"total_bytes_per_descriptor\": %.1f, \"raw_bytes_per_descriptor\": "
-        "%.0f, \"faiss_recall_at_k\": %s, \"faiss_p50_ms\": %s, "
-        "\"faiss_p99_ms\": %s, \"faiss_qps\": %s, \"faiss\": %s, "
-        "\"sweep\": [%s], \"faiss_rows\": [%s], \"context\": %s, "
+        "%.0f, \"faiss\": %s, \"radish_curve\": [%s], "
+        "\"versus_faiss\": [%s], "
+        "\"sweep\": [%s], \"context\": %s, "
         "\"context_reference\": [%s], \"context_updates\": %s, "
         "\"filters\": [%s], "
         "\"machine\": {\"cpu\": \"%s\", \"cores\": %u}}\n",
@@ -1032,20 +1227,8 @@ int Run() {
         store_kind, pf.recall, pf.p50_ms, pf.p99_ms, pf.qps, ex.p50_ms,
         ex.p99_ms, ex.qps, ex.p50_ms / pf.p50_ms, build_s,
         stats.backend.last_build_seconds, index_bpd, store_bpd,
-        index_bpd + store_bpd, raw_bpd,
-        chosen ? absl::StrFormat("%.4f", chosen->f.recall) : "null",
-        chosen ? absl::StrFormat("%.4f", chosen->f.p50_ms) : "null",
-        chosen ? absl::StrFormat("%.4f", chosen->f.p99_ms) : "null",
-        chosen ? absl::StrFormat("%.1f", chosen->f.qps) : "null", faiss_json,
-        absl::StrJoin(sweep_json, ", "),
-        absl::StrJoin(faiss_rows, ", ",
-                      [](std::string* out, const FaissRow& r) {
-                        absl::StrAppendFormat(
-                            out,
-                            "{\"ef_search\": %d, \"recall_at_k\": %.4f, "
-                            "\"p50_ms\": %.4f, \"qps\": %.1f}",
-                            r.ef, r.f.recall, r.f.p50_ms, r.f.qps);
-                      }),
+        index_bpd + store_bpd, raw_bpd, faiss_json, curve_json,
+        absl::StrJoin(versus_json, ", "), absl::StrJoin(sweep_json, ", "),
         context_json, absl::StrJoin(reference_json, ", "), updates_json,
         absl::StrJoin(filter_json, ", "), CpuModel(),
         std::thread::hardware_concurrency());
