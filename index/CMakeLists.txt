@@ -28,6 +28,7 @@ add_library(radish_index STATIC
   search/pose_group.cc
   search/pose_rank.cc
   search/rerank.cc
+  search/search_allocator.cc
   search/row_table.cc
   search/weighting.cc
   index.cc

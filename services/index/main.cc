@@ -8,6 +8,7 @@
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
 #include "index/index.h"
+#include "index/search/search_allocator.h"
 #include "index/storage/log_salvage.h"
 #include "index/storage/log_verify.h"
 #include "services/common/call_gate.h"
@@ -60,6 +61,9 @@ ABSL_FLAG(int, max_message_bytes, 4 << 20,
           "largest gRPC message received or sent, in bytes");
 
 int main(int argc, char** argv) {
+  // Before any thread starts: searches over a large index need it
+  // (index/search/search_allocator.h).
+  const bool one_arena = radish::index::UseOneMallocArena();
   radish::BlockTerminationSignals();
   static constexpr char kUsage[] =
       "radish-index: stores radish descriptors durably and searches them "
@@ -74,6 +78,11 @@ int main(int argc, char** argv) {
   }
   absl::ParseCommandLine(argc, argv);
   if (!radish::ApplyLogLevelFlag()) return 2;
+  if (!one_arena) {
+    spdlog::warn(
+        "could not limit malloc to one arena: searches over a large index "
+        "run slower on threads of their own");
+  }
 
   const int max_k = absl::GetFlag(FLAGS_max_k);
   if (max_k < 1 || max_k > 1'000'000) {

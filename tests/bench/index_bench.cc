@@ -96,6 +96,7 @@
 #include "absl/strings/str_split.h"
 #include "index/index.h"
 #include "index/index_testing.h"
+#include "index/search/search_allocator.h"
 #include "index/storage/log_store.h"
 #include "index/storage/memory_store.h"
 #include "services/extractor/descriptor/describe.h"
@@ -1242,6 +1243,8 @@ int Run() {
 }  // namespace radish
 
 int main(int argc, char** argv) {
+  // As radish-index does, so that the searcher threads measure what it serves.
+  radish::index::UseOneMallocArena();
   absl::SetProgramUsageMessage(
       "Benchmarks the index: pre-filtered search, exact scan, FAISS HNSW.\n"
       "Example: index_bench --n 100000 --threads 2 --json");

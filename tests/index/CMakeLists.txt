@@ -19,6 +19,7 @@ radish_add_test(radish_index_log_verify_test SOURCES storage/log_verify_test.cc 
 radish_add_test(radish_index_backend_test SOURCES index_backend_test.cc exhaustive_backend.cc LIBS radish_index)
 radish_add_test(radish_index_search_pose_group_test SOURCES search/pose_group_test.cc LIBS radish_index)
 radish_add_test(radish_index_search_pose_rank_test SOURCES search/pose_rank_test.cc LIBS radish_index)
+radish_add_test(radish_index_search_allocator_test SOURCES search/search_allocator_test.cc LIBS radish_index)
 radish_add_test(radish_index_value_bounds_test SOURCES value_bounds_test.cc LIBS radish_index)
 radish_add_test(radish_index_log_damage_test SOURCES storage/log_damage_test.cc LIBS radish_index)
 radish_add_test(radish_index_log_store_lock_test SOURCES storage/log_store_lock_test.cc LIBS radish_index)
