@@ -175,8 +175,14 @@ TEST_F(IndexLimitsTest, EveryMethodWantsTheToken) {
   ASSERT_TRUE(Insert(one, &acks).ok());
   ASSERT_EQ(acks.size(), 1u);
   EXPECT_FALSE(acks[0].has_error());
-  EXPECT_TRUE(Search(5).ok());
-  EXPECT_TRUE(Stats().ok());
+  // A call's slot is released just after its client sees the status: with
+  // kMaxCalls 2, wait for it, or the next call may find the gate full.
+  WaitForInFlight(0);
+  const grpc::Status searched = Search(5);
+  EXPECT_TRUE(searched.ok()) << searched.error_message();
+  WaitForInFlight(0);
+  const grpc::Status stats = Stats();
+  EXPECT_TRUE(stats.ok()) << stats.error_message();
   absl::StatusOr<int> health = testing::HealthCheck(channel_);
   ASSERT_TRUE(health.ok()) << health.status();  // no token needed
   EXPECT_EQ(*health, 1);
