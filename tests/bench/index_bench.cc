@@ -526,44 +526,37 @@ std::vector<std::string> MergedByMinimum(const std::vector<float>& dist,
   return ids;
 }
 
-// The most queries per second among settings whose recall reaches a target.
-struct Fastest {
-  std::string setting;
-  double recall = 0, qps = 0, p50_ms = 0;
-};
-
-std::optional<Fastest> FastestRadish(const std::vector<CurvePoint>& curve,
-                                     double target) {
-  std::optional<Fastest> out;
-  for (const CurvePoint& c : curve) {
-    if (c.f.recall >= target && (!out || c.f.qps > out->qps)) {
-      out = Fastest{c.setting, c.f.recall, c.f.qps, c.f.p50_ms};
-    }
-  }
-  return out;
-}
-
-std::optional<Fastest> FastestFaiss(
-    const std::vector<FaissIndexFigures>& indexes, double target) {
-  std::optional<Fastest> out;
+// The FAISS settings as points of one curve, named by M, efC and efSearch.
+std::vector<CurvePoint> FaissCurve(
+    const std::vector<FaissIndexFigures>& indexes) {
+  std::vector<CurvePoint> out;
   for (const FaissIndexFigures& x : indexes) {
     for (const FaissIndexFigures::Row& r : x.rows) {
-      if (r.f.recall >= target && (!out || r.f.qps > out->qps)) {
-        out = Fastest{absl::StrFormat("M=%d efC=%d efSearch=%d", x.m,
-                                      x.ef_construction, r.ef_search),
-                      r.f.recall, r.f.qps, r.f.p50_ms};
-      }
+      out.push_back({absl::StrFormat("M=%d efC=%d efSearch=%d", x.m,
+                                     x.ef_construction, r.ef_search),
+                     r.f});
     }
   }
   return out;
 }
 
-std::string FastestJson(const std::optional<Fastest>& f) {
-  if (!f) return "null";
+// The point with the most queries per second among those whose recall
+// reaches `target`.
+std::optional<CurvePoint> Fastest(const std::vector<CurvePoint>& curve,
+                                  double target) {
+  std::optional<CurvePoint> out;
+  for (const CurvePoint& c : curve) {
+    if (c.f.recall >= target && (!out || c.f.qps > out->f.qps)) out = c;
+  }
+  return out;
+}
+
+std::string FastestJson(const std::optional<CurvePoint>& c) {
+  if (!c) return "null";
   return absl::StrFormat(
       "{\"setting\": \"%s\", \"recall_at_k\": %.4f, \"qps\": %.1f, "
       "\"p50_ms\": %.4f}",
-      f->setting, f->recall, f->qps, f->p50_ms);
+      c->setting, c->f.recall, c->f.qps, c->f.p50_ms);
 }
 
 #if RADISH_BENCH_HAVE_FAISS
@@ -1030,22 +1023,23 @@ int Run() {
 #endif
   // radish against the best FAISS setting at each recall target.
   std::vector<std::string> versus_json;
+  const std::vector<CurvePoint> faiss_curve = FaissCurve(faiss_indexes);
   for (double target : {0.95, 0.99}) {
-    const std::optional<Fastest> ours = FastestRadish(radish_curve, target);
-    const std::optional<Fastest> theirs = FastestFaiss(faiss_indexes, target);
+    const std::optional<CurvePoint> ours = Fastest(radish_curve, target);
+    const std::optional<CurvePoint> theirs = Fastest(faiss_curve, target);
     if (faiss_ran) {
       std::printf(
           "at recall >= %.2f: radish %s, FAISS %s%s\n", target,
-          ours ? absl::StrFormat("%.1f qps (%s, recall %.4f)", ours->qps,
-                                 ours->setting, ours->recall)
+          ours ? absl::StrFormat("%.1f qps (%s, recall %.4f)", ours->f.qps,
+                                 ours->setting, ours->f.recall)
                      .c_str()
                : "not reached",
-          theirs ? absl::StrFormat("%.1f qps (%s, recall %.4f)", theirs->qps,
-                                   theirs->setting, theirs->recall)
+          theirs ? absl::StrFormat("%.1f qps (%s, recall %.4f)", theirs->f.qps,
+                                   theirs->setting, theirs->f.recall)
                        .c_str()
                  : "not reached",
           ours && theirs
-              ? absl::StrFormat(": %.2fx FAISS", ours->qps / theirs->qps)
+              ? absl::StrFormat(": %.2fx FAISS", ours->f.qps / theirs->f.qps)
                     .c_str()
               : "");
     }

@@ -514,23 +514,27 @@ absl::Status CpuRasterizer::Render(const Mesh& mesh,
   const size_t pixels = static_cast<size_t>(width) * width;
   images->assign(views.size() * pixels, 0.0f);
   depth_.resize(pixels);
-  positions_.resize(3 * vertex_count);
-  projected_.resize(vertex_count);
-  for (size_t i = 0; i < vertex_count; ++i) {
-    positions_[3 * i + 0] = static_cast<float>(mesh.vertices[i].x);
-    positions_[3 * i + 1] = static_cast<float>(mesh.vertices[i].y);
-    positions_[3 * i + 2] = static_cast<float>(mesh.vertices[i].z);
-    projected_[i].gray = gray[i];
-  }
   // Each view is drawn once: with the first later view opposite it, or alone.
   std::vector<int> partner(views.size(), -1);
+  bool paired = false;
   for (size_t i = 0; i < views.size(); ++i) {
     for (size_t j = i + 1; j < views.size() && partner[i] < 0; ++j) {
       if (partner[j] < 0 && IsOpposite(views[i], views[j])) {
         partner[i] = static_cast<int>(j);
         partner[j] = static_cast<int>(i);
+        paired = true;
       }
     }
+  }
+  positions_.resize(3 * vertex_count);
+  projected_.resize(vertex_count);
+  back_projected_.resize(paired ? vertex_count : 0);
+  for (size_t i = 0; i < vertex_count; ++i) {
+    positions_[3 * i + 0] = static_cast<float>(mesh.vertices[i].x);
+    positions_[3 * i + 1] = static_cast<float>(mesh.vertices[i].y);
+    positions_[3 * i + 2] = static_cast<float>(mesh.vertices[i].z);
+    projected_[i].gray = gray[i];
+    if (paired) back_projected_[i].gray = gray[i];
   }
   for (size_t i = 0; i < views.size(); ++i) {
     float* image = images->data() + i * pixels;
@@ -565,10 +569,6 @@ void CpuRasterizer::RenderView(const Mesh& mesh, int width,
 void CpuRasterizer::RenderPair(const Mesh& mesh, int width,
                                const ViewCamera& front, const ViewCamera& back,
                                float* front_image, float* back_image) {
-  back_projected_.resize(projected_.size());
-  for (size_t i = 0; i < projected_.size(); ++i) {
-    back_projected_[i].gray = projected_[i].gray;
-  }
   const SnappedBox front_box = Project(positions_, front, width, projected_);
   const SnappedBox back_box = Project(positions_, back, width, back_projected_);
   if (!FitsSimd(front_box, width) || !FitsSimd(back_box, width)) {

@@ -84,7 +84,8 @@ class CpuRasterizer final : public Renderer {
   // Kept between calls so that a call allocates nothing in steady state.
   std::vector<float> positions_;  // x, y, z per vertex, as float like GL's
   std::vector<raster_internal::Projected> projected_;
-  std::vector<raster_internal::Projected> back_projected_;  // RenderPair's
+  // The opposite views' (RenderPair); their grays are set by Render.
+  std::vector<raster_internal::Projected> back_projected_;
   std::vector<float> depth_;  // window depth of the nearest surface so far
   std::vector<float> back_depth_;
 };
