@@ -1,7 +1,7 @@
 #include "services/extractor/descriptor/render/cpu_rasterizer.h"
 
 #if defined(__SSE2__)
-#include <emmintrin.h>
+#include <immintrin.h>
 #endif
 
 #include <algorithm>
@@ -17,6 +17,8 @@
 
 namespace radish {
 namespace {
+
+using PixelLoop = CpuRasterizer::PixelLoop;
 
 // llvmpipe's sub-pixel precision (FIXED_ORDER): window coordinates are
 // snapped to 1/256 pixel before coverage is decided.
@@ -130,10 +132,51 @@ void FillScalar(const Setup& s, int width, float* image, float* depth) {
 // E = kSubpixelOne * (A c + B r) + C, E >= 0 <=> A c + B r + floor(C /
 // kSubpixelOne) >= 0, since A c + B r is an integer. For a mesh spanning n
 // pixels, the edge components |A|, |B| <= 256 n (in 1/256 pixel), so over a
-// triangle's box (and the 3 columns before it where its first group may
-// start) the values stay below 2 * 256 n^2 + 256 n (n + 4) < 2^31 for
-// n <= kMaxSimdSpan.
+// triangle's box (and the 7 columns either side where its groups may start or
+// end, FillAvx2's 8-wide ones) the values stay below
+// 2 * 256 n^2 + 256 n (n + 8) < 2^31 for n <= kMaxSimdSpan.
 constexpr int64_t kMaxSimdSpan = 1280;
+
+// The edges as the SIMD loops keep them: edge i is inside at column
+// first + k of the current row where f[i] + a[i] k >= 0; f[i] steps by b[i]
+// a row.
+struct SimdEdges {
+  int32_t a[3], b[3], f[3];
+  double inv_a[3];
+};
+
+SimdEdges MakeSimdEdges(const Setup& s, int first) {
+  SimdEdges e;
+  for (int i = 0; i < 3; ++i) {
+    e.a[i] = static_cast<int32_t>(s.edge[i].dx >> kSubpixelBits);
+    e.b[i] = static_cast<int32_t>(s.edge[i].dy >> kSubpixelBits);
+    e.f[i] = static_cast<int32_t>(s.edge[i].value >> kSubpixelBits) +
+             e.a[i] * (first - s.c0);
+    e.inv_a[i] = e.a[i] != 0 ? 1.0 / e.a[i] : 0;
+  }
+  return e;
+}
+
+// Narrows columns first + [*lo, *hi] to a superset of the current row's run
+// (exact tests follow); *lo > *hi where the row has none.
+[[gnu::always_inline]] inline void BoundRun(const SimdEdges& e, int* lo,
+                                            int* hi) {
+  for (int i = 0; i < 3; ++i) {
+    if (e.a[i] > 0) {
+      // k >= -f / a; truncating rounds down, which only adds columns.
+      if (e.f[i] < 0) {
+        *lo = std::max(*lo, static_cast<int>(-e.f[i] * e.inv_a[i]));
+      }
+    } else if (e.a[i] < 0) {
+      // k <= f / -a; one more column covers rounding.
+      *hi = e.f[i] < 0
+                ? -1
+                : std::min(*hi, static_cast<int>(e.f[i] * -e.inv_a[i]) + 1);
+    } else if (e.f[i] < 0) {
+      *hi = -1;
+    }
+  }
+}
 
 __m128 Select(__m128 mask, __m128 a, __m128 b) {
   return _mm_or_ps(_mm_and_ps(mask, a), _mm_andnot_ps(mask, b));
@@ -171,15 +214,12 @@ void FillSse2(const Setup& s, int width, float* image, float* depth,
   const int first = s.c0 & ~3;  // the first group's column, in [c0 - 3, c0]
   // Per edge: the value at column `first` of the current row (scalar, for the
   // row's run, and as 4 lanes), and its steps.
-  int32_t a[3], b[3], f[3];
-  double inv_a[3];
+  SimdEdges edges = MakeSimdEdges(s, first);
+  const int32_t* a = edges.a;
+  const int32_t* b = edges.b;
+  int32_t* f = edges.f;
   __m128i ramp[3], col_step[3], row_e[3], row_step[3];
   for (int i = 0; i < 3; ++i) {
-    a[i] = static_cast<int32_t>(s.edge[i].dx >> kSubpixelBits);
-    b[i] = static_cast<int32_t>(s.edge[i].dy >> kSubpixelBits);
-    f[i] = static_cast<int32_t>(s.edge[i].value >> kSubpixelBits) +
-           a[i] * (first - s.c0);
-    inv_a[i] = a[i] != 0 ? 1.0 / a[i] : 0;
     ramp[i] = Ramp(a[i]);
     col_step[i] = _mm_set1_epi32(4 * a[i]);
     row_e[i] = _mm_add_epi32(_mm_set1_epi32(f[i]), ramp[i]);
@@ -203,20 +243,7 @@ void FillSse2(const Setup& s, int width, float* image, float* depth,
     // Columns first + [lo, hi] hold the row's run (a superset: exact tests
     // follow). Edge i is inside where f + a k >= 0.
     int lo = 0, hi = s.c1 - first;
-    if (find_runs) {
-      for (int i = 0; i < 3; ++i) {
-        if (a[i] > 0) {
-          // k >= -f / a; truncating rounds down, which only adds columns.
-          if (f[i] < 0) lo = std::max(lo, static_cast<int>(-f[i] * inv_a[i]));
-        } else if (a[i] < 0) {
-          // k <= f / -a; one more column covers rounding.
-          hi = f[i] < 0 ? -1
-                        : std::min(hi, static_cast<int>(f[i] * -inv_a[i]) + 1);
-        } else if (f[i] < 0) {
-          hi = -1;
-        }
-      }
-    }
+    if (find_runs) BoundRun(edges, &lo, &hi);
     if (lo <= hi) {
       lo &= ~3;  // keep groups aligned
       const RowStart start = RowAt(s, r);
@@ -300,6 +327,131 @@ void FillSse2(const Setup& s, int width, float* image, float* depth,
     }
   }
 }
+
+// FillSse2 eight pixels at a time, in groups aligned to multiples of 8
+// columns; the back view's groups are then aligned too. Requires AVX2,
+// width % 8 == 0 and a mesh within kMaxSimdSpan. Each pixel gets the same
+// float operations in the same order as in FillSse2 (target avx2 alone brings
+// no FMA to fuse a product into a sum), so the same value.
+template <bool kWithBack>
+__attribute__((target("avx2"))) void FillAvx2(const Setup& s, int width,
+                                              float* image, float* depth,
+                                              const BackTarget& back) {
+  const int first = s.c0 & ~7;  // the first group's column, in [c0 - 7, c0]
+  SimdEdges edges = MakeSimdEdges(s, first);
+  const __m256i lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  // Per edge: its 8 lanes at column `first` of the current row, and steps.
+  __m256i row_e[3], col_step[3], row_step[3];
+  for (int i = 0; i < 3; ++i) {
+    row_e[i] = _mm256_add_epi32(
+        _mm256_set1_epi32(edges.f[i]),
+        _mm256_mullo_epi32(_mm256_set1_epi32(edges.a[i]), lanes));
+    col_step[i] = _mm256_set1_epi32(8 * edges.a[i]);
+    row_step[i] = _mm256_set1_epi32(edges.b[i]);
+  }
+  const bool find_runs = s.c1 - first >= 16;
+  const __m256i reverse = _mm256_setr_epi32(7, 6, 5, 4, 3, 2, 1, 0);
+  const __m256 lane_k = _mm256_setr_ps(0, 1, 2, 3, 4, 5, 6, 7);
+  // k at column `first`, here and in the back view (exact small integers).
+  const __m256 first_k =
+      _mm256_add_ps(_mm256_set1_ps(static_cast<float>(first - s.c0)), lane_k);
+  const __m256 eight = _mm256_set1_ps(8);
+  const __m256 dgdx = _mm256_set1_ps(s.dgdx);
+  const __m256 dzdx = _mm256_set1_ps(s.dzdx);
+  const __m256 g_min = _mm256_set1_ps(s.g_min);
+  const __m256 g_max = _mm256_set1_ps(s.g_max);
+  const Setup& back_setup = kWithBack ? *back.s : s;
+  const __m256 back_first_k = _mm256_add_ps(
+      _mm256_set1_ps(static_cast<float>(width - 8 - first - back_setup.c0)),
+      lane_k);
+  const __m256 back_dgdx = _mm256_set1_ps(back_setup.dgdx);
+  const __m256 back_dzdx = _mm256_set1_ps(back_setup.dzdx);
+  const __m256 back_g_min = _mm256_set1_ps(back_setup.g_min);
+  const __m256 back_g_max = _mm256_set1_ps(back_setup.g_max);
+  for (int r = s.r0; r <= s.r1; ++r) {
+    int lo = 0, hi = s.c1 - first;
+    if (find_runs) BoundRun(edges, &lo, &hi);
+    if (lo <= hi) {
+      lo &= ~7;  // keep groups aligned
+      const RowStart start = RowAt(s, r);
+      const __m256 g_row = _mm256_set1_ps(start.g);
+      const __m256 z_row = _mm256_set1_ps(start.z);
+      float* image_row = image + static_cast<size_t>(r) * width + first;
+      float* depth_row = depth + static_cast<size_t>(r) * width + first;
+      __m256i e0 = row_e[0], e1 = row_e[1], e2 = row_e[2];
+      __m256 k = first_k, back_k = back_first_k;
+      if (lo > 0) {
+        e0 = _mm256_add_epi32(e0, _mm256_set1_epi32(edges.a[0] * lo));
+        e1 = _mm256_add_epi32(e1, _mm256_set1_epi32(edges.a[1] * lo));
+        e2 = _mm256_add_epi32(e2, _mm256_set1_epi32(edges.a[2] * lo));
+        const __m256 skipped = _mm256_set1_ps(static_cast<float>(lo));
+        k = _mm256_add_ps(k, skipped);
+        if constexpr (kWithBack) back_k = _mm256_sub_ps(back_k, skipped);
+      }
+      float* back_image_row = nullptr;
+      float* back_depth_row = nullptr;
+      __m256 back_g_row = g_row, back_z_row = z_row;
+      if constexpr (kWithBack) {
+        const RowStart back_start = RowAt(back_setup, r);
+        back_g_row = _mm256_set1_ps(back_start.g);
+        back_z_row = _mm256_set1_ps(back_start.z);
+        back_image_row = back.image + static_cast<size_t>(r) * width;
+        back_depth_row = back.depth + static_cast<size_t>(r) * width;
+      }
+      for (int c = lo; c <= hi; c += 8) {
+        // Without branches: which lanes pass varies from group to group, so
+        // a branch on it would be mispredicted often, and rewriting a pixel
+        // with its own value changes nothing.
+        const __m256 outside = _mm256_castsi256_ps(_mm256_srai_epi32(
+            _mm256_or_si256(_mm256_or_si256(e0, e1), e2), 31));
+        const __m256 z = _mm256_add_ps(z_row, _mm256_mul_ps(dzdx, k));
+        const __m256 old_z = _mm256_loadu_ps(depth_row + c);
+        const __m256 pass =
+            _mm256_andnot_ps(outside, _mm256_cmp_ps(z, old_z, _CMP_LT_OS));
+        const __m256 g = _mm256_min_ps(
+            _mm256_max_ps(_mm256_add_ps(g_row, _mm256_mul_ps(dgdx, k)), g_min),
+            g_max);
+        _mm256_storeu_ps(depth_row + c, _mm256_blendv_ps(old_z, z, pass));
+        _mm256_storeu_ps(
+            image_row + c,
+            _mm256_blendv_ps(_mm256_loadu_ps(image_row + c), g, pass));
+        if constexpr (kWithBack) {
+          const __m256 back_outside =
+              _mm256_permutevar8x32_ps(outside, reverse);
+          const int at = width - 8 - (first + c);
+          const __m256 back_z =
+              _mm256_add_ps(back_z_row, _mm256_mul_ps(back_dzdx, back_k));
+          const __m256 old_back_z = _mm256_loadu_ps(back_depth_row + at);
+          const __m256 back_pass = _mm256_andnot_ps(
+              back_outside, _mm256_cmp_ps(back_z, old_back_z, _CMP_LT_OS));
+          const __m256 back_g = _mm256_min_ps(
+              _mm256_max_ps(
+                  _mm256_add_ps(back_g_row, _mm256_mul_ps(back_dgdx, back_k)),
+                  back_g_min),
+              back_g_max);
+          _mm256_storeu_ps(back_depth_row + at,
+                           _mm256_blendv_ps(old_back_z, back_z, back_pass));
+          _mm256_storeu_ps(
+              back_image_row + at,
+              _mm256_blendv_ps(_mm256_loadu_ps(back_image_row + at), back_g,
+                               back_pass));
+        }
+        if constexpr (kWithBack) back_k = _mm256_sub_ps(back_k, eight);
+        e0 = _mm256_add_epi32(e0, col_step[0]);
+        e1 = _mm256_add_epi32(e1, col_step[1]);
+        e2 = _mm256_add_epi32(e2, col_step[2]);
+        k = _mm256_add_ps(k, eight);
+      }
+    }
+    for (int i = 0; i < 3; ++i) {
+      edges.f[i] += edges.b[i];
+      row_e[i] = _mm256_add_epi32(row_e[i], row_step[i]);
+    }
+  }
+}
+
+// Whether the CPU runs FillAvx2.
+bool HasAvx2() { return __builtin_cpu_supports("avx2"); }
 #endif
 
 using raster_internal::Projected;
@@ -369,18 +521,24 @@ void ClearDepth(const SnappedBox& box, int width, float* depth) {
   }
 }
 
-// Whether FillSse2 can draw every triangle of a view with this box.
-bool FitsSimd(const SnappedBox& box, int width) {
+// The widest loop, up to `widest`, that can draw every triangle of a view
+// with this box.
+PixelLoop LoopFor(const SnappedBox& box, int width, PixelLoop widest) {
 #if defined(__SSE2__)
   const int64_t span = (std::max<int64_t>(int64_t{box.max_x} - box.min_x,
                                           int64_t{box.max_y} - box.min_y) >>
                         kSubpixelBits) +
                        1;
-  return width % 4 == 0 && span <= kMaxSimdSpan;
+  if (widest == PixelLoop::kScalar || width % 4 != 0 || span > kMaxSimdSpan) {
+    return PixelLoop::kScalar;
+  }
+  return widest == PixelLoop::kAvx2 && width % 8 == 0 ? PixelLoop::kAvx2
+                                                      : PixelLoop::kSse2;
 #else
   (void)box;
   (void)width;
-  return false;
+  (void)widest;
+  return PixelLoop::kScalar;
 #endif
 }
 
@@ -462,11 +620,27 @@ bool SetUp(const Projected* v0, const Projected* v1, const Projected* v2,
   return true;
 }
 
-void Fill(const Setup& s, bool simd, int width, float* image, float* depth) {
 #if defined(__SSE2__)
-  if (simd) return FillSse2<false>(s, width, image, depth, {});
+// FillAvx2 or FillSse2, as `loop` says.
+template <bool kWithBack>
+void FillSimd(const Setup& s, PixelLoop loop, int width, float* image,
+              float* depth, const BackTarget& back) {
+  if (loop == PixelLoop::kAvx2) {
+    FillAvx2<kWithBack>(s, width, image, depth, back);
+  } else {
+    FillSse2<kWithBack>(s, width, image, depth, back);
+  }
+}
 #endif
-  (void)simd;
+
+void Fill(const Setup& s, PixelLoop loop, int width, float* image,
+          float* depth) {
+#if defined(__SSE2__)
+  if (loop != PixelLoop::kScalar) {
+    return FillSimd<false>(s, loop, width, image, depth, {});
+  }
+#endif
+  (void)loop;
   FillScalar(s, width, image, depth);
 }
 
@@ -501,6 +675,14 @@ bool IsOpposite(const ViewCamera& front, const ViewCamera& back) {
 }
 
 }  // namespace
+
+CpuRasterizer::CpuRasterizer(PixelLoop widest) : widest_(widest) {
+#if defined(__SSE2__)
+  if (widest_ == PixelLoop::kAvx2 && !HasAvx2()) widest_ = PixelLoop::kSse2;
+#else
+  widest_ = PixelLoop::kScalar;
+#endif
+}
 
 absl::Status CpuRasterizer::Render(const Mesh& mesh,
                                    std::span<const float> gray, int width,
@@ -553,15 +735,15 @@ void CpuRasterizer::RenderView(const Mesh& mesh, int width,
   const SnappedBox box = Project(positions_, view, width, projected_);
   if (projected_.empty() || mesh.triangles.empty()) return;
   ClearDepth(box, width, depth_.data());
-  // FillSse2's 32-bit edges hold for every triangle when the whole mesh spans
-  // at most kMaxSimdSpan pixels.
-  const bool simd = FitsSimd(box, width);
+  // The SIMD loops' 32-bit edges hold for every triangle when the whole mesh
+  // spans at most kMaxSimdSpan pixels.
+  const PixelLoop loop = LoopFor(box, width, widest_);
   const int last = width - 1;
   Setup s;
   for (const Triangle& t : mesh.triangles) {
     if (SetUp(&projected_[t[0]], &projected_[t[1]], &projected_[t[2]], last,
               &s)) {
-      Fill(s, simd, width, image, depth_.data());
+      Fill(s, loop, width, image, depth_.data());
     }
   }
 }
@@ -571,7 +753,9 @@ void CpuRasterizer::RenderPair(const Mesh& mesh, int width,
                                float* front_image, float* back_image) {
   const SnappedBox front_box = Project(positions_, front, width, projected_);
   const SnappedBox back_box = Project(positions_, back, width, back_projected_);
-  if (!FitsSimd(front_box, width) || !FitsSimd(back_box, width)) {
+  const PixelLoop loop = std::min(LoopFor(front_box, width, widest_),
+                                  LoopFor(back_box, width, widest_));
+  if (loop == PixelLoop::kScalar) {
     RenderView(mesh, width, front, front_image);
     RenderView(mesh, width, back, back_image);
     return;
@@ -601,12 +785,14 @@ void CpuRasterizer::RenderPair(const Mesh& mesh, int width,
     if (front_drawn && mirrored && !MirrorMayBreakTies(s) &&
         Orient(b0, b1, b2, last, &b)) {
       SetPlanes(*b0, *b1, *b2, &b);
-      FillSse2<true>(s, width, front_image, depth_.data(), target);
+      FillSimd<true>(s, loop, width, front_image, depth_.data(), target);
       continue;
     }
-    if (front_drawn) FillSse2<false>(s, width, front_image, depth_.data(), {});
+    if (front_drawn) {
+      FillSimd<false>(s, loop, width, front_image, depth_.data(), {});
+    }
     if (SetUp(b0, b1, b2, last, &b)) {
-      FillSse2<false>(b, width, back_image, back_depth_.data(), {});
+      FillSimd<false>(b, loop, width, back_image, back_depth_.data(), {});
     }
   }
 #endif

@@ -23,7 +23,8 @@
 //    sliver would otherwise overshoot; the EGL renderer clamps to [0, 1]);
 //  - no anti-aliasing, background 0.
 // Speed: transform once per view, then per triangle a box walk over edge
-// functions, 4 pixels at a time with SSE2; one float depth buffer reused,
+// functions, 8 pixels at a time with AVX2 where the CPU has it (and the width
+// is a multiple of 8), else 4 with SSE2; one float depth buffer reused,
 // cleared only over the mesh's box. A view and its opposite (right and
 // toward_camera negated, as in StandardAndOppositeViews) see mirrored
 // images: they are drawn in one pass that shares each triangle's coverage,
@@ -62,7 +63,12 @@ struct Projected {
 
 class CpuRasterizer final : public Renderer {
  public:
-  CpuRasterizer() = default;
+  // The pixel loops, narrowest first. Every one draws the same images, bit for
+  // bit; tests compare them by capping the widest one used.
+  enum class PixelLoop { kScalar, kSse2, kAvx2 };
+
+  // Uses the widest loop up to `widest` that the CPU and the view allow.
+  explicit CpuRasterizer(PixelLoop widest = PixelLoop::kAvx2);
 
   std::string Name() const override { return "cpu"; }
 
@@ -81,6 +87,7 @@ class CpuRasterizer final : public Renderer {
                   const ViewCamera& back, float* front_image,
                   float* back_image);
 
+  PixelLoop widest_;  // `widest`, less what the CPU lacks
   // Kept between calls so that a call allocates nothing in steady state.
   std::vector<float> positions_;  // x, y, z per vertex, as float like GL's
   std::vector<raster_internal::Projected> projected_;

@@ -2,13 +2,16 @@
 // These tests hold that pass to the images each view gives drawn alone, bit
 // for bit: on random triangles, on meshes whose vertices sit on pixel centres
 // (where the top-left rule decides), on meshes too wide for the SIMD path, on
-// the dev set's meshes, and whatever order the views come in.
+// the dev set's meshes, and whatever order the views come in. They hold its
+// AVX2 and SSE2 pixel loops to the scalar one, bit for bit, on the same kinds
+// of mesh.
 #include "services/extractor/descriptor/render/cpu_rasterizer.h"
 
 #include <cstddef>
 #include <random>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "gtest/gtest.h"
@@ -162,15 +165,17 @@ TEST(CpuRasterizerPairs, OppositeListedFirstMatchesEachViewAlone) {
       0);
 }
 
-TEST(CpuRasterizerPairs, DevSetMeshesMatchEachViewAlone) {
-  RADISH_REQUIRE_SHARED_DATA(dir);
+// Every 15th model of the dev set (20 meshes of every size the set has),
+// prepared as Describe does: into the unit ball, then into the cpca frame.
+std::vector<Mesh> DevSetMeshes(const std::string& dir,
+                               std::vector<std::string>* names) {
   const std::vector<std::string> models = testing::ShapesDevModels(dir);
-  // Every 15th model: 20 meshes of every size the set has.
+  std::vector<Mesh> meshes;
   for (size_t i = 0; i < models.size(); i += 15) {
     absl::StatusOr<Mesh> mesh =
         ReadMeshFile(dir + "/meshes/" + models[i] + ".obj");
-    ASSERT_TRUE(mesh.ok()) << mesh.status();
-    // Describe's preparation: into the unit ball, then into the cpca frame.
+    EXPECT_TRUE(mesh.ok()) << mesh.status();
+    if (!mesh.ok()) continue;
     std::vector<Vec3> points;
     for (uint32_t v : ReferencedVertices(*mesh)) {
       points.push_back(mesh->vertices[v]);
@@ -178,10 +183,98 @@ TEST(CpuRasterizerPairs, DevSetMeshesMatchEachViewAlone) {
     const Ball ball = MinEnclosingBall(points);
     TranslateAndScale(ball.center, 1.0 / ball.radius, *mesh);
     Rotate(ComputeAlignment(*mesh, Alignment::kCpca), *mesh);
-    const std::vector<float> gray = VertexGray(*mesh, 2, 0.25);
+    meshes.push_back(*std::move(mesh));
+    names->push_back(models[i]);
+  }
+  return meshes;
+}
+
+TEST(CpuRasterizerPairs, DevSetMeshesMatchEachViewAlone) {
+  RADISH_REQUIRE_SHARED_DATA(dir);
+  std::vector<std::string> names;
+  const std::vector<Mesh> meshes = DevSetMeshes(dir, &names);
+  for (size_t i = 0; i < meshes.size(); ++i) {
+    const std::vector<float> gray = VertexGray(meshes[i], 2, 0.25);
+    EXPECT_GT(ExpectPairedEqualsAlone(meshes[i], gray, 256, TwentySixViews(),
+                                      names[i]),
+              0);
+  }
+}
+
+using PixelLoop = CpuRasterizer::PixelLoop;
+
+// Renders `views` in one call with the AVX2 loop (where the CPU has it, else
+// SSE2) and with the SSE2 loop, and expects every pixel to equal the scalar
+// loop's, which draws each view alone; returns the number of pixels drawn.
+int ExpectLoopsAgree(const Mesh& mesh, std::span<const float> gray, int width,
+                     std::span<const ViewCamera> views,
+                     const std::string& what) {
+  std::vector<float> expected;
+  EXPECT_TRUE(CpuRasterizer(PixelLoop::kScalar)
+                  .Render(mesh, gray, width, views, &expected)
+                  .ok());
+  for (PixelLoop loop : {PixelLoop::kAvx2, PixelLoop::kSse2}) {
+    std::vector<float> images;
+    EXPECT_TRUE(
+        CpuRasterizer(loop).Render(mesh, gray, width, views, &images).ok());
+    EXPECT_EQ(images.size(), expected.size());
+    if (images.size() != expected.size()) continue;
+    int differing = 0;
+    for (size_t p = 0; p < images.size(); ++p) {
+      differing += images[p] != expected[p];
+    }
+    EXPECT_EQ(differing, 0)
+        << what << ", loop " << static_cast<int>(loop) << ", width " << width;
+  }
+  int drawn = 0;
+  for (float v : expected) drawn += v != 0;
+  return drawn;
+}
+
+TEST(CpuRasterizerLoops, RandomTrianglesMatchScalar) {
+  for (uint32_t seed : {1u, 2u, 3u}) {
+    const Mesh mesh = RandomTriangles(400, seed);
+    const std::vector<float> gray = VaryingGray(mesh);
+    // 120: a multiple of 8 but not of 16; 100: of 4 only, so SSE2 throughout.
+    for (int width : {256, 64, 120, 100}) {
+      EXPECT_GT(ExpectLoopsAgree(mesh, gray, width, TwentySixViews(),
+                                 "seed " + std::to_string(seed)),
+                0);
+    }
+  }
+}
+
+TEST(CpuRasterizerLoops, VerticesOnPixelCentresMatchScalar) {
+  constexpr int kWidth = 64;
+  const Mesh mesh = BoxOnPixelCentres(kWidth);
+  const std::vector<float> gray = VaryingGray(mesh);
+  EXPECT_GT(ExpectLoopsAgree(mesh, gray, kWidth, TwentySixViews(),
+                             "box on pixel centres"),
+            0);
+}
+
+TEST(CpuRasterizerLoops, WidestSimdSpansMatchScalar) {
+  // The mesh spans 0.70 of the view's width: about 1,270 pixels at width
+  // 1,800, just within the 1,280 of the SIMD loops, where their 32-bit edges
+  // come nearest their bound; over it at 2,048, where every loop falls back to
+  // the scalar one.
+  const Mesh mesh = RandomTriangles(60, 7);
+  const std::vector<float> gray = VaryingGray(mesh);
+  const std::span<const ViewCamera> all = TwentySixViews();
+  const std::vector<ViewCamera> views = {all[0], all[kViewCount]};
+  for (int width : {1800, 2048}) {
+    EXPECT_GT(ExpectLoopsAgree(mesh, gray, width, views, "wide"), 0);
+  }
+}
+
+TEST(CpuRasterizerLoops, DevSetMeshesMatchScalar) {
+  RADISH_REQUIRE_SHARED_DATA(dir);
+  std::vector<std::string> names;
+  const std::vector<Mesh> meshes = DevSetMeshes(dir, &names);
+  for (size_t i = 0; i < meshes.size(); ++i) {
+    const std::vector<float> gray = VertexGray(meshes[i], 2, 0.25);
     EXPECT_GT(
-        ExpectPairedEqualsAlone(*mesh, gray, 256, TwentySixViews(), models[i]),
-        0);
+        ExpectLoopsAgree(meshes[i], gray, 256, TwentySixViews(), names[i]), 0);
   }
 }
 
