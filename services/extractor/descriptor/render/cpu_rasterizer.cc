@@ -694,7 +694,9 @@ absl::Status CpuRasterizer::Render(const Mesh& mesh,
   }
   const size_t vertex_count = mesh.vertices.size();
   const size_t pixels = static_cast<size_t>(width) * width;
-  images->assign(views.size() * pixels, 0.0f);
+  // Each image is cleared just before it is drawn, so that it is still in
+  // cache when drawn.
+  images->resize(views.size() * pixels);
   depth_.resize(pixels);
   // Each view is drawn once: with the first later view opposite it, or alone.
   std::vector<int> partner(views.size(), -1);
@@ -721,10 +723,13 @@ absl::Status CpuRasterizer::Render(const Mesh& mesh,
   for (size_t i = 0; i < views.size(); ++i) {
     float* image = images->data() + i * pixels;
     if (partner[i] < 0) {
+      std::fill(image, image + pixels, 0.0f);
       RenderView(mesh, width, views[i], image);
     } else if (static_cast<size_t>(partner[i]) > i) {
-      RenderPair(mesh, width, views[i], views[partner[i]], image,
-                 images->data() + partner[i] * pixels);
+      float* back_image = images->data() + partner[i] * pixels;
+      std::fill(image, image + pixels, 0.0f);
+      std::fill(back_image, back_image + pixels, 0.0f);
+      RenderPair(mesh, width, views[i], views[partner[i]], image, back_image);
     }
   }
   return absl::OkStatus();
