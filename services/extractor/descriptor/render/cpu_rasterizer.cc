@@ -786,10 +786,21 @@ void CpuRasterizer::RenderPair(const Mesh& mesh, int width,
     const bool mirrored = f0->fixed_x + b0->fixed_x == mirror &&
                           f1->fixed_x + b1->fixed_x == mirror &&
                           f2->fixed_x + b2->fixed_x == mirror;
-    const bool front_drawn = SetUp(f0, f1, f2, last, &s);
-    if (front_drawn && mirrored && !MirrorMayBreakTies(s) &&
-        Orient(b0, b1, b2, last, &b)) {
-      SetPlanes(*b0, *b1, *b2, &b);
+    const bool front_drawn = Orient(f0, f1, f2, last, &s);
+    if (front_drawn) {
+      SetEdges(*f0, *f1, *f2, &s);
+      SetPlanes(*f0, *f1, *f2, &s);
+    }
+    if (front_drawn && mirrored && !MirrorMayBreakTies(s)) {
+      // What Orient would find there: the mirror reverses the winding (the
+      // back's order is the front's with its last two vertices exchanged)
+      // and the box's columns.
+      b.c0 = last - s.c1;
+      b.c1 = last - s.c0;
+      b.r0 = s.r0;
+      b.r1 = s.r1;
+      SetPlanes(*b0, back_projected_[f2 - projected_.data()],
+                back_projected_[f1 - projected_.data()], &b);
       FillSimd<true>(s, loop, width, front_image, depth_.data(), target);
       continue;
     }
