@@ -275,44 +275,36 @@ void FillSse2(const Setup& s, int width, float* image, float* depth,
                             lane_k);
       }
       for (int c = lo; c <= hi; c += 4) {
-        // All ones in a lane where some edge is negative.
-        const __m128i outside =
-            _mm_srai_epi32(_mm_or_si128(_mm_or_si128(e0, e1), e2), 31);
-        if (_mm_movemask_epi8(outside) != 0xFFFF) {
-          const __m128 z = _mm_add_ps(z_row, _mm_mul_ps(dzdx, k));
-          const __m128 old_z = _mm_loadu_ps(depth_row + c);
-          const __m128 pass =
-              _mm_andnot_ps(_mm_castsi128_ps(outside), _mm_cmplt_ps(z, old_z));
-          if (_mm_movemask_ps(pass) != 0) {
-            const __m128 g = _mm_min_ps(
-                _mm_max_ps(_mm_add_ps(g_row, _mm_mul_ps(dgdx, k)), g_min),
-                g_max);
-            _mm_storeu_ps(depth_row + c, Select(pass, z, old_z));
-            _mm_storeu_ps(image_row + c,
-                          Select(pass, g, _mm_loadu_ps(image_row + c)));
-          }
-          if constexpr (kWithBack) {
-            const __m128 back_outside = _mm_castsi128_ps(
-                _mm_shuffle_epi32(outside, _MM_SHUFFLE(0, 1, 2, 3)));
-            const int at = width - 4 - (first + c);
-            const __m128 back_z =
-                _mm_add_ps(back_z_row, _mm_mul_ps(back_dzdx, back_k));
-            const __m128 old_back_z = _mm_loadu_ps(back_depth_row + at);
-            const __m128 back_pass =
-                _mm_andnot_ps(back_outside, _mm_cmplt_ps(back_z, old_back_z));
-            if (_mm_movemask_ps(back_pass) != 0) {
-              const __m128 back_g = _mm_min_ps(
-                  _mm_max_ps(
-                      _mm_add_ps(back_g_row, _mm_mul_ps(back_dgdx, back_k)),
-                      back_g_min),
-                  back_g_max);
-              _mm_storeu_ps(back_depth_row + at,
-                            Select(back_pass, back_z, old_back_z));
-              _mm_storeu_ps(
-                  back_image_row + at,
-                  Select(back_pass, back_g, _mm_loadu_ps(back_image_row + at)));
-            }
-          }
+        // All ones in a lane where some edge is negative. No branches on it,
+        // as in FillAvx2.
+        const __m128 outside = _mm_castsi128_ps(
+            _mm_srai_epi32(_mm_or_si128(_mm_or_si128(e0, e1), e2), 31));
+        const __m128 z = _mm_add_ps(z_row, _mm_mul_ps(dzdx, k));
+        const __m128 old_z = _mm_loadu_ps(depth_row + c);
+        const __m128 pass = _mm_andnot_ps(outside, _mm_cmplt_ps(z, old_z));
+        const __m128 g = _mm_min_ps(
+            _mm_max_ps(_mm_add_ps(g_row, _mm_mul_ps(dgdx, k)), g_min), g_max);
+        _mm_storeu_ps(depth_row + c, Select(pass, z, old_z));
+        _mm_storeu_ps(image_row + c,
+                      Select(pass, g, _mm_loadu_ps(image_row + c)));
+        if constexpr (kWithBack) {
+          const __m128 back_outside =
+              _mm_shuffle_ps(outside, outside, _MM_SHUFFLE(0, 1, 2, 3));
+          const int at = width - 4 - (first + c);
+          const __m128 back_z =
+              _mm_add_ps(back_z_row, _mm_mul_ps(back_dzdx, back_k));
+          const __m128 old_back_z = _mm_loadu_ps(back_depth_row + at);
+          const __m128 back_pass =
+              _mm_andnot_ps(back_outside, _mm_cmplt_ps(back_z, old_back_z));
+          const __m128 back_g = _mm_min_ps(
+              _mm_max_ps(_mm_add_ps(back_g_row, _mm_mul_ps(back_dgdx, back_k)),
+                         back_g_min),
+              back_g_max);
+          _mm_storeu_ps(back_depth_row + at,
+                        Select(back_pass, back_z, old_back_z));
+          _mm_storeu_ps(
+              back_image_row + at,
+              Select(back_pass, back_g, _mm_loadu_ps(back_image_row + at)));
         }
         if constexpr (kWithBack) back_k = _mm_sub_ps(back_k, four);
         e0 = _mm_add_epi32(e0, col_step[0]);
