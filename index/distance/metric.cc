@@ -1,6 +1,8 @@
 #include "index/distance/metric.h"
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 #include "absl/strings/string_view.h"
 
@@ -29,17 +31,47 @@ std::optional<Component> ParseComponent(absl::string_view s) {
   return std::nullopt;
 }
 
+namespace {
+
+// Eight float lanes as GCC's vector extension: each clone below lowers it to
+// what its instruction set has (one AVX register, or two SSE2 ones).
+using Floats8 = float __attribute__((vector_size(32)));
+using Ints8 = int32_t __attribute__((vector_size(32)));
+
+// *sum += |a - b| over eight floats (pointer arguments: a vector passed by
+// value would take the ABI of the clone's instruction set).
+inline void AddAbsDiff8(const float* a, const float* b, Floats8* sum) {
+  Floats8 x, y;
+  std::memcpy(&x, a, sizeof x);  // unaligned loads
+  std::memcpy(&y, b, sizeof y);
+  *sum +=
+      reinterpret_cast<Floats8>(reinterpret_cast<Ints8>(x - y) & 0x7fffffff);
+}
+
+}  // namespace
+
 // Cloned per instruction set and chosen when the program loads (GCC's
-// target_clones): the hot loop of every pose score, 8 or 16 floats a step
-// where the CPU has them instead of SSE2's 4.
-__attribute__((target_clones("avx512f", "avx2", "default"))) float L1Sum(
-    const float* a, const float* b, size_t n) {
-  float s = 0;
-  // Reassociating the sum is what lets it vectorise; results differ from a
-  // sequential sum only in the last bits (and between instruction sets).
-#pragma omp simd reduction(+ : s)
-  for (size_t i = 0; i < n; ++i) s += std::fabs(a[i] - b[i]);
-  return s;
+// target_clones): the hot loop of every pose score and of the pre-filter.
+// Four independent sums: with one, each step waits for the previous add
+// (4 cycles), a quarter of the rate the loads allow. The order of the sum is
+// fixed by the code, not by the clone, so every CPU gives the same bits.
+__attribute__((target_clones("avx2", "default"))) float L1Sum(const float* a,
+                                                              const float* b,
+                                                              size_t n) {
+  Floats8 s0 = {}, s1 = {}, s2 = {}, s3 = {};
+  size_t i = 0;
+  for (; i + 32 <= n; i += 32) {
+    AddAbsDiff8(a + i, b + i, &s0);
+    AddAbsDiff8(a + i + 8, b + i + 8, &s1);
+    AddAbsDiff8(a + i + 16, b + i + 16, &s2);
+    AddAbsDiff8(a + i + 24, b + i + 24, &s3);
+  }
+  for (; i + 8 <= n; i += 8) AddAbsDiff8(a + i, b + i, &s0);
+  const Floats8 s = (s0 + s1) + (s2 + s3);
+  float total =
+      ((s[0] + s[4]) + (s[1] + s[5])) + ((s[2] + s[6]) + (s[3] + s[7]));
+  for (; i < n; ++i) total += std::fabs(a[i] - b[i]);
+  return total;
 }
 
 double L2Norm(const float* a, const float* b, size_t n) {

@@ -24,6 +24,40 @@ TEST(Metric, L1SumMatchesADoubleReference) {
   }
 }
 
+// L1Sum's order of summation is part of its contract (metric.cc): lanes
+// j, j + 8, j + 16, j + 24 of each 32 floats in four sums, then pairs. A
+// scalar sum in that order must give its bits, whichever clone runs.
+TEST(Metric, L1SumIsBitIdenticalToItsOrderWrittenOut) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-1, 1);
+  for (size_t n : {0, 5, 8, 31, 32, 40, 72, 468, 540, 1246}) {
+    std::vector<float> a(n), b(n);
+    for (size_t i = 0; i < n; ++i) {
+      a[i] = u(rng);
+      b[i] = u(rng);
+    }
+    float lane[4][8] = {};
+    size_t i = 0;
+    for (; i + 32 <= n; i += 32) {
+      for (size_t j = 0; j < 32; ++j) {
+        lane[j / 8][j % 8] += std::fabs(a[i + j] - b[i + j]);
+      }
+    }
+    for (; i + 8 <= n; i += 8) {
+      for (size_t j = 0; j < 8; ++j)
+        lane[0][j] += std::fabs(a[i + j] - b[i + j]);
+    }
+    float s[8];
+    for (size_t j = 0; j < 8; ++j) {
+      s[j] = (lane[0][j] + lane[1][j]) + (lane[2][j] + lane[3][j]);
+    }
+    float ref =
+        ((s[0] + s[4]) + (s[1] + s[5])) + ((s[2] + s[6]) + (s[3] + s[7]));
+    for (; i < n; ++i) ref += std::fabs(a[i] - b[i]);
+    EXPECT_EQ(L1Sum(a.data(), b.data(), n), ref) << n;
+  }
+}
+
 TEST(Metric, RowDistancesAreMeansOfAbsoluteDifferences) {
   std::vector<float> a = {1, 2, 0, 0, 0};  // G = {1, 2}, L = {0, 0, 0}
   std::vector<float> b = {0, 0, 3, 0, 0};
