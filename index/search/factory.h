@@ -29,7 +29,8 @@ struct PrefilterSpec {
   int branching = 32;  // kmeans, hc
   int iterations = 5;  // kmeans
   int leaf = 100;      // hc: leaf size
-  // FLANN's random choices are seeded with this, so a build is repeatable.
+  // FLANN's random choices are seeded with this, so a flann-hc or
+  // flann-kmeans build is repeatable (the kd-tree shuffles unseeded).
   int seed = 1;
 
   std::string ToString() const;

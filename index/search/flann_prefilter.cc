@@ -1,9 +1,66 @@
 #include "index/search/flann_prefilter.h"
 
 #include <exception>
+#include <random>
+#include <utility>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "flann/flann.hpp"
+
+namespace radish::index {
+namespace {
+
+// The seed of the FLANN index being built on this thread (Build sets it
+// before constructing the index, whose centre chooser reads it).
+thread_local unsigned flann_build_seed = 1;
+
+}  // namespace
+}  // namespace radish::index
+
+namespace flann {
+
+// FLANN's RandomCenterChooser (hierarchical clustering and k-means) draws
+// from a UniqueRandom that seeds itself from std::random_device, so no two
+// builds over one content were alike, nor their recall (at 200k, recall@10
+// moved by 0.02 between runs of one command). This one makes the same
+// choice, distinct random points skipping duplicates, from a generator
+// seeded with the spec's seed.
+template <>
+class RandomCenterChooser<radish::index::WeightedL1> final
+    : public CenterChooser<radish::index::WeightedL1> {
+ public:
+  RandomCenterChooser(const radish::index::WeightedL1& distance,
+                      const std::vector<float*>& points)
+      : CenterChooser(distance, points),
+        rng_(radish::index::flann_build_seed) {}
+
+  void operator()(int k, int* indices, int indices_length, int* centers,
+                  int& centers_length) override {
+    // The first draws of a random permutation (a partial Fisher-Yates).
+    order_.resize(static_cast<size_t>(indices_length));
+    for (int i = 0; i < indices_length; ++i) order_[i] = i;
+    int found = 0;
+    for (int next = 0; next < indices_length && found < k; ++next) {
+      std::uniform_int_distribution<int> pick(next, indices_length - 1);
+      std::swap(order_[next], order_[pick(rng_)]);
+      const int candidate = indices[order_[next]];
+      bool duplicate = false;
+      for (int j = 0; j < found && !duplicate; ++j) {
+        duplicate =
+            distance_(points_[candidate], points_[centers[j]], cols_) < 1e-16;
+      }
+      if (!duplicate) centers[found++] = candidate;
+    }
+    centers_length = found;
+  }
+
+ private:
+  std::mt19937 rng_;
+  std::vector<int> order_;
+};
+
+}  // namespace flann
 
 namespace radish::index {
 namespace {
@@ -53,8 +110,10 @@ absl::StatusOr<std::unique_ptr<CandidateSource>> FlannPrefilter::Build(
   }
   std::unique_ptr<FlannPrefilter> p(new FlannPrefilter(spec, std::move(rows)));
   try {
-    // FLANN draws its random choices from rand(); seeding makes a build
-    // repeatable for a given content (the kd-tree's shuffle is not seeded).
+    // Seeding makes a build repeatable for a given content: the centre
+    // chooser above reads flann_build_seed, FLANN's other choices rand().
+    // (The kd-tree's shuffle seeds itself from std::random_device.)
+    flann_build_seed = static_cast<unsigned>(spec.seed);
     flann::seed_random(static_cast<unsigned>(spec.seed));
     std::unique_ptr<flann::NNIndex<WeightedL1>> index;
     switch (spec.kind) {

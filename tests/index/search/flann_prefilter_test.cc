@@ -67,5 +67,37 @@ TEST(FlannPrefilter, FindsStoredRowsInTheSharedTable) {
   }
 }
 
+// A build is a function of its content and seed: FLANN's own centre chooser
+// seeded itself from std::random_device, so two builds proposed differently.
+TEST(FlannPrefilter, HierarchicalBuildsAreRepeatableForASeed) {
+  testing::DescriptorGenerator gen(11, 20, 0.05f);
+  RowTable table(kG + kL);
+  for (size_t i = 0; i < 4000; ++i) {
+    table.Append(absl::StrCat(i), i, testing::RowOf(gen.Next()).data());
+  }
+  std::vector<std::vector<float>> queries;
+  for (int i = 0; i < 40; ++i) queries.push_back(testing::RowOf(gen.Next()));
+  // Few checks, so that the proposals depend on the tree.
+  auto proposals = [&](const std::string& spec) {
+    auto source = BuildCandidateSource(
+        *ParsePrefilterSpec(spec), table.Freeze(), kG, 1.0f / kG, 4.0f / kL);
+    EXPECT_TRUE(source.ok()) << source.status();
+    std::vector<std::vector<uint32_t>> out(queries.size());
+    for (size_t q = 0; q < queries.size() && source.ok(); ++q) {
+      EXPECT_TRUE((*source)->Propose(queries[q].data(), 10, 0, &out[q]).ok());
+    }
+    return out;
+  };
+  for (const char* kind : {"flann-hc:branching=8,trees=2,leaf=16,checks=24",
+                           "flann-kmeans:branching=8,iterations=2,checks=24"}) {
+    const std::string spec(kind);
+    const auto first = proposals(spec + ",seed=3");
+    EXPECT_EQ(proposals(spec + ",seed=3"), first) << spec;
+    EXPECT_EQ(proposals(spec + ",seed=3"), first) << spec;
+    // And the seed is what chooses the tree.
+    EXPECT_NE(proposals(spec + ",seed=4"), first) << spec;
+  }
+}
+
 }  // namespace
 }  // namespace radish::index
