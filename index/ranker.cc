@@ -264,10 +264,13 @@ absl::StatusOr<std::vector<SearchResult>> RankContextual(const RankJob& job) {
               near_bounds = PoseLowerBounds(posed, rows, near_among, *keys);
             }
           }
+          // The rows the radius ranking scores are mostly those the order
+          // then needs: each is scored once.
+          KnownScores scores;
           auto top = [&](const std::vector<size_t>* set,
                          const std::optional<std::vector<ScoredRow>>& b,
                          size_t n, absl::FunctionRef<double(size_t)> divisor) {
-            return b ? PrunedPosesTopK(posed, rows, *b, n, divisor)
+            return b ? PrunedPosesTopK(posed, rows, *b, n, divisor, &scores)
                      : PosesTopK(posed, rows, set, n, nullptr, divisor);
           };
           const double query_radius = NeighbourhoodRadius(

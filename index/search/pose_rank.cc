@@ -143,23 +143,33 @@ std::vector<ScoredRow> PoseLowerBounds(const PosedQuery& q, const RowSet& rows,
 
 std::vector<ScoredRow> PrunedPosesTopK(
     const PosedQuery& q, const RowSet& rows, std::vector<ScoredRow> bounds,
-    size_t k, absl::FunctionRef<double(size_t)> divisor) {
+    size_t k, absl::FunctionRef<double(size_t)> divisor, KnownScores* scores) {
   if (k == 0) return {};
   struct Bound {
     double bound;
     size_t row;
     double divisor;
   };
+  TopK top(k, rows);
   std::vector<Bound> order;
   order.reserve(bounds.size());
   for (const ScoredRow& b : bounds) {
     const double d = divisor(b.row);
-    order.push_back({b.score / d, b.row, d});
+    double bound = b.score;
+    if (scores != nullptr) {
+      if (auto it = scores->find(b.row); it != scores->end()) {
+        if (it->second.exact) {
+          top.Push(it->second.value / d, b.row);
+          continue;
+        }
+        bound = std::max(bound, it->second.value);
+      }
+    }
+    order.push_back({bound / d, b.row, d});
   }
   std::sort(order.begin(), order.end(), [](const Bound& a, const Bound& b) {
     return a.bound < b.bound || (a.bound == b.bound && a.row < b.row);
   });
-  TopK top(k, rows);
   std::vector<float> scratch(q.dim());
   for (const Bound& b : order) {
     double bound = kInfinity;
@@ -168,8 +178,13 @@ std::vector<ScoredRow> PrunedPosesTopK(
       if (b.bound > worst * (1 + kSlack)) break;  // so are all after it
       bound = worst * b.divisor * (1 + kSlack);
     }
-    top.Push(q.Score(rows.row(b.row, scratch.data()), bound) / b.divisor,
-             b.row);
+    const double score = q.Score(rows.row(b.row, scratch.data()), bound);
+    // Score is exact up to `bound`; above it, only "above bound" is known.
+    if (scores != nullptr) {
+      (*scores)[b.row] =
+          score <= bound ? KnownScore{score, true} : KnownScore{bound, false};
+    }
+    top.Push(score / b.divisor, b.row);
   }
   return top.Take();
 }

@@ -17,6 +17,7 @@
 #include <limits>
 #include <vector>
 
+#include "absl/container/flat_hash_map.h"
 #include "absl/functional/function_ref.h"
 #include "absl/types/span.h"
 #include "index/distance/metric.h"
@@ -86,10 +87,22 @@ std::vector<ScoredRow> PosesTopK(
 std::vector<ScoredRow> PoseLowerBounds(const PosedQuery& q, const RowSet& rows,
                                        const std::vector<size_t>* candidates,
                                        const RowKeys& keys);
+//
+// `scores`, when given, carries what one ranking learnt to the next: each
+// row scored records its score, or the bound it was found to exceed, and a
+// row already there is not scored again (its known score is used, or its
+// known bound prunes it). The results are those without it, bit for bit.
+struct KnownScore {
+  double value;
+  bool exact;  // else the score is above value
+};
+using KnownScores = absl::flat_hash_map<size_t, KnownScore>;
+
 std::vector<ScoredRow> PrunedPosesTopK(
     const PosedQuery& q, const RowSet& rows, std::vector<ScoredRow> bounds,
     size_t k,
-    absl::FunctionRef<double(size_t)> divisor = [](size_t) { return 1.0; });
+    absl::FunctionRef<double(size_t)> divisor = [](size_t) { return 1.0; },
+    KnownScores* scores = nullptr);
 
 // Per-query normalisation over several poses (spec §1.7): M_c is the
 // maximum of d_c over every pose of `q` and every row (q's own normalisers

@@ -126,6 +126,34 @@ TEST(PoseRankTest, PrunedRankingIsTheFullRankingBitForBit) {
         ExpectSame(PrunedPosesTopK(posed, rows, bounds, k, divisor),
                    PosesTopK(posed, rows, &candidates, k, nullptr, divisor),
                    what + " bounds once, divisor");
+        // Scores learnt by one ranking serve the next (the radius, then the
+        // contextual order), in either order of the two, and are the
+        // exact scores or true bounds.
+        for (bool plain_first : {true, false}) {
+          KnownScores known;
+          auto one = [](size_t) { return 1.0; };
+          auto first = [&](size_t r) {
+            return plain_first ? one(r) : divisor(r);
+          };
+          auto second = [&](size_t r) {
+            return plain_first ? divisor(r) : one(r);
+          };
+          ExpectSame(PrunedPosesTopK(posed, rows, bounds, 21, first, &known),
+                     PosesTopK(posed, rows, &candidates, 21, nullptr, first),
+                     what + " known, first");
+          ASSERT_FALSE(known.empty()) << what;
+          for (const auto& [r, ks] : known) {
+            const double exact = posed.Score(rows.row(r));
+            if (ks.exact) {
+              EXPECT_EQ(ks.value, exact) << what << " row " << r;
+            } else {
+              EXPECT_GT(exact, ks.value) << what << " row " << r;
+            }
+          }
+          ExpectSame(PrunedPosesTopK(posed, rows, bounds, k, second, &known),
+                     PosesTopK(posed, rows, &candidates, k, nullptr, second),
+                     what + " known, second");
+        }
       }
     }
   }
