@@ -3,6 +3,7 @@
 add_library(radish_index STATIC
   backend/local_backend.cc
   background_task.cc
+  context_weights.cc
   descriptor_record.cc
   distance/metric.cc
   distance/normaliser.cc

@@ -93,6 +93,15 @@ Index::Impl::Impl(std::unique_ptr<VectorBackend> backend,
               },
               [this](const ContextTable& table, const ContextWrite& write) {
                 return ApplyContextWrite(table, write);
+              },
+              [this](const ContextTable& table) {
+                // So that no search waits for the proposal weights.
+                backend_
+                    ->Read([&](const BackendView& view) {
+                      context_weights_.For(view, table);
+                      return absl::OkStatus();
+                    })
+                    .IgnoreError();
               }})) {}
 
 absl::StatusOr<std::unique_ptr<Index::Impl>> Index::Impl::Create(

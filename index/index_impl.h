@@ -19,6 +19,7 @@
 #include "absl/types/span.h"
 #include "index/backend/vector_backend.h"
 #include "index/bulk_load.h"
+#include "index/context_weights.h"
 #include "index/distance/normaliser.h"
 #include "index/index.h"
 #include "index/ranker.h"
@@ -181,6 +182,8 @@ class Index::Impl {
 
   // Bumped after every write; context radii computed before are stale.
   std::atomic<uint64_t> generation_{0};
+  // Made from the radii context_ publishes: declared before it.
+  ContextWeights context_weights_;
   // Declared after backend_: destroyed (its thread joined) first.
   std::unique_ptr<ContextCache> context_;
 };

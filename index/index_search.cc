@@ -145,8 +145,12 @@ absl::StatusOr<std::vector<SearchResult>> Index::Impl::Ranked(
         key, generation_.load(std::memory_order_acquire), view.rows().size(), m,
         [&] { return ComputeContextOver(view, key, m); }, use);
   };
-  return Rank(RankInputs{view, group.get(), with_context, ContextSearch()},
-              query, options);
+  auto weights = [&](const ContextTable& radii) {
+    return context_weights_.For(view, radii);
+  };
+  return Rank(
+      RankInputs{view, group.get(), with_context, weights, ContextSearch()},
+      query, options);
 }
 
 NeighbourSearch Index::Impl::ContextSearch() const {

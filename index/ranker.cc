@@ -11,16 +11,17 @@
 namespace radish::index {
 namespace {
 
-// The union of every row's proposal of `count` items (duplicates kept);
-// nullopt when the backend has no candidate source, so everything is
-// scanned.
+// The union of every row's proposal of `count` items (duplicates kept),
+// weighted by `weights` unless null; nullopt when the backend has no
+// candidate source, so everything is scanned.
 absl::StatusOr<std::optional<std::vector<size_t>>> ProposeForRows(
     const BackendView& view, absl::Span<const float* const> rows, size_t count,
-    int checks) {
+    int checks, const ProposalWeights* weights) {
   std::optional<std::vector<size_t>> candidates;
   for (const float* q : rows) {
     absl::StatusOr<std::optional<std::vector<size_t>>> proposed =
-        view.Propose(q, count, checks);
+        weights != nullptr ? view.ProposeWeighted(q, count, checks, *weights)
+                           : view.Propose(q, count, checks);
     if (!proposed.ok()) return proposed.status();
     if (!proposed->has_value()) return std::nullopt;
     if (!candidates) {
@@ -37,9 +38,10 @@ absl::StatusOr<std::optional<std::vector<size_t>>> ProposeForRows(
 // all its poses, any other once per posed row.
 absl::StatusOr<std::optional<std::vector<size_t>>> ProposeFor(
     const BackendView& view, const PosedQuery& posed,
-    absl::Span<const float* const> query_rows, size_t count, int checks) {
+    absl::Span<const float* const> query_rows, size_t count, int checks,
+    const ProposalWeights* weights = nullptr) {
   return ProposeForRows(view, view.keyed() ? query_rows : posed.poses(), count,
-                        checks);
+                        checks, weights);
 }
 
 // Candidates as PosesTopK takes them: null for every row.
@@ -139,14 +141,16 @@ struct RankJob {
       return PosesTopK(posed, rows(), among, k, keys);
     });
   }
-  // The pre-filter's candidates for the hybrid component unless `exact`;
+  // The pre-filter's candidates for the hybrid component unless `exact`,
+  // with `checks` (0: the source's own), weighted by `weights` unless null;
   // nullopt: every row. Not restricted to `allowed`.
   absl::StatusOr<std::optional<std::vector<size_t>>> AllCandidates(
-      const PosedQuery& posed, size_t count) const {
+      const PosedQuery& posed, size_t count, int checks,
+      const ProposalWeights* weights = nullptr) const {
     if (options.exact || options.component != Component::kHybrid) {
       return std::nullopt;
     }
-    return ProposeFor(in.view, posed, query.rows, count, options.checks);
+    return ProposeFor(in.view, posed, query.rows, count, checks, weights);
   }
   // k * candidate_factor; contextual ranking proposes for k + context_k
   // instead: the query's own radius needs its context_k nearest, and
@@ -164,11 +168,13 @@ struct RankJob {
   // than to propose for), or a proposal with fewer than k matches, is
   // ranked whole.
   absl::StatusOr<std::optional<std::vector<size_t>>> Candidates(
-      const PosedQuery& posed) const {
-    if (!filtered()) return AllCandidates(posed, CandidateCount());
+      const PosedQuery& posed, const ProposalWeights* weights = nullptr) const {
+    if (!filtered()) {
+      return AllCandidates(posed, CandidateCount(), options.checks, weights);
+    }
     if (RankedWhole()) return Allowed();
     absl::StatusOr<std::optional<std::vector<size_t>>> proposed =
-        AllCandidates(posed, FilteredCount());
+        AllCandidates(posed, FilteredCount(), options.checks, weights);
     if (!proposed.ok()) return proposed.status();
     if (!proposed->has_value()) return Allowed();
     std::vector<size_t> matching;
@@ -230,42 +236,53 @@ absl::StatusOr<std::vector<SearchResult>> RankPlain(const RankJob& job) {
 }
 
 // Contextual ranking (search/context.h): the query's radius is the mean of
-// its nearest candidates' distances (one more: search by id leaves the
-// query itself out); then every candidate's distance is divided by the
-// context scale.
+// its k nearest distances (one more: search by id leaves the query itself
+// out), found as a stored item's are (RankInputs::context_search); then
+// every candidate's distance is divided by the context scale. The
+// candidates are proposed with each item's distance divided by the square
+// root of its radius (RankInputs::context_weights), the order sought up to
+// the query's radius, a constant of the query.
 absl::StatusOr<std::vector<SearchResult>> RankContextual(const RankJob& job) {
   const BackendView& view = job.in.view;
   const RowSet& rows = job.rows();
   const PosedQuery posed = job.Posed(job.params);
-  absl::StatusOr<std::optional<std::vector<size_t>>> candidates =
-      job.Candidates(posed);
-  if (!candidates.ok()) return candidates.status();
-  const std::vector<size_t>* among = Among(*candidates);
-  // The query's neighbourhood is the whole set's, filter or not.
-  absl::StatusOr<std::optional<std::vector<size_t>>> neighbours =
-      std::optional<std::vector<size_t>>();
-  const std::vector<size_t>* near_among = among;
-  if (job.filtered()) {
-    neighbours = job.AllCandidates(posed, job.CandidateCount());
-    if (!neighbours.ok()) return neighbours.status();
-    near_among = Among(*neighbours);
-  }
   const ContextKey key{static_cast<size_t>(job.options.context_k), job.w};
+  const NeighbourSearch& near_search = job.in.context_search;
   std::vector<ScoredRow> ranked;
+  absl::Status failed;
   absl::Status used =
       job.in.with_context(key, job.params.m, [&](const ContextTable& radii) {
+        const std::shared_ptr<const ProposalWeights> weights =
+            job.in.context_weights(radii);
+        absl::StatusOr<std::optional<std::vector<size_t>>> candidates =
+            job.Candidates(posed, weights.get());
+        if (!candidates.ok()) {
+          failed = candidates.status();
+          return;
+        }
+        // The query's neighbourhood is the whole set's, filter or not.
+        absl::StatusOr<std::optional<std::vector<size_t>>> neighbours =
+            job.AllCandidates(
+                posed,
+                (key.k + 1) * static_cast<size_t>(near_search.candidate_factor),
+                near_search.checks);
+        if (!neighbours.ok()) {
+          failed = neighbours.status();
+          return;
+        }
+        const std::vector<size_t>* among = Among(*candidates);
+        const std::vector<size_t>* near_among = Among(*neighbours);
+        // Both every row (an exact ranking, or no source): one set of bounds.
+        const bool every_row = among == nullptr && near_among == nullptr;
         ranked = WithRowKeys(view, job.in.group, [&](const RowKeys* keys) {
-          // The candidates' bounds serve both rankings below (one set of
-          // each without a filter).
           std::optional<std::vector<ScoredRow>> bounds, near_bounds;
           if (keys != nullptr) {
             bounds = PoseLowerBounds(posed, rows, among, *keys);
-            if (job.filtered()) {
+            if (!every_row) {
               near_bounds = PoseLowerBounds(posed, rows, near_among, *keys);
             }
           }
-          // The rows the radius ranking scores are mostly those the order
-          // then needs: each is scored once.
+          // Rows both rankings score are scored once.
           KnownScores scores;
           auto top = [&](const std::vector<size_t>* set,
                          const std::optional<std::vector<ScoredRow>>& b,
@@ -274,7 +291,7 @@ absl::StatusOr<std::vector<SearchResult>> RankContextual(const RankJob& job) {
                      : PosesTopK(posed, rows, set, n, nullptr, divisor);
           };
           const double query_radius = NeighbourhoodRadius(
-              top(near_among, job.filtered() ? near_bounds : bounds, key.k + 1,
+              top(near_among, every_row ? bounds : near_bounds, key.k + 1,
                   [](size_t) { return 1.0; }),
               key.k, job.query.self_row);
           return top(among, bounds, job.k, [&](size_t row) {
@@ -285,7 +302,7 @@ absl::StatusOr<std::vector<SearchResult>> RankContextual(const RankJob& job) {
                 it != radii.by_id.end()
                     ? it->second.radius
                     : StoredNeighbourhood(view, job.in.group, row, key.k,
-                                          job.params.m, job.in.context_search)
+                                          job.params.m, near_search)
                           .value_or(Neighbourhood{})
                           .radius;
             return ContextDivisor(query_radius, radius);
@@ -293,6 +310,7 @@ absl::StatusOr<std::vector<SearchResult>> RankContextual(const RankJob& job) {
         });
       });
   if (!used.ok()) return used;
+  if (!failed.ok()) return failed;
   return PosesToResults(posed, rows, ranked);
 }
 

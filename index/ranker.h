@@ -44,15 +44,19 @@ struct NeighbourSearch {
   int candidate_factor = 1;
 };
 
-// What ranking reads beyond the view: the identity's pose group (or null)
-// and the index's context radii for a key under weighted normalisers,
-// handed to a callback that ranks with them.
+// What ranking reads beyond the view: the identity's pose group (or null),
+// the index's context radii for a key under weighted normalisers, handed to
+// a callback that ranks with them, the weights contextual ranking proposes
+// with under those radii (search/context_weights.h; null: plain proposals),
+// and how hard a radius searches.
 struct RankInputs {
   const BackendView& view;
   const PoseGroup* group;
   absl::FunctionRef<absl::Status(ContextKey, const Normalisers&,
                                  absl::FunctionRef<void(const ContextTable&)>)>
       with_context;
+  absl::FunctionRef<std::shared_ptr<const ProposalWeights>(const ContextTable&)>
+      context_weights;
   NeighbourSearch context_search;
 };
 

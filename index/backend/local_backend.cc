@@ -28,6 +28,7 @@ struct LocalBackend::Prefilter {
   std::vector<uint64_t> docs;
   uint64_t cut = 0;  // documents < cut were in the table or deleted
   Normalisers scale;
+  uint64_t build = 0;  // which build (ProposalWeights::source_build)
 };
 
 // Reads under mu_ held shared by Read().
@@ -53,6 +54,44 @@ class LocalBackend::View final : public BackendView {
   absl::StatusOr<std::optional<std::vector<size_t>>> Propose(
       const float* query, size_t count,
       int checks) const override ABSL_NO_THREAD_SAFETY_ANALYSIS {
+    return ProposeWith(query, count, checks, nullptr);
+  }
+  uint64_t source_build() const override ABSL_NO_THREAD_SAFETY_ANALYSIS {
+    return b_.prefilter_ ? b_.prefilter_->build : 0;
+  }
+  ProposalWeights MakeProposalWeights(absl::FunctionRef<float(size_t)> weight,
+                                      float absent) const override
+      ABSL_NO_THREAD_SAFETY_ANALYSIS {
+    const std::shared_ptr<const Prefilter>& pf = b_.prefilter_;
+    if (pf == nullptr) return {};
+    ProposalWeights w{pf->build, std::vector<float>(pf->docs.size(), absent)};
+    for (size_t p = 0; p < pf->docs.size(); ++p) {
+      if (std::optional<size_t> row = b_.table_.FindDoc(pf->docs[p])) {
+        w.by_point[p] = weight(*row);
+      }
+    }
+    return w;
+  }
+  absl::StatusOr<std::optional<std::vector<size_t>>> ProposeWeighted(
+      const float* query, size_t count, int checks,
+      const ProposalWeights& weights) const override
+      ABSL_NO_THREAD_SAFETY_ANALYSIS {
+    const bool current = b_.prefilter_ != nullptr &&
+                         weights.source_build == b_.prefilter_->build;
+    return ProposeWith(query, count, checks, current ? &weights : nullptr);
+  }
+  bool keyed() const override ABSL_NO_THREAD_SAFETY_ANALYSIS {
+    return b_.group_ != nullptr;
+  }
+  const float* key(size_t row) const override ABSL_NO_THREAD_SAFETY_ANALYSIS {
+    return b_.table_.key(row);
+  }
+
+ private:
+  // Propose(), weighted by `weights` (of the current source) unless null.
+  absl::StatusOr<std::optional<std::vector<size_t>>> ProposeWith(
+      const float* query, size_t count, int checks,
+      const ProposalWeights* weights) const ABSL_NO_THREAD_SAFETY_ANALYSIS {
     const std::shared_ptr<const Prefilter>& pf = b_.prefilter_;
     const RowTable& table = b_.table_;
     if (pf == nullptr || table.size() < b_.options_.prefilter_min_items) {
@@ -65,10 +104,11 @@ class LocalBackend::View final : public BackendView {
       query = key.data();
     }
     std::vector<uint32_t> points;
-    if (absl::Status s = pf->source->Propose(query, count, checks, &points);
-        !s.ok()) {
-      return s;
-    }
+    absl::Status s = weights != nullptr
+                         ? pf->source->ProposeWeighted(
+                               query, count, checks, weights->by_point, &points)
+                         : pf->source->Propose(query, count, checks, &points);
+    if (!s.ok()) return s;
     std::vector<size_t> candidates;
     candidates.reserve(points.size() + b_.pending_.size());
     for (uint32_t p : points) {
@@ -83,14 +123,7 @@ class LocalBackend::View final : public BackendView {
     }
     return candidates;
   }
-  bool keyed() const override ABSL_NO_THREAD_SAFETY_ANALYSIS {
-    return b_.group_ != nullptr;
-  }
-  const float* key(size_t row) const override ABSL_NO_THREAD_SAFETY_ANALYSIS {
-    return b_.table_.key(row);
-  }
 
- private:
   const LocalBackend& b_;
 };
 
@@ -317,6 +350,7 @@ void LocalBackend::Rebuild() {
     return;
   }
   pf->source = *std::move(source);
+  pf->build = builds_ + 1;
   const uint64_t cut = pf->cut;
   prefilter_ = std::move(pf);
   prefilter_dead_ = building_dead_;

@@ -36,6 +36,13 @@
 
 namespace radish::index {
 
+// Weights for a weighted proposal (BackendView::ProposeWeighted), one for
+// each point of one build of the backend's candidate source.
+struct ProposalWeights {
+  uint64_t source_build = 0;  // 0: none (proposals are plain)
+  std::vector<float> by_point;
+};
+
 // A consistent view of the backend's rows, valid only inside Read().
 class BackendView {
  public:
@@ -59,6 +66,24 @@ class BackendView {
   // key space: then one Propose() of a query serves all its poses, and
   // key(row) is valid. False by default: Propose() compares raw rows.
   virtual bool keyed() const { return false; }
+  // Which build of the candidate source this view proposes with; 0: none,
+  // or one that cannot weigh.
+  virtual uint64_t source_build() const { return 0; }
+  // Weights for the current source's points: weight(row) for each point
+  // whose item is still in rows(), `absent` for the others. Empty (build 0)
+  // without a source.
+  virtual ProposalWeights MakeProposalWeights(
+      absl::FunctionRef<float(size_t row)> /*weight*/, float /*absent*/) const {
+    return {};
+  }
+  // Propose() with the distance to each indexed item multiplied by its
+  // weight, when `weights` were made for the current source (Propose()
+  // otherwise); items not indexed yet are added as Propose() adds them.
+  virtual absl::StatusOr<std::optional<std::vector<size_t>>> ProposeWeighted(
+      const float* query, size_t count, int checks,
+      const ProposalWeights& /*weights*/) const {
+    return Propose(query, count, checks);
+  }
   virtual const float* key(size_t /*row*/) const { return nullptr; }
 };
 

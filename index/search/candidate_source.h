@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "absl/status/status.h"
+#include "absl/types/span.h"
 
 namespace radish::index {
 
@@ -32,6 +33,16 @@ class CandidateSource {
   // in the source's space). `checks` > 0 overrides the built-in effort.
   virtual absl::Status Propose(const float* query, size_t count, int checks,
                                std::vector<uint32_t>* out) const = 0;
+  // Propose() with each point's distance multiplied by weights[p] (one a
+  // point, all positive), so points with small weights come from further
+  // out: contextual ranking divides distances by a per-item scale. A source
+  // that cannot weigh its search proposes as Propose() does.
+  virtual absl::Status ProposeWeighted(const float* query, size_t count,
+                                       int checks,
+                                       absl::Span<const float> /*weights*/,
+                                       std::vector<uint32_t>* out) const {
+    return Propose(query, count, checks, out);
+  }
 };
 
 }  // namespace radish::index

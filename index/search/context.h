@@ -56,6 +56,9 @@ struct ContextTable {
   ContextKey key;
   Normalisers m;
   uint64_t generation = 0;  // the Index's last write it reflects
+  // Which whole computation made it, counted from 1 by the ContextCache that
+  // published it (0: never published); single writes applied since keep it.
+  uint64_t serial = 0;
   absl::flat_hash_map<std::string, Neighbourhood> by_id;
 };
 

@@ -37,6 +37,7 @@ void ContextCache::Publish(std::shared_ptr<ContextTable> table) {
         table_->generation > table->generation) {
       return;
     }
+    table->serial = ++published_;
     table_ = std::move(table);
   }
   MutexLock b(&bg_mu_);
@@ -159,8 +160,11 @@ void ContextCache::Step(std::optional<ContextKey> recompute) {
     const auto start = std::chrono::steady_clock::now();
     absl::StatusOr<ContextTable> table = hooks_.compute_all(*recompute, stop_);
     if (!table.ok()) return;
-    Publish(std::make_shared<ContextTable>(*std::move(table)));
+    auto computed = std::make_shared<ContextTable>(*std::move(table));
+    Publish(computed);
     CountRecomputation(start);
+    // Only this thread changes a published table, so it reads it unlocked.
+    if (hooks_.published && computed->serial != 0) hooks_.published(*computed);
     return;
   }
   std::shared_ptr<ContextTable> table;

@@ -80,6 +80,10 @@ class ContextCache {
     std::function<absl::StatusOr<ContextChanges>(const ContextTable& table,
                                                  const ContextWrite& write)>
         apply;
+    // Called on the background thread with each table it computed whole,
+    // once published (what searches will want from it can be made then);
+    // may be empty.
+    std::function<void(const ContextTable& table)> published;
   };
 
   // background: refresh large sets on a thread of its own (false: inside
@@ -138,6 +142,7 @@ class ContextCache {
   // bg_mu_.
   mutable Mutex mu_;
   std::shared_ptr<ContextTable> table_ ABSL_GUARDED_BY(mu_);
+  uint64_t published_ ABSL_GUARDED_BY(mu_) = 0;  // tables so far (serial)
 
   mutable Mutex bg_mu_;
   CondVar bg_cv_;

@@ -1,6 +1,7 @@
 #include "index/search/flann_prefilter.h"
 
 #include <exception>
+#include <memory>
 #include <random>
 #include <utility>
 #include <vector>
@@ -90,6 +91,29 @@ class RowPointerIndex final : public Base<WeightedL1> {
   }
 };
 
+// The result set a weighted search fills: FLANN's own (as knnSearch picks
+// it) holding each point at its distance times the point's weight. Only the
+// points are weighed: the walk down the tree stays the plain one, which
+// finds the query's region; weighing the pivots by their own weights led it
+// astray (recall@10 of the contextual ranking 0.943 against 0.997 at 100k,
+// docs/performance.md).
+template <typename Inner>
+class WeightedResultSet final : public flann::ResultSet<float> {
+ public:
+  WeightedResultSet(size_t count, absl::Span<const float> weights)
+      : inner_(count), weights_(weights) {}
+  bool full() const override { return inner_.full(); }
+  void addPoint(float dist, size_t index) override {
+    inner_.addPoint(dist * weights_[index], index);
+  }
+  float worstDist() const override { return inner_.worstDist(); }
+  Inner& inner() { return inner_; }
+
+ private:
+  Inner inner_;
+  absl::Span<const float> weights_;
+};
+
 }  // namespace
 
 struct FlannPrefilter::Impl {
@@ -153,6 +177,52 @@ size_t FlannPrefilter::memory_bytes() const {
   if (impl_->index != nullptr) flann_bytes = impl_->index->usedMemory();
   return flann_bytes + rows_.n * sizeof(float*) +
          rows_.chunks.capacity() * sizeof(rows_.chunks[0]);
+}
+
+absl::Status FlannPrefilter::ProposeWeighted(const float* query, size_t count,
+                                             int checks,
+                                             absl::Span<const float> weights,
+                                             std::vector<uint32_t>* out) const {
+  if (weights.size() != rows_.n) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("a weighted proposal needs one weight a point (", rows_.n,
+                     "); got ", weights.size()));
+  }
+  // The other kinds prune by the result set's worst distance, which would
+  // mix weighted and plain distances.
+  if (spec_.kind != PrefilterSpec::Kind::kFlannHc) {
+    return Propose(query, count, checks, out);
+  }
+  out->clear();
+  count = std::min(count, rows_.n);
+  if (count == 0) return absl::OkStatus();
+  flann::SearchParams sp(checks > 0 ? checks : spec_.checks);
+  sp.cores = 1;
+  // Sized as knnSearch sizes its own: a sorted array up to 250, a heap
+  // past that.
+  auto run = [&](auto& set) -> absl::Status {
+    try {
+      impl_->index->findNeighbors(set, query, sp);
+    } catch (const std::exception& e) {
+      return absl::InternalError(
+          absl::StrCat("FLANN search failed: ", e.what()));
+    }
+    const size_t n = std::min(set.inner().size(), count);
+    std::vector<size_t> indices(n);
+    std::vector<float> dists(n);
+    set.inner().copy(indices.data(), dists.data(), n, /*sorted=*/true);
+    out->reserve(n);
+    for (size_t i : indices) {
+      if (i < rows_.n) out->push_back(static_cast<uint32_t>(i));
+    }
+    return absl::OkStatus();
+  };
+  if (count > KNN_HEAP_THRESHOLD) {
+    WeightedResultSet<flann::KNNResultSet2<float>> set(count, weights);
+    return run(set);
+  }
+  WeightedResultSet<flann::KNNSimpleResultSet<float>> set(count, weights);
+  return run(set);
 }
 
 absl::Status FlannPrefilter::Propose(const float* query, size_t count,

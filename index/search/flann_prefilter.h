@@ -68,6 +68,12 @@ class FlannPrefilter final : public CandidateSource {
   size_t memory_bytes() const override;
   absl::Status Propose(const float* query, size_t count, int checks,
                        std::vector<uint32_t>* out) const override;
+  // Hierarchical clustering walks its trees as Propose() does and keeps the
+  // points it checks by weighted distance; other kinds propose as
+  // Propose().
+  absl::Status ProposeWeighted(const float* query, size_t count, int checks,
+                               absl::Span<const float> weights,
+                               std::vector<uint32_t>* out) const override;
 
  private:
   struct Impl;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <thread>
 
 #include "gtest/gtest.h"
@@ -274,6 +275,70 @@ TEST(ContextSearchTest, WithThePrefilterFindsTheExactTopResults) {
     }
   }
   EXPECT_GE(static_cast<double>(hits) / total, 0.9);
+}
+
+// Contextual ranking proposes in its own order (index/context_weights.h):
+// sparse neighbourhoods lift items from far down the plain order, beyond
+// what plain proposals hold. Here the pre-filter proposes 20 items
+// (candidate_factor 1 of k + context_k), and the exact contextual top 10
+// holds many items from beyond the plain top 40.
+TEST(ContextSearchTest, ProposalsReachItemsLiftedFromDeepInThePlainOrder) {
+  // Dense and sparse items around the same centres.
+  DescriptorGenerator dense(31, /*clusters=*/10, 0.02f);
+  DescriptorGenerator sparse(31, /*clusters=*/10, 0.12f);
+  std::vector<DescriptorRecord> items;
+  for (size_t i = 0; i < 3000; ++i) {
+    items.push_back(i % 5 == 0 ? sparse.Record(i) : dense.Record(i));
+  }
+  auto index = Index::Create(NewMemoryStore(), TestOptions(1000));
+  ASSERT_TRUE(index.ok());
+  ASSERT_TRUE((*index)->Upsert(items).ok());
+  IndexTesting::WaitForPrefilter(**index);
+  ASSERT_GT((*index)->Stats().backend.prefilter_items, 0u);
+  size_t lifted = 0, lifted_found = 0, hits = 0, total = 0;
+  // |approximate / exact - 1| of the scores of the results found: the query's
+  // radius comes from a search of its own (ranker.cc).
+  std::vector<double> score_error;
+  for (size_t i = 0; i < items.size(); i += 60) {
+    SearchOptions plain;
+    plain.k = 40;
+    plain.exact = true;
+    plain.weight_local = 0.8;
+    auto plain_top = (*index)->SearchById(items[i].id, plain);
+    SearchOptions o;
+    o.k = 10;
+    o.context_k = 10;
+    o.weight_local = 0.8;
+    o.candidate_factor = 1;
+    auto approx = (*index)->SearchById(items[i].id, o);
+    o.exact = true;
+    auto exact = (*index)->SearchById(items[i].id, o);
+    ASSERT_TRUE(plain_top.ok() && approx.ok() && exact.ok());
+    for (const SearchResult& e : *exact) {
+      const bool deep =
+          std::none_of(plain_top->begin(), plain_top->end(),
+                       [&](const SearchResult& p) { return p.id == e.id; });
+      bool found = false;
+      for (const SearchResult& a : *approx) {
+        if (a.id != e.id) continue;
+        found = true;
+        score_error.push_back(std::abs(a.d / e.d - 1));
+      }
+      ++total;
+      hits += found;
+      lifted += deep;
+      lifted_found += deep && found;
+    }
+  }
+  // The set lifts items from deep in the plain order, and they are found.
+  ASSERT_GT(lifted, total / 10);
+  EXPECT_GE(static_cast<double>(lifted_found) / lifted, 0.8)
+      << lifted_found << " of " << lifted;
+  EXPECT_GE(static_cast<double>(hits) / total, 0.8);
+  ASSERT_FALSE(score_error.empty());
+  std::sort(score_error.begin(), score_error.end());
+  EXPECT_LT(score_error[score_error.size() / 2], 0.01);
+  EXPECT_LT(score_error.back(), 0.05);
 }
 
 TEST(ContextSearchTest, LargeSetsRefreshInTheBackground) {

@@ -1,7 +1,10 @@
 // The FLANN pre-filter over shared raw rows in the weighted L1 space.
 #include "index/search/flann_prefilter.h"
 
+#include <algorithm>
 #include <random>
+#include <utility>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "gtest/gtest.h"
@@ -97,6 +100,113 @@ TEST(FlannPrefilter, HierarchicalBuildsAreRepeatableForASeed) {
     // And the seed is what chooses the tree.
     EXPECT_NE(proposals(spec + ",seed=4"), first) << spec;
   }
+}
+
+// A table of n generated rows and queries near them.
+struct WeightedFixture {
+  explicit WeightedFixture(size_t n) : table(kG + kL) {
+    testing::DescriptorGenerator gen(13, 20, 0.05f);
+    for (size_t i = 0; i < n; ++i) {
+      table.Append(absl::StrCat(i), i, testing::RowOf(gen.Next()).data());
+    }
+    for (int i = 0; i < 20; ++i) queries.push_back(testing::RowOf(gen.Next()));
+    distance.g_size = kG;
+    distance.w_g = 1.0f / kG;
+    distance.w_l = 4.0f / kL;
+  }
+  std::unique_ptr<CandidateSource> Build(const std::string& spec) {
+    auto source =
+        BuildCandidateSource(*ParsePrefilterSpec(spec), table.Freeze(), kG,
+                             distance.w_g, distance.w_l);
+    EXPECT_TRUE(source.ok()) << source.status();
+    return source.ok() ? *std::move(source) : nullptr;
+  }
+  RowTable table;
+  std::vector<std::vector<float>> queries;
+  WeightedL1 distance;
+};
+
+TEST(FlannPrefilter, UnitWeightsProposeThePlainCandidates) {
+  WeightedFixture f(3000);
+  const std::vector<float> ones(3000, 1.0f);
+  for (const char* spec :
+       {"flann-hc:branching=16,trees=2,leaf=50,checks=64",
+        "flann-kdtree:trees=2,checks=64",
+        "flann-kmeans:branching=16,iterations=3,checks=64"}) {
+    std::unique_ptr<CandidateSource> source = f.Build(spec);
+    ASSERT_NE(source, nullptr);
+    for (const std::vector<float>& q : f.queries) {
+      std::vector<uint32_t> plain, weighted;
+      ASSERT_TRUE(source->Propose(q.data(), 20, 0, &plain).ok());
+      ASSERT_TRUE(
+          source->ProposeWeighted(q.data(), 20, 0, ones, &weighted).ok());
+      EXPECT_EQ(weighted, plain) << spec;
+    }
+  }
+}
+
+// With checks past the set's size every point is scored, so the proposals
+// are the exact weighted nearest: pivots and leaves weighed alike.
+TEST(FlannPrefilter, WeightedProposalsAreTheWeightedNearest) {
+  constexpr size_t kN = 2500;
+  WeightedFixture f(kN);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(0.2f, 5.0f);
+  std::vector<float> weights(kN);
+  for (float& w : weights) w = u(rng);
+  std::unique_ptr<CandidateSource> source =
+      f.Build("flann-hc:branching=16,trees=2,leaf=50,checks=64");
+  ASSERT_NE(source, nullptr);
+  std::vector<float> scratch(kG + kL);
+  size_t differ_from_plain = 0;
+  for (const std::vector<float>& q : f.queries) {
+    std::vector<std::pair<float, uint32_t>> all;
+    for (uint32_t p = 0; p < kN; ++p) {
+      all.emplace_back(weights[p] * f.distance(f.table.row(p, scratch.data()),
+                                               q.data(), kG + kL),
+                       p);
+    }
+    std::partial_sort(all.begin(), all.begin() + 10, all.end());
+    std::vector<uint32_t> want;
+    for (size_t i = 0; i < 10; ++i) want.push_back(all[i].second);
+    std::vector<uint32_t> got, plain;
+    ASSERT_TRUE(
+        source->ProposeWeighted(q.data(), 10, 4 * kN, weights, &got).ok());
+    ASSERT_TRUE(source->Propose(q.data(), 10, 4 * kN, &plain).ok());
+    EXPECT_EQ(got, want);
+    differ_from_plain += got != plain;
+  }
+  // The weights matter: most weighted proposals are not the plain ones.
+  EXPECT_GT(differ_from_plain, f.queries.size() / 2);
+  // And a search of few checks follows them: its proposals are nearer by
+  // the weighted distance than the plain search's.
+  double weighted_sum = 0, plain_sum = 0;
+  for (const std::vector<float>& q : f.queries) {
+    std::vector<uint32_t> got, plain;
+    ASSERT_TRUE(source->ProposeWeighted(q.data(), 10, 64, weights, &got).ok());
+    ASSERT_TRUE(source->Propose(q.data(), 10, 64, &plain).ok());
+    for (uint32_t p : got) {
+      weighted_sum += weights[p] * f.distance(f.table.row(p, scratch.data()),
+                                              q.data(), kG + kL);
+    }
+    for (uint32_t p : plain) {
+      plain_sum += weights[p] * f.distance(f.table.row(p, scratch.data()),
+                                           q.data(), kG + kL);
+    }
+  }
+  EXPECT_LT(weighted_sum, plain_sum);
+}
+
+TEST(FlannPrefilter, WeightsOfTheWrongCountAreRefused) {
+  WeightedFixture f(2100);
+  std::unique_ptr<CandidateSource> source =
+      f.Build("flann-hc:branching=16,trees=2,leaf=50,checks=64");
+  ASSERT_NE(source, nullptr);
+  std::vector<uint32_t> out{7};
+  const absl::Status s = source->ProposeWeighted(
+      f.queries[0].data(), 10, 0, std::vector<float>(2099, 1.0f), &out);
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("2100"), std::string::npos) << s;
 }
 
 }  // namespace
