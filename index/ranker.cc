@@ -12,23 +12,37 @@ namespace radish::index {
 namespace {
 
 // The union of every row's proposal of `count` items (duplicates kept),
-// weighted by `weights` unless null; nullopt when the backend has no
-// candidate source, so everything is scanned.
+// weighted by `weights` unless null, and with `plain_out`, the union of each
+// weighted search's `plain_count` plain nearest; nullopt when the backend
+// has no candidate source, so everything is scanned.
 absl::StatusOr<std::optional<std::vector<size_t>>> ProposeForRows(
     const BackendView& view, absl::Span<const float* const> rows, size_t count,
-    int checks, const ProposalWeights* weights) {
+    int checks, const ProposalWeights* weights, size_t plain_count = 0,
+    std::vector<size_t>* plain_out = nullptr) {
   std::optional<std::vector<size_t>> candidates;
+  auto append = [](std::vector<size_t>& to, const std::vector<size_t>& from) {
+    to.insert(to.end(), from.begin(), from.end());
+  };
   for (const float* q : rows) {
-    absl::StatusOr<std::optional<std::vector<size_t>>> proposed =
-        weights != nullptr ? view.ProposeWeighted(q, count, checks, *weights)
-                           : view.Propose(q, count, checks);
-    if (!proposed.ok()) return proposed.status();
-    if (!proposed->has_value()) return std::nullopt;
-    if (!candidates) {
-      candidates = **std::move(proposed);
+    std::optional<std::vector<size_t>> proposed;
+    if (weights != nullptr) {
+      absl::StatusOr<std::optional<WeightedProposals>> both =
+          view.ProposeWeighted(q, count, checks, *weights, plain_count);
+      if (!both.ok()) return both.status();
+      if (!both->has_value()) return std::nullopt;
+      if (plain_out != nullptr) append(*plain_out, (*both)->plain);
+      proposed = std::move((*both)->weighted);
     } else {
-      candidates->insert(candidates->end(), (*proposed)->begin(),
-                         (*proposed)->end());
+      absl::StatusOr<std::optional<std::vector<size_t>>> plain =
+          view.Propose(q, count, checks);
+      if (!plain.ok()) return plain.status();
+      if (!plain->has_value()) return std::nullopt;
+      proposed = **std::move(plain);
+    }
+    if (!candidates) {
+      candidates = *std::move(proposed);
+    } else {
+      append(*candidates, *proposed);
     }
   }
   return candidates;
@@ -39,9 +53,10 @@ absl::StatusOr<std::optional<std::vector<size_t>>> ProposeForRows(
 absl::StatusOr<std::optional<std::vector<size_t>>> ProposeFor(
     const BackendView& view, const PosedQuery& posed,
     absl::Span<const float* const> query_rows, size_t count, int checks,
-    const ProposalWeights* weights = nullptr) {
+    const ProposalWeights* weights = nullptr, size_t plain_count = 0,
+    std::vector<size_t>* plain_out = nullptr) {
   return ProposeForRows(view, view.keyed() ? query_rows : posed.poses(), count,
-                        checks, weights);
+                        checks, weights, plain_count, plain_out);
 }
 
 // Candidates as PosesTopK takes them: null for every row.
@@ -144,13 +159,17 @@ struct RankJob {
   // The pre-filter's candidates for the hybrid component unless `exact`,
   // with `checks` (0: the source's own), weighted by `weights` unless null;
   // nullopt: every row. Not restricted to `allowed`.
+  // With weights and `plain_out`, the same searches' `plain_count` plain
+  // nearest too.
   absl::StatusOr<std::optional<std::vector<size_t>>> AllCandidates(
       const PosedQuery& posed, size_t count, int checks,
-      const ProposalWeights* weights = nullptr) const {
+      const ProposalWeights* weights = nullptr, size_t plain_count = 0,
+      std::vector<size_t>* plain_out = nullptr) const {
     if (options.exact || options.component != Component::kHybrid) {
       return std::nullopt;
     }
-    return ProposeFor(in.view, posed, query.rows, count, checks, weights);
+    return ProposeFor(in.view, posed, query.rows, count, checks, weights,
+                      plain_count, plain_out);
   }
   // k * candidate_factor; contextual ranking proposes for k + context_k
   // instead: the query's own radius needs its context_k nearest, and
@@ -167,10 +186,14 @@ struct RankJob {
   // filter; a set no larger than that many proposals (so cheaper to scan
   // than to propose for), or a proposal with fewer than k matches, is
   // ranked whole.
+  // Unfiltered, with weights and `plain_out`: also the same searches'
+  // `plain_count` plain nearest (AllCandidates).
   absl::StatusOr<std::optional<std::vector<size_t>>> Candidates(
-      const PosedQuery& posed, const ProposalWeights* weights = nullptr) const {
+      const PosedQuery& posed, const ProposalWeights* weights = nullptr,
+      size_t plain_count = 0, std::vector<size_t>* plain_out = nullptr) const {
     if (!filtered()) {
-      return AllCandidates(posed, CandidateCount(), options.checks, weights);
+      return AllCandidates(posed, CandidateCount(), options.checks, weights,
+                           plain_count, plain_out);
     }
     if (RankedWhole()) return Allowed();
     absl::StatusOr<std::optional<std::vector<size_t>>> proposed =
@@ -254,18 +277,29 @@ absl::StatusOr<std::vector<SearchResult>> RankContextual(const RankJob& job) {
       job.in.with_context(key, job.params.m, [&](const ContextTable& radii) {
         const std::shared_ptr<const ProposalWeights> weights =
             job.in.context_weights(radii);
+        // Without a filter, the weighted search's plain nearest give the
+        // query's radius; with one, or without weights, a search as a
+        // stored item's radius has (the query's neighbourhood is the whole
+        // set's, filter or not).
+        const size_t near_count =
+            (key.k + 1) * static_cast<size_t>(near_search.candidate_factor);
+        const bool near_from_candidates = weights != nullptr && !job.filtered();
+        std::vector<size_t> near_rows;
         absl::StatusOr<std::optional<std::vector<size_t>>> candidates =
-            job.Candidates(posed, weights.get());
+            job.Candidates(posed, weights.get(),
+                           near_from_candidates ? near_count : 0,
+                           near_from_candidates ? &near_rows : nullptr);
         if (!candidates.ok()) {
           failed = candidates.status();
           return;
         }
-        // The query's neighbourhood is the whole set's, filter or not.
         absl::StatusOr<std::optional<std::vector<size_t>>> neighbours =
-            job.AllCandidates(
-                posed,
-                (key.k + 1) * static_cast<size_t>(near_search.candidate_factor),
-                near_search.checks);
+            std::optional<std::vector<size_t>>();
+        if (near_from_candidates) {
+          if (candidates->has_value()) neighbours = std::move(near_rows);
+        } else {
+          neighbours = job.AllCandidates(posed, near_count, near_search.checks);
+        }
         if (!neighbours.ok()) {
           failed = neighbours.status();
           return;

@@ -54,7 +54,16 @@ class LocalBackend::View final : public BackendView {
   absl::StatusOr<std::optional<std::vector<size_t>>> Propose(
       const float* query, size_t count,
       int checks) const override ABSL_NO_THREAD_SAFETY_ANALYSIS {
-    return ProposeWith(query, count, checks, nullptr);
+    std::optional<std::vector<size_t>> out;
+    absl::Status s =
+        Search(query, [&](const CandidateSource& source, const float* q) {
+          std::vector<uint32_t> points;
+          absl::Status st = source.Propose(q, count, checks, &points);
+          if (st.ok()) out = RowsOf(points);
+          return st;
+        });
+    if (!s.ok()) return s;
+    return out;
   }
   uint64_t source_build() const override ABSL_NO_THREAD_SAFETY_ANALYSIS {
     return b_.prefilter_ ? b_.prefilter_->build : 0;
@@ -72,13 +81,26 @@ class LocalBackend::View final : public BackendView {
     }
     return w;
   }
-  absl::StatusOr<std::optional<std::vector<size_t>>> ProposeWeighted(
+  absl::StatusOr<std::optional<WeightedProposals>> ProposeWeighted(
       const float* query, size_t count, int checks,
-      const ProposalWeights& weights) const override
-      ABSL_NO_THREAD_SAFETY_ANALYSIS {
-    const bool current = b_.prefilter_ != nullptr &&
-                         weights.source_build == b_.prefilter_->build;
-    return ProposeWith(query, count, checks, current ? &weights : nullptr);
+      const ProposalWeights& weights,
+      size_t plain_count) const override ABSL_NO_THREAD_SAFETY_ANALYSIS {
+    const std::shared_ptr<const Prefilter>& pf = b_.prefilter_;
+    if (pf == nullptr || weights.source_build != pf->build) {
+      return BackendView::ProposeWeighted(query, count, checks, weights,
+                                          plain_count);
+    }
+    std::optional<WeightedProposals> out;
+    absl::Status s =
+        Search(query, [&](const CandidateSource& source, const float* q) {
+          std::vector<uint32_t> points, plain;
+          absl::Status st = source.ProposeWeighted(
+              q, count, checks, weights.by_point, plain_count, &points, &plain);
+          if (st.ok()) out = WeightedProposals{RowsOf(points), RowsOf(plain)};
+          return st;
+        });
+    if (!s.ok()) return s;
+    return out;
   }
   bool keyed() const override ABSL_NO_THREAD_SAFETY_ANALYSIS {
     return b_.group_ != nullptr;
@@ -88,14 +110,16 @@ class LocalBackend::View final : public BackendView {
   }
 
  private:
-  // Propose(), weighted by `weights` (of the current source) unless null.
-  absl::StatusOr<std::optional<std::vector<size_t>>> ProposeWith(
-      const float* query, size_t count, int checks,
-      const ProposalWeights* weights) const ABSL_NO_THREAD_SAFETY_ANALYSIS {
+  // Runs `propose` with the current source and `query` as the source
+  // takes it (its key under a pose group); nothing (the caller keeps no
+  // proposal) without a source or below the pre-filter's minimum.
+  absl::Status Search(
+      const float* query,
+      absl::FunctionRef<absl::Status(const CandidateSource&, const float*)>
+          propose) const ABSL_NO_THREAD_SAFETY_ANALYSIS {
     const std::shared_ptr<const Prefilter>& pf = b_.prefilter_;
-    const RowTable& table = b_.table_;
-    if (pf == nullptr || table.size() < b_.options_.prefilter_min_items) {
-      return std::nullopt;
+    if (pf == nullptr || b_.table_.size() < b_.options_.prefilter_min_items) {
+      return absl::OkStatus();
     }
     std::vector<float> key;
     if (b_.group_ != nullptr) {
@@ -103,16 +127,18 @@ class LocalBackend::View final : public BackendView {
       b_.group_->Key(query, key.data());
       query = key.data();
     }
-    std::vector<uint32_t> points;
-    absl::Status s = weights != nullptr
-                         ? pf->source->ProposeWeighted(
-                               query, count, checks, weights->by_point, &points)
-                         : pf->source->Propose(query, count, checks, &points);
-    if (!s.ok()) return s;
+    return propose(*pf->source, query);
+  }
+  // The rows of the current source's `points` that are still stored, and
+  // every item written since its build.
+  std::vector<size_t> RowsOf(const std::vector<uint32_t>& points) const
+      ABSL_NO_THREAD_SAFETY_ANALYSIS {
+    const Prefilter& pf = *b_.prefilter_;
+    const RowTable& table = b_.table_;
     std::vector<size_t> candidates;
     candidates.reserve(points.size() + b_.pending_.size());
     for (uint32_t p : points) {
-      if (std::optional<size_t> row = table.FindDoc(pf->docs[p])) {
+      if (std::optional<size_t> row = table.FindDoc(pf.docs[p])) {
         candidates.push_back(*row);
       }
     }

@@ -19,6 +19,7 @@
 #ifndef RADISH_INDEX_BACKEND_VECTOR_BACKEND_H_
 #define RADISH_INDEX_BACKEND_VECTOR_BACKEND_H_
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -41,6 +42,14 @@ namespace radish::index {
 struct ProposalWeights {
   uint64_t source_build = 0;  // 0: none (proposals are plain)
   std::vector<float> by_point;
+};
+
+// What a weighted proposal gives: row numbers by weighted distance, and
+// those nearest by the plain distance among the items the same search
+// checked (each with the items not indexed yet, as Propose() adds them).
+struct WeightedProposals {
+  std::vector<size_t> weighted;
+  std::vector<size_t> plain;
 };
 
 // A consistent view of the backend's rows, valid only inside Read().
@@ -76,13 +85,18 @@ class BackendView {
       absl::FunctionRef<float(size_t row)> /*weight*/, float /*absent*/) const {
     return {};
   }
-  // Propose() with the distance to each indexed item multiplied by its
-  // weight, when `weights` were made for the current source (Propose()
-  // otherwise); items not indexed yet are added as Propose() adds them.
-  virtual absl::StatusOr<std::optional<std::vector<size_t>>> ProposeWeighted(
+  // Propose() of `count` with the distance to each indexed item multiplied
+  // by its weight, and the `plain_count` nearest by plain distance from the
+  // same search, when `weights` were made for the current source; else one
+  // plain Propose() of the larger count for both.
+  virtual absl::StatusOr<std::optional<WeightedProposals>> ProposeWeighted(
       const float* query, size_t count, int checks,
-      const ProposalWeights& /*weights*/) const {
-    return Propose(query, count, checks);
+      const ProposalWeights& /*weights*/, size_t plain_count) const {
+    absl::StatusOr<std::optional<std::vector<size_t>>> p =
+        Propose(query, std::max(count, plain_count), checks);
+    if (!p.ok()) return p.status();
+    if (!p->has_value()) return std::nullopt;
+    return WeightedProposals{**p, **p};
   }
   virtual const float* key(size_t /*row*/) const { return nullptr; }
 };

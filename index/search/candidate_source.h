@@ -12,6 +12,7 @@
 #ifndef RADISH_INDEX_SEARCH_CANDIDATE_SOURCE_H_
 #define RADISH_INDEX_SEARCH_CANDIDATE_SOURCE_H_
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -35,13 +36,22 @@ class CandidateSource {
                                std::vector<uint32_t>* out) const = 0;
   // Propose() with each point's distance multiplied by weights[p] (one a
   // point, all positive), so points with small weights come from further
-  // out: contextual ranking divides distances by a per-item scale. A source
-  // that cannot weigh its search proposes as Propose() does.
+  // out: contextual ranking divides distances by a per-item scale. With
+  // `plain_out`, also the `plain_count` points nearest by the plain distance
+  // among those the same search checks (the contextual ranking's query
+  // radius needs them; one search serves both). A source that cannot weigh
+  // its search gives one plain proposal of the larger count for both.
   virtual absl::Status ProposeWeighted(const float* query, size_t count,
                                        int checks,
                                        absl::Span<const float> /*weights*/,
-                                       std::vector<uint32_t>* out) const {
-    return Propose(query, count, checks, out);
+                                       size_t plain_count,
+                                       std::vector<uint32_t>* out,
+                                       std::vector<uint32_t>* plain_out) const {
+    const size_t n =
+        plain_out != nullptr ? std::max(count, plain_count) : count;
+    absl::Status s = Propose(query, n, checks, out);
+    if (s.ok() && plain_out != nullptr) *plain_out = *out;
+    return s;
   }
 };
 

@@ -2,6 +2,7 @@
 
 #include <exception>
 #include <memory>
+#include <optional>
 #include <random>
 #include <utility>
 #include <vector>
@@ -100,19 +101,42 @@ class RowPointerIndex final : public Base<WeightedL1> {
 template <typename Inner>
 class WeightedResultSet final : public flann::ResultSet<float> {
  public:
-  WeightedResultSet(size_t count, absl::Span<const float> weights)
-      : inner_(count), weights_(weights) {}
-  bool full() const override { return inner_.full(); }
+  // `plain_count` > 0 also keeps that many points by their plain distance.
+  WeightedResultSet(size_t count, absl::Span<const float> weights,
+                    size_t plain_count)
+      : inner_(count), weights_(weights) {
+    if (plain_count > 0) plain_.emplace(plain_count);
+  }
+  bool full() const override {
+    return inner_.full() && (!plain_ || plain_->full());
+  }
   void addPoint(float dist, size_t index) override {
     inner_.addPoint(dist * weights_[index], index);
+    if (plain_) plain_->addPoint(dist, index);
   }
   float worstDist() const override { return inner_.worstDist(); }
   Inner& inner() { return inner_; }
+  std::optional<flann::KNNSimpleResultSet<float>>& plain() { return plain_; }
 
  private:
   Inner inner_;
   absl::Span<const float> weights_;
+  std::optional<flann::KNNSimpleResultSet<float>> plain_;
 };
+
+// The points of a FLANN result set, nearest first.
+template <typename Set>
+void PointsOf(Set& set, size_t n_points, std::vector<uint32_t>* out) {
+  const size_t n = set.size();
+  std::vector<size_t> indices(n);
+  std::vector<float> dists(n);
+  set.copy(indices.data(), dists.data(), n, /*sorted=*/true);
+  out->clear();
+  out->reserve(n);
+  for (size_t i : indices) {
+    if (i < n_points) out->push_back(static_cast<uint32_t>(i));
+  }
+}
 
 }  // namespace
 
@@ -179,27 +203,29 @@ size_t FlannPrefilter::memory_bytes() const {
          rows_.chunks.capacity() * sizeof(rows_.chunks[0]);
 }
 
-absl::Status FlannPrefilter::ProposeWeighted(const float* query, size_t count,
-                                             int checks,
-                                             absl::Span<const float> weights,
-                                             std::vector<uint32_t>* out) const {
+absl::Status FlannPrefilter::ProposeWeighted(
+    const float* query, size_t count, int checks,
+    absl::Span<const float> weights, size_t plain_count,
+    std::vector<uint32_t>* out, std::vector<uint32_t>* plain_out) const {
   if (weights.size() != rows_.n) {
     return absl::InvalidArgumentError(
         absl::StrCat("a weighted proposal needs one weight a point (", rows_.n,
                      "); got ", weights.size()));
   }
+  if (plain_out == nullptr) plain_count = 0;
   // The other kinds prune by the result set's worst distance, which would
   // mix weighted and plain distances.
   if (spec_.kind != PrefilterSpec::Kind::kFlannHc) {
-    return Propose(query, count, checks, out);
+    return CandidateSource::ProposeWeighted(query, count, checks, weights,
+                                            plain_count, out, plain_out);
   }
   out->clear();
+  if (plain_out != nullptr) plain_out->clear();
   count = std::min(count, rows_.n);
-  if (count == 0) return absl::OkStatus();
+  plain_count = std::min(plain_count, rows_.n);
+  if (count == 0 && plain_count == 0) return absl::OkStatus();
   flann::SearchParams sp(checks > 0 ? checks : spec_.checks);
   sp.cores = 1;
-  // Sized as knnSearch sizes its own: a sorted array up to 250, a heap
-  // past that.
   auto run = [&](auto& set) -> absl::Status {
     try {
       impl_->index->findNeighbors(set, query, sp);
@@ -207,21 +233,19 @@ absl::Status FlannPrefilter::ProposeWeighted(const float* query, size_t count,
       return absl::InternalError(
           absl::StrCat("FLANN search failed: ", e.what()));
     }
-    const size_t n = std::min(set.inner().size(), count);
-    std::vector<size_t> indices(n);
-    std::vector<float> dists(n);
-    set.inner().copy(indices.data(), dists.data(), n, /*sorted=*/true);
-    out->reserve(n);
-    for (size_t i : indices) {
-      if (i < rows_.n) out->push_back(static_cast<uint32_t>(i));
-    }
+    PointsOf(set.inner(), rows_.n, out);
+    if (set.plain()) PointsOf(*set.plain(), rows_.n, plain_out);
     return absl::OkStatus();
   };
+  // Sized as knnSearch sizes its own: a sorted array up to 250, a heap
+  // past that.
   if (count > KNN_HEAP_THRESHOLD) {
-    WeightedResultSet<flann::KNNResultSet2<float>> set(count, weights);
+    WeightedResultSet<flann::KNNResultSet2<float>> set(count, weights,
+                                                       plain_count);
     return run(set);
   }
-  WeightedResultSet<flann::KNNSimpleResultSet<float>> set(count, weights);
+  WeightedResultSet<flann::KNNSimpleResultSet<float>> set(
+      std::max<size_t>(count, 1), weights, plain_count);
   return run(set);
 }
 

@@ -69,11 +69,12 @@ class FlannPrefilter final : public CandidateSource {
   absl::Status Propose(const float* query, size_t count, int checks,
                        std::vector<uint32_t>* out) const override;
   // Hierarchical clustering walks its trees as Propose() does and keeps the
-  // points it checks by weighted distance; other kinds propose as
-  // Propose().
+  // points it checks by weighted distance (and by plain distance for
+  // plain_out); other kinds propose as CandidateSource's default does.
   absl::Status ProposeWeighted(const float* query, size_t count, int checks,
                                absl::Span<const float> weights,
-                               std::vector<uint32_t>* out) const override;
+                               size_t plain_count, std::vector<uint32_t>* out,
+                               std::vector<uint32_t>* plain_out) const override;
 
  private:
   struct Impl;

@@ -86,16 +86,20 @@ TEST_F(LocalBackendWeightsTest, WeightsOfAnEarlierBuildAreNotApplied) {
                     EXPECT_EQ(view.source_build(), 2u);
                     auto plain = view.Propose(query.data(), 30, 0);
                     auto weighted =
-                        view.ProposeWeighted(query.data(), 30, 0, old);
+                        view.ProposeWeighted(query.data(), 30, 0, old, 10);
                     EXPECT_TRUE(plain.ok() && weighted.ok());
-                    EXPECT_EQ(**weighted, **plain);
+                    EXPECT_EQ((*weighted)->weighted, **plain);
+                    EXPECT_EQ((*weighted)->plain, **plain);
                     // Weights for this build do reorder them.
                     const ProposalWeights now = view.MakeProposalWeights(
                         [](size_t row) { return 1.0f + row % 7; }, 1);
                     auto reweighted =
-                        view.ProposeWeighted(query.data(), 30, 0, now);
+                        view.ProposeWeighted(query.data(), 30, 0, now, 10);
                     EXPECT_TRUE(reweighted.ok());
-                    EXPECT_NE(**reweighted, **plain);
+                    EXPECT_NE((*reweighted)->weighted, **plain);
+                    // The same search's plain nearest are the plain ones.
+                    auto plain10 = view.Propose(query.data(), 10, 0);
+                    EXPECT_EQ((*reweighted)->plain, **plain10);
                     return absl::OkStatus();
                   })
                   .ok());

@@ -139,7 +139,8 @@ TEST(FlannPrefilter, UnitWeightsProposeThePlainCandidates) {
       std::vector<uint32_t> plain, weighted;
       ASSERT_TRUE(source->Propose(q.data(), 20, 0, &plain).ok());
       ASSERT_TRUE(
-          source->ProposeWeighted(q.data(), 20, 0, ones, &weighted).ok());
+          source->ProposeWeighted(q.data(), 20, 0, ones, 0, &weighted, nullptr)
+              .ok());
       EXPECT_EQ(weighted, plain) << spec;
     }
   }
@@ -171,7 +172,8 @@ TEST(FlannPrefilter, WeightedProposalsAreTheWeightedNearest) {
     for (size_t i = 0; i < 10; ++i) want.push_back(all[i].second);
     std::vector<uint32_t> got, plain;
     ASSERT_TRUE(
-        source->ProposeWeighted(q.data(), 10, 4 * kN, weights, &got).ok());
+        source->ProposeWeighted(q.data(), 10, 4 * kN, weights, 0, &got, nullptr)
+            .ok());
     ASSERT_TRUE(source->Propose(q.data(), 10, 4 * kN, &plain).ok());
     EXPECT_EQ(got, want);
     differ_from_plain += got != plain;
@@ -183,7 +185,9 @@ TEST(FlannPrefilter, WeightedProposalsAreTheWeightedNearest) {
   double weighted_sum = 0, plain_sum = 0;
   for (const std::vector<float>& q : f.queries) {
     std::vector<uint32_t> got, plain;
-    ASSERT_TRUE(source->ProposeWeighted(q.data(), 10, 64, weights, &got).ok());
+    ASSERT_TRUE(
+        source->ProposeWeighted(q.data(), 10, 64, weights, 0, &got, nullptr)
+            .ok());
     ASSERT_TRUE(source->Propose(q.data(), 10, 64, &plain).ok());
     for (uint32_t p : got) {
       weighted_sum += weights[p] * f.distance(f.table.row(p, scratch.data()),
@@ -197,14 +201,49 @@ TEST(FlannPrefilter, WeightedProposalsAreTheWeightedNearest) {
   EXPECT_LT(weighted_sum, plain_sum);
 }
 
+// One search serves both lists: the plain ones are the plain search's own
+// (the same walk checks the same points), whatever the weights.
+TEST(FlannPrefilter, AWeightedSearchAlsoGivesThePlainNearest) {
+  constexpr size_t kN = 3000;
+  WeightedFixture f(kN);
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<float> u(0.2f, 5.0f);
+  std::vector<float> weights(kN);
+  for (float& w : weights) w = u(rng);
+  for (const char* spec : {"flann-hc:branching=16,trees=2,leaf=50,checks=64",
+                           "flann-kdtree:trees=2,checks=64"}) {
+    std::unique_ptr<CandidateSource> source = f.Build(spec);
+    ASSERT_NE(source, nullptr);
+    for (const std::vector<float>& q : f.queries) {
+      std::vector<uint32_t> plain, weighted, side;
+      ASSERT_TRUE(source->Propose(q.data(), 12, 0, &plain).ok());
+      ASSERT_TRUE(
+          source
+              ->ProposeWeighted(q.data(), 30, 0, weights, 12, &weighted, &side)
+              .ok());
+      if (std::string(spec).rfind("flann-hc", 0) == 0) {
+        EXPECT_EQ(side, plain) << spec;
+        EXPECT_EQ(weighted.size(), 30u);
+      } else {
+        // A kind that cannot weigh: one plain search of the larger count.
+        std::vector<uint32_t> plain30;
+        ASSERT_TRUE(source->Propose(q.data(), 30, 0, &plain30).ok());
+        EXPECT_EQ(weighted, plain30) << spec;
+        EXPECT_EQ(side, plain30) << spec;
+      }
+    }
+  }
+}
+
 TEST(FlannPrefilter, WeightsOfTheWrongCountAreRefused) {
   WeightedFixture f(2100);
   std::unique_ptr<CandidateSource> source =
       f.Build("flann-hc:branching=16,trees=2,leaf=50,checks=64");
   ASSERT_NE(source, nullptr);
   std::vector<uint32_t> out{7};
-  const absl::Status s = source->ProposeWeighted(
-      f.queries[0].data(), 10, 0, std::vector<float>(2099, 1.0f), &out);
+  const absl::Status s =
+      source->ProposeWeighted(f.queries[0].data(), 10, 0,
+                              std::vector<float>(2099, 1.0f), 0, &out, nullptr);
   EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
   EXPECT_NE(s.message().find("2100"), std::string::npos) << s;
 }
