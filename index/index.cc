@@ -103,4 +103,14 @@ void IndexTesting::WaitForContext(const Index& index) {
   index.impl_->context_->WaitForIdleForTesting();
 }
 
+SearchOptions WithDefaultEffort(SearchOptions o, const IndexOptions& index) {
+  const bool contextual = o.context_k > 0;
+  if (o.candidate_factor == 0) {
+    o.candidate_factor =
+        contextual ? index.contextual_candidate_factor : index.candidate_factor;
+  }
+  if (o.checks == 0 && contextual) o.checks = index.contextual_checks;
+  return o;
+}
+
 }  // namespace radish::index

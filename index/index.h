@@ -82,6 +82,18 @@ struct IndexOptions {
   // results do (docs/performance.md "Context radii at scale").
   int context_checks = 256;
   int context_candidate_factor = 2;
+  // A search's effort where it leaves SearchOptions::checks and
+  // candidate_factor at 0: plain ranking proposes k * candidate_factor with
+  // the pre-filter's own checks; contextual ranking proposes in its own
+  // order (index/context_weights.h) and must reach items sparse
+  // neighbourhoods lift from further out, so it looks further: at 1M
+  // items of the default record, 1,536 checks and 16 x (k + context_k)
+  // proposals gave recall@10 0.992 at p50 4.9 ms, the pre-filter's 1,024
+  // and 8 x 0.983 at 3.4 ms (docs/performance.md "Proposing in the
+  // contextual order").
+  int candidate_factor = 8;
+  int contextual_checks = 1536;
+  int contextual_candidate_factor = 16;
   size_t max_batch = 100000;
   // Poses (docs/retrieval.md "Pose group"): for a record identity, the
   // permutations of its row [G | L], identity first, under which two records
@@ -113,6 +125,12 @@ struct IndexOptions {
   // For Open(dir): the log store's options.
   LogStoreOptions store;
 };
+
+// `o` with the effort it leaves at 0 (checks, candidate_factor) filled in
+// from `index` for its ranking (IndexOptions::candidate_factor): what a
+// search with `o` proposes with. checks stays 0 for plain ranking (the
+// pre-filter's own).
+SearchOptions WithDefaultEffort(SearchOptions o, const IndexOptions& index);
 
 struct IndexStats {
   uint64_t count = 0;

@@ -40,11 +40,12 @@ absl::Status Index::Impl::ValidateSearch(const SearchOptions& o) const {
     return absl::InvalidArgumentError(absl::StrCat(
         "k = ", o.k, " is out of range; it must be 1..", options_.max_k));
   }
-  if (o.candidate_factor < 1 ||
+  if (o.candidate_factor < 0 ||
       o.candidate_factor > options_.max_candidate_factor) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "candidate_factor = ", o.candidate_factor,
-        " is out of range; it must be 1..", options_.max_candidate_factor));
+    return absl::InvalidArgumentError(
+        absl::StrCat("candidate_factor = ", o.candidate_factor,
+                     " is out of range; it must be 0 (the index's) or 1..",
+                     options_.max_candidate_factor));
   }
   if (o.checks < 0) {
     return absl::InvalidArgumentError(
@@ -150,7 +151,7 @@ absl::StatusOr<std::vector<SearchResult>> Index::Impl::Ranked(
   };
   return Rank(
       RankInputs{view, group.get(), with_context, weights, ContextSearch()},
-      query, options);
+      query, WithDefaultEffort(options, options_));
 }
 
 NeighbourSearch Index::Impl::ContextSearch() const {

@@ -20,8 +20,10 @@ struct SearchOptions {
   int k = 10;
   // The pre-filter proposes k * candidate_factor items for exact re-ranking
   // ((k + context_k) * candidate_factor for contextual ranking); larger
-  // raises recall and cost. 1..IndexOptions::max_candidate_factor.
-  int candidate_factor = 8;
+  // raises recall and cost. 0: the index's for the ranking
+  // (IndexOptions::candidate_factor, 8, or contextual_candidate_factor, 16);
+  // else 1..IndexOptions::max_candidate_factor.
+  int candidate_factor = 0;
   Component component = Component::kHybrid;
   // w, the local component's share of the hybrid distance, in [0, 1]:
   // d = 2 ((1 - w) d_g / M_g + w d_l / M_l). The factor 2 keeps the default
@@ -35,7 +37,9 @@ struct SearchOptions {
   Normalisation normalisation = Normalisation::kGlobal;
   // Scan every item exactly, whatever the pre-filter.
   bool exact = false;
-  // Pre-filter effort override (FLANN `checks`); 0 keeps the index's value.
+  // Pre-filter effort override (FLANN `checks`); 0 keeps the index's for
+  // the ranking (the pre-filter's own, or IndexOptions::contextual_checks
+  // for contextual ranking).
   int checks = 0;
   // Contextual ranking (search/context.h) over neighbourhoods of this many
   // items; 0: off (spec's plain distance). Hybrid component and global

@@ -752,9 +752,13 @@ int Run() {
               "qps");
   std::printf("%-44s %8.4f %8.3f %8.3f %9.1f\n", "exact", 1.0, ex.p50_ms,
               ex.p99_ms, ex.qps);
-  const std::string pf_name =
-      absl::StrCat(stats.backend.prefilter, " cf=", so.candidate_factor,
-                   so.checks > 0 ? absl::StrCat(" checks=", so.checks) : "");
+  // Labelled with the effort the index gives what `so` leaves at 0.
+  const index::SearchOptions plain_effort =
+      index::WithDefaultEffort(so, options);
+  const std::string pf_name = absl::StrCat(
+      stats.backend.prefilter, " cf=", plain_effort.candidate_factor,
+      plain_effort.checks > 0 ? absl::StrCat(" checks=", plain_effort.checks)
+                              : "");
   std::printf("%-44s %8.4f %8.3f %8.3f %9.1f\n", pf_name.c_str(), pf.recall,
               pf.p50_ms, pf.p99_ms, pf.qps);
   // Contextual ranking: the first search computes every item's radius
@@ -804,8 +808,13 @@ int Run() {
     std::printf("%-44s %8.4f %8.3f %8.3f %9.1f\n",
                 absl::StrCat("exact context_k=", context_k).c_str(), 1.0,
                 cx.p50_ms, cx.p99_ms, cx.qps);
+    const index::SearchOptions ctx_effort =
+        index::WithDefaultEffort(cs, options);
     std::printf("%-44s %8.4f %8.3f %8.3f %9.1f\n",
-                absl::StrCat(pf_name, " context_k=", context_k).c_str(),
+                absl::StrCat(stats.backend.prefilter,
+                             " cf=", ctx_effort.candidate_factor, " checks=",
+                             ctx_effort.checks, " context_k=", context_k)
+                    .c_str(),
                 cf.recall, cf.p50_ms, cf.p99_ms, cf.qps);
     std::printf(
         "context radii of %lld items: %.2f s (one search each, checks %d, "
@@ -814,13 +823,14 @@ int Run() {
         static_cast<long long>(n), radii_s, options.context_checks,
         options.context_candidate_factor, k, overlap);
     context_json = absl::StrFormat(
-        "{\"context_k\": %d, \"radii_s\": %.3f, \"radii_checks\": %d, "
+        "{\"context_k\": %d, \"checks\": %d, \"candidate_factor\": %d, "
+        "\"radii_s\": %.3f, \"radii_checks\": %d, "
         "\"radii_candidate_factor\": %d, \"radii_threads\": %u, "
         "\"recall_at_k\": %.4f, "
         "\"overlap_with_plain_at_k\": %.4f, \"p50_ms\": %.4f, "
         "\"p99_ms\": %.4f, \"qps\": %.1f, \"exact_p50_ms\": %.4f}",
-        context_k, radii_s, options.context_checks,
-        options.context_candidate_factor,
+        context_k, ctx_effort.checks, ctx_effort.candidate_factor, radii_s,
+        options.context_checks, options.context_candidate_factor,
         options.context_threads > 0
             ? static_cast<unsigned>(options.context_threads)
             : std::thread::hardware_concurrency(),
@@ -873,9 +883,10 @@ int Run() {
   // Further effort settings on the same structure: one run gives a curve.
   // The plain ones, with the default, are what FAISS is compared with.
   std::vector<CurvePoint> radish_curve = {
-      {so.checks > 0 ? absl::StrFormat("default, checks=%d cf=%d", so.checks,
-                                       so.candidate_factor)
-                     : absl::StrFormat("default, cf=%d", so.candidate_factor),
+      {plain_effort.checks > 0
+           ? absl::StrFormat("default, checks=%d cf=%d", plain_effort.checks,
+                             plain_effort.candidate_factor)
+           : absl::StrFormat("default, cf=%d", plain_effort.candidate_factor),
        pf}};
   std::vector<std::string> sweep_json;
   for (absl::string_view pair :
@@ -1218,9 +1229,9 @@ int Run() {
         "\"machine\": {\"cpu\": \"%s\", \"cores\": %u}}\n",
         static_cast<long long>(n), static_cast<int>(dim),
         absl::GetFlag(FLAGS_profile), ranking.weight_local, ranking.context_k,
-        k, nq, threads, stats.backend.prefilter, so.candidate_factor, so.checks,
-        store_kind, pf.recall, pf.p50_ms, pf.p99_ms, pf.qps, ex.p50_ms,
-        ex.p99_ms, ex.qps, ex.p50_ms / pf.p50_ms, build_s,
+        k, nq, threads, stats.backend.prefilter, plain_effort.candidate_factor,
+        plain_effort.checks, store_kind, pf.recall, pf.p50_ms, pf.p99_ms,
+        pf.qps, ex.p50_ms, ex.p99_ms, ex.qps, ex.p50_ms / pf.p50_ms, build_s,
         stats.backend.last_build_seconds, index_bpd, store_bpd,
         index_bpd + store_bpd, raw_bpd, faiss_json, curve_json,
         absl::StrJoin(versus_json, ", "), absl::StrJoin(sweep_json, ", "),

@@ -143,8 +143,14 @@ TEST(Index, BadRequestsGetPreciseStatusesAndChangeNothing) {
   EXPECT_EQ(code(huge), absl::StatusCode::kInvalidArgument);
   EXPECT_NE(huge.status().message().find("10000"), absl::string_view::npos);
   o.k = 5;
-  o.candidate_factor = 0;
-  EXPECT_EQ(code(index->Search(q, o)), absl::StatusCode::kInvalidArgument);
+  o.candidate_factor = -1;
+  auto negative = index->Search(q, o);
+  EXPECT_EQ(code(negative), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(negative.status().message().find("0 (the index's)"),
+            absl::string_view::npos)
+      << negative.status();
+  o.candidate_factor = 0;  // the index's
+  EXPECT_TRUE(index->Search(q, o).ok());
   o.candidate_factor = 8;
   EXPECT_EQ(code(index->SearchById("nope", o)), absl::StatusCode::kNotFound);
   EXPECT_EQ(code(index->SearchById("", o)), absl::StatusCode::kInvalidArgument);
@@ -312,6 +318,28 @@ TEST(Index, EmptyIndexAnswersWithNoResults) {
   ASSERT_TRUE(r.ok());
   EXPECT_TRUE(r->empty());
   EXPECT_EQ(index->Stats().count, 0u);
+}
+
+// What a search leaves at 0 is the index's effort for its ranking:
+// contextual ranking looks further than plain ranking.
+TEST(Index, DefaultEffortDependsOnTheRanking) {
+  IndexOptions io;
+  SearchOptions plain;
+  const SearchOptions p = WithDefaultEffort(plain, io);
+  EXPECT_EQ(p.candidate_factor, io.candidate_factor);
+  EXPECT_EQ(p.checks, 0);  // the pre-filter's own
+  SearchOptions contextual;
+  contextual.context_k = 20;
+  const SearchOptions c = WithDefaultEffort(contextual, io);
+  EXPECT_EQ(c.candidate_factor, io.contextual_candidate_factor);
+  EXPECT_EQ(c.checks, io.contextual_checks);
+  EXPECT_GT(io.contextual_candidate_factor, io.candidate_factor);
+  // What the caller sets stays.
+  contextual.candidate_factor = 3;
+  contextual.checks = 99;
+  const SearchOptions set = WithDefaultEffort(contextual, io);
+  EXPECT_EQ(set.candidate_factor, 3);
+  EXPECT_EQ(set.checks, 99);
 }
 
 }  // namespace
