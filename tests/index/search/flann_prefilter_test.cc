@@ -146,15 +146,21 @@ TEST(FlannPrefilter, UnitWeightsProposeThePlainCandidates) {
   }
 }
 
+// n weights drawn from [0.2, 5].
+std::vector<float> RandomWeights(size_t n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(0.2f, 5.0f);
+  std::vector<float> weights(n);
+  for (float& w : weights) w = u(rng);
+  return weights;
+}
+
 // With checks past the set's size every point is scored, so the proposals
-// are the exact weighted nearest: pivots and leaves weighed alike.
+// are the exact weighted nearest.
 TEST(FlannPrefilter, WeightedProposalsAreTheWeightedNearest) {
   constexpr size_t kN = 2500;
   WeightedFixture f(kN);
-  std::mt19937 rng(5);
-  std::uniform_real_distribution<float> u(0.2f, 5.0f);
-  std::vector<float> weights(kN);
-  for (float& w : weights) w = u(rng);
+  const std::vector<float> weights = RandomWeights(kN, 5);
   std::unique_ptr<CandidateSource> source =
       f.Build("flann-hc:branching=16,trees=2,leaf=50,checks=64");
   ASSERT_NE(source, nullptr);
@@ -206,10 +212,7 @@ TEST(FlannPrefilter, WeightedProposalsAreTheWeightedNearest) {
 TEST(FlannPrefilter, AWeightedSearchAlsoGivesThePlainNearest) {
   constexpr size_t kN = 3000;
   WeightedFixture f(kN);
-  std::mt19937 rng(8);
-  std::uniform_real_distribution<float> u(0.2f, 5.0f);
-  std::vector<float> weights(kN);
-  for (float& w : weights) w = u(rng);
+  const std::vector<float> weights = RandomWeights(kN, 8);
   for (const char* spec : {"flann-hc:branching=16,trees=2,leaf=50,checks=64",
                            "flann-kdtree:trees=2,checks=64"}) {
     std::unique_ptr<CandidateSource> source = f.Build(spec);
