@@ -18,12 +18,18 @@ std::shared_ptr<const ProposalWeights> ContextWeights::For(
     const BackendView& view, const ContextTable& radii) const {
   const uint64_t build = view.source_build();
   if (build == 0 || radii.by_id.empty() || radii.serial == 0) return nullptr;
+  auto current = [&]() ABSL_SHARED_LOCKS_REQUIRED(mu_) {
+    return current_ != nullptr && current_->source_build == build &&
+           radii_serial_ == radii.serial;
+  };
+  {
+    // Every contextual search asks; they share the lock.
+    ReaderMutexLock r(&mu_);
+    if (current()) return current_;
+  }
   {
     MutexLock l(&mu_);
-    if (current_ != nullptr && current_->source_build == build &&
-        radii_serial_ == radii.serial) {
-      return current_;
-    }
+    if (current()) return current_;
     // Another search is making them: propose plainly meanwhile rather than
     // wait.
     if (making_) return nullptr;

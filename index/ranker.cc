@@ -260,11 +260,10 @@ absl::StatusOr<std::vector<SearchResult>> RankPlain(const RankJob& job) {
 
 // Contextual ranking (search/context.h): the query's radius is the mean of
 // its k nearest distances (one more: search by id leaves the query itself
-// out), found as a stored item's are (RankInputs::context_search); then
-// every candidate's distance is divided by the context scale. The
-// candidates are proposed with each item's distance divided by the square
-// root of its radius (RankInputs::context_weights), the order sought up to
-// the query's radius, a constant of the query.
+// out); then every candidate's distance is divided by the context scale.
+// The candidates are proposed with each item's distance divided by the
+// square root of its radius (RankInputs::context_weights): the order sought,
+// up to the query's radius, a constant of the query.
 absl::StatusOr<std::vector<SearchResult>> RankContextual(const RankJob& job) {
   const BackendView& view = job.in.view;
   const RowSet& rows = job.rows();
@@ -275,8 +274,9 @@ absl::StatusOr<std::vector<SearchResult>> RankContextual(const RankJob& job) {
   absl::Status failed;
   absl::Status used =
       job.in.with_context(key, job.params.m, [&](const ContextTable& radii) {
+        // An exact ranking proposes nothing, so it needs no weights.
         const std::shared_ptr<const ProposalWeights> weights =
-            job.in.context_weights(radii);
+            job.options.exact ? nullptr : job.in.context_weights(radii);
         // Without a filter, the weighted search's plain nearest give the
         // query's radius; with one, or without weights, a search as a
         // stored item's radius has (the query's neighbourhood is the whole
