@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "absl/strings/string_view.h"
+#include "absl/types/span.h"
 
 namespace radish::index {
 
@@ -27,7 +28,36 @@ class RowSet {
   // l_size floats) and `scratch` returned, valid until it is written again.
   virtual const float* row(size_t i, float* scratch) const = 0;
   virtual absl::string_view id(size_t i) const = 0;
+  // A hint that row i is read soon: a set that keeps rows in memory starts
+  // bringing them into cache, so that a loop over scattered rows (candidates)
+  // need not wait for each in turn. Changes nothing a reader sees.
+  virtual void Prefetch(size_t /*i*/) const {}
 };
+
+// Issues a prefetch for every cache line of [p, p + bytes).
+inline void PrefetchBytes(const void* p, size_t bytes) {
+  constexpr size_t kLine = 64;
+  const char* c = static_cast<const char*>(p);
+  for (size_t off = 0; off < bytes; off += kLine) __builtin_prefetch(c + off);
+  if (bytes > 0) __builtin_prefetch(c + bytes - 1);
+}
+
+// visit(r) for each r of `order`, in order, with rows.Prefetch(r) called
+// `ahead` visits before, so that `visit` finds the row in cache; ahead 0
+// fetches nothing (rows in order, which the hardware fetches itself).
+template <typename Visit>
+void VisitPrefetched(const RowSet& rows, absl::Span<const size_t> order,
+                     size_t ahead, Visit visit) {
+  for (size_t i = 0; i < std::min(ahead, order.size()); ++i) {
+    rows.Prefetch(order[i]);
+  }
+  for (size_t i = 0; i < order.size(); ++i) {
+    if (ahead > 0 && i + ahead < order.size()) {
+      rows.Prefetch(order[i + ahead]);
+    }
+    visit(order[i]);
+  }
+}
 
 // Row i of `rows` (`dim` floats) as a vector of its own.
 inline std::vector<float> RowCopy(const RowSet& rows, size_t i, size_t dim) {
@@ -52,6 +82,9 @@ class DenseRowSet final : public RowSet {
     return row(i);
   }
   absl::string_view id(size_t i) const override { return ids_[i]; }
+  void Prefetch(size_t i) const override {
+    PrefetchBytes(row(i), dim_ * sizeof(float));
+  }
 
  private:
   size_t dim_;
@@ -69,6 +102,9 @@ class ConcatRowSet final : public RowSet {
   }
   absl::string_view id(size_t i) const override {
     return i < a_.size() ? a_.id(i) : b_.id(i - a_.size());
+  }
+  void Prefetch(size_t i) const override {
+    i < a_.size() ? a_.Prefetch(i) : b_.Prefetch(i - a_.size());
   }
 
  private:

@@ -5,6 +5,12 @@
 #include "index/search/rank.h"
 
 namespace radish::index {
+namespace {
+
+// Rows fetched ahead of the one a candidate scan scores.
+constexpr size_t kScanAhead = 8;
+
+}  // namespace
 
 void TopK::Push(double score, size_t row) {
   auto worse = [this](const ScoredRow& a, const ScoredRow& b) {
@@ -77,11 +83,12 @@ std::vector<ScoredRow> ScanRowsTopK(const float* q, const RowSet& rows,
     TopK top(k, rows);
     std::vector<float> scratch(p.dim());
     double score;
-    for (size_t r : sorted_rows) {
+    // Scattered rows, each scored quickly: fetch several ahead.
+    VisitPrefetched(rows, sorted_rows, kScanAhead, [&](size_t r) {
       ScoreRows<C, M>(q, rows.row(r, scratch.data()), 1, p.dim(), p.g_size,
                       p.l_size, p.m, &score);
       top.Push(score, r);
-    }
+    });
     return top.Take();
   });
 }

@@ -10,6 +10,8 @@ constexpr double kInfinity = std::numeric_limits<double>::infinity();
 // kernel; bounds are loosened by this much so that rounding never prunes a
 // row or pose that ranks.
 constexpr double kSlack = 1e-4;
+// Candidates whose rows are fetched ahead of the one a lower bound reads.
+constexpr size_t kBoundsAhead = 4;
 
 }  // namespace
 
@@ -135,9 +137,13 @@ std::vector<ScoredRow> PoseLowerBounds(const PosedQuery& q, const RowSet& rows,
                                        const RowKeys& keys) {
   std::vector<ScoredRow> out;
   std::vector<float> scratch(q.dim());
-  for (size_t r : DistinctRows(candidates, rows)) {
-    out.push_back({q.LowerBound(keys(r, scratch.data())), r});
-  }
+  const std::vector<size_t> distinct = DistinctRows(candidates, rows);
+  out.reserve(distinct.size());
+  // A bound reads one key and computes little: fetch well ahead.
+  VisitPrefetched(rows, distinct, candidates != nullptr ? kBoundsAhead : 0,
+                  [&](size_t r) {
+                    out.push_back({q.LowerBound(keys(r, scratch.data())), r});
+                  });
   return out;
 }
 
@@ -171,7 +177,10 @@ std::vector<ScoredRow> PrunedPosesTopK(
     return a.bound < b.bound || (a.bound == b.bound && a.row < b.row);
   });
   std::vector<float> scratch(q.dim());
-  for (const Bound& b : order) {
+  for (size_t i = 0; i < order.size(); ++i) {
+    const Bound& b = order[i];
+    // Scoring a row over the poses takes a while: one row ahead suffices.
+    if (i + 1 < order.size()) rows.Prefetch(order[i + 1].row);
     double bound = kInfinity;
     if (top.full()) {
       const double worst = top.worst_score();
@@ -200,9 +209,11 @@ std::vector<ScoredRow> PosesTopK(const PosedQuery& q, const RowSet& rows,
   }
   TopK top(k, rows);
   std::vector<float> scratch(q.dim());
-  for (size_t r : DistinctRows(candidates, rows)) {
-    top.Push(q.Score(rows.row(r, scratch.data())) / divisor(r), r);
-  }
+  VisitPrefetched(rows, DistinctRows(candidates, rows),
+                  candidates != nullptr ? 1 : 0, [&](size_t r) {
+                    top.Push(q.Score(rows.row(r, scratch.data())) / divisor(r),
+                             r);
+                  });
   return top.Take();
 }
 

@@ -68,6 +68,11 @@ class RowTable final : public RowSet {
   // Row i's key; keyed() only.
   const float* key(size_t i) const { return vector(i); }
   absl::string_view id(size_t i) const override { return ids_[i]; }
+  // The row's floats (keyed: its key and its ranks).
+  void Prefetch(size_t i) const override {
+    PrefetchBytes(vector(i), dim_ * sizeof(float));
+    if (group_ != nullptr) PrefetchBytes(ranks(i), rank_size_);
+  }
   uint64_t doc(size_t i) const { return docs_[i]; }
 
   // The id must not be present. A keyed table encodes the row

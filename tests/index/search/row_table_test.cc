@@ -147,5 +147,23 @@ TEST(RowTable, KeyedRowsComeBackWithTheirKeys) {
                                                          group->moving_count());
 }
 
+TEST(RowTable, PrefetchLeavesEveryRowAsItWas) {
+  const size_t n = RowTable::kChunkRows + 3;  // the last row ends a chunk's use
+  RowTable keyed(6, KeyedGroup());
+  RowTable plain = Filled(n);
+  for (size_t i = 0; i < n; ++i) {
+    keyed.Append(absl::StrCat("id", i), i, KeyedRowFor(i).data());
+  }
+  for (size_t r = 0; r < n; ++r) {
+    keyed.Prefetch(r);
+    plain.Prefetch(r);
+  }
+  float scratch[kDim];
+  for (size_t r = 0; r < n; ++r) {
+    ExpectKeyedRow(keyed, r, r);
+    ExpectRow(plain.row(r, scratch), r);
+  }
+}
+
 }  // namespace
 }  // namespace radish::index
