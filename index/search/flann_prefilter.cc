@@ -7,8 +7,10 @@
 #include <utility>
 #include <vector>
 
+#include "absl/container/inlined_vector.h"
 #include "absl/strings/str_cat.h"
 #include "flann/flann.hpp"
+#include "index/distance/row_set.h"
 
 namespace radish::index {
 namespace {
@@ -61,6 +63,60 @@ class RandomCenterChooser<radish::index::WeightedL1> final
   std::mt19937 rng_;
   std::vector<int> order_;
 };
+
+// FLANN's step of the hierarchical-clustering search (one node: a leaf's
+// points checked, or the nearest child followed and the others queued), as
+// FLANN writes it, and fetching the rows it reads a little ahead: each check
+// reads one scattered row of dim floats, and waiting for one row at a time
+// was most of a search (docs/performance.md). The walk, the points checked
+// and the distances are FLANN's, so proposals are the same.
+template <>
+template <>
+void HierarchicalClusteringIndex<radish::index::WeightedL1>::findNN<false>(
+    NodePtr node, ResultSet<DistanceType>& result, const ElementType* vec,
+    int& checks, int maxChecks, Heap<BranchSt>* heap,
+    DynamicBitset& checked) const {
+  constexpr size_t kAhead = 2;  // rows in flight ahead of the one read
+  const size_t row_bytes = veclen_ * sizeof(ElementType);
+  if (node->childs.empty()) {
+    if (checks >= maxChecks && result.full()) return;
+    const std::vector<PointInfo>& points = node->points;
+    const size_t n = points.size();
+    for (size_t i = 0; i < std::min(kAhead, n); ++i) {
+      radish::index::PrefetchBytes(points[i].point, row_bytes);
+    }
+    for (size_t i = 0; i < n; ++i) {
+      if (i + kAhead < n) {
+        radish::index::PrefetchBytes(points[i + kAhead].point, row_bytes);
+      }
+      const PointInfo& point = points[i];
+      if (checked.test(point.index)) continue;
+      const DistanceType dist = distance_(point.point, vec, veclen_);
+      result.addPoint(dist, point.index);
+      checked.set(point.index);
+      ++checks;
+    }
+    return;
+  }
+  const size_t branching = static_cast<size_t>(branching_);
+  absl::InlinedVector<DistanceType, 64> domain(branching);
+  for (size_t i = 0; i < std::min(kAhead, branching); ++i) {
+    radish::index::PrefetchBytes(node->childs[i]->pivot, row_bytes);
+  }
+  size_t best = 0;
+  for (size_t i = 0; i < branching; ++i) {
+    if (i + kAhead < branching) {
+      radish::index::PrefetchBytes(node->childs[i + kAhead]->pivot, row_bytes);
+    }
+    domain[i] = distance_(vec, node->childs[i]->pivot, veclen_);
+    if (domain[i] < domain[best]) best = i;
+  }
+  for (size_t i = 0; i < branching; ++i) {
+    if (i != best) heap->insert(BranchSt(node->childs[i], domain[i]));
+  }
+  findNN<false>(node->childs[best], result, vec, checks, maxChecks, heap,
+                checked);
+}
 
 }  // namespace flann
 
