@@ -88,9 +88,9 @@ struct IndexOptions {
   // order (index/context_weights.h) and must reach items sparse
   // neighbourhoods lift from further out, so it looks further: at 1M
   // items of the default record, 1,536 checks and 16 x (k + context_k)
-  // proposals gave recall@10 0.992 at p50 4.8 to 6.9 ms, the pre-filter's
-  // 1,024 and 8 x 0.983 at 3.0 to 3.6 ms (docs/performance.md "Proposing in
-  // the contextual order").
+  // proposals gave recall@10 0.992 (p50 3.9 to 5.4 ms with rows fetched
+  // ahead), the pre-filter's 1,024 and 8 x 0.983 (docs/performance.md
+  // "Proposing in the contextual order", "Fetching rows ahead").
   int candidate_factor = 8;
   int contextual_checks = 1536;
   int contextual_candidate_factor = 16;

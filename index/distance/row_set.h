@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -36,10 +37,12 @@ class RowSet {
 
 // Issues a prefetch for every cache line of [p, p + bytes).
 inline void PrefetchBytes(const void* p, size_t bytes) {
-  constexpr size_t kLine = 64;
-  const char* c = static_cast<const char*>(p);
-  for (size_t off = 0; off < bytes; off += kLine) __builtin_prefetch(c + off);
-  if (bytes > 0) __builtin_prefetch(c + bytes - 1);
+  constexpr uintptr_t kLine = 64;
+  const uintptr_t begin = reinterpret_cast<uintptr_t>(p);
+  for (uintptr_t line = begin & ~(kLine - 1); line < begin + bytes;
+       line += kLine) {
+    __builtin_prefetch(reinterpret_cast<const void*>(line));
+  }
 }
 
 // visit(r) for each r of `order`, in order, with rows.Prefetch(r) called
