@@ -30,6 +30,7 @@ add_library(radish_index STATIC
   search/pose_rank.cc
   search/rerank.cc
   search/search_allocator.cc
+  search/huge_page_array.cc
   search/row_table.cc
   search/weighting.cc
   index.cc

@@ -3,6 +3,7 @@
 #include <cstring>
 
 #include "absl/strings/string_view.h"
+#include "index/search/huge_page_array.h"
 #include "index/search/orbit_ranks.h"
 
 namespace radish::index {
@@ -24,7 +25,7 @@ T* RowTable::Writable(Chunks<T>& chunks, size_t width, size_t i) {
   // Only Freeze() adds owners, and it runs under the same exclusive lock as
   // this write, so use_count() cannot grow meanwhile.
   if (i < frozen_rows_ && chunk.use_count() > 1) {
-    std::shared_ptr<T[]> copy(new T[kChunkRows * width]);
+    std::shared_ptr<T[]> copy = MakeHugePageArray<T>(kChunkRows * width);
     std::memcpy(copy.get(), chunk.get(), kChunkRows * width * sizeof(T));
     chunk = std::move(copy);
     ++copied_chunks_;
@@ -44,10 +45,9 @@ RowTable::Frozen RowTable::Freeze() {
 
 void RowTable::Grow() {
   if (ids_.size() / kChunkRows < chunks_.size()) return;
-  chunks_.push_back(std::shared_ptr<float[]>(new float[kChunkRows * dim_]));
+  chunks_.push_back(MakeHugePageArray<float>(kChunkRows * dim_));
   if (group_ != nullptr) {
-    rank_chunks_.push_back(
-        std::shared_ptr<uint8_t[]>(new uint8_t[kChunkRows * rank_size_]));
+    rank_chunks_.push_back(MakeHugePageArray<uint8_t>(kChunkRows * rank_size_));
   }
 }
 

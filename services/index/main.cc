@@ -8,6 +8,7 @@
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
 #include "index/index.h"
+#include "index/search/huge_page_array.h"
 #include "index/search/search_allocator.h"
 #include "index/storage/log_salvage.h"
 #include "index/storage/log_verify.h"
@@ -57,6 +58,11 @@ ABSL_FLAG(std::string, salvage_to, "",
           "with --salvage: the data directory to write (new or empty)");
 ABSL_FLAG(std::string, metrics_listen, "127.0.0.1:9152",
           "HOST:PORT serving Prometheus metrics at /metrics; empty: none");
+ABSL_FLAG(bool, huge_pages, true,
+          "keep the stored rows in transparent huge pages where the kernel "
+          "gives them (it is asked, per range): at scale a search reads rows "
+          "scattered over gigabytes, and small pages make each read wait for "
+          "its address translation; false: small pages");
 ABSL_FLAG(int, max_message_bytes, 4 << 20,
           "largest gRPC message received or sent, in bytes");
 
@@ -78,6 +84,7 @@ int main(int argc, char** argv) {
   }
   absl::ParseCommandLine(argc, argv);
   if (!radish::ApplyLogLevelFlag()) return 2;
+  radish::index::SetHugePageAdvice(absl::GetFlag(FLAGS_huge_pages));
   if (!one_arena) {
     spdlog::warn(
         "could not limit malloc to one arena: searches over a large index "

@@ -96,6 +96,7 @@
 #include "absl/strings/str_split.h"
 #include "index/index.h"
 #include "index/index_testing.h"
+#include "index/search/huge_page_array.h"
 #include "index/search/search_allocator.h"
 #include "index/storage/log_store.h"
 #include "index/storage/memory_store.h"
@@ -129,6 +130,9 @@ ABSL_FLAG(std::string, sweep, "",
           "(e.g. 32:2,64:3); with context, contextual searches against the "
           "exact contextual ranking");
 ABSL_FLAG(std::string, store, "memory", "memory or log (a temporary dir)");
+ABSL_FLAG(bool, huge_pages, true,
+          "rows in transparent huge pages where the kernel gives them (as "
+          "radish-index --huge_pages)");
 ABSL_FLAG(uint64_t, seed, 1, "generator seed");
 ABSL_FLAG(std::string, faiss_m, "16,32,48",
           "FAISS HNSW M values: one index is built for each M and each "
@@ -222,6 +226,19 @@ int64_t ResidentBytes() {
   int64_t size = 0, resident = 0;
   in >> size >> resident;
   return resident * sysconf(_SC_PAGESIZE);
+}
+
+// Bytes of the process's memory in transparent huge pages (0 when
+// unreadable).
+int64_t HugePageBytes() {
+  std::ifstream in("/proc/self/smaps_rollup");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("AnonHugePages:", 0) == 0) {
+      return std::atoll(line.c_str() + 14) * 1024;
+    }
+  }
+  return 0;
 }
 
 // Stable across runs and builds (absl::Hash is seeded per process).
@@ -715,6 +732,10 @@ int Run() {
       index_bpd, index_bpd / raw_bpd, raw_bpd, store_bpd, index_bpd + store_bpd,
       (index_bpd + store_bpd) / raw_bpd,
       double(stats.backend.memory_bytes) / n);
+  const int64_t huge_page_bytes = HugePageBytes();
+  std::printf("huge pages %s; %.2f GB of the process in them\n",
+              index::HugePageAdvice() ? "asked for" : "not asked for",
+              huge_page_bytes / 1e9);
 
   // With a pose group each query comes in a random pose of it, as a mesh
   // aligned by PCA may: the index must find its neighbours in any pose.
@@ -1215,7 +1236,9 @@ int Run() {
         "\"weight_local\": %.3f, \"context_k\": %d, \"k\": %d, "
         "\"queries\": %d, \"threads\": %d, "
         "\"prefilter\": \"%s\", \"candidate_factor\": %d, \"checks\": %d, "
-        "\"store\": \"%s\", \"recall_at_k\": %.4f, \"p50_ms\": %.4f, "
+        "\"store\": \"%s\", \"huge_pages\": %s, \"huge_page_bytes\": %lld, "
+        "\"recall_at_k\": %.4f, "
+        "\"p50_ms\": %.4f, "
         "\"p99_ms\": %.4f, \"qps\": %.1f, \"exact_p50_ms\": %.4f, "
         "\"exact_p99_ms\": %.4f, \"exact_qps\": %.2f, \"speedup_vs_exact\": "
         "%.2f, \"build_s\": %.2f, \"prefilter_build_s\": %.2f, "
@@ -1230,9 +1253,11 @@ int Run() {
         static_cast<long long>(n), static_cast<int>(dim),
         absl::GetFlag(FLAGS_profile), ranking.weight_local, ranking.context_k,
         k, nq, threads, stats.backend.prefilter, plain_effort.candidate_factor,
-        plain_effort.checks, store_kind, pf.recall, pf.p50_ms, pf.p99_ms,
-        pf.qps, ex.p50_ms, ex.p99_ms, ex.qps, ex.p50_ms / pf.p50_ms, build_s,
-        stats.backend.last_build_seconds, index_bpd, store_bpd,
+        plain_effort.checks, store_kind,
+        index::HugePageAdvice() ? "true" : "false",
+        static_cast<long long>(huge_page_bytes), pf.recall, pf.p50_ms,
+        pf.p99_ms, pf.qps, ex.p50_ms, ex.p99_ms, ex.qps, ex.p50_ms / pf.p50_ms,
+        build_s, stats.backend.last_build_seconds, index_bpd, store_bpd,
         index_bpd + store_bpd, raw_bpd, faiss_json, curve_json,
         absl::StrJoin(versus_json, ", "), absl::StrJoin(sweep_json, ", "),
         context_json, absl::StrJoin(reference_json, ", "), updates_json,
@@ -1254,5 +1279,6 @@ int main(int argc, char** argv) {
       "Benchmarks the index: pre-filtered search, exact scan, FAISS HNSW.\n"
       "Example: index_bench --n 100000 --threads 2 --json");
   absl::ParseCommandLine(argc, argv);
+  radish::index::SetHugePageAdvice(absl::GetFlag(FLAGS_huge_pages));
   return radish::Run();
 }
