@@ -4,9 +4,9 @@
 // holds 5 to 6 GB of rows): with 4 KiB pages nearly every row read misses
 // the TLB and walks page tables that no longer fit in cache. A 2 MiB page
 // covers 420 rows of the default record, so the same reads find their
-// translation cached. Kernels set to `madvise` (Debian's and many
-// distributions' default) give huge pages only to ranges that ask; this
-// asks, for the whole 2 MiB pages of the array (a partial last page would
+// translation cached. Kernels set to `madvise` (as the development
+// machine's is) give huge pages only to ranges that ask; this asks, for
+// the whole 2 MiB pages of the array (a partial last page would
 // make resident memory round up). Where the kernel gives none, nothing
 // changes but the alignment.
 #ifndef RADISH_INDEX_SEARCH_HUGE_PAGE_ARRAY_H_

@@ -5,6 +5,8 @@
 // earlier can tell stale points from live ones.
 //
 // Removal moves the last row into the hole (rows stay dense for scans).
+// Chunks ask for transparent huge pages (huge_page_array.h): searches read
+// rows scattered over all of them.
 //
 // Keyed tables: a table made with a pose group keeps each row as its
 // pose-invariant key (search/pose_group.h, the vectors the pre-filter
