@@ -31,6 +31,7 @@ add_library(radish_index STATIC
   search/rerank.cc
   search/search_allocator.cc
   search/huge_page_array.cc
+  search/neighbour_walk.cc
   search/row_table.cc
   search/weighting.cc
   index.cc

@@ -1,28 +1,24 @@
 // Index::Impl's searches (index_impl.h) and the context radii they rank
 // with.
 #include <algorithm>
+#include <atomic>
+#include <optional>
 #include <string>
 #include <thread>
 
 #include "absl/strings/str_cat.h"
 #include "index/index_impl.h"
+#include "index/search/neighbour_walk.h"
 #include "index/search/weighting.h"
 
 namespace radish::index {
 namespace {
 
-// Runs run(c) for every chunk c < chunks on `threads` threads taking chunks
-// in turn; the first error any of them met (each stops at its own).
-absl::Status ForEachChunk(size_t chunks, size_t threads,
-                          absl::FunctionRef<absl::Status(size_t)> run) {
+// Runs run() once on each of `threads` threads; the first error any of
+// them met.
+absl::Status OnThreads(size_t threads, absl::FunctionRef<absl::Status()> run) {
   std::vector<absl::Status> status(threads);
-  std::atomic<size_t> next{0};
-  auto work = [&](size_t t) {
-    for (size_t c; (c = next.fetch_add(1)) < chunks;) {
-      status[t] = run(c);
-      if (!status[t].ok()) return;
-    }
-  };
+  auto work = [&](size_t t) { status[t] = run(); };
   std::vector<std::thread> pool;
   for (size_t t = 1; t < threads; ++t) pool.emplace_back(work, t);
   work(0);
@@ -172,16 +168,24 @@ absl::StatusOr<ContextTable> Index::Impl::ComputeContextOver(
   const PoseGroup* group = PosesOf(*view.identity()).get();
   const NeighbourSearch effort = ContextSearch();
   std::vector<Neighbourhood> found(rows.size());
-  constexpr size_t kChunk = 256;
-  const size_t chunks = (rows.size() + kChunk - 1) / kChunk;
-  // The caller's view stays read-locked until every thread is done.
-  absl::Status s = ForEachChunk(chunks, ContextThreads(chunks), [&](size_t c) {
-    for (size_t r = c * kChunk; r < std::min(rows.size(), (c + 1) * kChunk);
-         ++r) {
+  // Rows in an order that follows their neighbours (search/neighbour_walk.h);
+  // the caller's view stays read-locked until every thread is done.
+  NeighbourWalk walk(rows.size());
+  std::atomic<bool> failed{false};
+  absl::Status s = OnThreads(ContextThreads((rows.size() + 255) / 256), [&] {
+    NeighbourWalk::Cursor cursor;
+    std::vector<size_t> nearest;
+    while (!failed.load(std::memory_order_relaxed)) {
+      const std::optional<size_t> r = walk.Next(cursor);
+      if (!r) break;
       absl::StatusOr<Neighbourhood> n =
-          StoredNeighbourhood(view, group, r, key.k, m, effort);
-      if (!n.ok()) return n.status();
-      found[r] = *std::move(n);
+          StoredNeighbourhood(view, group, *r, key.k, m, effort, &nearest);
+      if (!n.ok()) {
+        failed = true;
+        return n.status();
+      }
+      found[*r] = *std::move(n);
+      walk.Follow(cursor, nearest);
     }
     return absl::OkStatus();
   });
@@ -212,27 +216,54 @@ absl::StatusOr<ContextTable> Index::Impl::ComputeContextInChunks(
     return absl::OkStatus();
   });
   if (!s.ok()) return s;
-  // Chunks go to the threads in turn; each reads the backend for one chunk
-  // at a time, so writers wait at most one chunk. Writes meanwhile are
-  // applied after (ContextCache), under the normalisers read above.
-  const size_t chunks = (ids.size() + kChunk - 1) / kChunk;
+  // Each thread reads the backend for a chunk of items at a time, so writers
+  // wait at most one chunk, and takes the items in an order that follows
+  // their neighbours (search/neighbour_walk.h). Writes meanwhile are applied
+  // after (ContextCache), under the normalisers read above.
   std::vector<std::optional<Neighbourhood>> found(ids.size());
   const NeighbourSearch effort = ContextSearch();
-  s = ForEachChunk(chunks, ContextThreads(chunks), [&](size_t c) {
-    if (stop.load()) return absl::CancelledError("the index is closing");
-    return backend_->Read([&](const BackendView& view) {
-      const PoseGroup* group = PosesOf(*view.identity()).get();
-      for (size_t i = c * kChunk; i < std::min(ids.size(), (c + 1) * kChunk);
-           ++i) {
-        std::optional<size_t> row = view.FindId(ids[i]);
-        if (!row) continue;  // deleted since
-        absl::StatusOr<Neighbourhood> n =
-            StoredNeighbourhood(view, group, *row, key.k, out.m, effort);
-        if (!n.ok()) return n.status();
-        found[i] = *std::move(n);
+  NeighbourWalk walk(ids.size());
+  std::atomic<bool> failed{false};
+  s = OnThreads(ContextThreads((ids.size() + kChunk - 1) / kChunk), [&] {
+    NeighbourWalk::Cursor cursor;
+    std::vector<size_t> nearest;
+    std::vector<size_t> nearest_items;
+    for (bool more = true; more;) {
+      if (stop.load()) return absl::CancelledError("the index is closing");
+      if (failed.load(std::memory_order_relaxed)) return absl::OkStatus();
+      absl::Status chunk = backend_->Read([&](const BackendView& view) {
+        const PoseGroup* group = PosesOf(*view.identity()).get();
+        const RowSet& rows = view.rows();
+        for (size_t taken = 0; taken < kChunk; ++taken) {
+          const std::optional<size_t> i = walk.Next(cursor);
+          if (!i) {
+            more = false;
+            break;
+          }
+          std::optional<size_t> row = view.FindId(ids[*i]);
+          if (!row) continue;  // deleted since
+          absl::StatusOr<Neighbourhood> n = StoredNeighbourhood(
+              view, group, *row, key.k, out.m, effort, &nearest);
+          if (!n.ok()) return n.status();
+          found[*i] = *std::move(n);
+          // A row is item `row` of `ids` until a delete moves rows; the
+          // walk follows only those (the order changes no result).
+          nearest_items.clear();
+          for (size_t r : nearest) {
+            if (r < ids.size() && rows.id(r) == ids[r]) {
+              nearest_items.push_back(r);
+            }
+          }
+          walk.Follow(cursor, nearest_items);
+        }
+        return absl::OkStatus();
+      });
+      if (!chunk.ok()) {
+        failed = true;
+        return chunk;
       }
-      return absl::OkStatus();
-    });
+    }
+    return absl::OkStatus();
   });
   if (!s.ok()) return s;
   out.by_id.reserve(ids.size());

@@ -394,11 +394,10 @@ PosedQuery PosedRow(const BackendView& view, const PoseGroup* group,
 
 }  // namespace
 
-absl::StatusOr<Neighbourhood> StoredNeighbourhood(const BackendView& view,
-                                                  const PoseGroup* group,
-                                                  size_t row, size_t k,
-                                                  const Normalisers& m,
-                                                  NeighbourSearch effort) {
+absl::StatusOr<Neighbourhood> StoredNeighbourhood(
+    const BackendView& view, const PoseGroup* group, size_t row, size_t k,
+    const Normalisers& m, NeighbourSearch effort,
+    std::vector<size_t>* nearest_rows) {
   const RowSet& rows = view.rows();
   const std::vector<float> query =
       RowCopy(rows, row, view.identity()->g_size + view.identity()->l_size);
@@ -413,6 +412,12 @@ absl::StatusOr<Neighbourhood> StoredNeighbourhood(const BackendView& view,
       WithRowKeys(view, group, [&](const RowKeys* keys) {
         return PosesTopK(posed, rows, Among(*candidates), count, keys);
       });
+  if (nearest_rows != nullptr) {
+    nearest_rows->clear();
+    for (const ScoredRow& s : near) {
+      if (s.row != row) nearest_rows->push_back(s.row);
+    }
+  }
   return NeighbourhoodOf(near, k, row);
 }
 

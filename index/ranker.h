@@ -70,11 +70,11 @@ absl::StatusOr<std::vector<SearchResult>> Rank(const RankInputs& inputs,
 // Stored row `row`'s neighbourhood (context.h): its k nearest other rows
 // under the weighted normalisers `m`, in every pose of `group`; the
 // neighbours are proposed by the backend when it can, scanned otherwise.
-absl::StatusOr<Neighbourhood> StoredNeighbourhood(const BackendView& view,
-                                                  const PoseGroup* group,
-                                                  size_t row, size_t k,
-                                                  const Normalisers& m,
-                                                  NeighbourSearch effort);
+// With `nearest_rows`, also those rows, nearest first.
+absl::StatusOr<Neighbourhood> StoredNeighbourhood(
+    const BackendView& view, const PoseGroup* group, size_t row, size_t k,
+    const Normalisers& m, NeighbourSearch effort,
+    std::vector<size_t>* nearest_rows = nullptr);
 
 // Calls found(r, score) for every stored row r near `row` (any row of the
 // identity's layout, stored or not) whose score, the minimum over the poses

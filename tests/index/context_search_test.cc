@@ -5,7 +5,9 @@
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <thread>
+#include <vector>
 
 #include "gtest/gtest.h"
 #include "index/index.h"
@@ -25,6 +27,27 @@ IndexOptions TestOptions(size_t prefilter_min_items = 100000) {
   o.backend.prefilter_min_items = prefilter_min_items;
   o.normaliser.exact_limit = 3000;
   return o;
+}
+
+// The top 10 by contextual ranking over k = 10, local weight 0.8.
+SearchOptions ContextualTop10() {
+  SearchOptions o;
+  o.k = 10;
+  o.context_k = 10;
+  o.weight_local = 0.8;
+  return o;
+}
+
+// An index over `items` with its pre-filter built; null if that failed.
+std::unique_ptr<Index> PrefilteredIndex(
+    const std::vector<DescriptorRecord>& items,
+    const IndexOptions& o = TestOptions(1000)) {
+  absl::StatusOr<std::unique_ptr<Index>> index =
+      Index::Create(NewMemoryStore(), o);
+  if (!index.ok() || !(*index)->Upsert(items).ok()) return nullptr;
+  IndexTesting::WaitForPrefilter(**index);
+  if ((*index)->Stats().backend.prefilter_items == 0) return nullptr;
+  return *std::move(index);
 }
 
 TEST(NeighbourhoodRadiusTest, MeanOfTheNearestOthers) {
@@ -254,20 +277,14 @@ TEST(ContextSearchTest, BadOptionsAreNamed) {
 TEST(ContextSearchTest, WithThePrefilterFindsTheExactTopResults) {
   DescriptorGenerator gen(10, /*clusters=*/20);
   const std::vector<DescriptorRecord> items = gen.Records(0, 3000);
-  auto index = Index::Create(NewMemoryStore(), TestOptions(1000));
-  ASSERT_TRUE(index.ok());
-  ASSERT_TRUE((*index)->Upsert(items).ok());
-  IndexTesting::WaitForPrefilter(**index);
-  ASSERT_GT((*index)->Stats().backend.prefilter_items, 0u);
+  const std::unique_ptr<Index> index = PrefilteredIndex(items);
+  ASSERT_NE(index, nullptr);
   size_t hits = 0, total = 0;
   for (size_t i = 0; i < items.size(); i += 150) {
-    SearchOptions o;
-    o.k = 10;
-    o.context_k = 10;
-    o.weight_local = 0.8;
-    auto approx = (*index)->SearchById(items[i].id, o);
+    SearchOptions o = ContextualTop10();
+    auto approx = index->SearchById(items[i].id, o);
     o.exact = true;
-    auto exact = (*index)->SearchById(items[i].id, o);
+    auto exact = index->SearchById(items[i].id, o);
     ASSERT_TRUE(approx.ok() && exact.ok());
     for (const SearchResult& e : *exact) {
       ++total;
@@ -275,6 +292,38 @@ TEST(ContextSearchTest, WithThePrefilterFindsTheExactTopResults) {
     }
   }
   EXPECT_GE(static_cast<double>(hits) / total, 0.9);
+}
+
+// The radii are computed in an order that follows neighbours, per thread
+// (search/neighbour_walk.h): with the pre-filter's searches, one thread and
+// three (a different order, chunks read in turns) give the same radii, so
+// the same contextual results to the bit.
+TEST(ContextSearchTest, RadiiWithThePrefilterDoNotDependOnThreadsOrOrder) {
+  DescriptorGenerator gen(10, /*clusters=*/20);
+  const std::vector<DescriptorRecord> items = gen.Records(0, 3000);
+  std::vector<std::vector<SearchResult>> results[2];
+  for (int t = 0; t < 2; ++t) {
+    IndexOptions o = TestOptions(1000);
+    o.context_threads = t == 0 ? 1 : 3;
+    o.context_sync_max_items = 100;  // the chunked computation
+    const std::unique_ptr<Index> index = PrefilteredIndex(items, o);
+    ASSERT_NE(index, nullptr);
+    for (size_t i = 0; i < items.size(); i += 97) {
+      auto got = index->SearchById(items[i].id, ContextualTop10());
+      ASSERT_TRUE(got.ok()) << got.status();
+      results[t].push_back(*std::move(got));
+    }
+    EXPECT_EQ(index->Stats().context_radii, items.size());
+  }
+  ASSERT_EQ(results[0].size(), results[1].size());
+  for (size_t q = 0; q < results[0].size(); ++q) {
+    ASSERT_EQ(results[0][q].size(), 10u);
+    ASSERT_EQ(results[1][q].size(), 10u);
+    for (size_t r = 0; r < 10; ++r) {
+      EXPECT_EQ(results[0][q][r].id, results[1][q][r].id) << q << " " << r;
+      EXPECT_EQ(results[0][q][r].d, results[1][q][r].d) << q << " " << r;
+    }
+  }
 }
 
 // Contextual ranking proposes in its own order (index/context_weights.h):
@@ -290,11 +339,8 @@ TEST(ContextSearchTest, ProposalsReachItemsLiftedFromDeepInThePlainOrder) {
   for (size_t i = 0; i < 3000; ++i) {
     items.push_back(i % 5 == 0 ? sparse.Record(i) : dense.Record(i));
   }
-  auto index = Index::Create(NewMemoryStore(), TestOptions(1000));
-  ASSERT_TRUE(index.ok());
-  ASSERT_TRUE((*index)->Upsert(items).ok());
-  IndexTesting::WaitForPrefilter(**index);
-  ASSERT_GT((*index)->Stats().backend.prefilter_items, 0u);
+  const std::unique_ptr<Index> index = PrefilteredIndex(items);
+  ASSERT_NE(index, nullptr);
   size_t lifted = 0, lifted_found = 0, hits = 0, total = 0;
   // |approximate / exact - 1| of the scores of the results found: the query's
   // radius comes from a search of its own (ranker.cc).
@@ -304,15 +350,15 @@ TEST(ContextSearchTest, ProposalsReachItemsLiftedFromDeepInThePlainOrder) {
     plain.k = 40;
     plain.exact = true;
     plain.weight_local = 0.8;
-    auto plain_top = (*index)->SearchById(items[i].id, plain);
+    auto plain_top = index->SearchById(items[i].id, plain);
     SearchOptions o;
     o.k = 10;
     o.context_k = 10;
     o.weight_local = 0.8;
     o.candidate_factor = 1;
-    auto approx = (*index)->SearchById(items[i].id, o);
+    auto approx = index->SearchById(items[i].id, o);
     o.exact = true;
-    auto exact = (*index)->SearchById(items[i].id, o);
+    auto exact = index->SearchById(items[i].id, o);
     ASSERT_TRUE(plain_top.ok() && approx.ok() && exact.ok());
     for (const SearchResult& e : *exact) {
       const bool deep =
