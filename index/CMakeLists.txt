@@ -32,6 +32,7 @@ add_library(radish_index STATIC
   search/search_allocator.cc
   search/huge_page_array.cc
   search/neighbour_walk.cc
+  search/spare_threads.cc
   search/row_table.cc
   search/weighting.cc
   index.cc

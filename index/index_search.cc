@@ -9,6 +9,7 @@
 #include "absl/strings/str_cat.h"
 #include "index/index_impl.h"
 #include "index/search/neighbour_walk.h"
+#include "index/search/spare_threads.h"
 #include "index/search/weighting.h"
 
 namespace radish::index {
@@ -173,6 +174,8 @@ absl::StatusOr<ContextTable> Index::Impl::ComputeContextOver(
   NeighbourWalk walk(rows.size());
   std::atomic<bool> failed{false};
   absl::Status s = OnThreads(ContextThreads((rows.size() + 255) / 256), [&] {
+    // These threads keep the cores busy: each search's walks stay on it.
+    SpareThreads::KeepHalvesHere keep;
     NeighbourWalk::Cursor cursor;
     std::vector<size_t> nearest;
     while (!failed.load(std::memory_order_relaxed)) {
@@ -225,6 +228,8 @@ absl::StatusOr<ContextTable> Index::Impl::ComputeContextInChunks(
   NeighbourWalk walk(ids.size());
   std::atomic<bool> failed{false};
   s = OnThreads(ContextThreads((ids.size() + kChunk - 1) / kChunk), [&] {
+    // These threads keep the cores busy: each search's walks stay on it.
+    SpareThreads::KeepHalvesHere keep;
     NeighbourWalk::Cursor cursor;
     std::vector<size_t> nearest;
     std::vector<size_t> nearest_items;

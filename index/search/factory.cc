@@ -22,7 +22,7 @@ std::string PrefilterSpec::ToString() const {
                           ",iterations=", iterations, ",checks=", checks);
     case Kind::kFlannHc:
       return absl::StrCat("flann-hc:branching=", branching, ",trees=", trees,
-                          ",leaf=", leaf, ",checks=", checks);
+                          ",leaf=", leaf, ",checks=", checks, ",walks=", walks);
   }
   return "exact";
 }
@@ -47,7 +47,8 @@ absl::StatusOr<PrefilterSpec> ParsePrefilterSpec(absl::string_view s) {
     keys = {{"branching", &spec.branching},
             {"trees", &spec.trees},
             {"leaf", &spec.leaf},
-            {"checks", &spec.checks}};
+            {"checks", &spec.checks},
+            {"walks", &spec.walks}};
   } else {
     return absl::InvalidArgumentError(absl::StrCat(
         "unknown pre-filter '", kind_args.first,
@@ -72,10 +73,12 @@ absl::StatusOr<PrefilterSpec> ParsePrefilterSpec(absl::string_view s) {
     }
     int v;
     if (!absl::SimpleAtoi(p.second, &v) || v < 1 ||
-        (p.first == "branching" && v < 2)) {
+        (p.first == "branching" && v < 2) || (p.first == "walks" && v > 2)) {
       return absl::InvalidArgumentError(
-          absl::StrCat("pre-filter key '", p.first, "' needs a positive ",
-                       p.first == "branching" ? "integer >= 2" : "integer",
+          absl::StrCat("pre-filter key '", p.first, "' needs ",
+                       p.first == "branching" ? "an integer >= 2"
+                       : p.first == "walks"   ? "1 or 2"
+                                              : "a positive integer",
                        "; got '", p.second, "'"));
     }
     *it->second = v;

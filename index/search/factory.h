@@ -3,8 +3,10 @@
 //   "flann-kdtree:trees=4,checks=128"         FLANN randomized kd-trees
 //   "flann-kmeans:branching=32,iterations=5,checks=128"
 //                                             FLANN hierarchical k-means
-//   "flann-hc:branching=32,trees=4,leaf=100,checks=128"
-//                                             FLANN hierarchical clustering
+//   "flann-hc:branching=32,trees=4,leaf=100,checks=128,walks=1"
+//                                             FLANN hierarchical clustering,
+//                                             its trees searched in `walks`
+//                                             (1 or 2) independent walks
 // Omitted keys take the defaults shown; ToString prints every key, so a
 // printed spec parses back to itself.
 #ifndef RADISH_INDEX_SEARCH_FACTORY_H_
@@ -29,6 +31,10 @@ struct PrefilterSpec {
   int branching = 32;  // kmeans, hc
   int iterations = 5;  // kmeans
   int leaf = 100;      // hc: leaf size
+  // hc: 1, FLANN's one walk over every tree; 2, two walks over half the
+  // trees each, with half the checks each, the second on a spare core when
+  // one is idle: lower latency, lower recall at 1M (flann_prefilter.h).
+  int walks = 1;
   // FLANN's random choices are seeded with this, so a flann-hc or
   // flann-kmeans build is repeatable (the kd-tree shuffles unseeded).
   int seed = 1;

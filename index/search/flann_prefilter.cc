@@ -1,6 +1,8 @@
 #include "index/search/flann_prefilter.h"
 
+#include <algorithm>
 #include <exception>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <random>
@@ -11,6 +13,7 @@
 #include "absl/strings/str_cat.h"
 #include "flann/flann.hpp"
 #include "index/distance/row_set.h"
+#include "index/search/spare_threads.h"
 
 namespace radish::index {
 namespace {
@@ -18,6 +21,14 @@ namespace {
 // The seed of the FLANN index being built on this thread (Build sets it
 // before constructing the index, whose centre chooser reads it).
 thread_local unsigned flann_build_seed = 1;
+
+// The trees [begin, end) a hierarchical-clustering search on this thread
+// walks (one of Walks()'s two); all of them by default.
+struct TreeRange {
+  int begin = 0;
+  int end = std::numeric_limits<int>::max();
+};
+thread_local TreeRange search_trees;
 
 }  // namespace
 }  // namespace radish::index
@@ -118,6 +129,47 @@ void HierarchicalClusteringIndex<radish::index::WeightedL1>::findNN<false>(
                 checked);
 }
 
+// FLANN's hierarchical-clustering search (the trees descended in turn, then
+// the nearest branch queued anywhere until the checks are spent), over the
+// trees of search_trees only, and with this thread's branch heap and
+// checked-point set kept between searches: FLANN's own allocates a heap
+// with room for every point (16 bytes each) and a fresh bitset per search.
+template <>
+template <>
+void HierarchicalClusteringIndex<radish::index::WeightedL1>::
+    findNeighborsWithRemoved<false>(ResultSet<DistanceType>& result,
+                                    const ElementType* vec,
+                                    const SearchParams& searchParams) const {
+  struct Scratch {
+    size_t size = 0;
+    std::unique_ptr<Heap<BranchSt>> heap;
+    DynamicBitset checked;
+  };
+  thread_local Scratch scratch;
+  if (scratch.size != size_ || scratch.heap == nullptr) {
+    scratch.heap = std::make_unique<Heap<BranchSt>>(static_cast<int>(size_));
+    scratch.checked = DynamicBitset(size_);
+    scratch.size = size_;
+  } else {
+    scratch.heap->clear();
+    scratch.checked.reset();
+  }
+  Heap<BranchSt>* heap = scratch.heap.get();
+  const int maxChecks = searchParams.checks;
+  int checks = 0;
+  const radish::index::TreeRange range = radish::index::search_trees;
+  const int end = std::min(range.end, trees_);
+  for (int i = std::max(range.begin, 0); i < end; ++i) {
+    findNN<false>(tree_roots_[i], result, vec, checks, maxChecks, heap,
+                  scratch.checked);
+  }
+  BranchSt branch;
+  while (heap->popMin(branch) && (checks < maxChecks || !result.full())) {
+    findNN<false>(branch.node, result, vec, checks, maxChecks, heap,
+                  scratch.checked);
+  }
+}
+
 }  // namespace flann
 
 namespace radish::index {
@@ -192,6 +244,82 @@ void PointsOf(Set& set, size_t n_points, std::vector<uint32_t>* out) {
   for (size_t i : indices) {
     if (i < n_points) out->push_back(static_cast<uint32_t>(i));
   }
+}
+
+// The `count` nearest points of two result sets together (a point in both
+// once), nearest first, ties by index.
+template <typename SetA, typename SetB>
+void MergedPoints(SetA& a, SetB& b, size_t count, size_t n_points,
+                  std::vector<uint32_t>* out) {
+  std::vector<std::pair<float, size_t>> both;
+  auto add = [&](auto& set) {
+    const size_t n = set.size();
+    std::vector<size_t> indices(n);
+    std::vector<float> dists(n);
+    set.copy(indices.data(), dists.data(), n, /*sorted=*/false);
+    for (size_t i = 0; i < n; ++i) {
+      if (indices[i] < n_points) both.emplace_back(dists[i], indices[i]);
+    }
+  };
+  add(a);
+  add(b);
+  std::sort(both.begin(), both.end());
+  out->clear();
+  for (size_t i = 0; i < both.size() && out->size() < count; ++i) {
+    if (i > 0 && both[i].second == both[i - 1].second) continue;
+    out->push_back(static_cast<uint32_t>(both[i].second));
+  }
+}
+
+// One FLANN search of `query` into `set` over the trees `trees`.
+absl::Status SearchTrees(const flann::NNIndex<WeightedL1>& index,
+                         flann::ResultSet<float>& set, const float* query,
+                         int checks, TreeRange trees) {
+  search_trees = trees;
+  flann::SearchParams sp(checks);
+  sp.cores = 1;  // callers parallelise across queries
+  absl::Status st;
+  try {
+    index.findNeighbors(set, query, sp);
+  } catch (const std::exception& e) {
+    st = absl::InternalError(absl::StrCat("FLANN search failed: ", e.what()));
+  }
+  search_trees = {};
+  return st;
+}
+
+// A hierarchical-clustering search of `query` with `checks` as `spec`
+// walks it: one walk over every tree (FLANN's), its set given to take_one;
+// or two, each over half the trees with half the checks, the second on a
+// spare thread when one is idle (SpareThreads), both sets given to
+// take_two. Two walks explore more of the set than one with as many
+// checks, since neither's queue is crowded by the other's branches
+// (docs/performance.md).
+template <typename MakeSet, typename TakeOne, typename TakeTwo>
+absl::Status Walks(const flann::NNIndex<WeightedL1>& index,
+                   const PrefilterSpec& spec, const float* query, int checks,
+                   MakeSet make_set, TakeOne take_one, TakeTwo take_two) {
+  auto a = make_set();
+  if (spec.walks < 2 || spec.trees < 2) {
+    absl::Status st = SearchTrees(index, a, query, checks, {});
+    if (st.ok()) take_one(a);
+    return st;
+  }
+  auto b = make_set();
+  const int mid = spec.trees / 2;
+  absl::Status sa, sb;
+  SpareThreads::ForSearches().RunPair(
+      [&] {
+        sa = SearchTrees(index, a, query, checks / 2, {0, mid});
+      },
+      [&] {
+        sb = SearchTrees(index, b, query, checks - checks / 2,
+                         {mid, spec.trees});
+      });
+  if (!sa.ok()) return sa;
+  if (!sb.ok()) return sb;
+  take_two(a, b);
+  return absl::OkStatus();
 }
 
 }  // namespace
@@ -280,29 +408,34 @@ absl::Status FlannPrefilter::ProposeWeighted(
   count = std::min(count, rows_.n);
   plain_count = std::min(plain_count, rows_.n);
   if (count == 0 && plain_count == 0) return absl::OkStatus();
-  flann::SearchParams sp(checks > 0 ? checks : spec_.checks);
-  sp.cores = 1;
-  auto run = [&](auto& set) -> absl::Status {
-    try {
-      impl_->index->findNeighbors(set, query, sp);
-    } catch (const std::exception& e) {
-      return absl::InternalError(
-          absl::StrCat("FLANN search failed: ", e.what()));
-    }
-    PointsOf(set.inner(), rows_.n, out);
-    if (set.plain()) PointsOf(*set.plain(), rows_.n, plain_out);
-    return absl::OkStatus();
+  const int effort = checks > 0 ? checks : spec_.checks;
+  auto run = [&](auto make_set) -> absl::Status {
+    return Walks(
+        *impl_->index, spec_, query, effort, make_set,
+        [&](auto& set) {
+          PointsOf(set.inner(), rows_.n, out);
+          if (set.plain()) PointsOf(*set.plain(), rows_.n, plain_out);
+        },
+        [&](auto& a, auto& b) {
+          MergedPoints(a.inner(), b.inner(), count, rows_.n, out);
+          if (a.plain()) {
+            MergedPoints(*a.plain(), *b.plain(), plain_count, rows_.n,
+                         plain_out);
+          }
+        });
   };
   // Sized as knnSearch sizes its own: a sorted array up to 250, a heap
   // past that.
   if (count > KNN_HEAP_THRESHOLD) {
-    WeightedResultSet<flann::KNNResultSet2<float>> set(count, weights,
-                                                       plain_count);
-    return run(set);
+    return run([&] {
+      return WeightedResultSet<flann::KNNResultSet2<float>>(count, weights,
+                                                            plain_count);
+    });
   }
-  WeightedResultSet<flann::KNNSimpleResultSet<float>> set(
-      std::max<size_t>(count, 1), weights, plain_count);
-  return run(set);
+  return run([&] {
+    return WeightedResultSet<flann::KNNSimpleResultSet<float>>(
+        std::max<size_t>(count, 1), weights, plain_count);
+  });
 }
 
 absl::Status FlannPrefilter::Propose(const float* query, size_t count,
@@ -311,6 +444,18 @@ absl::Status FlannPrefilter::Propose(const float* query, size_t count,
   out->clear();
   count = std::min(count, rows_.n);
   if (count == 0) return absl::OkStatus();
+  if (spec_.kind == PrefilterSpec::Kind::kFlannHc) {
+    auto run = [&](auto make_set) -> absl::Status {
+      return Walks(
+          *impl_->index, spec_, query, checks > 0 ? checks : spec_.checks,
+          make_set, [&](auto& set) { PointsOf(set, rows_.n, out); },
+          [&](auto& a, auto& b) { MergedPoints(a, b, count, rows_.n, out); });
+    };
+    if (count > KNN_HEAP_THRESHOLD) {
+      return run([&] { return flann::KNNResultSet2<float>(count); });
+    }
+    return run([&] { return flann::KNNSimpleResultSet<float>(count); });
+  }
   std::vector<size_t> indices(count);
   std::vector<float> dists(count);
   flann::Matrix<float> q(const_cast<float*>(query), 1, rows_.dim);

@@ -6,6 +6,16 @@
 // or chunks it copied itself) and never calls addPoints, so concurrent
 // Propose() calls only read (see candidate_source.h). FLANN's exceptions are
 // caught here and returned as statuses.
+//
+// Hierarchical clustering searches its trees in the spec's `walks`: with 2,
+// two independent searches over half the trees each, with half the checks
+// each, their proposals merged. The second runs on a spare core when one is
+// idle (spare_threads.h) and after the first otherwise, so the proposals
+// are the same under any load. Two walks lower the latency on an idle
+// machine, but at 1M they proposed fewer of the right items than one walk
+// with as many checks (docs/performance.md, "Two walks"), so one is the
+// default. Each searching thread keeps its branch queue and a bit per point
+// between searches.
 #ifndef RADISH_INDEX_SEARCH_FLANN_PREFILTER_H_
 #define RADISH_INDEX_SEARCH_FLANN_PREFILTER_H_
 

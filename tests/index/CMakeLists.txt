@@ -16,6 +16,7 @@ radish_add_test(radish_index_l2_metric_test SOURCES l2_metric_test.cc LIBS radis
 radish_add_test(radish_index_concurrency_test SOURCES index_concurrency_test.cc LIBS radish_index)
 radish_add_test(radish_index_huge_page_array_test SOURCES search/huge_page_array_test.cc LIBS radish_index)
 radish_add_test(radish_index_neighbour_walk_test SOURCES search/neighbour_walk_test.cc LIBS radish_index)
+radish_add_test(radish_index_spare_threads_test SOURCES search/spare_threads_test.cc LIBS radish_index)
 radish_add_test(radish_index_row_table_test SOURCES search/row_table_test.cc LIBS radish_index)
 radish_add_test(radish_index_orbit_ranks_test SOURCES search/orbit_ranks_test.cc LIBS radish_index)
 radish_add_test(radish_index_flann_prefilter_test SOURCES search/flann_prefilter_test.cc LIBS radish_index)

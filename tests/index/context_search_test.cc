@@ -368,7 +368,12 @@ TEST(ContextSearchTest, ProposalsReachItemsLiftedFromDeepInThePlainOrder) {
       for (const SearchResult& a : *approx) {
         if (a.id != e.id) continue;
         found = true;
-        score_error.push_back(std::abs(a.d / e.d - 1));
+        // The query itself scores 0 in both (no ratio to take).
+        if (e.d == 0) {
+          EXPECT_EQ(a.d, 0);
+        } else {
+          score_error.push_back(std::abs(a.d / e.d - 1));
+        }
       }
       ++total;
       hits += found;

@@ -6,9 +6,11 @@ namespace radish::index {
 namespace {
 
 TEST(PrefilterFactory, PrintedSpecsParseBackToThemselves) {
-  for (const char* s : {"exact", "flann-kdtree:trees=4,checks=128",
-                        "flann-kmeans:branching=32,iterations=5,checks=64",
-                        "flann-hc:branching=16,trees=2,leaf=50,checks=256"}) {
+  for (const char* s :
+       {"exact", "flann-kdtree:trees=4,checks=128",
+        "flann-kmeans:branching=32,iterations=5,checks=64",
+        "flann-hc:branching=16,trees=2,leaf=50,checks=256,walks=2",
+        "flann-hc:branching=16,trees=2,leaf=50,checks=256,walks=1"}) {
     auto spec = ParsePrefilterSpec(s);
     ASSERT_TRUE(spec.ok()) << s << ": " << spec.status();
     EXPECT_EQ(spec->ToString(), s);
@@ -27,7 +29,8 @@ TEST(PrefilterFactory, OmittedKeysTakeDefaults) {
 TEST(PrefilterFactory, RejectsBadStringsWithAReason) {
   for (const char* s :
        {"hnsw", "flann-kdtree:trees=0", "flann-kdtree:leaves=3",
-        "flann-kdtree:trees=x", "exact:checks=3", "flann-kmeans:branching=1"}) {
+        "flann-kdtree:trees=x", "exact:checks=3", "flann-kmeans:branching=1",
+        "flann-hc:walks=0", "flann-hc:walks=3", "flann-kdtree:walks=2"}) {
     auto spec = ParsePrefilterSpec(s);
     EXPECT_EQ(spec.status().code(), absl::StatusCode::kInvalidArgument) << s;
   }
@@ -36,6 +39,10 @@ TEST(PrefilterFactory, RejectsBadStringsWithAReason) {
                 .message()
                 .find("checks, seed, trees"),
             absl::string_view::npos);
+  EXPECT_NE(
+      ParsePrefilterSpec("flann-hc:walks=3").status().message().find("1 or 2"),
+      absl::string_view::npos);
+  EXPECT_EQ(ParsePrefilterSpec("flann-hc")->walks, 1);
 }
 
 TEST(PrefilterFactory, BuildsAFlannSourceThatFindsAPointItself) {

@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <random>
+#include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -161,50 +163,56 @@ TEST(FlannPrefilter, WeightedProposalsAreTheWeightedNearest) {
   constexpr size_t kN = 2500;
   WeightedFixture f(kN);
   const std::vector<float> weights = RandomWeights(kN, 5);
-  std::unique_ptr<CandidateSource> source =
-      f.Build("flann-hc:branching=16,trees=2,leaf=50,checks=64");
-  ASSERT_NE(source, nullptr);
-  std::vector<float> scratch(kG + kL);
-  size_t differ_from_plain = 0;
-  for (const std::vector<float>& q : f.queries) {
-    std::vector<std::pair<float, uint32_t>> all;
-    for (uint32_t p = 0; p < kN; ++p) {
-      all.emplace_back(weights[p] * f.distance(f.table.row(p, scratch.data()),
-                                               q.data(), kG + kL),
-                       p);
+  // One walk and two (each over one tree with half the checks).
+  for (const char* spec : {"flann-hc:branching=16,trees=2,leaf=50,checks=64",
+                           "flann-hc:branching=16,trees=2,leaf=50,checks=64,"
+                           "walks=2"}) {
+    SCOPED_TRACE(spec);
+    std::unique_ptr<CandidateSource> source = f.Build(spec);
+    ASSERT_NE(source, nullptr);
+    std::vector<float> scratch(kG + kL);
+    size_t differ_from_plain = 0;
+    for (const std::vector<float>& q : f.queries) {
+      std::vector<std::pair<float, uint32_t>> all;
+      for (uint32_t p = 0; p < kN; ++p) {
+        all.emplace_back(weights[p] * f.distance(f.table.row(p, scratch.data()),
+                                                 q.data(), kG + kL),
+                         p);
+      }
+      std::partial_sort(all.begin(), all.begin() + 10, all.end());
+      std::vector<uint32_t> want;
+      for (size_t i = 0; i < 10; ++i) want.push_back(all[i].second);
+      std::vector<uint32_t> got, plain;
+      ASSERT_TRUE(
+          source
+              ->ProposeWeighted(q.data(), 10, 4 * kN, weights, 0, &got, nullptr)
+              .ok());
+      ASSERT_TRUE(source->Propose(q.data(), 10, 4 * kN, &plain).ok());
+      EXPECT_EQ(got, want);
+      differ_from_plain += got != plain;
     }
-    std::partial_sort(all.begin(), all.begin() + 10, all.end());
-    std::vector<uint32_t> want;
-    for (size_t i = 0; i < 10; ++i) want.push_back(all[i].second);
-    std::vector<uint32_t> got, plain;
-    ASSERT_TRUE(
-        source->ProposeWeighted(q.data(), 10, 4 * kN, weights, 0, &got, nullptr)
-            .ok());
-    ASSERT_TRUE(source->Propose(q.data(), 10, 4 * kN, &plain).ok());
-    EXPECT_EQ(got, want);
-    differ_from_plain += got != plain;
+    // The weights matter: most weighted proposals are not the plain ones.
+    EXPECT_GT(differ_from_plain, f.queries.size() / 2);
+    // And a search of few checks follows them: its proposals are nearer by
+    // the weighted distance than the plain search's.
+    double weighted_sum = 0, plain_sum = 0;
+    for (const std::vector<float>& q : f.queries) {
+      std::vector<uint32_t> got, plain;
+      ASSERT_TRUE(
+          source->ProposeWeighted(q.data(), 10, 64, weights, 0, &got, nullptr)
+              .ok());
+      ASSERT_TRUE(source->Propose(q.data(), 10, 64, &plain).ok());
+      for (uint32_t p : got) {
+        weighted_sum += weights[p] * f.distance(f.table.row(p, scratch.data()),
+                                                q.data(), kG + kL);
+      }
+      for (uint32_t p : plain) {
+        plain_sum += weights[p] * f.distance(f.table.row(p, scratch.data()),
+                                             q.data(), kG + kL);
+      }
+    }
+    EXPECT_LT(weighted_sum, plain_sum);
   }
-  // The weights matter: most weighted proposals are not the plain ones.
-  EXPECT_GT(differ_from_plain, f.queries.size() / 2);
-  // And a search of few checks follows them: its proposals are nearer by
-  // the weighted distance than the plain search's.
-  double weighted_sum = 0, plain_sum = 0;
-  for (const std::vector<float>& q : f.queries) {
-    std::vector<uint32_t> got, plain;
-    ASSERT_TRUE(
-        source->ProposeWeighted(q.data(), 10, 64, weights, 0, &got, nullptr)
-            .ok());
-    ASSERT_TRUE(source->Propose(q.data(), 10, 64, &plain).ok());
-    for (uint32_t p : got) {
-      weighted_sum += weights[p] * f.distance(f.table.row(p, scratch.data()),
-                                              q.data(), kG + kL);
-    }
-    for (uint32_t p : plain) {
-      plain_sum += weights[p] * f.distance(f.table.row(p, scratch.data()),
-                                           q.data(), kG + kL);
-    }
-  }
-  EXPECT_LT(weighted_sum, plain_sum);
 }
 
 // One search serves both lists: the plain ones are the plain search's own
@@ -234,6 +242,67 @@ TEST(FlannPrefilter, AWeightedSearchAlsoGivesThePlainNearest) {
         EXPECT_EQ(weighted, plain30) << spec;
         EXPECT_EQ(side, plain30) << spec;
       }
+    }
+  }
+}
+
+// Two walks run the second on a spare thread when one is idle and on the
+// caller otherwise: the proposals are the same either way, so many
+// searchers at once (spare threads busy) get what one alone gets. They are
+// not one walk's (each walk is a search of its own) except when every point
+// is checked, where both are the exact nearest.
+TEST(FlannPrefilter, TwoWalksProposeTheSameUnderAnyLoad) {
+  constexpr size_t kN = 4000;
+  WeightedFixture f(kN);
+  const std::vector<float> weights = RandomWeights(kN, 9);
+  std::unique_ptr<CandidateSource> two =
+      f.Build("flann-hc:branching=8,trees=4,leaf=16,checks=48,walks=2");
+  std::unique_ptr<CandidateSource> one =
+      f.Build("flann-hc:branching=8,trees=4,leaf=16,checks=48,walks=1");
+  ASSERT_NE(two, nullptr);
+  ASSERT_NE(one, nullptr);
+  struct Proposal {
+    std::vector<uint32_t> plain, weighted, side;
+    bool operator==(const Proposal&) const = default;
+  };
+  auto propose = [&](const CandidateSource& s, const std::vector<float>& q) {
+    Proposal p;
+    EXPECT_TRUE(s.Propose(q.data(), 12, 0, &p.plain).ok());
+    EXPECT_TRUE(
+        s.ProposeWeighted(q.data(), 30, 0, weights, 12, &p.weighted, &p.side)
+            .ok());
+    return p;
+  };
+  std::vector<Proposal> alone, alone_one;
+  for (const std::vector<float>& q : f.queries) {
+    alone.push_back(propose(*two, q));
+    alone_one.push_back(propose(*one, q));
+  }
+  EXPECT_NE(alone, alone_one);
+  for (const std::vector<float>& q : f.queries) {
+    std::vector<uint32_t> all_two, all_one;
+    ASSERT_TRUE(two->Propose(q.data(), 10, 4 * kN, &all_two).ok());
+    ASSERT_TRUE(one->Propose(q.data(), 10, 4 * kN, &all_one).ok());
+    EXPECT_EQ(all_two, all_one);
+  }
+  constexpr int kSearchers = 4;
+  std::vector<std::vector<Proposal>> loaded(kSearchers);
+  std::vector<std::thread> pool;
+  for (int t = 0; t < kSearchers; ++t) {
+    pool.emplace_back([&, t] {
+      for (int round = 0; round < 5; ++round) {
+        for (const std::vector<float>& q : f.queries) {
+          loaded[t].push_back(propose(*two, q));
+        }
+      }
+    });
+  }
+  for (std::thread& t : pool) t.join();
+  for (int t = 0; t < kSearchers; ++t) {
+    ASSERT_EQ(loaded[t].size(), 5 * alone.size());
+    for (size_t i = 0; i < loaded[t].size(); ++i) {
+      EXPECT_EQ(loaded[t][i], alone[i % alone.size()])
+          << "searcher " << t << " query " << i % alone.size();
     }
   }
 }
