@@ -2,12 +2,14 @@
 // bounds, abandoned poses) returns exactly what scoring every candidate in
 // every pose returns, bit for bit, for every component, with candidates
 // (duplicates included), divisors and exact ties; Score with a bound keeps
-// its contract; and rank.h's one-row kernels give what a PosedQuery gives.
+// its contract; rank.h's one-row kernels give what a PosedQuery gives; and
+// rankings on several threads at once give what one alone gives.
 #include "index/search/pose_rank.h"
 
 #include <cmath>
 #include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
@@ -155,6 +157,62 @@ TEST(PoseRankTest, PrunedRankingIsTheFullRankingBitForBit) {
                      what + " known, second");
         }
       }
+    }
+  }
+}
+
+// Rankings share nothing but the rows: many at once rank exactly as one
+// alone, and as the unpruned scan.
+TEST(PoseRankTest, ManyRankingsAtOnceAreEachTheSameAsAlone) {
+  const auto group = PoseGroup::Create(Poses(), kG, kL);
+  ASSERT_TRUE(group.ok()) << group.status();
+  const Rows rows(23, 2000);
+  std::vector<std::vector<float>> keys(rows.size(), std::vector<float>(kDim));
+  for (size_t r = 0; r < rows.size(); ++r) {
+    (*group)->Key(rows.row(r), keys[r].data());
+  }
+  auto key_of = [&](size_t r, float*) -> const float* {
+    return keys[r].data();
+  };
+  const RowKeys stored(key_of);
+  std::vector<size_t> candidates(800);
+  for (size_t i = 0; i < candidates.size(); ++i) candidates[i] = (i * 7) % 2000;
+  auto divisor = [](size_t r) { return 0.5 + 0.01 * (r % 37); };
+  auto rank = [&](size_t qi) {
+    const float* q = rows.row(qi);
+    const PosedQuery posed(group->get(), absl::MakeConstSpan(&q, 1),
+                           Params(Component::kHybrid, {0.4, 0.17}));
+    return PrunedPosesTopK(posed, rows,
+                           PoseLowerBounds(posed, rows, &candidates, stored),
+                           10, divisor);
+  };
+  std::vector<std::vector<ScoredRow>> alone;
+  for (size_t qi = 0; qi < 8; ++qi) {
+    alone.push_back(rank(qi));
+    const float* q = rows.row(qi);
+    const PosedQuery posed(group->get(), absl::MakeConstSpan(&q, 1),
+                           Params(Component::kHybrid, {0.4, 0.17}));
+    ExpectSame(alone.back(),
+               PosesTopK(posed, rows, &candidates, 10, nullptr, divisor),
+               absl::StrCat("alone, query ", qi));
+  }
+  std::vector<std::thread> pool;
+  std::vector<std::vector<std::vector<ScoredRow>>> loaded(4);
+  for (size_t t = 0; t < loaded.size(); ++t) {
+    pool.emplace_back([&, t] {
+      for (int round = 0; round < 3; ++round) {
+        for (size_t qi = 0; qi < alone.size(); ++qi) {
+          loaded[t].push_back(rank(qi));
+        }
+      }
+    });
+  }
+  for (std::thread& t : pool) t.join();
+  for (size_t t = 0; t < loaded.size(); ++t) {
+    ASSERT_EQ(loaded[t].size(), 3 * alone.size());
+    for (size_t i = 0; i < loaded[t].size(); ++i) {
+      ExpectSame(loaded[t][i], alone[i % alone.size()],
+                 absl::StrCat("searcher ", t, ", query ", i % alone.size()));
     }
   }
 }
