@@ -174,18 +174,32 @@ class ListenerServerTest : public ::testing::Test {
 
   std::string Address() const { return absl::StrCat("127.0.0.1:", port_); }
 
-  std::vector<int> Connect(int n) {
+  // n client sockets, not yet connected.
+  static std::vector<int> Sockets(int n) {
     std::vector<int> fds;
+    for (int i = 0; i < n; ++i) {
+      const int fd = socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+      EXPECT_GE(fd, 0) << "socket " << i;
+      fds.push_back(fd);
+    }
+    return fds;
+  }
+
+  // Connects each of `fds` to the server (no new descriptor is needed).
+  void ConnectEach(const std::vector<int>& fds) {
     sockaddr_in addr{};
     addr.sin_family = AF_INET;
     addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
     addr.sin_port = htons(static_cast<uint16_t>(port_));
-    for (int i = 0; i < n; ++i) {
-      int fd = socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    for (int fd : fds) {
       EXPECT_EQ(connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)),
                 0);
-      fds.push_back(fd);
     }
+  }
+
+  std::vector<int> Connect(int n) {
+    std::vector<int> fds = Sockets(n);
+    ConnectEach(fds);
     return fds;
   }
 
@@ -244,16 +258,17 @@ TEST_F(ListenerServerTest, RunningOutOfDescriptorsShedsAndKeepsListening) {
   ASSERT_TRUE(Healthy());
   rlimit limit;
   ASSERT_EQ(getrlimit(RLIMIT_NOFILE, &limit), 0);
-  // Room for the test's own sockets (the client ends) but not for the
-  // server's: the accepts run out first.
-  std::vector<int> fds;
+  // The test's own sockets (the client ends) are made first; then the
+  // limit leaves room for only a few of the server's ends, so its accepts
+  // run out while the clients connect (connecting takes no descriptor).
+  std::vector<int> fds = Sockets(30);
   {
     rlimit low = limit;
     int in_use = 0;
     for (int fd = 0; fd < 4096; ++fd) in_use += fcntl(fd, F_GETFD) != -1;
-    low.rlim_cur = static_cast<rlim_t>(in_use + 40);
+    low.rlim_cur = static_cast<rlim_t>(in_use + 5);
     ASSERT_EQ(setrlimit(RLIMIT_NOFILE, &low), 0);
-    fds = Connect(30);  // 30 client ends, then the server's accepts fail
+    ConnectEach(fds);  // past the first few, the server's accepts fail
     // Until the listener has met the limit (under load its thread may take
     // a while to try an accept), with a generous bound.
     for (int i = 0; i < 200 && listener_->shed() == 0; ++i) {
