@@ -15,11 +15,58 @@
 namespace radish::index {
 namespace {
 
-// Runs run() once on each of `threads` threads; the first error any of
-// them met.
-absl::Status OnThreads(size_t threads, absl::FunctionRef<absl::Status()> run) {
+// Items a radius thread takes per read of the backend: a writer waits for
+// at most this many searches.
+constexpr size_t kContextChunk = 256;
+
+// Calls visit(view, group, i, follow) for every item i < n, on `threads`
+// threads taking their items along the neighbourhoods `visit` leaves in
+// `follow` (items, nearest first: search/neighbour_walk.h), so that the rows
+// each search reads are still in cache from the last. A thread takes up to
+// kContextChunk items per with_view() call, which gives it the view to
+// read and the view's pose group. These threads keep the cores busy, so each
+// search's pre-filter walks stay on its own thread. The first error any of them
+// met, or Cancelled once `stop` is set.
+absl::Status WalkNeighbourhoods(
+    size_t n, size_t threads,
+    absl::FunctionRef<absl::Status(
+        absl::FunctionRef<absl::Status(const BackendView&, const PoseGroup*)>)>
+        with_view,
+    absl::FunctionRef<absl::Status(const BackendView&, const PoseGroup*, size_t,
+                                   std::vector<size_t>&)>
+        visit,
+    const std::atomic<bool>* stop = nullptr) {
+  NeighbourWalk walk(n);
+  std::atomic<bool> failed{false};
   std::vector<absl::Status> status(threads);
-  auto work = [&](size_t t) { status[t] = run(); };
+  auto work = [&](size_t t) {
+    SpareThreads::KeepHalvesHere keep;
+    NeighbourWalk::Cursor cursor;
+    std::vector<size_t> follow;
+    for (bool more = true; more && !failed.load(std::memory_order_relaxed);) {
+      if (stop != nullptr && stop->load()) {
+        status[t] = absl::CancelledError("the index is closing");
+        return;
+      }
+      status[t] =
+          with_view([&](const BackendView& view, const PoseGroup* group) {
+            for (size_t taken = 0; taken < kContextChunk; ++taken) {
+              const std::optional<size_t> i = walk.Next(cursor);
+              if (!i) {
+                more = false;
+                break;
+              }
+              follow.clear();
+              if (absl::Status s = visit(view, group, *i, follow); !s.ok()) {
+                return s;
+              }
+              walk.Follow(cursor, follow);
+            }
+            return absl::OkStatus();
+          });
+      if (!status[t].ok()) failed = true;
+    }
+  };
   std::vector<std::thread> pool;
   for (size_t t = 1; t < threads; ++t) pool.emplace_back(work, t);
   work(0);
@@ -169,29 +216,20 @@ absl::StatusOr<ContextTable> Index::Impl::ComputeContextOver(
   const PoseGroup* group = PosesOf(*view.identity()).get();
   const NeighbourSearch effort = ContextSearch();
   std::vector<Neighbourhood> found(rows.size());
-  // Rows in an order that follows their neighbours (search/neighbour_walk.h);
-  // the caller's view stays read-locked until every thread is done.
-  NeighbourWalk walk(rows.size());
-  std::atomic<bool> failed{false};
-  absl::Status s = OnThreads(ContextThreads((rows.size() + 255) / 256), [&] {
-    // These threads keep the cores busy: each search's walks stay on it.
-    SpareThreads::KeepHalvesHere keep;
-    NeighbourWalk::Cursor cursor;
-    std::vector<size_t> nearest;
-    while (!failed.load(std::memory_order_relaxed)) {
-      const std::optional<size_t> r = walk.Next(cursor);
-      if (!r) break;
-      absl::StatusOr<Neighbourhood> n =
-          StoredNeighbourhood(view, group, *r, key.k, m, effort, &nearest);
-      if (!n.ok()) {
-        failed = true;
-        return n.status();
-      }
-      found[*r] = *std::move(n);
-      walk.Follow(cursor, nearest);
-    }
-    return absl::OkStatus();
-  });
+  // The caller's view stays read-locked until every thread is done.
+  absl::Status s = WalkNeighbourhoods(
+      rows.size(),
+      ContextThreads((rows.size() + kContextChunk - 1) / kContextChunk),
+      [&](absl::FunctionRef<absl::Status(const BackendView&, const PoseGroup*)>
+              run) { return run(view, group); },
+      [&](const BackendView& v, const PoseGroup* g, size_t r,
+          std::vector<size_t>& follow) {
+        absl::StatusOr<Neighbourhood> n =
+            StoredNeighbourhood(v, g, r, key.k, m, effort, &follow);
+        if (!n.ok()) return n.status();
+        found[r] = *std::move(n);
+        return absl::OkStatus();
+      });
   if (!s.ok()) return s;
   ContextTable out;
   out.key = key;
@@ -205,7 +243,6 @@ absl::StatusOr<ContextTable> Index::Impl::ComputeContextOver(
 
 absl::StatusOr<ContextTable> Index::Impl::ComputeContextInChunks(
     ContextKey key, const std::atomic<bool>& stop) const {
-  constexpr size_t kChunk = 256;
   ContextTable out;
   out.key = key;
   out.generation = generation_.load(std::memory_order_acquire);
@@ -220,56 +257,38 @@ absl::StatusOr<ContextTable> Index::Impl::ComputeContextInChunks(
   });
   if (!s.ok()) return s;
   // Each thread reads the backend for a chunk of items at a time, so writers
-  // wait at most one chunk, and takes the items in an order that follows
-  // their neighbours (search/neighbour_walk.h). Writes meanwhile are applied
-  // after (ContextCache), under the normalisers read above.
+  // wait at most one chunk. Writes meanwhile are applied after
+  // (ContextCache), under the normalisers read above.
   std::vector<std::optional<Neighbourhood>> found(ids.size());
   const NeighbourSearch effort = ContextSearch();
-  NeighbourWalk walk(ids.size());
-  std::atomic<bool> failed{false};
-  s = OnThreads(ContextThreads((ids.size() + kChunk - 1) / kChunk), [&] {
-    // These threads keep the cores busy: each search's walks stay on it.
-    SpareThreads::KeepHalvesHere keep;
-    NeighbourWalk::Cursor cursor;
-    std::vector<size_t> nearest;
-    std::vector<size_t> nearest_items;
-    for (bool more = true; more;) {
-      if (stop.load()) return absl::CancelledError("the index is closing");
-      if (failed.load(std::memory_order_relaxed)) return absl::OkStatus();
-      absl::Status chunk = backend_->Read([&](const BackendView& view) {
-        const PoseGroup* group = PosesOf(*view.identity()).get();
-        const RowSet& rows = view.rows();
-        for (size_t taken = 0; taken < kChunk; ++taken) {
-          const std::optional<size_t> i = walk.Next(cursor);
-          if (!i) {
-            more = false;
-            break;
-          }
-          std::optional<size_t> row = view.FindId(ids[*i]);
-          if (!row) continue;  // deleted since
-          absl::StatusOr<Neighbourhood> n = StoredNeighbourhood(
-              view, group, *row, key.k, out.m, effort, &nearest);
-          if (!n.ok()) return n.status();
-          found[*i] = *std::move(n);
-          // A row is item `row` of `ids` until a delete moves rows; the
-          // walk follows only those (the order changes no result).
-          nearest_items.clear();
-          for (size_t r : nearest) {
-            if (r < ids.size() && rows.id(r) == ids[r]) {
-              nearest_items.push_back(r);
-            }
-          }
-          walk.Follow(cursor, nearest_items);
-        }
+  s = WalkNeighbourhoods(
+      ids.size(),
+      ContextThreads((ids.size() + kContextChunk - 1) / kContextChunk),
+      [&](absl::FunctionRef<absl::Status(const BackendView&, const PoseGroup*)>
+              run) {
+        return backend_->Read([&](const BackendView& view) {
+          return run(view, PosesOf(*view.identity()).get());
+        });
+      },
+      [&](const BackendView& view, const PoseGroup* group, size_t i,
+          std::vector<size_t>& follow) {
+        std::optional<size_t> row = view.FindId(ids[i]);
+        if (!row) return absl::OkStatus();  // deleted since
+        absl::StatusOr<Neighbourhood> n = StoredNeighbourhood(
+            view, group, *row, key.k, out.m, effort, &follow);
+        if (!n.ok()) return n.status();
+        found[i] = *std::move(n);
+        // A row is item `row` of `ids` until a delete moves rows; the walk
+        // follows only those (the order changes no result).
+        follow.erase(std::remove_if(follow.begin(), follow.end(),
+                                    [&](size_t r) {
+                                      return r >= ids.size() ||
+                                             view.rows().id(r) != ids[r];
+                                    }),
+                     follow.end());
         return absl::OkStatus();
-      });
-      if (!chunk.ok()) {
-        failed = true;
-        return chunk;
-      }
-    }
-    return absl::OkStatus();
-  });
+      },
+      &stop);
   if (!s.ok()) return s;
   out.by_id.reserve(ids.size());
   for (size_t i = 0; i < ids.size(); ++i) {

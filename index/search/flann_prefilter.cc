@@ -292,13 +292,12 @@ absl::Status SearchTrees(const flann::NNIndex<WeightedL1>& index,
 // walks it: one walk over every tree (FLANN's), its set given to take_one;
 // or two, each over half the trees with half the checks, the second on a
 // spare thread when one is idle (SpareThreads), both sets given to
-// take_two. Two walks explore more of the set than one with as many
-// checks, since neither's queue is crowded by the other's branches
-// (docs/performance.md).
+// take_two. `checks` <= 0 means the spec's.
 template <typename MakeSet, typename TakeOne, typename TakeTwo>
 absl::Status Walks(const flann::NNIndex<WeightedL1>& index,
                    const PrefilterSpec& spec, const float* query, int checks,
                    MakeSet make_set, TakeOne take_one, TakeTwo take_two) {
+  if (checks <= 0) checks = spec.checks;
   auto a = make_set();
   if (spec.walks < 2 || spec.trees < 2) {
     absl::Status st = SearchTrees(index, a, query, checks, {});
@@ -408,10 +407,9 @@ absl::Status FlannPrefilter::ProposeWeighted(
   count = std::min(count, rows_.n);
   plain_count = std::min(plain_count, rows_.n);
   if (count == 0 && plain_count == 0) return absl::OkStatus();
-  const int effort = checks > 0 ? checks : spec_.checks;
   auto run = [&](auto make_set) -> absl::Status {
     return Walks(
-        *impl_->index, spec_, query, effort, make_set,
+        *impl_->index, spec_, query, checks, make_set,
         [&](auto& set) {
           PointsOf(set.inner(), rows_.n, out);
           if (set.plain()) PointsOf(*set.plain(), rows_.n, plain_out);
@@ -447,8 +445,8 @@ absl::Status FlannPrefilter::Propose(const float* query, size_t count,
   if (spec_.kind == PrefilterSpec::Kind::kFlannHc) {
     auto run = [&](auto make_set) -> absl::Status {
       return Walks(
-          *impl_->index, spec_, query, checks > 0 ? checks : spec_.checks,
-          make_set, [&](auto& set) { PointsOf(set, rows_.n, out); },
+          *impl_->index, spec_, query, checks, make_set,
+          [&](auto& set) { PointsOf(set, rows_.n, out); },
           [&](auto& a, auto& b) { MergedPoints(a, b, count, rows_.n, out); });
     };
     if (count > KNN_HEAP_THRESHOLD) {

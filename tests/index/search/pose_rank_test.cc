@@ -81,14 +81,21 @@ void ExpectSame(const std::vector<ScoredRow>& got,
   }
 }
 
+// Each row's key under `group`, as a keyed backend stores them.
+std::vector<std::vector<float>> KeysOf(const PoseGroup& group,
+                                       const Rows& rows) {
+  std::vector<std::vector<float>> keys(rows.size(), std::vector<float>(kDim));
+  for (size_t r = 0; r < rows.size(); ++r) {
+    group.Key(rows.row(r), keys[r].data());
+  }
+  return keys;
+}
+
 TEST(PoseRankTest, PrunedRankingIsTheFullRankingBitForBit) {
   const auto group = PoseGroup::Create(Poses(), kG, kL);
   ASSERT_TRUE(group.ok()) << group.status();
   const Rows rows(11, 600);
-  std::vector<std::vector<float>> keys(rows.size(), std::vector<float>(kDim));
-  for (size_t r = 0; r < rows.size(); ++r) {
-    (*group)->Key(rows.row(r), keys[r].data());
-  }
+  const std::vector<std::vector<float>> keys = KeysOf(**group, rows);
   auto stored_key = [&](size_t r, float*) -> const float* {
     return keys[r].data();
   };
@@ -167,10 +174,7 @@ TEST(PoseRankTest, ManyRankingsAtOnceAreEachTheSameAsAlone) {
   const auto group = PoseGroup::Create(Poses(), kG, kL);
   ASSERT_TRUE(group.ok()) << group.status();
   const Rows rows(23, 2000);
-  std::vector<std::vector<float>> keys(rows.size(), std::vector<float>(kDim));
-  for (size_t r = 0; r < rows.size(); ++r) {
-    (*group)->Key(rows.row(r), keys[r].data());
-  }
+  const std::vector<std::vector<float>> keys = KeysOf(**group, rows);
   auto key_of = [&](size_t r, float*) -> const float* {
     return keys[r].data();
   };
@@ -178,10 +182,13 @@ TEST(PoseRankTest, ManyRankingsAtOnceAreEachTheSameAsAlone) {
   std::vector<size_t> candidates(800);
   for (size_t i = 0; i < candidates.size(); ++i) candidates[i] = (i * 7) % 2000;
   auto divisor = [](size_t r) { return 0.5 + 0.01 * (r % 37); };
-  auto rank = [&](size_t qi) {
+  auto posed_row = [&](size_t qi) {
     const float* q = rows.row(qi);
-    const PosedQuery posed(group->get(), absl::MakeConstSpan(&q, 1),
-                           Params(Component::kHybrid, {0.4, 0.17}));
+    return PosedQuery(group->get(), absl::MakeConstSpan(&q, 1),
+                      Params(Component::kHybrid, {0.4, 0.17}));
+  };
+  auto rank = [&](size_t qi) {
+    const PosedQuery posed = posed_row(qi);
     return PrunedPosesTopK(posed, rows,
                            PoseLowerBounds(posed, rows, &candidates, stored),
                            10, divisor);
@@ -189,12 +196,10 @@ TEST(PoseRankTest, ManyRankingsAtOnceAreEachTheSameAsAlone) {
   std::vector<std::vector<ScoredRow>> alone;
   for (size_t qi = 0; qi < 8; ++qi) {
     alone.push_back(rank(qi));
-    const float* q = rows.row(qi);
-    const PosedQuery posed(group->get(), absl::MakeConstSpan(&q, 1),
-                           Params(Component::kHybrid, {0.4, 0.17}));
-    ExpectSame(alone.back(),
-               PosesTopK(posed, rows, &candidates, 10, nullptr, divisor),
-               absl::StrCat("alone, query ", qi));
+    ExpectSame(
+        alone.back(),
+        PosesTopK(posed_row(qi), rows, &candidates, 10, nullptr, divisor),
+        absl::StrCat("alone, query ", qi));
   }
   std::vector<std::thread> pool;
   std::vector<std::vector<std::vector<ScoredRow>>> loaded(4);
