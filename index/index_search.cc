@@ -193,6 +193,9 @@ absl::StatusOr<std::vector<SearchResult>> Index::Impl::Ranked(
   auto weights = [&](const ContextTable& radii) {
     return context_weights_.For(view, radii);
   };
+  // The whole search counts as busy, so that no other search's lent thread
+  // competes with its ranking; a thread lent to it speeds its walk.
+  SpareThreads::Lease lease;
   return Rank(
       RankInputs{view, group.get(), with_context, weights, ContextSearch()},
       query, WithDefaultEffort(options, options_));

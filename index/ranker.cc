@@ -71,10 +71,12 @@ template <typename RankFn>
 std::vector<ScoredRow> WithRowKeys(const BackendView& view,
                                    const PoseGroup* group, RankFn rank) {
   if (group == nullptr) return rank(nullptr);
-  // Rows read for their keys; `scratch` holds the key.
-  std::vector<float> row_scratch(view.keyed() ? 0 : group->dim());
+  // Rows read for their keys; `scratch` holds the key. Callers may ask from
+  // two threads at once (SpareThreads::Split), so each has its row buffer.
   auto key_of = [&](size_t row, float* scratch) -> const float* {
     if (view.keyed()) return view.key(row);
+    thread_local std::vector<float> row_scratch;
+    row_scratch.resize(group->dim());
     group->Key(view.rows().row(row, row_scratch.data()), scratch);
     return scratch;
   };

@@ -79,8 +79,10 @@ class RandomCenterChooser<radish::index::WeightedL1> final
 // points checked, or the nearest child followed and the others queued), as
 // FLANN writes it, and fetching the rows it reads a little ahead: each check
 // reads one scattered row of dim floats, and waiting for one row at a time
-// was most of a search (docs/performance.md). The walk, the points checked
-// and the distances are FLANN's, so proposals are the same.
+// was most of a search (docs/performance.md). With a spare thread lent
+// (one walk on an otherwise idle machine) a node's distances are computed
+// in two halves, one on each core. The walk, the points checked and the
+// distances are FLANN's, so proposals are the same.
 template <>
 template <>
 void HierarchicalClusteringIndex<radish::index::WeightedL1>::findNN<false>(
@@ -89,37 +91,47 @@ void HierarchicalClusteringIndex<radish::index::WeightedL1>::findNN<false>(
     DynamicBitset& checked) const {
   constexpr size_t kAhead = 2;  // rows in flight ahead of the one read
   const size_t row_bytes = veclen_ * sizeof(ElementType);
+  // Distances from `vec` to rows[0, n) into out[0, n), in two halves when
+  // this thread has a spare thread lent (SpareThreads::Split); each half
+  // fetches its rows ahead. The distances are the same either way.
+  auto distances = [&](size_t n, auto row, DistanceType* out) {
+    radish::index::SpareThreads::Split(n, [&](size_t begin, size_t end) {
+      for (size_t i = begin; i < std::min(begin + kAhead, end); ++i) {
+        radish::index::PrefetchBytes(row(i), row_bytes);
+      }
+      for (size_t i = begin; i < end; ++i) {
+        if (i + kAhead < end) {
+          radish::index::PrefetchBytes(row(i + kAhead), row_bytes);
+        }
+        out[i] = distance_(row(i), vec, veclen_);
+      }
+    });
+  };
   if (node->childs.empty()) {
     if (checks >= maxChecks && result.full()) return;
-    const std::vector<PointInfo>& points = node->points;
-    const size_t n = points.size();
-    for (size_t i = 0; i < std::min(kAhead, n); ++i) {
-      radish::index::PrefetchBytes(points[i].point, row_bytes);
+    // The leaf's points not checked yet (a leaf holds a point once), then
+    // added in the leaf's order as FLANN's loop adds them.
+    absl::InlinedVector<const PointInfo*, 128> todo;
+    for (const PointInfo& point : node->points) {
+      if (!checked.test(point.index)) todo.push_back(&point);
     }
-    for (size_t i = 0; i < n; ++i) {
-      if (i + kAhead < n) {
-        radish::index::PrefetchBytes(points[i + kAhead].point, row_bytes);
-      }
-      const PointInfo& point = points[i];
-      if (checked.test(point.index)) continue;
-      const DistanceType dist = distance_(point.point, vec, veclen_);
-      result.addPoint(dist, point.index);
-      checked.set(point.index);
+    absl::InlinedVector<DistanceType, 128> dist(todo.size());
+    distances(
+        todo.size(), [&](size_t i) { return todo[i]->point; }, dist.data());
+    for (size_t i = 0; i < todo.size(); ++i) {
+      result.addPoint(dist[i], todo[i]->index);
+      checked.set(todo[i]->index);
       ++checks;
     }
     return;
   }
   const size_t branching = static_cast<size_t>(branching_);
   absl::InlinedVector<DistanceType, 64> domain(branching);
-  for (size_t i = 0; i < std::min(kAhead, branching); ++i) {
-    radish::index::PrefetchBytes(node->childs[i]->pivot, row_bytes);
-  }
+  distances(
+      branching, [&](size_t i) { return node->childs[i]->pivot; },
+      domain.data());
   size_t best = 0;
-  for (size_t i = 0; i < branching; ++i) {
-    if (i + kAhead < branching) {
-      radish::index::PrefetchBytes(node->childs[i + kAhead]->pivot, row_bytes);
-    }
-    domain[i] = distance_(vec, node->childs[i]->pivot, veclen_);
+  for (size_t i = 1; i < branching; ++i) {
     if (domain[i] < domain[best]) best = i;
   }
   for (size_t i = 0; i < branching; ++i) {
@@ -300,6 +312,8 @@ absl::Status Walks(const flann::NNIndex<WeightedL1>& index,
   if (checks <= 0) checks = spec.checks;
   auto a = make_set();
   if (spec.walks < 2 || spec.trees < 2) {
+    // One walk: its nodes' distances in halves on a lent spare thread.
+    SpareThreads::Lease lease;
     absl::Status st = SearchTrees(index, a, query, checks, {});
     if (st.ok()) take_one(a);
     return st;

@@ -14,7 +14,9 @@
 // are the same under any load. Two walks lower the latency on an idle
 // machine, but at 1M they proposed fewer of the right items than one walk
 // with as many checks (docs/performance.md, "Two walks"), so one is the
-// default. Each searching thread keeps its branch queue and a bit per point
+// default; one walk computes each node's distances in two halves when the
+// search has a spare thread lent (SpareThreads::Lease), with the same
+// results. Each searching thread keeps its branch queue and a bit per point
 // between searches.
 #ifndef RADISH_INDEX_SEARCH_FLANN_PREFILTER_H_
 #define RADISH_INDEX_SEARCH_FLANN_PREFILTER_H_

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "index/search/spare_threads.h"
+
 namespace radish::index {
 namespace {
 
@@ -135,15 +137,25 @@ std::vector<size_t> DistinctRows(const std::vector<size_t>* candidates,
 std::vector<ScoredRow> PoseLowerBounds(const PosedQuery& q, const RowSet& rows,
                                        const std::vector<size_t>* candidates,
                                        const RowKeys& keys) {
-  std::vector<ScoredRow> out;
-  std::vector<float> scratch(q.dim());
   const std::vector<size_t> distinct = DistinctRows(candidates, rows);
-  out.reserve(distinct.size());
-  // A bound reads one key and computes little: fetch well ahead.
-  VisitPrefetched(rows, distinct, candidates != nullptr ? kBoundsAhead : 0,
-                  [&](size_t r) {
-                    out.push_back({q.LowerBound(keys(r, scratch.data())), r});
-                  });
+  std::vector<ScoredRow> out(distinct.size());
+  // A bound reads one key and computes little: fetch well ahead. Candidates
+  // go in two halves when a spare thread is lent (SpareThreads::Split).
+  const size_t ahead = candidates != nullptr ? kBoundsAhead : 0;
+  auto part = [&](size_t begin, size_t end) {
+    std::vector<float> scratch(q.dim());
+    size_t i = begin;
+    VisitPrefetched(rows,
+                    absl::MakeConstSpan(distinct).subspan(begin, end - begin),
+                    ahead, [&](size_t r) {
+                      out[i++] = {q.LowerBound(keys(r, scratch.data())), r};
+                    });
+  };
+  if (candidates == nullptr) {
+    part(0, distinct.size());  // every row, in order: one core's stream
+  } else {
+    SpareThreads::Split(distinct.size(), part);
+  }
   return out;
 }
 
@@ -157,10 +169,17 @@ std::vector<ScoredRow> PrunedPosesTopK(
     double divisor;
   };
   TopK top(k, rows);
+  // The divisors (a lookup each, scattered) in two halves when a spare
+  // thread is lent.
+  std::vector<double> divisors(bounds.size());
+  SpareThreads::Split(bounds.size(), [&](size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i) divisors[i] = divisor(bounds[i].row);
+  });
   std::vector<Bound> order;
   order.reserve(bounds.size());
-  for (const ScoredRow& b : bounds) {
-    const double d = divisor(b.row);
+  for (size_t i = 0; i < bounds.size(); ++i) {
+    const ScoredRow& b = bounds[i];
+    const double d = divisors[i];
     double bound = b.score;
     if (scores != nullptr) {
       if (auto it = scores->find(b.row); it != scores->end()) {

@@ -66,14 +66,18 @@ class PosedQuery {
 };
 
 // The key of stored row `row` (PoseGroup::Key): a copy the backend keeps, or
-// computed into `scratch` (dim floats).
+// computed into `scratch` (dim floats). Called from two threads at once
+// when a ranking splits its work (SpareThreads::Split), each with its own
+// scratch.
 using RowKeys = absl::FunctionRef<const float*(size_t row, float* scratch)>;
 
 // The k best of `candidates` (row numbers, duplicates allowed), or of every
 // row when `candidates` is null, by q.Score(row) / divisor(row) (a positive
 // divisor: 1 for the plain ranking, the context scale for contextual
 // ranking). `keys` (for a bounded query) enables pruning; null scores every
-// candidate.
+// candidate. With a spare thread lent to this thread (SpareThreads::Lease)
+// the rankings here split their work in two, so `divisor` and `keys` must
+// bear calls from two threads at once.
 std::vector<ScoredRow> PosesTopK(
     const PosedQuery& q, const RowSet& rows,
     const std::vector<size_t>* candidates, size_t k, const RowKeys* keys,

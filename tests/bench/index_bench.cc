@@ -98,6 +98,7 @@
 #include "index/index_testing.h"
 #include "index/search/huge_page_array.h"
 #include "index/search/search_allocator.h"
+#include "index/search/spare_threads.h"
 #include "index/storage/log_store.h"
 #include "index/storage/memory_store.h"
 #include "services/extractor/descriptor/describe.h"
@@ -128,7 +129,8 @@ ABSL_FLAG(int, checks, 0, "pre-filter effort override (0: the spec's)");
 ABSL_FLAG(std::string, sweep, "",
           "extra checks:candidate_factor pairs measured on the same build "
           "(e.g. 32:2,64:3); with context, contextual searches against the "
-          "exact contextual ranking");
+          "exact contextual ranking; checks:cf:nolend measures that row "
+          "without lending a spare thread to single searches");
 ABSL_FLAG(std::string, store, "memory", "memory or log (a temporary dir)");
 ABSL_FLAG(bool, huge_pages, true,
           "rows in transparent huge pages where the kernel gives them (as "
@@ -914,24 +916,32 @@ int Run() {
        absl::StrSplit(absl::GetFlag(FLAGS_sweep), ',', absl::SkipEmpty())) {
     const std::vector<std::string> parts = absl::StrSplit(pair, ':');
     index::SearchOptions sw = so;
-    if (parts.size() != 2 || !absl::SimpleAtoi(parts[0], &sw.checks) ||
+    const bool lend = parts.size() != 3;
+    if (parts.size() < 2 || parts.size() > 3 ||
+        (!lend && parts[2] != "nolend") ||
+        !absl::SimpleAtoi(parts[0], &sw.checks) ||
         !absl::SimpleAtoi(parts[1], &sw.candidate_factor) || sw.checks <= 0 ||
         sw.candidate_factor <= 0) {
-      std::fprintf(stderr, "bad --sweep entry '%s' (want checks:cf)\n",
+      std::fprintf(stderr,
+                   "bad --sweep entry '%s' (want checks:cf or "
+                   "checks:cf:nolend)\n",
                    std::string(pair).c_str());
       return 2;
     }
+    index::SpareThreads::SetLending(lend);
     // With context, the default ranking against its exact ranking.
     const bool contextual = !ctx_truth.empty();
     if (contextual) sw.context_k = cs.context_k;
     const Figures f = Measure(
         queries, contextual ? &ctx_truth : &truth, threads, 1.0,
         [&](const index::Descriptor& q) { return Ids(idx->Search(q, sw)); });
+    index::SpareThreads::SetLending(true);
     std::printf("%-44s %8.4f %8.3f %8.3f %9.1f\n",
                 absl::StrCat(
                     stats.backend.prefilter, " cf=", sw.candidate_factor,
                     " checks=", sw.checks,
-                    contextual ? absl::StrCat(" context_k=", sw.context_k) : "")
+                    contextual ? absl::StrCat(" context_k=", sw.context_k) : "",
+                    lend ? "" : " nolend")
                     .c_str(),
                 f.recall, f.p50_ms, f.p99_ms, f.qps);
     if (!contextual) {
@@ -941,10 +951,10 @@ int Run() {
     }
     sweep_json.push_back(absl::StrFormat(
         "{\"checks\": %d, \"candidate_factor\": %d, \"context_k\": %d, "
-        "\"recall_at_k\": %.4f, "
+        "\"lend\": %s, \"recall_at_k\": %.4f, "
         "\"p50_ms\": %.4f, \"p99_ms\": %.4f, \"qps\": %.1f}",
-        sw.checks, sw.candidate_factor, sw.context_k, f.recall, f.p50_ms,
-        f.p99_ms, f.qps));
+        sw.checks, sw.candidate_factor, sw.context_k, lend ? "true" : "false",
+        f.recall, f.p50_ms, f.p99_ms, f.qps));
   }
 
   // FAISS HNSW over the same scaled vectors: one index per M and
@@ -1200,6 +1210,10 @@ int Run() {
     if (!side_dir.empty()) fs::remove_all(side_dir);
   }
 
+  // How much of the searches a lent spare thread took (SpareThreads::Lease):
+  // the latency figures of one search at a time use both cores.
+  std::printf("halves handed to a lent spare thread: %zu\n",
+              index::SpareThreads::split_handed());
   if (absl::GetFlag(FLAGS_json)) {
     const std::string faiss_json = absl::StrFormat(
         "{\"ivf_l1\": \"%s\", \"indexes\": [%s]}", faiss_ivf_l1,
@@ -1237,7 +1251,7 @@ int Run() {
         "\"queries\": %d, \"threads\": %d, "
         "\"prefilter\": \"%s\", \"candidate_factor\": %d, \"checks\": %d, "
         "\"store\": \"%s\", \"huge_pages\": %s, \"huge_page_bytes\": %lld, "
-        "\"recall_at_k\": %.4f, "
+        "\"lent_halves\": %zu, \"recall_at_k\": %.4f, "
         "\"p50_ms\": %.4f, "
         "\"p99_ms\": %.4f, \"qps\": %.1f, \"exact_p50_ms\": %.4f, "
         "\"exact_p99_ms\": %.4f, \"exact_qps\": %.2f, \"speedup_vs_exact\": "
@@ -1255,9 +1269,10 @@ int Run() {
         k, nq, threads, stats.backend.prefilter, plain_effort.candidate_factor,
         plain_effort.checks, store_kind,
         index::HugePageAdvice() ? "true" : "false",
-        static_cast<long long>(huge_page_bytes), pf.recall, pf.p50_ms,
-        pf.p99_ms, pf.qps, ex.p50_ms, ex.p99_ms, ex.qps, ex.p50_ms / pf.p50_ms,
-        build_s, stats.backend.last_build_seconds, index_bpd, store_bpd,
+        static_cast<long long>(huge_page_bytes),
+        index::SpareThreads::split_handed(), pf.recall, pf.p50_ms, pf.p99_ms,
+        pf.qps, ex.p50_ms, ex.p99_ms, ex.qps, ex.p50_ms / pf.p50_ms, build_s,
+        stats.backend.last_build_seconds, index_bpd, store_bpd,
         index_bpd + store_bpd, raw_bpd, faiss_json, curve_json,
         absl::StrJoin(versus_json, ", "), absl::StrJoin(sweep_json, ", "),
         context_json, absl::StrJoin(reference_json, ", "), updates_json,

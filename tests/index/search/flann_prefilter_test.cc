@@ -2,6 +2,7 @@
 #include "index/search/flann_prefilter.h"
 
 #include <algorithm>
+#include <atomic>
 #include <random>
 #include <string>
 #include <thread>
@@ -11,6 +12,7 @@
 #include "absl/strings/str_cat.h"
 #include "gtest/gtest.h"
 #include "index/search/factory.h"
+#include "index/search/spare_threads.h"
 #include "tests/index/test_descriptors.h"
 
 namespace radish::index {
@@ -305,6 +307,56 @@ TEST(FlannPrefilter, TwoWalksProposeTheSameUnderAnyLoad) {
           << "searcher " << t << " query " << i % alone.size();
     }
   }
+}
+
+// One walk computes each node's distances in two halves when a spare
+// thread is lent to it (an idle machine), and all of them itself otherwise
+// (KeepHalvesHere, or searchers crowding the cores): the same proposals.
+TEST(FlannPrefilter, OneWalkProposesTheSameWithItsNodesSplitOrNot) {
+  constexpr size_t kN = 6000;
+  WeightedFixture f(kN);
+  const std::vector<float> weights = RandomWeights(kN, 11);
+  std::unique_ptr<CandidateSource> one =
+      f.Build("flann-hc:branching=16,trees=4,leaf=40,checks=400,walks=1");
+  ASSERT_NE(one, nullptr);
+  auto propose = [&](const std::vector<float>& q) {
+    std::vector<uint32_t> plain, weighted, side;
+    EXPECT_TRUE(one->Propose(q.data(), 12, 0, &plain).ok());
+    EXPECT_TRUE(
+        one->ProposeWeighted(q.data(), 30, 0, weights, 12, &weighted, &side)
+            .ok());
+    plain.insert(plain.end(), weighted.begin(), weighted.end());
+    plain.insert(plain.end(), side.begin(), side.end());
+    return plain;
+  };
+  std::vector<std::vector<uint32_t>> whole;
+  {
+    SpareThreads::KeepHalvesHere keep;
+    for (const std::vector<float>& q : f.queries) whole.push_back(propose(q));
+  }
+  // Alone: repeat until the lent thread has taken halves (it starts idle).
+  const size_t before = SpareThreads::split_handed();
+  for (int pass = 0; pass < 200 && SpareThreads::split_handed() == before;
+       ++pass) {
+    for (size_t i = 0; i < f.queries.size(); ++i) {
+      ASSERT_EQ(propose(f.queries[i]), whole[i]) << "query " << i;
+    }
+  }
+  EXPECT_GT(SpareThreads::split_handed(), before);
+  constexpr int kSearchers = 4;
+  std::vector<std::thread> pool;
+  std::atomic<int> differ{0};
+  for (int t = 0; t < kSearchers; ++t) {
+    pool.emplace_back([&] {
+      for (int round = 0; round < 3; ++round) {
+        for (size_t i = 0; i < f.queries.size(); ++i) {
+          if (propose(f.queries[i]) != whole[i]) differ.fetch_add(1);
+        }
+      }
+    });
+  }
+  for (std::thread& t : pool) t.join();
+  EXPECT_EQ(differ.load(), 0);
 }
 
 TEST(FlannPrefilter, WeightsOfTheWrongCountAreRefused) {

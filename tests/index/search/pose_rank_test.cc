@@ -6,7 +6,9 @@
 // rankings on several threads at once give what one alone gives.
 #include "index/search/pose_rank.h"
 
+#include <chrono>
 #include <cmath>
+#include <optional>
 #include <random>
 #include <string>
 #include <thread>
@@ -16,6 +18,7 @@
 #include "gtest/gtest.h"
 #include "index/search/pose_group.h"
 #include "index/search/rank.h"
+#include "index/search/spare_threads.h"
 
 namespace radish::index {
 namespace {
@@ -220,6 +223,63 @@ TEST(PoseRankTest, ManyRankingsAtOnceAreEachTheSameAsAlone) {
                  absl::StrCat("searcher ", t, ", query ", i % alone.size()));
     }
   }
+}
+
+// With a spare thread lent (SpareThreads::Lease), the bounds and the
+// divisors are computed in two halves: the same rankings bit for bit as on
+// one thread.
+TEST(PoseRankTest, RankingsSplitOverALentThreadAreTheSameBitForBit) {
+  const auto group = PoseGroup::Create(Poses(), kG, kL);
+  ASSERT_TRUE(group.ok()) << group.status();
+  const Rows rows(29, 1500);
+  const std::vector<std::vector<float>> keys = KeysOf(**group, rows);
+  auto key_of = [&](size_t r, float*) -> const float* {
+    return keys[r].data();
+  };
+  const RowKeys stored(key_of);
+  std::vector<size_t> candidates(600);
+  for (size_t i = 0; i < candidates.size(); ++i)
+    candidates[i] = (i * 11) % 1500;
+  auto divisor = [](size_t r) { return 0.7 + 0.02 * (r % 29); };
+  struct Ranked {
+    std::vector<ScoredRow> bounds, top, top_divided;
+  };
+  auto rank = [&](size_t qi) {
+    const float* q = rows.row(qi);
+    const PosedQuery posed(group->get(), absl::MakeConstSpan(&q, 1),
+                           Params(Component::kHybrid, {0.3, 0.2}));
+    Ranked r;
+    r.bounds = PoseLowerBounds(posed, rows, &candidates, stored);
+    r.top = PrunedPosesTopK(posed, rows, r.bounds, 12);
+    r.top_divided = PrunedPosesTopK(posed, rows, r.bounds, 7, divisor);
+    return r;
+  };
+  std::vector<Ranked> whole;
+  {
+    SpareThreads::KeepHalvesHere keep;
+    for (size_t qi = 0; qi < 6; ++qi) whole.push_back(rank(qi));
+  }
+  SpareThreads spare(1);
+  std::optional<SpareThreads::Lease> lease;
+  for (int i = 0; i < 2000; ++i) {
+    lease.emplace(spare);
+    if (lease->lent()) break;
+    lease.reset();
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  ASSERT_TRUE(lease && lease->lent());
+  const size_t before = SpareThreads::split_handed();
+  for (int pass = 0; pass < 500 && SpareThreads::split_handed() == before;
+       ++pass) {
+    for (size_t qi = 0; qi < whole.size(); ++qi) {
+      const Ranked r = rank(qi);
+      const std::string where = absl::StrCat("pass ", pass, ", query ", qi);
+      ExpectSame(r.bounds, whole[qi].bounds, where + ", bounds");
+      ExpectSame(r.top, whole[qi].top, where + ", top");
+      ExpectSame(r.top_divided, whole[qi].top_divided, where + ", divided");
+    }
+  }
+  EXPECT_GT(SpareThreads::split_handed(), before);
 }
 
 TEST(PoseRankTest, ScoreIsTheMinimumOverPosesAndKeepsItsBound) {

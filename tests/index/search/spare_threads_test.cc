@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <optional>
 #include <thread>
 #include <vector>
 
@@ -83,6 +84,166 @@ TEST(SpareThreadsTest, ManyCallersAtOnceEachGetBothHalvesOnce) {
   }
   // Spare threads took some halves (they start idle).
   EXPECT_GT(spare.handed(), 0u);
+}
+
+// What one Split() saw: how often each index was handed to a part, and
+// whether a part ran on another thread.
+struct SplitRecord {
+  explicit SplitRecord(size_t n) : seen(n) {
+    for (auto& s : seen) s = 0;
+  }
+  std::vector<std::atomic<int>> seen;
+  std::atomic<int> parts{0};
+  std::atomic<bool> elsewhere{false};
+
+  void Run(size_t n) {
+    const std::thread::id caller = std::this_thread::get_id();
+    SpareThreads::Split(n, [&](size_t begin, size_t end) {
+      for (size_t i = begin; i < end; ++i) seen[i].fetch_add(1);
+      parts.fetch_add(1);
+      if (std::this_thread::get_id() != caller) elsewhere = true;
+    });
+  }
+  bool EachOnce() const {
+    for (const auto& s : seen) {
+      if (s.load() != 1) return false;
+    }
+    return true;
+  }
+};
+
+// Splits under `lease` until a half runs on the lent thread (the thread
+// arrives a little after the lease is made), at most for a few seconds.
+bool SplitUntilHanded(size_t n) {
+  for (int i = 0; i < 20000; ++i) {
+    SplitRecord r(n);
+    r.Run(n);
+    if (!r.EachOnce()) return false;
+    if (r.elsewhere) return true;
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
+  return false;
+}
+
+// Makes `lease` until one lends a thread (the pool's threads count as idle
+// once they have started), for at most a few seconds.
+bool LeaseWhenLent(SpareThreads& spare,
+                   std::optional<SpareThreads::Lease>& lease) {
+  for (int i = 0; i < 2000; ++i) {
+    lease.emplace(spare);
+    if (lease->lent()) return true;
+    lease.reset();
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  return false;
+}
+
+TEST(SpareThreadsLeaseTest, WithoutALeaseSplitRunsTheWholeRangeHere) {
+  SplitRecord r(10);
+  r.Run(10);
+  EXPECT_TRUE(r.EachOnce());
+  EXPECT_EQ(r.parts.load(), 1);
+  EXPECT_FALSE(r.elsewhere);
+}
+
+TEST(SpareThreadsLeaseTest, ALentThreadTakesHalvesAndEachIndexOnce) {
+  SpareThreads spare(1);
+  std::optional<SpareThreads::Lease> lease;
+  ASSERT_TRUE(LeaseWhenLent(spare, lease));
+  const size_t before = SpareThreads::split_handed();
+  ASSERT_TRUE(SplitUntilHanded(101));
+  EXPECT_GT(SpareThreads::split_handed(), before);
+  {
+    // A lease inside it (a search's walk inside the search) shares its
+    // thread, and leaves it lent when it ends.
+    SpareThreads::Lease inner(spare);
+    EXPECT_TRUE(inner.lent());
+    ASSERT_TRUE(SplitUntilHanded(33));
+  }
+  ASSERT_TRUE(SplitUntilHanded(17));
+  // Every split after that hands each index to exactly one part, whatever
+  // the size (one index: no split).
+  for (size_t n : {1, 2, 3, 64, 1000}) {
+    for (int i = 0; i < 200; ++i) {
+      SplitRecord r(n);
+      r.Run(n);
+      ASSERT_TRUE(r.EachOnce()) << "n " << n;
+      ASSERT_LE(r.parts.load(), n == 1 ? 1 : 2);
+    }
+  }
+}
+
+TEST(SpareThreadsLeaseTest, KeepingHalvesHereLendsNothing) {
+  SpareThreads spare(1);
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  SpareThreads::KeepHalvesHere keep;
+  SpareThreads::Lease lease(spare);
+  EXPECT_FALSE(lease.lent());
+  SplitRecord r(50);
+  r.Run(50);
+  EXPECT_TRUE(r.EachOnce());
+  EXPECT_FALSE(r.elsewhere);
+}
+
+TEST(SpareThreadsLeaseTest, ALentThreadGoesBackWhenAnotherSearchStarts) {
+  // One spare thread: two cores. A second search makes them crowded.
+  SpareThreads spare(1);
+  std::optional<SpareThreads::Lease> lease;
+  ASSERT_TRUE(LeaseWhenLent(spare, lease));
+  ASSERT_TRUE(SplitUntilHanded(64));
+  std::atomic<bool> other_started{false}, release{false};
+  std::thread other([&] {
+    SpareThreads::Lease theirs(spare);
+    EXPECT_FALSE(theirs.lent());  // no core to spare
+    other_started = true;
+    while (!release) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  });
+  while (!other_started) std::this_thread::yield();
+  // The lent thread sees it and leaves: from then on every split runs here.
+  bool left = false;
+  for (int i = 0; i < 20000 && !left; ++i) {
+    SplitRecord r(64);
+    r.Run(64);
+    ASSERT_TRUE(r.EachOnce());
+    left = !r.elsewhere && r.parts.load() == 1;
+    if (!left) std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
+  EXPECT_TRUE(left);
+  for (int i = 0; i < 100; ++i) {
+    SplitRecord r(64);
+    r.Run(64);
+    EXPECT_FALSE(r.elsewhere);
+  }
+  release = true;
+  other.join();
+}
+
+TEST(SpareThreadsLeaseTest, ManySearchersWithLeasesEachSeeEveryIndexOnce) {
+  SpareThreads spare(2);
+  constexpr int kSearchers = 5;
+  std::vector<std::thread> searchers;
+  std::atomic<int> failures{0};
+  for (int t = 0; t < kSearchers; ++t) {
+    searchers.emplace_back([&, t] {
+      for (int round = 0; round < 200; ++round) {
+        SpareThreads::Lease lease(spare);
+        for (int i = 0; i < 20; ++i) {
+          const size_t n = 1 + static_cast<size_t>((t * 31 + i * 7) % 97);
+          SplitRecord r(n);
+          r.Run(n);
+          if (!r.EachOnce()) failures.fetch_add(1);
+        }
+      }
+    });
+  }
+  for (std::thread& t : searchers) t.join();
+  EXPECT_EQ(failures.load(), 0);
+  // Leases ended before their thread arrived do not hold the pool up: a
+  // pool made and dropped with leases in flight finishes.
+  for (int i = 0; i < 100; ++i) {
+    SpareThreads quick(1);
+    SpareThreads::Lease lease(quick);
+  }
 }
 
 }  // namespace
