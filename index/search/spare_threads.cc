@@ -187,6 +187,15 @@ SpareThreads::~SpareThreads() {
 
 void SpareThreads::RunPair(absl::FunctionRef<void()> first,
                            absl::FunctionRef<void()> second) {
+  if (keep_here_ == 0 && lease_ != nullptr && lease_->slot_ != nullptr) {
+    // This thread has a spare thread lent already (spinning, or gone back):
+    // the pair goes to it as two halves, and stays here if it cannot.
+    Split(2, [&](size_t begin, size_t end) {
+      if (begin == 0) first();
+      if (end == 2) second();
+    });
+    return;
+  }
   Half half{second};
   bool handed = false;
   if (keep_here_ == 0) {

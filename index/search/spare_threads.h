@@ -37,7 +37,8 @@ class SpareThreads {
 
   // Runs first() on this thread, and second() on an idle spare thread if
   // there is one now, else on this thread after first(); returns when both
-  // are done. The two must not depend on each other's progress.
+  // are done. The two must not depend on each other's progress. Under a
+  // Lease that has a thread, second() goes to that thread (Split).
   void RunPair(absl::FunctionRef<void()> first,
                absl::FunctionRef<void()> second);
 

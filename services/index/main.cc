@@ -10,6 +10,7 @@
 #include "index/index.h"
 #include "index/search/huge_page_array.h"
 #include "index/search/search_allocator.h"
+#include "index/search/spare_threads.h"
 #include "index/storage/log_salvage.h"
 #include "index/storage/log_verify.h"
 #include "services/common/call_gate.h"
@@ -65,6 +66,12 @@ ABSL_FLAG(bool, huge_pages, true,
           "gives them (it is asked, per range): at scale a search reads rows "
           "scattered over gigabytes, and small pages make each read wait for "
           "its address translation; false: small pages");
+ABSL_FLAG(bool, lend_spare_core, true,
+          "let a search use an idle core for part of its work (the "
+          "pre-filter walk's distances, the candidates' bounds): the same "
+          "results, sooner; the lent thread waits spinning between parts and "
+          "up to 3 ms after a search, and gives the core back when another "
+          "search starts; false: each search on one core");
 ABSL_FLAG(int, max_message_bytes, 4 << 20,
           "largest gRPC message received or sent, in bytes");
 
@@ -87,6 +94,7 @@ int main(int argc, char** argv) {
   absl::ParseCommandLine(argc, argv);
   if (!radish::ApplyLogLevelFlag()) return 2;
   radish::index::SetHugePageAdvice(absl::GetFlag(FLAGS_huge_pages));
+  radish::index::SpareThreads::SetLending(absl::GetFlag(FLAGS_lend_spare_core));
   if (!one_arena) {
     spdlog::warn(
         "could not limit malloc to one arena: searches over a large index "

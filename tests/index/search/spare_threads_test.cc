@@ -173,6 +173,50 @@ TEST(SpareThreadsLeaseTest, ALentThreadTakesHalvesAndEachIndexOnce) {
   }
 }
 
+// A pair under a lease with a thread goes to that thread (the pool's
+// threads are all lent, so RunPair could not hand it otherwise).
+TEST(SpareThreadsLeaseTest, APairUnderALeaseGoesToTheLentThread) {
+  SpareThreads spare(1);
+  std::optional<SpareThreads::Lease> lease;
+  ASSERT_TRUE(LeaseWhenLent(spare, lease));
+  ASSERT_TRUE(SplitUntilHanded(8));
+  bool elsewhere = false;
+  for (int i = 0; i < 2000 && !elsewhere; ++i) {
+    std::atomic<int> first{0}, second{0};
+    std::thread::id second_on;
+    spare.RunPair([&] { first.fetch_add(1); },
+                  [&] {
+                    second_on = std::this_thread::get_id();
+                    second.fetch_add(1);
+                  });
+    ASSERT_EQ(first.load(), 1);
+    ASSERT_EQ(second.load(), 1);
+    elsewhere = second_on != std::this_thread::get_id();
+    if (!elsewhere) std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
+  EXPECT_TRUE(elsewhere);
+  EXPECT_EQ(spare.handed(), 0u);  // not through the pool's queue
+}
+
+// radish-index --lend_spare_core=false: no lease lends, until lending is
+// on again.
+TEST(SpareThreadsLeaseTest, WithLendingOffNoLeaseLends) {
+  SpareThreads spare(1);
+  std::optional<SpareThreads::Lease> lease;
+  ASSERT_TRUE(LeaseWhenLent(spare, lease));  // the pool's thread is idle
+  lease.reset();
+  SpareThreads::SetLending(false);
+  for (int i = 0; i < 50; ++i) {
+    SpareThreads::Lease off(spare);
+    EXPECT_FALSE(off.lent());
+    SplitRecord r(20);
+    r.Run(20);
+    EXPECT_FALSE(r.elsewhere);
+  }
+  SpareThreads::SetLending(true);
+  EXPECT_TRUE(LeaseWhenLent(spare, lease));
+}
+
 TEST(SpareThreadsLeaseTest, KeepingHalvesHereLendsNothing) {
   SpareThreads spare(1);
   std::this_thread::sleep_for(std::chrono::milliseconds(20));
