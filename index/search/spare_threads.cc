@@ -79,12 +79,7 @@ SpareThreads::Lease::Lease(SpareThreads& pool)
     return;
   }
   busy_.fetch_add(1);
-  // Lent, the thread would make one more busy core.
-  const int cores = static_cast<int>(pool.threads_.size()) + 1;
-  if (!lending_.load(std::memory_order_relaxed) ||
-      busy_.load() + pool.lent_.load() >= cores) {
-    return;
-  }
+  if (!lending_.load(std::memory_order_relaxed) || !pool.CoreFree()) return;
   auto slot = std::make_shared<Slot>();
   slot->pool = &pool;
   {
@@ -120,24 +115,23 @@ SpareThreads::Lease::~Lease() {
 
 void SpareThreads::Linger(size_t seen) const {
   const auto until = std::chrono::steady_clock::now() + kLinger;
-  const int cores = static_cast<int>(threads_.size()) + 1;
   for (unsigned spins = 1;; ++spins) {
     if (pushed_.load(std::memory_order_relaxed) != seen) return;
-    if (spins % 64 == 0 && (busy_.load(std::memory_order_relaxed) +
-                                    lent_.load(std::memory_order_relaxed) >=
-                                cores ||
-                            std::chrono::steady_clock::now() >= until)) {
+    if (spins % 64 == 0 &&
+        (!CoreFree() || std::chrono::steady_clock::now() >= until)) {
       return;
     }
     Pause();
   }
 }
 
-bool SpareThreads::Crowded() const {
-  const int cores = static_cast<int>(threads_.size()) + 1;
+int SpareThreads::BusyCores() const {
   return busy_.load(std::memory_order_relaxed) +
-             lent_.load(std::memory_order_relaxed) >
-         cores;
+         lent_.load(std::memory_order_relaxed);
+}
+
+int SpareThreads::Cores() const {
+  return static_cast<int>(threads_.size()) + 1;
 }
 
 void SpareThreads::Split(size_t n,

@@ -125,8 +125,14 @@ class SpareThreads {
   // Spins until a lease is pushed after `seen`, kLinger passes, or a lent
   // thread would have no core.
   void Linger(size_t seen) const;
+  // Searching threads and threads lent, and the cores (the pool's threads
+  // and the caller's).
+  int BusyCores() const;
+  int Cores() const;
+  // Whether one more lent thread would still have a core of its own.
+  bool CoreFree() const { return BusyCores() < Cores(); }
   // Whether searches and lent threads together outnumber the cores.
-  bool Crowded() const;
+  bool Crowded() const { return BusyCores() > Cores(); }
 
   static thread_local int keep_here_;
   static thread_local Lease* lease_;
