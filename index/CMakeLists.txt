@@ -5,6 +5,7 @@ add_library(radish_index STATIC
   background_task.cc
   context_weights.cc
   descriptor_record.cc
+  distance/byte_codes.cc
   distance/metric.cc
   distance/normaliser.cc
   storage/crc32c.cc
@@ -26,6 +27,7 @@ add_library(radish_index STATIC
   search/factory.cc
   search/flann_prefilter.cc
   search/orbit_ranks.cc
+  search/pivot_blocks.cc
   search/pose_group.cc
   search/pose_rank.cc
   search/rerank.cc

@@ -344,6 +344,7 @@ void LocalBackend::Rebuild() {
   auto pf = std::make_shared<Prefilter>();
   RowTable::Frozen rows;
   size_t g_size;
+  PrefilterSpec spec;
   {
     // The writer lock keeps the view and the cut consistent with the
     // dead-point counting. No rows are copied: the view shares the table's
@@ -360,12 +361,13 @@ void LocalBackend::Rebuild() {
     for (size_t i = 0; i < n; ++i) pf->docs[i] = table_.doc(i);
     // With a pose group the pre-filter indexes the keys (file comment).
     rows = table_.Freeze();
+    spec = BuiltSpec();
     building_cut_ = pf->cut;
     building_dead_ = 0;
   }
   const size_t l_size = rows.dim - g_size;
   absl::StatusOr<std::unique_ptr<CandidateSource>> source =
-      BuildCandidateSource(spec_, std::move(rows), g_size,
+      BuildCandidateSource(spec, std::move(rows), g_size,
                            WeightOf(pf->scale.m_g, g_size),
                            WeightOf(pf->scale.m_l, l_size));
   MutexLock l(&mu_);
@@ -400,11 +402,17 @@ void LocalBackend::WaitForIdleForTesting() {
   if (rebuilds_ != nullptr) rebuilds_->WaitForIdle();
 }
 
+PrefilterSpec LocalBackend::BuiltSpec() const {
+  PrefilterSpec spec = spec_;
+  spec.pivot_bits = spec_.PivotBitsFor(table_.keyed());
+  return spec;
+}
+
 BackendStats LocalBackend::Stats() const {
   BackendStats s;
   s.store = store_->Stats();
   ReaderMutexLock r(&mu_);
-  s.prefilter = spec_.ToString();
+  s.prefilter = BuiltSpec().ToString();
   s.memory_bytes = table_.memory_bytes();
   if (prefilter_ != nullptr) {
     s.prefilter_items = prefilter_->docs.size();

@@ -113,6 +113,9 @@ class LocalBackend final : public VectorBackend {
   std::shared_ptr<const PoseGroup> GroupOf(
       const DescriptorIdentity& identity) const;
   bool RebuildWanted() const ABSL_SHARED_LOCKS_REQUIRED(mu_);
+  // The spec a build uses: spec_ with its automatic choices made for this
+  // table (pivot_bits by whether the table is keyed).
+  PrefilterSpec BuiltSpec() const ABSL_SHARED_LOCKS_REQUIRED(mu_);
   // Removes `id`'s row if present, counting a point a pre-filter loses.
   void RemoveRow(absl::string_view id) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // Queues a rebuild (or runs it, without background_rebuild) if wanted.

@@ -16,7 +16,8 @@ struct LocalBackendOptions {
   // reached recall@10 0.994 at 1M descriptors with p50 1.3 ms, where the
   // kd-tree stayed near 0.92 (docs/performance.md).
   std::string prefilter =
-      "flann-hc:branching=32,trees=4,leaf=100,checks=1024,walks=1";
+      "flann-hc:branching=32,trees=4,leaf=100,checks=1024,walks=1,pivot_bits="
+      "auto";
   // Below this many items no proposal is made: every search scans exactly
   // (cheaper than FLANN).
   size_t prefilter_min_items = 2000;

@@ -102,7 +102,7 @@ class BackendView {
 };
 
 struct BackendStats {
-  std::string prefilter;         // the candidate source's spec
+  std::string prefilter;  // the candidate source's spec, as built (no auto)
   uint64_t prefilter_items = 0;  // items the current source indexes
   uint64_t pending_items = 0;    // written since, proposed by a scan
   uint64_t prefilter_builds = 0;

@@ -21,8 +21,11 @@ std::string PrefilterSpec::ToString() const {
       return absl::StrCat("flann-kmeans:branching=", branching,
                           ",iterations=", iterations, ",checks=", checks);
     case Kind::kFlannHc:
-      return absl::StrCat("flann-hc:branching=", branching, ",trees=", trees,
-                          ",leaf=", leaf, ",checks=", checks, ",walks=", walks);
+      return absl::StrCat(
+          "flann-hc:branching=", branching, ",trees=", trees, ",leaf=", leaf,
+          ",checks=", checks, ",walks=", walks, ",pivot_bits=",
+          pivot_bits == kAutoPivotBits ? std::string("auto")
+                                       : absl::StrCat(pivot_bits));
   }
   return "exact";
 }
@@ -44,11 +47,9 @@ absl::StatusOr<PrefilterSpec> ParsePrefilterSpec(absl::string_view s) {
             {"checks", &spec.checks}};
   } else if (kind_args.first == "flann-hc") {
     spec.kind = PrefilterSpec::Kind::kFlannHc;
-    keys = {{"branching", &spec.branching},
-            {"trees", &spec.trees},
-            {"leaf", &spec.leaf},
-            {"checks", &spec.checks},
-            {"walks", &spec.walks}};
+    keys = {{"branching", &spec.branching}, {"trees", &spec.trees},
+            {"leaf", &spec.leaf},           {"checks", &spec.checks},
+            {"walks", &spec.walks},         {"pivot_bits", &spec.pivot_bits}};
   } else {
     return absl::InvalidArgumentError(absl::StrCat(
         "unknown pre-filter '", kind_args.first,
@@ -71,14 +72,20 @@ absl::StatusOr<PrefilterSpec> ParsePrefilterSpec(absl::string_view s) {
           absl::StrCat("unknown key '", p.first, "' in pre-filter '", s, "'; ",
                        kind_args.first, " takes ", absl::StrJoin(names, ", ")));
     }
+    if (p.first == "pivot_bits" && p.second == "auto") {
+      spec.pivot_bits = PrefilterSpec::kAutoPivotBits;
+      continue;
+    }
     int v;
     if (!absl::SimpleAtoi(p.second, &v) || v < 1 ||
-        (p.first == "branching" && v < 2) || (p.first == "walks" && v > 2)) {
+        (p.first == "branching" && v < 2) || (p.first == "walks" && v > 2) ||
+        (p.first == "pivot_bits" && v != 8 && v != 32)) {
       return absl::InvalidArgumentError(
           absl::StrCat("pre-filter key '", p.first, "' needs ",
-                       p.first == "branching" ? "an integer >= 2"
-                       : p.first == "walks"   ? "1 or 2"
-                                              : "a positive integer",
+                       p.first == "branching"    ? "an integer >= 2"
+                       : p.first == "walks"      ? "1 or 2"
+                       : p.first == "pivot_bits" ? "8, 32 or auto"
+                                                 : "a positive integer",
                        "; got '", p.second, "'"));
     }
     *it->second = v;

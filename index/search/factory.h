@@ -3,10 +3,13 @@
 //   "flann-kdtree:trees=4,checks=128"         FLANN randomized kd-trees
 //   "flann-kmeans:branching=32,iterations=5,checks=128"
 //                                             FLANN hierarchical k-means
-//   "flann-hc:branching=32,trees=4,leaf=100,checks=128,walks=1"
+//   "flann-hc:branching=32,trees=4,leaf=100,checks=128,walks=1,pivot_bits=auto"
 //                                             FLANN hierarchical clustering,
 //                                             its trees searched in `walks`
-//                                             (1 or 2) independent walks
+//                                             (1 or 2) independent walks,
+//                                             steered by pivots in 8-bit
+//                                             codes or 32-bit floats (auto:
+//                                             as PivotBitsFor says)
 // Omitted keys take the defaults shown; ToString prints every key, so a
 // printed spec parses back to itself.
 #ifndef RADISH_INDEX_SEARCH_FACTORY_H_
@@ -35,6 +38,18 @@ struct PrefilterSpec {
   // trees each, with half the checks each, the second on a spare core when
   // one is idle: lower latency, lower recall at 1M (flann_prefilter.h).
   int walks = 1;
+  // hc: 8, the walk steers by byte codes of each node's pivots, kept
+  // together (pivot_blocks.h): faster, the same recall, about 11 % more
+  // memory than the rows; 32, by their float rows, FLANN's. kAutoPivotBits
+  // ("auto"): 8 over plain rows, 32 over a keyed table's keys, whose ranks
+  // already take the index near its memory budget (docs/performance.md).
+  static constexpr int kAutoPivotBits = 0;
+  int pivot_bits = kAutoPivotBits;
+  // pivot_bits as a build over rows (keyed or not) takes it: 8 or 32.
+  int PivotBitsFor(bool keyed) const {
+    if (pivot_bits != kAutoPivotBits) return pivot_bits;
+    return keyed ? 32 : 8;
+  }
   // FLANN's random choices are seeded with this, so a flann-hc or
   // flann-kmeans build is repeatable (the kd-tree shuffles unseeded).
   int seed = 1;

@@ -13,6 +13,7 @@
 #include "absl/strings/str_cat.h"
 #include "flann/flann.hpp"
 #include "index/distance/row_set.h"
+#include "index/search/pivot_blocks.h"
 #include "index/search/spare_threads.h"
 
 namespace radish::index {
@@ -29,6 +30,20 @@ struct TreeRange {
   int end = std::numeric_limits<int>::max();
 };
 thread_local TreeRange search_trees;
+
+// The byte-coded pivots a search on this thread steers by (null: the float
+// pivots) and the query prepared for them (ByteCodes::Prepare).
+struct PivotWalk {
+  const PivotBlocks* blocks = nullptr;
+  const float* query = nullptr;
+};
+thread_local PivotWalk pivot_walk;
+
+// The "archive" FLANN's serialize() is specialised for below: it walks a
+// built tree and adds each internal node's pivots to `blocks`.
+struct PivotCollector {
+  PivotBlocks* blocks;
+};
 
 }  // namespace
 }  // namespace radish::index
@@ -94,18 +109,26 @@ void HierarchicalClusteringIndex<radish::index::WeightedL1>::findNN<false>(
   // Distances from `vec` to rows[0, n) into out[0, n), in two halves when
   // this thread has a spare thread lent (SpareThreads::Split); each half
   // fetches its rows ahead. The distances are the same either way.
-  auto distances = [&](size_t n, auto row, DistanceType* out) {
+  // `row(i)` is row i's first byte, `bytes` its size, `distance(i)` its
+  // distance from the query.
+  auto distances = [&](size_t n, auto row, size_t bytes, auto distance,
+                       DistanceType* out) {
     radish::index::SpareThreads::Split(n, [&](size_t begin, size_t end) {
       for (size_t i = begin; i < std::min(begin + kAhead, end); ++i) {
-        radish::index::PrefetchBytes(row(i), row_bytes);
+        radish::index::PrefetchBytes(row(i), bytes);
       }
       for (size_t i = begin; i < end; ++i) {
         if (i + kAhead < end) {
-          radish::index::PrefetchBytes(row(i + kAhead), row_bytes);
+          radish::index::PrefetchBytes(row(i + kAhead), bytes);
         }
-        out[i] = distance_(row(i), vec, veclen_);
+        out[i] = distance(i);
       }
     });
+  };
+  auto row_distances = [&](size_t n, auto row, DistanceType* out) {
+    distances(
+        n, row, row_bytes,
+        [&](size_t i) { return distance_(row(i), vec, veclen_); }, out);
   };
   if (node->childs.empty()) {
     if (checks >= maxChecks && result.full()) return;
@@ -116,7 +139,7 @@ void HierarchicalClusteringIndex<radish::index::WeightedL1>::findNN<false>(
       if (!checked.test(point.index)) todo.push_back(&point);
     }
     absl::InlinedVector<DistanceType, 128> dist(todo.size());
-    distances(
+    row_distances(
         todo.size(), [&](size_t i) { return todo[i]->point; }, dist.data());
     for (size_t i = 0; i < todo.size(); ++i) {
       result.addPoint(dist[i], todo[i]->index);
@@ -127,9 +150,23 @@ void HierarchicalClusteringIndex<radish::index::WeightedL1>::findNN<false>(
   }
   const size_t branching = static_cast<size_t>(branching_);
   absl::InlinedVector<DistanceType, 64> domain(branching);
-  distances(
-      branching, [&](size_t i) { return node->childs[i]->pivot; },
-      domain.data());
+  // Read here: a lent thread computing half the distances has its own.
+  const radish::index::PivotWalk walk = radish::index::pivot_walk;
+  const uint8_t* block =
+      walk.blocks == nullptr ? nullptr : walk.blocks->Find(node);
+  if (block != nullptr) {
+    const radish::index::ByteCodes& codes = walk.blocks->codes();
+    distances(
+        branching, [&](size_t i) { return block + i * veclen_; }, veclen_,
+        [&](size_t i) {
+          return codes.Distance(walk.query, block + i * veclen_);
+        },
+        domain.data());
+  } else {
+    row_distances(
+        branching, [&](size_t i) { return node->childs[i]->pivot; },
+        domain.data());
+  }
   size_t best = 0;
   for (size_t i = 1; i < branching; ++i) {
     if (domain[i] < domain[best]) best = i;
@@ -179,6 +216,28 @@ void HierarchicalClusteringIndex<radish::index::WeightedL1>::
   while (heap->popMin(branch) && (checks < maxChecks || !result.full())) {
     findNN<false>(branch.node, result, vec, checks, maxChecks, heap,
                   scratch.checked);
+  }
+}
+
+// Not an archive: PivotCollector walks the built trees (serialize() is the
+// one member template that can reach them) and adds each internal node's
+// children's pivots to its PivotBlocks.
+template <>
+template <>
+void HierarchicalClusteringIndex<radish::index::WeightedL1>::serialize<
+    radish::index::PivotCollector>(radish::index::PivotCollector& ar) {
+  std::vector<NodePtr> stack(tree_roots_.begin(), tree_roots_.end());
+  std::vector<const float*> pivots;
+  while (!stack.empty()) {
+    NodePtr node = stack.back();
+    stack.pop_back();
+    if (node->childs.empty()) continue;
+    pivots.clear();
+    for (NodePtr child : node->childs) {
+      pivots.push_back(child->pivot);
+      stack.push_back(child);
+    }
+    ar.blocks->Add(node, pivots);
   }
 }
 
@@ -283,20 +342,33 @@ void MergedPoints(SetA& a, SetB& b, size_t count, size_t n_points,
   }
 }
 
+// A built FLANN index and, for hierarchical clustering with byte-coded
+// pivots, its pivot blocks.
+struct BuiltIndex {
+  std::unique_ptr<flann::NNIndex<WeightedL1>> flann;
+  std::unique_ptr<PivotBlocks> pivots;
+};
+
 // One FLANN search of `query` into `set` over the trees `trees`.
-absl::Status SearchTrees(const flann::NNIndex<WeightedL1>& index,
-                         flann::ResultSet<float>& set, const float* query,
-                         int checks, TreeRange trees) {
+absl::Status SearchTrees(const BuiltIndex& index, flann::ResultSet<float>& set,
+                         const float* query, int checks, TreeRange trees) {
   search_trees = trees;
+  if (index.pivots != nullptr) {
+    thread_local std::vector<float> prepared;
+    prepared.resize(index.pivots->codes().dim());
+    index.pivots->codes().Prepare(query, prepared.data());
+    pivot_walk = {index.pivots.get(), prepared.data()};
+  }
   flann::SearchParams sp(checks);
   sp.cores = 1;  // callers parallelise across queries
   absl::Status st;
   try {
-    index.findNeighbors(set, query, sp);
+    index.flann->findNeighbors(set, query, sp);
   } catch (const std::exception& e) {
     st = absl::InternalError(absl::StrCat("FLANN search failed: ", e.what()));
   }
   search_trees = {};
+  pivot_walk = {};
   return st;
 }
 
@@ -306,9 +378,9 @@ absl::Status SearchTrees(const flann::NNIndex<WeightedL1>& index,
 // spare thread when one is idle (SpareThreads), both sets given to
 // take_two. `checks` <= 0 means the spec's.
 template <typename MakeSet, typename TakeOne, typename TakeTwo>
-absl::Status Walks(const flann::NNIndex<WeightedL1>& index,
-                   const PrefilterSpec& spec, const float* query, int checks,
-                   MakeSet make_set, TakeOne take_one, TakeTwo take_two) {
+absl::Status Walks(const BuiltIndex& index, const PrefilterSpec& spec,
+                   const float* query, int checks, MakeSet make_set,
+                   TakeOne take_one, TakeTwo take_two) {
   if (checks <= 0) checks = spec.checks;
   auto a = make_set();
   if (spec.walks < 2 || spec.trees < 2) {
@@ -338,7 +410,7 @@ absl::Status Walks(const flann::NNIndex<WeightedL1>& index,
 }  // namespace
 
 struct FlannPrefilter::Impl {
-  std::unique_ptr<flann::NNIndex<WeightedL1>> index;
+  BuiltIndex index;
 };
 
 FlannPrefilter::FlannPrefilter(const PrefilterSpec& spec, RowTable::Frozen rows)
@@ -383,7 +455,20 @@ absl::StatusOr<std::unique_ptr<CandidateSource>> FlannPrefilter::Build(
         return absl::InvalidArgumentError("'exact' builds no FLANN index");
     }
     index->buildIndex();
-    p->impl_->index = std::move(index);
+    if (spec.kind == PrefilterSpec::Kind::kFlannHc &&
+        spec.PivotBitsFor(/*keyed=*/false) == 8) {
+      auto pivots = std::make_unique<PivotBlocks>();
+      PivotCollector collector{pivots.get()};
+      static_cast<RowPointerIndex<flann::HierarchicalClusteringIndex>&>(*index)
+          .serialize(collector);
+      std::vector<float> weights(p->rows_.dim);
+      for (size_t d = 0; d < weights.size(); ++d) {
+        weights[d] = d < distance.g_size ? distance.w_g : distance.w_l;
+      }
+      pivots->Finish(p->rows_.dim, weights);
+      p->impl_->index.pivots = std::move(pivots);
+    }
+    p->impl_->index.flann = std::move(index);
   } catch (const std::exception& e) {
     return absl::InternalError(
         absl::StrCat("building the FLANN index failed: ", e.what()));
@@ -395,7 +480,12 @@ size_t FlannPrefilter::memory_bytes() const {
   // The rows belong to the table (shared chunks); count FLANN's structure
   // and its point pointers only.
   size_t flann_bytes = 0;
-  if (impl_->index != nullptr) flann_bytes = impl_->index->usedMemory();
+  if (impl_->index.flann != nullptr) {
+    flann_bytes = impl_->index.flann->usedMemory();
+  }
+  if (impl_->index.pivots != nullptr) {
+    flann_bytes += impl_->index.pivots->memory_bytes();
+  }
   return flann_bytes + rows_.n * sizeof(float*) +
          rows_.chunks.capacity() * sizeof(rows_.chunks[0]);
 }
@@ -423,7 +513,7 @@ absl::Status FlannPrefilter::ProposeWeighted(
   if (count == 0 && plain_count == 0) return absl::OkStatus();
   auto run = [&](auto make_set) -> absl::Status {
     return Walks(
-        *impl_->index, spec_, query, checks, make_set,
+        impl_->index, spec_, query, checks, make_set,
         [&](auto& set) {
           PointsOf(set.inner(), rows_.n, out);
           if (set.plain()) PointsOf(*set.plain(), rows_.n, plain_out);
@@ -459,7 +549,7 @@ absl::Status FlannPrefilter::Propose(const float* query, size_t count,
   if (spec_.kind == PrefilterSpec::Kind::kFlannHc) {
     auto run = [&](auto make_set) -> absl::Status {
       return Walks(
-          *impl_->index, spec_, query, checks, make_set,
+          impl_->index, spec_, query, checks, make_set,
           [&](auto& set) { PointsOf(set, rows_.n, out); },
           [&](auto& a, auto& b) { MergedPoints(a, b, count, rows_.n, out); });
     };
@@ -477,7 +567,7 @@ absl::Status FlannPrefilter::Propose(const float* query, size_t count,
   sp.cores = 1;  // callers parallelise across queries
   int found;
   try {
-    found = impl_->index->knnSearch(q, mi, md, count, sp);
+    found = impl_->index.flann->knnSearch(q, mi, md, count, sp);
   } catch (const std::exception& e) {
     return absl::InternalError(absl::StrCat("FLANN search failed: ", e.what()));
   }

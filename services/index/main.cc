@@ -31,12 +31,15 @@ ABSL_FLAG(std::string, listen, "127.0.0.1:50052",
 ABSL_FLAG(std::string, data, "./radish-data",
           "data directory: write-ahead log and snapshots (created if missing)");
 ABSL_FLAG(std::string, prefilter,
-          "flann-hc:branching=32,trees=4,leaf=100,checks=1024,walks=1",
+          "flann-hc:branching=32,trees=4,leaf=100,checks=1024,walks=1,"
+          "pivot_bits=auto",
           "pre-filter factory string: exact, flann-kdtree:trees=T,checks=C, "
           "flann-kmeans:branching=B,iterations=I,checks=C or "
-          "flann-hc:branching=B,trees=T,leaf=L,checks=C,walks=W (walks 1: one "
-          "search over every tree; 2: two over half the trees each, the "
-          "second on an idle core)");
+          "flann-hc:branching=B,trees=T,leaf=L,checks=C,walks=W,pivot_bits=P "
+          "(walks 1: one search over every tree; 2: two over half the trees "
+          "each, the second on an idle core; pivot_bits 8: the walk steers by "
+          "byte codes of the pivots, 32: by their floats, auto: 8 unless the "
+          "record has a pose group)");
 ABSL_FLAG(int, max_k, 10000, "largest k a search may ask for");
 ABSL_FLAG(std::string, profile, "",
           "create the index with this profile (radish or paper): it then "
@@ -84,7 +87,8 @@ int main(int argc, char** argv) {
       "radish-index: stores radish descriptors durably and searches them "
       "over gRPC.\n"
       "Example: radish-index --listen 127.0.0.1:50052 --data ./radish-data "
-      "--prefilter flann-hc:branching=32,trees=4,leaf=100,checks=1024,walks=1";
+      "--prefilter flann-hc:branching=32,trees=4,leaf=100,checks=1024,"
+      "walks=1,pivot_bits=auto";
   radish::SetUsage(kUsage);
   radish::AcceptDashedFlagNames(argc, argv);
   if (std::optional<int> code = radish::HandleServerHelpAndVersion(

@@ -1,5 +1,6 @@
 # index tests: one binary per unit, mirroring index/.
 radish_add_test(radish_index_metric_test SOURCES distance/metric_test.cc LIBS radish_index)
+radish_add_test(radish_index_byte_codes_test SOURCES distance/byte_codes_test.cc LIBS radish_index)
 radish_add_test(radish_index_normaliser_test SOURCES distance/normaliser_test.cc LIBS radish_index)
 radish_add_test(radish_index_row_set_test SOURCES distance/row_set_test.cc LIBS radish_index)
 radish_add_test(radish_index_log_store_test SOURCES storage/log_store_test.cc LIBS radish_index)

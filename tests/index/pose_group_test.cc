@@ -15,6 +15,8 @@
 #include <thread>
 #include <vector>
 
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
 #include "gtest/gtest.h"
 #include "index/index.h"
 #include "index/search/context.h"
@@ -458,6 +460,32 @@ TEST(PoseGroupTest, PrefilterInKeySpaceFindsTheExactTop10InAnyPose) {
       ASSERT_TRUE(approx.ok() && exact.ok());
       ExpectIdentical(*approx, *exact);
     }
+  }
+}
+
+// pivot_bits=auto (search/factory.h): a keyed table's pre-filter steers by
+// float pivots, a plain table's by byte codes; a value given is kept. Stats
+// shows the spec as built.
+TEST(PoseGroupTest, AnAutomaticPivotCodingFollowsTheTable) {
+  const std::vector<DescriptorRecord> items = RandomRecords(9, 120);
+  struct Case {
+    bool group;
+    const char* pivot_bits;
+    const char* built;
+  };
+  for (const Case& c : {Case{true, "auto", "pivot_bits=32"},
+                        Case{false, "auto", "pivot_bits=8"},
+                        Case{true, "8", "pivot_bits=8"},
+                        Case{false, "32", "pivot_bits=32"}}) {
+    IndexOptions o = Options(/*prefilter_min_items=*/50);
+    o.backend.prefilter = absl::StrCat(
+        "flann-hc:branching=8,trees=2,leaf=16,checks=64,pivot_bits=",
+        c.pivot_bits);
+    auto index = Filled(c.group ? WithGroup(o) : o, items);
+    ASSERT_GT(index->Stats().backend.prefilter_items, 0u);
+    const std::string spec = index->Stats().backend.prefilter;
+    EXPECT_TRUE(absl::EndsWith(spec, c.built))
+        << spec << " group " << c.group << " pivot_bits " << c.pivot_bits;
   }
 }
 

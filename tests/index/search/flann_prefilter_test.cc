@@ -130,6 +130,69 @@ struct WeightedFixture {
   WeightedL1 distance;
 };
 
+// Byte-coded pivots (pivot_blocks.h) only steer the walk: with few checks,
+// so that the steering matters, it finds the nearest as often as FLANN's
+// float pivots do, for about dim bytes a pivot more.
+TEST(FlannPrefilter, BytePivotsSteerTheWalkAsWellAsFloatPivots) {
+  constexpr size_t kN = 8000;
+  testing::DescriptorGenerator gen(17, 40, 0.08f);
+  RowTable table(kG + kL);
+  for (size_t i = 0; i < kN; ++i) {
+    table.Append(absl::StrCat(i), i, testing::RowOf(gen.Next()).data());
+  }
+  WeightedL1 distance;
+  distance.g_size = kG;
+  distance.w_g = 1.0f / kG;
+  distance.w_l = 4.0f / kL;
+  std::vector<std::vector<uint32_t>> nearest;
+  std::vector<std::vector<float>> queries;
+  std::vector<float> scratch(kG + kL);
+  for (int q = 0; q < 150; ++q) {
+    queries.push_back(testing::RowOf(gen.Next()));
+    std::vector<std::pair<float, uint32_t>> all;
+    for (size_t i = 0; i < kN; ++i) {
+      all.emplace_back(distance(queries.back().data(),
+                                table.row(i, scratch.data()), kG + kL),
+                       static_cast<uint32_t>(i));
+    }
+    std::partial_sort(all.begin(), all.begin() + 10, all.end());
+    nearest.emplace_back();
+    for (int j = 0; j < 10; ++j) nearest.back().push_back(all[j].second);
+  }
+  auto recall = [&](const std::unique_ptr<CandidateSource>& source) {
+    double hits = 0;
+    for (size_t q = 0; q < queries.size(); ++q) {
+      std::vector<uint32_t> got;
+      EXPECT_TRUE(source->Propose(queries[q].data(), 10, 0, &got).ok());
+      for (uint32_t id : got) {
+        hits += std::count(nearest[q].begin(), nearest[q].end(), id);
+      }
+    }
+    return hits / (10.0 * queries.size());
+  };
+  std::unique_ptr<CandidateSource> sources[2];
+  double recalls[2];
+  for (int bits : {8, 32}) {
+    auto source = BuildCandidateSource(
+        *ParsePrefilterSpec(absl::StrCat(
+            "flann-hc:branching=16,trees=4,leaf=40,checks=60,pivot_bits=",
+            bits)),
+        table.Freeze(), kG, distance.w_g, distance.w_l);
+    ASSERT_TRUE(source.ok()) << source.status();
+    recalls[bits == 32] = recall(*source);
+    sources[bits == 32] = *std::move(source);
+  }
+  std::printf("recall@10 of the proposals: byte pivots %.4f, float %.4f\n",
+              recalls[0], recalls[1]);
+  // Few enough checks that the walk misses some (else nothing is tested).
+  EXPECT_LT(recalls[1], 0.97);
+  EXPECT_GT(recalls[1], 0.3);
+  EXPECT_GE(recalls[0], recalls[1] - 0.03);
+  // Each tree's root alone has 16 pivots of kG + kL bytes.
+  EXPECT_GE(sources[0]->memory_bytes(),
+            sources[1]->memory_bytes() + 4 * 16 * (kG + kL));
+}
+
 TEST(FlannPrefilter, UnitWeightsProposeThePlainCandidates) {
   WeightedFixture f(3000);
   const std::vector<float> ones(3000, 1.0f);

@@ -602,8 +602,10 @@ TEST_F(IndexServiceTest, StatsDescribeTheIndex) {
   EXPECT_EQ(stats.params().views(), 13u);
   EXPECT_EQ(stats.params().align(), v1::ALIGNMENT_NONE);
   EXPECT_EQ(stats.data_dir(), dir_.string());
+  // The spec as built: pivot_bits auto resolved (8: no pose group here).
   EXPECT_EQ(stats.prefilter(),
-            "flann-hc:branching=32,trees=4,leaf=100,checks=1024,walks=1");
+            "flann-hc:branching=32,trees=4,leaf=100,checks=1024,walks=1,"
+            "pivot_bits=8");
   EXPECT_EQ(stats.max_k(), static_cast<uint32_t>(kMaxK));
   EXPECT_GT(stats.memory_bytes(), 50u * 540 * sizeof(float));
   EXPECT_GT(stats.log_bytes(), 50u * 540 * sizeof(float));
