@@ -54,6 +54,10 @@
 // (exact where each per-pose search is). The comparison (versus_faiss) takes,
 // for recall@k 0.95 and 0.99, the most queries per second of radish's plain
 // rows (the default and --sweep) and of every FAISS setting that reach it.
+// This machine's speed moves by a third within minutes and a FAISS build
+// takes ten, so after each FAISS curve radish's plain rows are measured
+// again ("radish again"), and versus_faiss_paired compares each FAISS index
+// with those rows, measured minutes apart rather than an hour.
 // Whether IndexIVFFlat takes METRIC_L1 is probed and reported (ivf_l1).
 //
 // Profile. The documented default unless told otherwise: --profile radish,
@@ -511,6 +515,9 @@ struct FaissIndexFigures {
   int m = 0, ef_construction = 0;
   double build_s = 0, bytes_per_descriptor = 0;
   std::vector<Row> rows;
+  // radish's plain rows measured again right after this curve: the pair
+  // meets one phase of a machine whose speed moves within minutes.
+  std::vector<CurvePoint> radish_after;
 };
 
 // "16,32,48" -> {16, 32, 48}; nullopt for anything but positive integers.
@@ -911,6 +918,10 @@ int Run() {
                              plain_effort.candidate_factor)
            : absl::StrFormat("default, cf=%d", plain_effort.candidate_factor),
        pf}};
+  // The options of each radish_curve point (and whether it lends), to
+  // measure them again beside each FAISS curve.
+  std::vector<std::pair<index::SearchOptions, bool>> radish_settings = {
+      {so, true}};
   std::vector<std::string> sweep_json;
   for (absl::string_view pair :
        absl::StrSplit(absl::GetFlag(FLAGS_sweep), ',', absl::SkipEmpty())) {
@@ -948,6 +959,7 @@ int Run() {
       radish_curve.push_back(
           {absl::StrFormat("checks=%d cf=%d", sw.checks, sw.candidate_factor),
            f});
+      radish_settings.push_back({sw, lend});
     }
     sweep_json.push_back(absl::StrFormat(
         "{\"checks\": %d, \"candidate_factor\": %d, \"context_k\": %d, "
@@ -1058,6 +1070,20 @@ int Run() {
             "faiss M=%d efC=%d: build %.1f s, resident %.0f B per "
             "descriptor\n",
             faiss_m, ef_construction, fig.build_s, fig.bytes_per_descriptor);
+        for (size_t i = 0; i < radish_settings.size(); ++i) {
+          const auto& [options_i, lend] = radish_settings[i];
+          index::SpareThreads::SetLending(lend);
+          const Figures f = Measure(queries, &truth, threads, 1.0,
+                                    [&](const index::Descriptor& q) {
+                                      return Ids(idx->Search(q, options_i));
+                                    });
+          index::SpareThreads::SetLending(true);
+          fig.radish_after.push_back({radish_curve[i].setting, f});
+          std::printf(
+              "%-44s %8.4f %8.3f %8.3f %9.1f\n",
+              absl::StrCat("radish again: ", radish_curve[i].setting).c_str(),
+              f.recall, f.p50_ms, f.p99_ms, f.qps);
+        }
         faiss_indexes.push_back(std::move(fig));
       }
     }
@@ -1088,6 +1114,34 @@ int Run() {
     versus_json.push_back(absl::StrFormat(
         "{\"recall_at_least\": %.2f, \"radish\": %s, \"faiss\": %s}", target,
         FastestJson(ours), FastestJson(theirs)));
+  }
+  // Each FAISS index against radish's rows measured right after it.
+  std::vector<std::string> paired_json;
+  for (const FaissIndexFigures& x : faiss_indexes) {
+    const std::vector<CurvePoint> theirs_curve = FaissCurve({x});
+    for (double target : {0.95, 0.99}) {
+      const std::optional<CurvePoint> ours = Fastest(x.radish_after, target);
+      const std::optional<CurvePoint> theirs = Fastest(theirs_curve, target);
+      std::printf(
+          "paired, M=%d efC=%d, recall >= %.2f: radish %s, FAISS %s%s\n", x.m,
+          x.ef_construction, target,
+          ours ? absl::StrFormat("%.1f qps (%s)", ours->f.qps, ours->setting)
+                     .c_str()
+               : "not reached",
+          theirs
+              ? absl::StrFormat("%.1f qps (%s)", theirs->f.qps, theirs->setting)
+                    .c_str()
+              : "not reached",
+          ours && theirs
+              ? absl::StrFormat(": %.2fx FAISS", ours->f.qps / theirs->f.qps)
+                    .c_str()
+              : "");
+      paired_json.push_back(absl::StrFormat(
+          "{\"m\": %d, \"ef_construction\": %d, \"recall_at_least\": %.2f, "
+          "\"radish\": %s, \"faiss\": %s}",
+          x.m, x.ef_construction, target, FastestJson(ours),
+          FastestJson(theirs)));
+    }
   }
   if (!store_dir.empty()) {
     idx.reset();
@@ -1259,7 +1313,7 @@ int Run() {
         "\"bytes_per_descriptor\": %.1f, \"store_bytes_per_descriptor\": %.1f, "
         "\"total_bytes_per_descriptor\": %.1f, \"raw_bytes_per_descriptor\": "
         "%.0f, \"faiss\": %s, \"radish_curve\": [%s], "
-        "\"versus_faiss\": [%s], "
+        "\"versus_faiss\": [%s], \"versus_faiss_paired\": [%s], "
         "\"sweep\": [%s], \"context\": %s, "
         "\"context_reference\": [%s], \"context_updates\": %s, "
         "\"filters\": [%s], "
@@ -1274,8 +1328,9 @@ int Run() {
         pf.qps, ex.p50_ms, ex.p99_ms, ex.qps, ex.p50_ms / pf.p50_ms, build_s,
         stats.backend.last_build_seconds, index_bpd, store_bpd,
         index_bpd + store_bpd, raw_bpd, faiss_json, curve_json,
-        absl::StrJoin(versus_json, ", "), absl::StrJoin(sweep_json, ", "),
-        context_json, absl::StrJoin(reference_json, ", "), updates_json,
+        absl::StrJoin(versus_json, ", "), absl::StrJoin(paired_json, ", "),
+        absl::StrJoin(sweep_json, ", "), context_json,
+        absl::StrJoin(reference_json, ", "), updates_json,
         absl::StrJoin(filter_json, ", "), CpuModel(),
         std::thread::hardware_concurrency());
   } else if (!faiss_ran) {
