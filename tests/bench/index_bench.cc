@@ -55,9 +55,10 @@
 // for recall@k 0.95 and 0.99, the most queries per second of radish's plain
 // rows (the default and --sweep) and of every FAISS setting that reach it.
 // This machine's speed moves by a third within minutes and a FAISS build
-// takes ten, so after each FAISS curve radish's plain rows are measured
-// again ("radish again"), and versus_faiss_paired compares each FAISS index
-// with those rows, measured minutes apart rather than an hour.
+// takes ten, so right before and right after each FAISS curve radish's
+// plain rows are measured again ("radish before", "radish after"), and
+// versus_faiss_paired compares each FAISS index with the slower of the two
+// measurements of each row, taken within minutes of it rather than an hour.
 // Whether IndexIVFFlat takes METRIC_L1 is probed and reported (ivf_l1).
 //
 // Profile. The documented default unless told otherwise: --profile radish,
@@ -515,9 +516,10 @@ struct FaissIndexFigures {
   int m = 0, ef_construction = 0;
   double build_s = 0, bytes_per_descriptor = 0;
   std::vector<Row> rows;
-  // radish's plain rows measured again right after this curve: the pair
-  // meets one phase of a machine whose speed moves within minutes.
-  std::vector<CurvePoint> radish_after;
+  // radish's plain rows measured again right before and right after this
+  // curve, and of each row the slower: the comparison meets the phase of a
+  // machine whose speed moves within minutes, and is not flattered by it.
+  std::vector<CurvePoint> radish_before, radish_after, radish_paired;
 };
 
 // "16,32,48" -> {16, 32, 48}; nullopt for anything but positive integers.
@@ -1012,6 +1014,24 @@ int Run() {
     const std::vector<RecordPermutation> group =
         RecordPosePermutations(BenchParams());
     const size_t pose_count = std::max<size_t>(1, group.size());
+    // radish's plain rows measured again, labelled `label`.
+    auto radish_rows = [&](absl::string_view label) {
+      std::vector<CurvePoint> out;
+      for (size_t i = 0; i < radish_settings.size(); ++i) {
+        const auto& [options_i, lend] = radish_settings[i];
+        index::SpareThreads::SetLending(lend);
+        const Figures f = Measure(queries, &truth, threads, 1.0,
+                                  [&](const index::Descriptor& q) {
+                                    return Ids(idx->Search(q, options_i));
+                                  });
+        index::SpareThreads::SetLending(true);
+        out.push_back({radish_curve[i].setting, f});
+        std::printf("%-44s %8.4f %8.3f %8.3f %9.1f\n",
+                    absl::StrCat(label, ": ", radish_curve[i].setting).c_str(),
+                    f.recall, f.p50_ms, f.p99_ms, f.qps);
+      }
+      return out;
+    };
     for (int faiss_m : *ms) {
       for (int ef_construction : *efcs) {
         FaissIndexFigures fig;
@@ -1039,6 +1059,7 @@ int Run() {
         buf.shrink_to_fit();
         fig.build_s = Seconds(t_faiss);
         fig.bytes_per_descriptor = double(ResidentBytes() - frss0) / n;
+        fig.radish_before = radish_rows("radish before");
         for (int ef : *efs) {
           // Set on the index: the searches below only read it.
           hnsw.hnsw.efSearch = ef;
@@ -1070,19 +1091,13 @@ int Run() {
             "faiss M=%d efC=%d: build %.1f s, resident %.0f B per "
             "descriptor\n",
             faiss_m, ef_construction, fig.build_s, fig.bytes_per_descriptor);
-        for (size_t i = 0; i < radish_settings.size(); ++i) {
-          const auto& [options_i, lend] = radish_settings[i];
-          index::SpareThreads::SetLending(lend);
-          const Figures f = Measure(queries, &truth, threads, 1.0,
-                                    [&](const index::Descriptor& q) {
-                                      return Ids(idx->Search(q, options_i));
-                                    });
-          index::SpareThreads::SetLending(true);
-          fig.radish_after.push_back({radish_curve[i].setting, f});
-          std::printf(
-              "%-44s %8.4f %8.3f %8.3f %9.1f\n",
-              absl::StrCat("radish again: ", radish_curve[i].setting).c_str(),
-              f.recall, f.p50_ms, f.p99_ms, f.qps);
+        fig.radish_after = radish_rows("radish after");
+        // Either side: the slower of the two measurements of each row.
+        fig.radish_paired = fig.radish_after;
+        for (size_t i = 0; i < fig.radish_paired.size(); ++i) {
+          if (fig.radish_before[i].f.qps < fig.radish_paired[i].f.qps) {
+            fig.radish_paired[i] = fig.radish_before[i];
+          }
         }
         faiss_indexes.push_back(std::move(fig));
       }
@@ -1120,7 +1135,7 @@ int Run() {
   for (const FaissIndexFigures& x : faiss_indexes) {
     const std::vector<CurvePoint> theirs_curve = FaissCurve({x});
     for (double target : {0.95, 0.99}) {
-      const std::optional<CurvePoint> ours = Fastest(x.radish_after, target);
+      const std::optional<CurvePoint> ours = Fastest(x.radish_paired, target);
       const std::optional<CurvePoint> theirs = Fastest(theirs_curve, target);
       std::printf(
           "paired, M=%d efC=%d, recall >= %.2f: radish %s, FAISS %s%s\n", x.m,
