@@ -579,6 +579,22 @@ std::optional<CurvePoint> Fastest(const std::vector<CurvePoint>& curve,
   return out;
 }
 
+// "radish <point>, FAISS <point>: <ratio>x FAISS" at one recall target.
+std::string Versus(const std::optional<CurvePoint>& ours,
+                   const std::optional<CurvePoint>& theirs) {
+  auto point = [](const std::optional<CurvePoint>& c) {
+    return c ? absl::StrFormat("%.1f qps (%s, recall %.4f)", c->f.qps,
+                               c->setting, c->f.recall)
+             : std::string("not reached");
+  };
+  std::string out =
+      absl::StrCat("radish ", point(ours), ", FAISS ", point(theirs));
+  if (ours && theirs) {
+    absl::StrAppendFormat(&out, ": %.2fx FAISS", ours->f.qps / theirs->f.qps);
+  }
+  return out;
+}
+
 std::string FastestJson(const std::optional<CurvePoint>& c) {
   if (!c) return "null";
   return absl::StrFormat(
@@ -1111,20 +1127,8 @@ int Run() {
     const std::optional<CurvePoint> ours = Fastest(radish_curve, target);
     const std::optional<CurvePoint> theirs = Fastest(faiss_curve, target);
     if (faiss_ran) {
-      std::printf(
-          "at recall >= %.2f: radish %s, FAISS %s%s\n", target,
-          ours ? absl::StrFormat("%.1f qps (%s, recall %.4f)", ours->f.qps,
-                                 ours->setting, ours->f.recall)
-                     .c_str()
-               : "not reached",
-          theirs ? absl::StrFormat("%.1f qps (%s, recall %.4f)", theirs->f.qps,
-                                   theirs->setting, theirs->f.recall)
-                       .c_str()
-                 : "not reached",
-          ours && theirs
-              ? absl::StrFormat(": %.2fx FAISS", ours->f.qps / theirs->f.qps)
-                    .c_str()
-              : "");
+      std::printf("at recall >= %.2f: %s\n", target,
+                  Versus(ours, theirs).c_str());
     }
     versus_json.push_back(absl::StrFormat(
         "{\"recall_at_least\": %.2f, \"radish\": %s, \"faiss\": %s}", target,
@@ -1137,20 +1141,8 @@ int Run() {
     for (double target : {0.95, 0.99}) {
       const std::optional<CurvePoint> ours = Fastest(x.radish_paired, target);
       const std::optional<CurvePoint> theirs = Fastest(theirs_curve, target);
-      std::printf(
-          "paired, M=%d efC=%d, recall >= %.2f: radish %s, FAISS %s%s\n", x.m,
-          x.ef_construction, target,
-          ours ? absl::StrFormat("%.1f qps (%s)", ours->f.qps, ours->setting)
-                     .c_str()
-               : "not reached",
-          theirs
-              ? absl::StrFormat("%.1f qps (%s)", theirs->f.qps, theirs->setting)
-                    .c_str()
-              : "not reached",
-          ours && theirs
-              ? absl::StrFormat(": %.2fx FAISS", ours->f.qps / theirs->f.qps)
-                    .c_str()
-              : "");
+      std::printf("paired, M=%d efC=%d, recall >= %.2f: %s\n", x.m,
+                  x.ef_construction, target, Versus(ours, theirs).c_str());
       paired_json.push_back(absl::StrFormat(
           "{\"m\": %d, \"ef_construction\": %d, \"recall_at_least\": %.2f, "
           "\"radish\": %s, \"faiss\": %s}",
