@@ -463,7 +463,7 @@ absl::StatusOr<std::unique_ptr<CandidateSource>> FlannPrefilter::Build(
           .serialize(collector);
       std::vector<float> weights(p->rows_.dim);
       for (size_t d = 0; d < weights.size(); ++d) {
-        weights[d] = d < distance.g_size ? distance.w_g : distance.w_l;
+        weights[d] = distance.weight(d);
       }
       pivots->Finish(p->rows_.dim, weights);
       p->impl_->index.pivots = std::move(pivots);

@@ -64,8 +64,10 @@ struct WeightedL1 {
   }
   template <typename U, typename V>
   ResultType accum_dist(const U& a, const V& b, int dim) const {
-    return (static_cast<size_t>(dim) < g_size ? w_g : w_l) * std::abs(a - b);
+    return weight(static_cast<size_t>(dim)) * std::abs(a - b);
   }
+  // The weight of coordinate d: w_g in G, w_l in L.
+  float weight(size_t d) const { return d < g_size ? w_g : w_l; }
 };
 
 class FlannPrefilter final : public CandidateSource {

@@ -5,10 +5,10 @@
 //
 // Why. A hierarchical-clustering search compares the query with all
 // `branching` pivots of every node it passes, in each of its trees: at 1M
-// with the 540-float record, a search of checks 144 computed about three
-// pivot distances for each point distance, and those rows were most of its
-// wait (docs/performance.md, "Pivots in bytes"). As bytes a node's 32
-// pivots are 17 KB in a row instead of 32 rows of 2 KB anywhere.
+// with the 540-float record, a search of checks 144 spent 3.5 times as long
+// in its pivots' loop as in its points' (a profile), and those rows were
+// most of its wait (docs/performance.md, "Pivots in bytes"). As bytes a
+// node's 32 pivots are 17 KB in a row instead of 32 rows of 2 KB anywhere.
 //
 // The codes only steer the walk (which child first, which branch next);
 // the points it checks are compared by their exact rows. Built once after
@@ -44,7 +44,6 @@ class PivotBlocks {
     auto it = offset_of_.find(node);
     return it == offset_of_.end() ? nullptr : bytes_.get() + it->second;
   }
-  size_t pivots() const { return pivots_; }
   size_t memory_bytes() const;
 
  private:

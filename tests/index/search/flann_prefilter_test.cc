@@ -311,6 +311,22 @@ TEST(FlannPrefilter, AWeightedSearchAlsoGivesThePlainNearest) {
   }
 }
 
+// What one query gets from a source: plain proposals (12), weighted ones
+// (30) and the weighted search's plain side list (12).
+struct Proposal {
+  std::vector<uint32_t> plain, weighted, side;
+  bool operator==(const Proposal&) const = default;
+};
+Proposal ProposalOf(const CandidateSource& s, const std::vector<float>& q,
+                    const std::vector<float>& weights) {
+  Proposal p;
+  EXPECT_TRUE(s.Propose(q.data(), 12, 0, &p.plain).ok());
+  EXPECT_TRUE(
+      s.ProposeWeighted(q.data(), 30, 0, weights, 12, &p.weighted, &p.side)
+          .ok());
+  return p;
+}
+
 // Two walks run the second on a spare thread when one is idle and on the
 // caller otherwise: the proposals are the same either way, so many
 // searchers at once (spare threads busy) get what one alone gets. They are
@@ -326,17 +342,8 @@ TEST(FlannPrefilter, TwoWalksProposeTheSameUnderAnyLoad) {
       f.Build("flann-hc:branching=8,trees=4,leaf=16,checks=48,walks=1");
   ASSERT_NE(two, nullptr);
   ASSERT_NE(one, nullptr);
-  struct Proposal {
-    std::vector<uint32_t> plain, weighted, side;
-    bool operator==(const Proposal&) const = default;
-  };
   auto propose = [&](const CandidateSource& s, const std::vector<float>& q) {
-    Proposal p;
-    EXPECT_TRUE(s.Propose(q.data(), 12, 0, &p.plain).ok());
-    EXPECT_TRUE(
-        s.ProposeWeighted(q.data(), 30, 0, weights, 12, &p.weighted, &p.side)
-            .ok());
-    return p;
+    return ProposalOf(s, q, weights);
   };
   std::vector<Proposal> alone, alone_one;
   for (const std::vector<float>& q : f.queries) {
@@ -383,16 +390,9 @@ TEST(FlannPrefilter, OneWalkProposesTheSameWithItsNodesSplitOrNot) {
       f.Build("flann-hc:branching=16,trees=4,leaf=40,checks=400,walks=1");
   ASSERT_NE(one, nullptr);
   auto propose = [&](const std::vector<float>& q) {
-    std::vector<uint32_t> plain, weighted, side;
-    EXPECT_TRUE(one->Propose(q.data(), 12, 0, &plain).ok());
-    EXPECT_TRUE(
-        one->ProposeWeighted(q.data(), 30, 0, weights, 12, &weighted, &side)
-            .ok());
-    plain.insert(plain.end(), weighted.begin(), weighted.end());
-    plain.insert(plain.end(), side.begin(), side.end());
-    return plain;
+    return ProposalOf(*one, q, weights);
   };
-  std::vector<std::vector<uint32_t>> whole;
+  std::vector<Proposal> whole;
   {
     SpareThreads::KeepHalvesHere keep;
     for (const std::vector<float>& q : f.queries) whole.push_back(propose(q));
